@@ -1,0 +1,315 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Planar mechanism kinematics: points, distance elements and exact rigid-link constraints.
+
+Generalized coordinates ``q``: a free body contributes (x_G, y_G, angle), a body hinged to
+ground its angle.  Every body starts at angle 0 in the geometry its file gives.  Rigid links
+are distance constraints (paper eq. 42)::
+
+    Gamma_k(q) = |x_a - x_b|^2 - l_k^2 = 0
+
+solved exactly for the dependent coordinates by Newton's method (coordinate partitioning,
+DESIGN §3); the paper's first-order linearized constraints (53) are not used.
+
+Every array function takes a leading batch axis and works in real or complex arithmetic
+(no ``abs``, no conjugation), so complex-step derivatives pass through it.
+"""
+
+import math
+import os
+
+import numpy as np
+
+from polode_ros.errors import ConfigError, ConstraintError
+from polode_ros.mechanics.spec import GROUND, load_mechanism_spec
+
+NEWTON_TOL = 1e-12      # constraint residual in metres
+NEWTON_MAX_ITER = 25
+
+
+class Mechanism:
+    """A mechanism compiled into index arrays for vectorized evaluation.
+
+    Parameters
+    ----------
+    spec : MechanismSpec
+        The validated description (see :mod:`polode_ros.mechanics.spec`).
+    """
+
+    def __init__(self, spec):
+        self.spec = spec
+        self.name = spec.name
+        self.coordinates = [c for b in spec.bodies for c in b.coordinates]
+        self.n = len(self.coordinates)
+        cidx = {c: i for i, c in enumerate(self.coordinates)}
+        self.independent = list(spec.independent)
+        self.ind = np.array([cidx[c] for c in self.independent], dtype=int)
+        self.dep = np.array([i for i in range(self.n) if i not in set(self.ind)], dtype=int)
+        self.dependent = [self.coordinates[i] for i in self.dep]
+        self.ni = len(self.ind)
+        self.nx = 2 * self.ni
+
+        # Mass matrix: constant and diagonal in these coordinates (free bodies use G, hinged
+        # bodies rotate about the hinge: J = J_C + m |C - hinge|^2, the paper's eq. 63).
+        masses = np.zeros(self.n)
+        self.bodies = {}
+        for b in spec.bodies:
+            idx = [cidx[c] for c in b.coordinates]
+            if b.joint == 'free':
+                masses[idx] = (b.mass, b.mass, b.inertia)
+            else:
+                masses[idx[0]] = b.inertia + b.mass * math.dist(b.centre_of_mass, b.hinge) ** 2
+            self.bodies[b.name] = (b, idx)
+        self.mass_diag = masses
+
+        # Points: a fixed point p on its body; p(q) = base + trans(q) + R(angle) r.
+        names = list(spec.points)
+        hidden = [f'__com_{b.name}' for b in spec.bodies]
+        self.point_names = names + hidden
+        self.point_index = {p: i for i, p in enumerate(self.point_names)}
+        npts = len(self.point_names)
+        self.p_base = np.zeros((npts, 2))
+        self.p_r = np.zeros((npts, 2))
+        self.p_tx = np.full(npts, self.n)
+        self.p_ty = np.full(npts, self.n)
+        self.p_th = np.full(npts, self.n)
+        owners = [spec.points[p].body for p in names] + [b.name for b in spec.bodies]
+        ats = [spec.points[p].at for p in names] + [b.centre_of_mass for b in spec.bodies]
+        for k, (owner, at) in enumerate(zip(owners, ats)):
+            at = np.asarray(at, float)
+            if owner == GROUND:
+                self.p_base[k] = at
+                continue
+            b, idx = self.bodies[owner]
+            if b.joint == 'free':
+                self.p_tx[k], self.p_ty[k], self.p_th[k] = idx
+                self.p_base[k] = 0.0
+                self.p_r[k] = at - np.asarray(b.centre_of_mass)
+            else:
+                self.p_th[k] = idx[0]
+                self.p_base[k] = b.hinge
+                self.p_r[k] = at - np.asarray(b.hinge)
+        self.p_jconst = np.zeros((npts, 2, self.n + 1))
+        self.p_jconst[np.arange(npts), 0, self.p_tx] = 1.0
+        self.p_jconst[np.arange(npts), 1, self.p_ty] = 1.0
+        self.p_jconst = self.p_jconst[:, :, :self.n]
+        self.p_eth = np.zeros((npts, self.n + 1))
+        self.p_eth[np.arange(npts), self.p_th] = 1.0
+        self.p_eth = self.p_eth[:, :self.n]
+        self.com_points = np.array([self.point_index[h] for h in hidden])
+        self.com_weights = np.array([[b.mass * g for g in spec.gravity] for b in spec.bodies])
+
+        self.q0 = np.zeros(self.n)
+        for b in spec.bodies:
+            if b.joint == 'free':
+                _, idx = self.bodies[b.name]
+                self.q0[idx[0]], self.q0[idx[1]] = b.centre_of_mass
+
+        def pairs(elements):
+            a = np.array([self.point_index[e.a] for e in elements], dtype=int)
+            b = np.array([self.point_index[e.b] for e in elements], dtype=int)
+            return a, b
+
+        self.links = [e.name for e in spec.links]
+        self.link_a, self.link_b = pairs(spec.links)
+        self.link_len = self.lengths(self.q0[None], self.link_a, self.link_b)[0]
+        self.springs = [e.name for e in spec.springs]
+        self.spring_a, self.spring_b = pairs(spec.springs)
+        self.spring_k = np.array([e.stiffness for e in spec.springs])
+        self.spring_len0 = self.lengths(self.q0[None], self.spring_a, self.spring_b)[0]
+        self.dampers = [e.name for e in spec.dampers]
+        self.damper_a, self.damper_b = pairs(spec.dampers)
+        self.u_nominal = np.array([e.nominal for e in spec.dampers])
+        self.u_min = np.array([e.bounds[0] for e in spec.dampers])
+        self.u_max = np.array([e.bounds[1] for e in spec.dampers])
+        self.forces = [f.name for f in spec.forces]
+        self.force_points = np.array([self.point_index[f.point] for f in spec.forces], int)
+        self.force_dirs = np.array([f.direction for f in spec.forces]).reshape(-1, 2)
+        self.diagnostics_body = spec.diagnostics_body
+        _, self.diag_idx = self.bodies[spec.diagnostics_body]
+        self.diag_com = self.point_index[f'__com_{spec.diagnostics_body}']
+
+        # The free lengths are fixed by the preloads (compression positive) below.
+        self.spring_free_len = self.spring_len0.copy()
+        self.spring_preload = np.zeros(len(self.springs))
+        jac = self.constraint_jacobian(self.q0[None])[0]
+        if self.dep.size:
+            if np.linalg.matrix_rank(jac[:, self.dep]) < self.dep.size:
+                raise ConfigError(spec.source, 'independent',
+                                  'the dependent coordinates are not determined by the links '
+                                  'at the given geometry (singular constraint Jacobian)')
+
+    # ----------------------------------------------------------------------------- points
+    def point_positions(self, q):
+        """Global positions of all points, shape (B, P, 2), and their rotated offsets R r."""
+        qe = np.concatenate([q, np.zeros_like(q[:, :1])], axis=1)
+        th = qe[:, self.p_th]
+        c, s = np.cos(th), np.sin(th)
+        rx, ry = self.p_r[:, 0], self.p_r[:, 1]
+        rot = np.stack([c * rx - s * ry, s * rx + c * ry], axis=-1)
+        trans = np.stack([qe[:, self.p_tx], qe[:, self.p_ty]], axis=-1)
+        return self.p_base + trans + rot, rot
+
+    def point_jacobians(self, rot):
+        """d(point position)/dq for all points, shape (B, P, 2, n), from ``R r``."""
+        perp = np.stack([-rot[..., 1], rot[..., 0]], axis=-1)
+        return self.p_jconst + perp[..., None] * self.p_eth[None, :, None, :]
+
+    def lengths(self, q, a, b):
+        """Distances between point sets ``a`` and ``b`` at ``q``, shape (B, E)."""
+        pos, _ = self.point_positions(q)
+        d = pos[:, a] - pos[:, b]
+        return np.sqrt(np.sum(d * d, axis=-1))
+
+    def distance_terms(self, pos, jp, a, b):
+        """Return d = x_a - x_b, l = |d| and grad l (B, E, n) for element end points."""
+        d = pos[:, a] - pos[:, b]
+        jd = jp[:, a] - jp[:, b]
+        length = np.sqrt(np.sum(d * d, axis=-1))
+        grad = np.einsum('bei,bein->ben', d, jd) / length[..., None]
+        return d, length, grad
+
+    # ------------------------------------------------------------------------ constraints
+    def constraint_values(self, q):
+        """Gamma (eq. 42) for every rigid link, shape (B, m)."""
+        pos, _ = self.point_positions(q)
+        d = pos[:, self.link_a] - pos[:, self.link_b]
+        return np.sum(d * d, axis=-1) - self.link_len ** 2
+
+    def constraint_jacobian(self, q):
+        """dGamma/dq, shape (B, m, n)."""
+        pos, rot = self.point_positions(q)
+        jp = self.point_jacobians(rot)
+        d = pos[:, self.link_a] - pos[:, self.link_b]
+        return 2.0 * np.einsum('bei,bein->ben', d, jp[:, self.link_a] - jp[:, self.link_b])
+
+    def length_residual(self, q):
+        """Rigid-link length errors |x_a - x_b| - l in metres, shape (B, m)."""
+        return self.lengths(q, self.link_a, self.link_b) - self.link_len
+
+    def assemble(self, qi, qd):
+        """Full coordinates from independent and dependent parts (batched)."""
+        q = np.empty(qi.shape[:1] + (self.n,), dtype=np.result_type(qi, qd))
+        q[:, self.ind] = qi
+        q[:, self.dep] = qd
+        return q
+
+    def solve_dependent(self, qi, qd_guess, iterations=None):
+        """Solve Gamma(q_i, q_d) = 0 for q_d by Newton's method from ``qd_guess``.
+
+        Parameters
+        ----------
+        qi : ndarray, shape (B, ni)
+        qd_guess : ndarray, shape (B, n - ni)
+        iterations : int, optional
+            A fixed number of iterations (used for complex-step derivatives, starting from a
+            converged real solution).  By default iterate to ``NEWTON_TOL``.
+
+        Returns
+        -------
+        ndarray, shape (B, n)
+            The full coordinates.
+
+        Raises
+        ------
+        ConstraintError
+            If Newton's method does not converge (the links cannot be closed).
+        """
+        qd = np.array(qd_guess, dtype=np.result_type(qi, qd_guess), copy=True)
+        if not self.dep.size:
+            return self.assemble(qi, qd)
+        limit = NEWTON_MAX_ITER if iterations is None else iterations
+        for it in range(limit):
+            q = self.assemble(qi, qd)
+            gamma = self.constraint_values(q)
+            if iterations is None:
+                err = np.max(np.abs(gamma.real) / (2.0 * self.link_len))
+                if err < NEWTON_TOL:
+                    return q
+                if not np.isfinite(err):
+                    break
+            jac = self.constraint_jacobian(q)[:, :, self.dep]
+            try:
+                qd = qd - np.linalg.solve(jac, gamma[..., None])[..., 0]
+            except np.linalg.LinAlgError:
+                raise ConstraintError('singular constraint Jacobian: the mechanism reached '
+                                      'a singular configuration') from None
+        if iterations is not None:
+            return self.assemble(qi, qd)
+        raise ConstraintError('the rigid links cannot be closed at this state '
+                              f'(Newton did not converge in {limit} iterations)')
+
+    def dof(self, q, locked=()):
+        """Degrees of freedom at ``q`` with the named dampers treated as rigid links."""
+        return self.velocity_space(q, locked).shape[1]
+
+    def velocity_space(self, q, locked=(), tol=1e-9):
+        """Orthonormal basis (n, k) of admissible velocities with ``locked`` dampers rigid."""
+        q = np.asarray(q, float).reshape(1, -1)
+        rows = [self.constraint_jacobian(q)[0]]
+        if locked:
+            idx = [self.dampers.index(name) for name in locked]
+            pos, rot = self.point_positions(q)
+            jp = self.point_jacobians(rot)
+            _, _, grad = self.distance_terms(pos, jp, self.damper_a[idx], self.damper_b[idx])
+            rows.append(grad[0])
+        jac = np.vstack(rows)
+        _, sv, vt = np.linalg.svd(jac)
+        rank = int(np.sum(sv > tol * max(1.0, sv[0] if sv.size else 1.0)))
+        return vt[rank:].T
+
+
+def resolve_preloads(mech, source=None, _seen=None):
+    """Set spring free lengths from their preloads (compression positive, N).
+
+    ``preload: auto`` takes the preloads with which the springs hold the given geometry in
+    static equilibrium (least squares on the reduced equations; refused where it is not
+    determined or no preload can do it); ``preload: {from: other.yaml}`` copies the preload
+    of the same-named spring of another mechanism, so two models can share one value.
+    """
+    spec = mech.spec
+    source = source or spec.source
+    seen = set() if _seen is None else _seen
+    pre = np.zeros(len(spec.springs))
+    auto = []
+    for k, s in enumerate(spec.springs):
+        if s.preload == 'auto':
+            auto.append(k)
+        elif isinstance(s.preload, dict):
+            other_path = s.preload['from']
+            if not os.path.isabs(other_path):
+                other_path = os.path.join(os.path.dirname(os.path.abspath(source)),
+                                          other_path)
+            key = f'springs.{s.name}.preload.from'
+            if os.path.abspath(other_path) in seen:
+                raise ConfigError(source, key, 'preload references form a cycle')
+            seen.add(os.path.abspath(source))
+            other = load_mechanism(other_path, _seen=seen)
+            if s.name not in other.springs:
+                raise ConfigError(source, key, f'{other_path} has no spring {s.name!r}')
+            pre[k] = other.spring_preload[other.springs.index(s.name)]
+        else:
+            pre[k] = s.preload
+    if auto:
+        from polode_ros.mechanics.dynamics import static_generalized_forces
+        q_gen, per_unit = static_generalized_forces(mech, pre, auto)
+        sol, *_ = np.linalg.lstsq(per_unit, -q_gen, rcond=None)
+        rank = np.linalg.matrix_rank(per_unit, tol=1e-9 * max(1.0, np.abs(per_unit).max()))
+        if rank < len(auto):
+            raise ConfigError(source, f'springs.{spec.springs[auto[0]].name}.preload',
+                              'auto is not determined by this mechanism (its rigid links hold '
+                              'the geometry at any preload); give a number or {from: file}')
+        pre[auto] = sol
+        resid = q_gen + per_unit @ sol
+        if np.max(np.abs(resid)) > 1e-6 * max(1.0, np.max(np.abs(q_gen))):
+            raise ConfigError(source, 'springs', 'no spring preload holds the given geometry '
+                              f'in static equilibrium (residual {np.max(np.abs(resid)):.3g})')
+    mech.spring_preload = pre
+    mech.spring_free_len = mech.spring_len0 + pre / mech.spring_k if len(pre) else pre
+    return mech
+
+
+def load_mechanism(path, _seen=None):
+    """Load, validate and compile a mechanism YAML file, preloads resolved."""
+    spec = load_mechanism_spec(path)
+    return resolve_preloads(Mechanism(spec), _seen=_seen)

@@ -1,0 +1,59 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The paper's models: where their configuration files live and how to load them by name."""
+
+import os
+
+from polode_ros.errors import ConfigError
+
+PACKAGE = 'polode_ros'
+
+
+def config_dirs():
+    """Folders searched for configuration files, in order.
+
+    ``$POLODE_ROS_CONFIG``; the ``config/`` folder of a source checkout; the installed
+    ``share/polode_ros/config`` of a colcon workspace (found through the ament index).
+    """
+    dirs = []
+    env = os.environ.get('POLODE_ROS_CONFIG')
+    if env:
+        dirs.append(env)
+    here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    dirs.append(os.path.join(here, 'config'))
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        dirs.append(os.path.join(get_package_share_directory(PACKAGE), 'config'))
+    except Exception:   # noqa: BLE001 - no ament index: not installed with colcon
+        pass
+    return [d for d in dirs if os.path.isdir(d)]
+
+
+def resolve_config(name, relative_to=None):
+    """Path of a configuration file given as a path or as a name in the config folders.
+
+    Parameters
+    ----------
+    name : str
+        ``half_car_dass.yaml``, ``half_car_dass`` or a path.
+    relative_to : str, optional
+        A file whose folder is searched first (a scenario naming its model).
+    """
+    name = os.fspath(name)
+    candidates = [name]
+    if relative_to:
+        candidates.append(os.path.join(os.path.dirname(os.path.abspath(relative_to)), name))
+    for d in config_dirs():
+        candidates.append(os.path.join(d, name))
+        candidates.append(os.path.join(d, name + '.yaml'))
+    for c in candidates:
+        if os.path.isfile(c):
+            return c
+    raise ConfigError(name, '<file>', 'no such file (looked in the config folders: '
+                      + ', '.join(config_dirs()) + ')')
+
+
+def load_model(name):
+    """Load a mechanism by path or by name (``half_car_dass``, ``half_car_mdss``, ...)."""
+    from polode_ros.mechanics.mechanism import load_mechanism
+    return load_mechanism(resolve_config(name))

@@ -1,0 +1,60 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""External excitations: the force magnitudes y(t) applied along the mechanism's forces."""
+
+import math
+
+import numpy as np
+
+
+class SineForce:
+    """F(t) = amplitude * sin(2 pi f t + phase) on one of the mechanism's forces.
+
+    Parameters
+    ----------
+    n_forces : int
+        Number of external forces of the mechanism.
+    index : int
+        Which of them is driven.
+    amplitude : float
+        N.
+    frequency : float
+        Hz.
+    phase : float
+        rad.
+    """
+
+    def __init__(self, n_forces, index, amplitude, frequency, phase=0.0):
+        self.n = int(n_forces)
+        self.index = int(index)
+        self.amplitude = float(amplitude)
+        self.frequency = float(frequency)
+        self.phase = float(phase)
+        self._w = 2.0 * math.pi * self.frequency
+
+    def __call__(self, t):
+        """Force magnitudes at time ``t``, shape (n_forces,)."""
+        out = np.zeros(self.n)
+        out[self.index] = self.amplitude * math.sin(self._w * t + self.phase)
+        return out
+
+    def rate(self, t):
+        """Time derivative of :meth:`__call__`."""
+        out = np.zeros(self.n)
+        out[self.index] = self.amplitude * self._w * math.cos(self._w * t + self.phase)
+        return out
+
+
+class ConstantForce:
+    """Constant force magnitudes (zero by default)."""
+
+    def __init__(self, values):
+        self.values = np.asarray(values, float)
+
+    def __call__(self, t):
+        """Force magnitudes at time ``t``."""
+        return self.values
+
+    def rate(self, t):
+        """Zero."""
+        return np.zeros_like(self.values)

@@ -1,0 +1,78 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""A linearly implicit integrator that stays stable from 0 to 1e8 N s/m of damping.
+
+ROS2, the two-stage Rosenbrock-W method of Verwer, Spee, Blom and Hundsdorfer (SIAM J. Sci.
+Comput. 20, 1999), with gamma = 1 + 1/sqrt(2).  It is L-stable and second order for *any*
+matrix W, so W need only carry the stiff part of the Jacobian: the damping term.  With
+``C_r = G_r^T diag(u) G_r`` (reduced damper gradients G_r) the stiff part of (A.1) is
+``d(qddot_i)/d(qdot_i) = -M_r^-1 C_r``, and each stage solves one ni x ni system
+``(M_r + gamma h C_r) k_v = M_r r_v``.  A damper at 1e8 N s/m then behaves as a rigid link
+(its stroke velocity is annihilated each step) instead of blowing the step up, as explicit
+Runge-Kutta would.
+
+scipy's ``solve_ivp`` (Radau, BDF) is the reference in the tests; it is not used here
+because a fixed-step, one-factorization-per-step method is what a real-time plant and a
+lockstep simulation need (a fixed cost per period, no step rejection).
+"""
+
+import math
+
+import numpy as np
+
+GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
+
+
+class Ros2Integrator:
+    """Fixed-step ROS2 for ``xdot = Phi(x) + Theta(x) u + y(x, t)``.
+
+    Parameters
+    ----------
+    dynamics : polode_ros.mechanics.dynamics.Dynamics
+    step : float
+        Step size h, s.
+    force : callable
+        ``force(t) -> ndarray (nf,)``, the external force magnitudes.
+    force_rate : callable, optional
+        ``force_rate(t) -> ndarray (nf,)``, their time derivative (for the non-autonomous
+        term of the method); a central difference of ``force`` by default.
+    """
+
+    def __init__(self, dynamics, step, force, force_rate=None):
+        if not step > 0.0:
+            raise ValueError(f'step must be positive, got {step!r}')
+        self.dyn = dynamics
+        self.h = float(step)
+        self.force = force
+        self.force_rate = force_rate or self._central_rate
+        ni = dynamics.mech.ni
+        self._ni = ni
+
+    def _central_rate(self, t):
+        d = 1e-6
+        return (np.asarray(self.force(t + d)) - np.asarray(self.force(t - d))) / (2 * d)
+
+    def step(self, x, t, u):
+        """Advance one step from ``(t, x)`` with damping ``u`` held constant.
+
+        Returns
+        -------
+        ndarray, shape (nx,)
+            The state at ``t + h``.
+        """
+        h, g, ni = self.h, GAMMA, self._ni
+        u = np.asarray(u, float)
+        ev = self.dyn.evaluate(x, self.force(t))
+        mass_r = ev.mass_r[0]
+        grad_r = ev.damper_grad_r[0]
+        w_mat = mass_r + (g * h) * (grad_r.T * u) @ grad_r
+        y_t = ev.y_per_force[0] @ np.asarray(self.force_rate(t), float)
+
+        def solve(r):
+            kv = np.linalg.solve(w_mat, mass_r @ r[ni:])
+            return np.concatenate([r[:ni] + (g * h) * kv, kv])
+
+        k1 = solve(ev.f(u)[0] + (g * h) * y_t)
+        ev2 = self.dyn.evaluate(x + h * k1, self.force(t + h))
+        k2 = solve(ev2.f(u)[0] - 2.0 * k1 - (g * h) * y_t)
+        return x + (1.5 * h) * k1 + (0.5 * h) * k2

@@ -1,0 +1,149 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""``study``: offline analysis and simulation of the paper's mechanisms (no ROS needed).
+
+Usage::
+
+    study analyze MODEL.yaml [--lock DAMPER ...] [--json]
+    study run SCENARIO.yaml [--out DIR]
+
+MODEL and SCENARIO are paths or names of files in the package's config folder
+(``half_car_dass``, ``scenario_free``, ...).  Errors are reported as one line, exit code 2.
+"""
+
+import argparse
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+from polode_ros.errors import PolodeError
+
+LOCKED_DAMPING = 1e8    # N s/m: a damper this stiff acts as a rigid link (paper §4.1.2)
+
+
+def analyze(model, locked=()):
+    """Degrees of freedom, kinematic instant centre, J33 about it and the modes at rest.
+
+    Parameters
+    ----------
+    model : str
+        Mechanism file path or config name.
+    locked : sequence of str
+        Dampers treated as rigid links (and set to ``LOCKED_DAMPING`` for the modes).
+
+    Returns
+    -------
+    dict
+        JSON-ready figures.
+    """
+    from polode_ros.mechanics import diagnostics as diag
+    from polode_ros.models import load_model
+    mech = load_model(model)
+    for name in locked:
+        if name not in mech.dampers:
+            raise PolodeError(f'--lock {name}: unknown damper; {mech.name} has {mech.dampers}')
+    kc = diag.kinematic_instant_centre(mech, mech.q0, locked)
+    u = mech.u_nominal.copy()
+    for name in locked:
+        u[mech.dampers.index(name)] = LOCKED_DAMPING
+    m = diag.rest_modes(mech, u)
+    roll = m.roll()
+    return {
+        'model': mech.name,
+        'coordinates': mech.coordinates,
+        'independent': mech.independent,
+        'locked': list(locked),
+        'dof': kc.dof,
+        'kinematic_instant_centre': kc.point.tolist() if kc.valid else None,
+        'J33_about_centre': kc.j33 if kc.valid else None,
+        'spring_preload_N': dict(zip(mech.springs, mech.spring_preload.tolist())),
+        'damping': dict(zip(mech.dampers, u.tolist())),
+        'modes': [
+            {'eigenvalue': [float(lam.real), float(lam.imag)], 'damped_hz': float(f),
+             'natural_hz': float(fn), 'damping_ratio': float(z), 'roll_participation': float(p)}
+            for lam, f, fn, z, p in zip(m.eigenvalues, m.frequency_hz, m.natural_hz,
+                                        m.damping_ratio, m.roll_participation)
+            if abs(lam) < 1e4    # the locked directions' huge real eigenvalues are left out
+        ],
+        'roll_damped_hz': float(m.frequency_hz[roll]) if roll is not None else None,
+        'roll_damping_ratio': float(m.damping_ratio[roll]) if roll is not None else None,
+    }
+
+
+def _print_analysis(res):
+    print(f"model {res['model']}: {res['dof']} degree(s) of freedom"
+          + (f" with {', '.join(res['locked'])} locked" if res['locked'] else ''))
+    if res['kinematic_instant_centre'] is not None:
+        x, y = res['kinematic_instant_centre']
+        print(f'kinematic instant centre: ({x:.4f}, {y:.4f}) m; '
+              f"J33 about it: {res['J33_about_centre']:.1f} kg m^2")
+    else:
+        print('kinematic instant centre: undefined (the links leave more than one freedom)')
+    for name, p in res['spring_preload_N'].items():
+        print(f'spring {name}: preload {p:.1f} N (compression)')
+    for mode in res['modes']:
+        print(f"mode: damped {mode['damped_hz']:.4f} Hz, natural {mode['natural_hz']:.4f} Hz, "
+              f"damping ratio {mode['damping_ratio']:.4f}, roll share "
+              f"{mode['roll_participation']:.2f}")
+    if res['roll_damped_hz'] is not None:
+        print(f"damped roll frequency: {res['roll_damped_hz']:.4f} Hz "
+              f"(damping ratio {res['roll_damping_ratio']:.4f})")
+
+
+def run(scenario, out=None, progress=True):
+    """Simulate a scenario; write CSV, PNG plots and summary.json to ``out``.
+
+    Returns
+    -------
+    dict
+        The summary figures.
+    """
+    from polode_ros.tools.run_report import write_run
+    from polode_ros.simulation.scenario import load_scenario
+    from polode_ros.simulation.simulate import ConstantDamping, simulate
+    sc = load_scenario(scenario)
+    start = time.perf_counter()
+    traj = simulate(sc.mech, sc.duration, sc.step, sc.force, ConstantDamping(sc.damping),
+                    record_every=sc.record_every, progress=progress)
+    wall = time.perf_counter() - start
+    out = out or os.path.join('results', sc.name)
+    return write_run(sc, traj, out, wall)
+
+
+def main(argv=None):
+    """Entry point of the ``study`` executable."""
+    parser = argparse.ArgumentParser(prog='study', description=__doc__.split('\n')[0])
+    sub = parser.add_subparsers(dest='command', required=True)
+    pa = sub.add_parser('analyze', help='kinematics and modes of a mechanism at rest')
+    pa.add_argument('model')
+    pa.add_argument('--lock', nargs='+', default=[], metavar='DAMPER',
+                    help='dampers treated as rigid links')
+    pa.add_argument('--json', action='store_true', help='print JSON')
+    pr = sub.add_parser('run', help='simulate a scenario and write its report')
+    pr.add_argument('scenario')
+    pr.add_argument('--out', default=None, help='output folder (results/<name>)')
+    args = parser.parse_args(argv)
+    try:
+        if args.command == 'analyze':
+            res = analyze(args.model, args.lock)
+            if args.json:
+                print(json.dumps(res, indent=2))
+            else:
+                _print_analysis(res)
+        elif args.command == 'run':
+            summary = run(args.scenario, args.out)
+            print(json.dumps(summary, indent=2))
+    except (PolodeError, FloatingPointError, ValueError) as err:
+        print(f'study: error: {err}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+    return 0
+
+
+if __name__ == '__main__':
+    np.seterr(all='ignore')
+    sys.exit(main())
