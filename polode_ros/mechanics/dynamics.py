@@ -18,6 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from polode_ros.errors import ConstraintError
+from polode_ros.mechanics import kernel
+from polode_ros.mechanics.mechanism import NEWTON_TOL
+
 COMPLEX_STEP = 1e-30
 
 
@@ -146,7 +150,7 @@ def evaluate(mech, x, force, qd_guess, iterations=None):
 
 
 class Dynamics:
-    """Stateful front end of :func:`evaluate` for one state at a time.
+    """One state at a time, through the compiled kernel (:mod:`.kernel`).
 
     It keeps the last dependent-coordinate solution as the Newton start, so successive
     calls along a trajectory cost one or two Newton iterations.
@@ -158,22 +162,37 @@ class Dynamics:
 
     def __init__(self, mech):
         self.mech = mech
-        self.qd_last = mech.q0[mech.dep][None].copy()
+        self.arrays = kernel.mechanism_arrays(mech)
+        self.qd_last = mech.q0[mech.dep].copy()
+        self.tol = NEWTON_TOL
 
     def initial_state(self):
         """The state of the given geometry at rest."""
         return np.concatenate([self.mech.q0[self.mech.ind], np.zeros(self.mech.ni)])
 
+    def evaluate(self, x, force):
+        """Evaluate (A.1) at one state ``x`` (nx,); returns a batch-1 :class:`Evaluation`.
+
+        Raises
+        ------
+        ConstraintError
+            If the rigid links cannot be closed at ``x``.
+        """
+        x = np.asarray(x, float)
+        force = np.asarray(force, float)
+        phi, theta, ypf, mass_r, grad_r, q, qdot, ok = kernel.evaluate_one(
+            x, force, self.qd_last, 0, self.tol, *self.arrays)
+        if not ok:
+            raise ConstraintError('the rigid links cannot be closed at this state')
+        self.qd_last = q[self.mech.dep]
+        ldot = grad_r @ x[self.mech.ni:]
+        return Evaluation(q[None], qdot[None], mass_r[None], grad_r[None], ldot[None],
+                          phi[None], theta[None], ypf[None], force[None])
+
     def full_coordinates(self, x):
         """Full q and qdot (n,) at state ``x`` (nx,)."""
         ev = self.evaluate(x, np.zeros(len(self.mech.forces)))
         return ev.q[0], ev.qdot[0]
-
-    def evaluate(self, x, force):
-        """Evaluate (A.1) at one state ``x`` (nx,); returns a batch-1 Evaluation."""
-        ev = evaluate(self.mech, np.asarray(x, float)[None], force, self.qd_last)
-        self.qd_last = ev.q[:, self.mech.dep]
-        return ev
 
     def f(self, x, u, force):
         """Return xdot = Phi(x) + Theta(x) u + y (A.1) at one state."""
@@ -183,7 +202,7 @@ class Dynamics:
         """A = d(Phi + Theta u + y)/dx at (x, u) (A.9) by complex-step differentiation.
 
         Complex steps give the derivative to rounding error (no truncation error, no
-        cancellation); all perturbations are evaluated in one batched call.
+        subtractive cancellation), through the same code as the function itself.
 
         Returns
         -------
@@ -192,12 +211,19 @@ class Dynamics:
             The real evaluation at ``x`` (its ``theta`` is B of (A.10)).
         """
         ev = self.evaluate(x, force)
-        nx = self.mech.nx
-        xc = np.asarray(x, complex)[None] + 1j * COMPLEX_STEP * np.eye(nx)
-        qd = np.repeat(ev.q[:, self.mech.dep], nx, axis=0).astype(complex)
-        evc = evaluate(self.mech, xc, force, qd, iterations=2)
-        a_mat = evc.f(np.asarray(u, float)).imag.T / COMPLEX_STEP
+        a_mat = kernel.jacobian_one(np.asarray(x, float), np.asarray(u, float),
+                                    np.asarray(force, float), self.qd_last, COMPLEX_STEP,
+                                    *self.arrays)
         return a_mat, ev
+
+
+def batch_jacobian(mech, x, u, force, qd):
+    """Reference complex-step Jacobian with the batched numpy :func:`evaluate` (tests)."""
+    nx = mech.nx
+    xc = np.asarray(x, complex)[None] + 1j * COMPLEX_STEP * np.eye(nx)
+    qdc = np.repeat(np.asarray(qd, complex)[None], nx, axis=0)
+    evc = evaluate(mech, xc, force, qdc, iterations=2)
+    return evc.f(np.asarray(u, float)).imag.T / COMPLEX_STEP
 
 
 def mechanical_energy(mech, q, qdot):

@@ -20,6 +20,9 @@ import math
 
 import numpy as np
 
+from polode_ros.errors import ConstraintError
+from polode_ros.mechanics import kernel
+
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 
 
@@ -59,7 +62,26 @@ class Ros2Integrator:
         -------
         ndarray, shape (nx,)
             The state at ``t + h``.
+
+        Raises
+        ------
+        ConstraintError
+            If the rigid links cannot be closed during the step.
         """
+        dyn = self.dyn
+        x_new, qd, ok = kernel.ros2_step(
+            np.asarray(x, float), np.asarray(u, float), np.asarray(self.force(t), float),
+            np.asarray(self.force(t + self.h), float),
+            np.asarray(self.force_rate(t), float), self.h, GAMMA, dyn.qd_last, dyn.tol,
+            *dyn.arrays)
+        if not ok:
+            raise ConstraintError(f'the rigid links cannot be closed at t = {t:.6g} s '
+                                  '(singular or unreachable configuration)')
+        dyn.qd_last = qd
+        return x_new
+
+    def step_reference(self, x, t, u):
+        """The same step through the numpy :class:`Evaluation` objects (tests, clarity)."""
         h, g, ni = self.h, GAMMA, self._ni
         u = np.asarray(u, float)
         ev = self.dyn.evaluate(x, self.force(t))

@@ -88,7 +88,7 @@ def simulate(mech, duration, step, force, policy, control_period=None, record_ev
             u = np.array(policy(t, x), float)
         if k % record_every == 0:
             t_rec[r], x_rec[r], u_rec[r], f_rec[r] = t, x, u, force(t)
-            qd_rec[r] = dyn.qd_last[0]
+            qd_rec[r] = dyn.qd_last
             r += 1
         if k == n_steps:
             break

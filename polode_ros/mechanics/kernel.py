@@ -1,0 +1,295 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Compiled single-state kernel of the reduced dynamics (A.1) and of the ROS2 step.
+
+The batched numpy implementation in :mod:`polode_ros.mechanics.dynamics` is the reference:
+clear, vectorized over many states, used for post-processing.  For one state at a time --
+the integrator and the controller's linearization, run thousands of times per simulated
+second -- numpy's per-call overhead (~1-5 us for each of ~100 small-array operations) costs
+more than the arithmetic, so this module computes the same quantities with numba, element by
+element, exploiting that each point depends on at most three coordinates.  The tests check
+both implementations against each other to rounding error.
+
+The functions are dtype-generic (float64 and complex128), so complex-step derivatives run
+through the same code.
+"""
+
+import numba as nb
+import numpy as np
+
+_JIT = dict(cache=True, nogil=True)
+
+
+@nb.njit(**_JIT)
+def _point(q, k, base, r, tx, ty, th, n):
+    """Position and rotated offset R r of point k."""
+    px = base[k, 0] + 0.0 * q[0]
+    py = base[k, 1] + 0.0 * q[0]
+    if tx[k] < n:
+        px = px + q[tx[k]]
+    if ty[k] < n:
+        py = py + q[ty[k]]
+    rx, ry = r[k, 0] + 0.0 * q[0], r[k, 1] + 0.0 * q[0]
+    if th[k] < n:
+        c, s = np.cos(q[th[k]]), np.sin(q[th[k]])
+        rx, ry = c * r[k, 0] - s * r[k, 1], s * r[k, 0] + c * r[k, 1]
+    return px + rx, py + ry, rx, ry
+
+
+@nb.njit(**_JIT)
+def _point_motion(q, qdot, k, base, r, tx, ty, th, n):
+    """Position, velocity (q-dependent part) and centripetal acceleration of point k."""
+    px, py, rx, ry = _point(q, k, base, r, tx, ty, th, n)
+    vx = 0.0 * q[0]
+    vy = 0.0 * q[0]
+    w = 0.0 * q[0]
+    if tx[k] < n:
+        vx = vx + qdot[tx[k]]
+    if ty[k] < n:
+        vy = vy + qdot[ty[k]]
+    if th[k] < n:
+        w = w + qdot[th[k]]
+    return px, py, vx - w * ry, vy + w * rx, -w * w * rx, -w * w * ry
+
+
+@nb.njit(**_JIT)
+def _scatter(g, k, sign, wx, wy, rx, ry, tx, ty, th, n):
+    """Add sign * (wx, wy) . d(point k)/dq to the gradient row g."""
+    if tx[k] < n:
+        g[tx[k]] += sign * wx
+    if ty[k] < n:
+        g[ty[k]] += sign * wy
+    if th[k] < n:
+        g[th[k]] += sign * (-ry * wx + rx * wy)
+
+
+@nb.njit(**_JIT)
+def _grad_length(q, a, b, base, r, tx, ty, th, n, g):
+    """Length of element (a, b) and its gradient with respect to q (written into g)."""
+    ax, ay, arx, ary = _point(q, a, base, r, tx, ty, th, n)
+    bx, by, brx, bry = _point(q, b, base, r, tx, ty, th, n)
+    dx, dy = ax - bx, ay - by
+    length = np.sqrt(dx * dx + dy * dy)
+    ux, uy = dx / length, dy / length
+    g[:] = 0.0
+    _scatter(g, a, 1.0, ux, uy, arx, ary, tx, ty, th, n)
+    _scatter(g, b, -1.0, ux, uy, brx, bry, tx, ty, th, n)
+    return length
+
+
+@nb.njit(**_JIT)
+def _constraints(q, la, lb, llen, base, r, tx, ty, th, n, gam, jac):
+    """Gamma (eq. 42) and dGamma/dq for all links."""
+    g = np.zeros(n, dtype=q.dtype)
+    for k in range(la.size):
+        length = _grad_length(q, la[k], lb[k], base, r, tx, ty, th, n, g)
+        gam[k] = length * length - llen[k] * llen[k]
+        for j in range(n):
+            jac[k, j] = 2.0 * length * g[j]
+
+
+@nb.njit(**_JIT)
+def evaluate_one(x, force, qd0, iterations, tol,
+                 n, ind, dep, mass, base, r, tx, ty, th,
+                 la, lb, llen, sa, sb, sk, sfree, da, db,
+                 com, comw, fp, fdir):
+    """Evaluate (A.1) at one state; see ``dynamics.evaluate`` for the meaning.
+
+    Returns
+    -------
+    phi (nx,), theta (nx, nd), ypf (nx, nf), mass_r (ni, ni), grad_r (nd, ni), q (n,),
+    qdot (n,), ok (bool: Newton converged)
+    """
+    ni = ind.size
+    nc = dep.size
+    dt = x.dtype
+    q = np.zeros(n, dtype=dt)
+    for i in range(ni):
+        q[ind[i]] = x[i]
+    for i in range(nc):
+        q[dep[i]] = qd0[i]
+    gam = np.zeros(nc, dtype=dt)
+    jac = np.zeros((nc, n), dtype=dt)
+    ok = True
+    if nc > 0:
+        limit = iterations if iterations > 0 else 25
+        ok = iterations > 0
+        for it in range(limit):
+            _constraints(q, la, lb, llen, base, r, tx, ty, th, n, gam, jac)
+            if iterations <= 0:
+                err = 0.0
+                for k in range(nc):
+                    e = abs(gam[k].real) / (2.0 * llen[k])
+                    if e != e:
+                        err = np.inf
+                    elif e > err:
+                        err = e
+                if err < tol:
+                    ok = True
+                    break
+            jd = np.empty((nc, nc), dtype=dt)
+            for k in range(nc):
+                for j in range(nc):
+                    jd[k, j] = jac[k, dep[j]]
+            step = np.linalg.solve(jd, gam)
+            for j in range(nc):
+                q[dep[j]] -= step[j]
+        _constraints(q, la, lb, llen, base, r, tx, ty, th, n, gam, jac)
+
+    # Velocity transform T (n, ni) and qdot.
+    tm = np.zeros((n, ni), dtype=dt)
+    for i in range(ni):
+        tm[ind[i], i] = 1.0
+    gd = np.empty((nc, nc), dtype=dt)
+    if nc > 0:
+        gi = np.empty((nc, ni), dtype=dt)
+        for k in range(nc):
+            for j in range(nc):
+                gd[k, j] = jac[k, dep[j]]
+            for j in range(ni):
+                gi[k, j] = jac[k, ind[j]]
+        td = np.linalg.solve(gd, gi)
+        for k in range(nc):
+            for j in range(ni):
+                tm[dep[k], j] = -td[k, j]
+    vi = x[ni:]
+    qdot = tm @ vi
+
+    # Constraint quadratic velocity term gamma and the dependent accelerations g.
+    acc = np.zeros(n, dtype=dt)
+    if nc > 0:
+        gv = np.zeros(nc, dtype=dt)
+        for k in range(nc):
+            ax, ay, avx, avy, acx, acy = _point_motion(q, qdot, la[k], base, r, tx, ty, th, n)
+            bx, by, bvx, bvy, bcx, bcy = _point_motion(q, qdot, lb[k], base, r, tx, ty, th, n)
+            dx, dy, dvx, dvy = ax - bx, ay - by, avx - bvx, avy - bvy
+            gv[k] = 2.0 * (dvx * dvx + dvy * dvy + dx * (acx - bcx) + dy * (acy - bcy))
+        sol = np.linalg.solve(gd, gv)
+        for k in range(nc):
+            acc[dep[k]] = -sol[k]
+
+    # Generalized forces: gravity, springs, minus M g.
+    gen = np.zeros(n, dtype=dt)
+    for b in range(com.size):
+        p = com[b]
+        px, py, rx, ry = _point(q, p, base, r, tx, ty, th, n)
+        _scatter(gen, p, 1.0, comw[b, 0], comw[b, 1], rx, ry, tx, ty, th, n)
+    g = np.zeros(n, dtype=dt)
+    for k in range(sa.size):
+        length = _grad_length(q, sa[k], sb[k], base, r, tx, ty, th, n, g)
+        tension = sk[k] * (length - sfree[k])
+        for j in range(n):
+            gen[j] -= tension * g[j]
+    for j in range(n):
+        gen[j] -= mass[j] * acc[j]
+
+    nd = da.size
+    nf = fp.size
+    grad_r = np.zeros((nd, ni), dtype=dt)
+    ldot = np.zeros(nd, dtype=dt)
+    for k in range(nd):
+        _grad_length(q, da[k], db[k], base, r, tx, ty, th, n, g)
+        grad_r[k] = g @ tm
+        ldot[k] = grad_r[k] @ vi
+
+    ncol = 1 + nf + nd
+    rhs = np.zeros((ni, ncol), dtype=dt)
+    rhs[:, 0] = gen @ tm
+    for f in range(nf):
+        p = fp[f]
+        px, py, rx, ry = _point(q, p, base, r, tx, ty, th, n)
+        g[:] = 0.0
+        _scatter(g, p, 1.0, fdir[f, 0], fdir[f, 1], rx, ry, tx, ty, th, n)
+        rhs[:, 1 + f] = g @ tm
+    for k in range(nd):
+        for i in range(ni):
+            rhs[i, 1 + nf + k] = -grad_r[k, i] * ldot[k]
+    mass_r = np.zeros((ni, ni), dtype=dt)
+    for i in range(ni):
+        for j in range(ni):
+            s = 0.0 * q[0]
+            for m in range(n):
+                s += tm[m, i] * mass[m] * tm[m, j]
+            mass_r[i, j] = s
+    sol = np.linalg.solve(mass_r, rhs)
+    phi = np.zeros(2 * ni, dtype=dt)
+    phi[:ni] = vi
+    phi[ni:] = sol[:, 0]
+    ypf = np.zeros((2 * ni, nf), dtype=dt)
+    ypf[ni:, :] = sol[:, 1:1 + nf]
+    theta = np.zeros((2 * ni, nd), dtype=dt)
+    theta[ni:, :] = sol[:, 1 + nf:]
+    return phi, theta, ypf, mass_r, grad_r, q, qdot, ok
+
+
+@nb.njit(**_JIT)
+def f_one(phi, theta, ypf, u, force):
+    """xdot = Phi + Theta u + y."""
+    return phi + theta @ u + ypf @ force
+
+
+@nb.njit(**_JIT)
+def jacobian_one(x, u, force, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
+                 la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
+    """Complex-step A = d(Phi + Theta u + y)/dx at x (nx, nx), from a converged ``qd``."""
+    nx = x.size
+    a = np.empty((nx, nx))
+    xc = x.astype(np.complex128)
+    qc = qd.astype(np.complex128)
+    uc = u.astype(np.complex128)
+    fc = force.astype(np.complex128)
+    for k in range(nx):
+        xc[k] += 1j * h
+        phi, theta, ypf, _, _, _, _, _ = evaluate_one(
+            xc, fc, qc, 2, 0.0, n, ind, dep, mass, base, r, tx, ty, th,
+            la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
+        fx = phi + theta @ uc + ypf @ fc
+        for i in range(nx):
+            a[i, k] = fx[i].imag / h
+        xc[k] -= 1j * h
+    return a
+
+
+@nb.njit(**_JIT)
+def ros2_step(x, u, f0, f1, ft, h, gamma, qd, tol, n, ind, dep, mass, base, r, tx, ty, th,
+              la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
+    """One ROS2 step (see ``simulation.integrator``); returns (x_new, qd_new, ok)."""
+    ni = ind.size
+    phi, theta, ypf, mass_r, grad_r, q, _, ok1 = evaluate_one(
+        x, f0, qd, 0, tol, n, ind, dep, mass, base, r, tx, ty, th,
+        la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
+    gh = gamma * h
+    w = mass_r.copy()
+    for k in range(u.size):
+        for i in range(ni):
+            for j in range(ni):
+                w[i, j] += gh * u[k] * grad_r[k, i] * grad_r[k, j]
+    yt = ypf @ ft
+    r1 = phi + theta @ u + ypf @ f0 + gh * yt
+    kv = np.linalg.solve(w, mass_r @ r1[ni:])
+    k1 = np.empty_like(x)
+    k1[:ni] = r1[:ni] + gh * kv
+    k1[ni:] = kv
+    qd1 = np.empty(dep.size)
+    for i in range(dep.size):
+        qd1[i] = q[dep[i]]
+    phi2, theta2, ypf2, _, _, q2, _, ok2 = evaluate_one(
+        x + h * k1, f1, qd1, 0, tol, n, ind, dep, mass, base, r, tx, ty, th,
+        la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
+    r2 = phi2 + theta2 @ u + ypf2 @ f1 - 2.0 * k1 - gh * yt
+    kv2 = np.linalg.solve(w, mass_r @ r2[ni:])
+    k2 = np.empty_like(x)
+    k2[:ni] = r2[:ni] + gh * kv2
+    k2[ni:] = kv2
+    for i in range(dep.size):
+        qd1[i] = q2[dep[i]]
+    return x + 1.5 * h * k1 + 0.5 * h * k2, qd1, ok1 and ok2
+
+
+def mechanism_arrays(mech):
+    """The mechanism's arrays in the order the kernel functions take them."""
+    return (mech.n, mech.ind, mech.dep, mech.mass_diag, mech.p_base, mech.p_r,
+            mech.p_tx, mech.p_ty, mech.p_th, mech.link_a, mech.link_b, mech.link_len,
+            mech.spring_a, mech.spring_b, mech.spring_k, mech.spring_free_len,
+            mech.damper_a, mech.damper_b, mech.com_points, mech.com_weights.copy(),
+            mech.force_points, mech.force_dirs.copy())

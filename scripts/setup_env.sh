@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+# Create the project-local virtual environment .venv with the pinned requirements, unless it
+# is already there and up to date (a stamp records the hash of the requirement files).
+set -euo pipefail
+top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+venv="$top/.venv"
+py="${POLODE_PYTHON:-}"
+if [ -z "$py" ]; then
+  for cand in python3.11 python3; do
+    if command -v "$cand" >/dev/null 2>&1; then py="$cand"; break; fi
+  done
+fi
+[ -n "$py" ] || { echo "setup: error: no python3 found" >&2; exit 1; }
+want="$(cat "$top/requirements.txt" "$top/constraints.txt" | sha256sum | cut -d' ' -f1)"
+stamp="$venv/.polode-requirements"
+if [ -x "$venv/bin/python" ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
+  exit 0
+fi
+echo "setup: creating $venv (pinned requirements; a few minutes the first time)" >&2
+"$py" -m venv "$venv"
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
+  -r "$top/requirements.txt" -c "$top/constraints.txt"
+echo "$want" > "$stamp"
