@@ -20,6 +20,8 @@ if [ -x "$venv/bin/python" ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want"
 fi
 echo "setup: creating $venv (pinned requirements; a few minutes the first time)" >&2
 "$py" -m venv "$venv"
+# (pip's notes about absent local index folders of this machine's pip config are dropped)
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
-  -r "$top/requirements.txt" -c "$top/constraints.txt"
+  -r "$top/requirements.txt" -c "$top/constraints.txt" 2>&1 | grep -v 'is ignored: it is neither' >&2 || true
+[ "${PIPESTATUS[0]}" -eq 0 ] || { echo "setup: error: pip install failed" >&2; exit 1; }
 echo "$want" > "$stamp"

@@ -251,36 +251,77 @@ def jacobian_one(x, u, force, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
 
 
 @nb.njit(**_JIT)
-def ros2_step(x, u, f0, f1, ft, h, gamma, qd, tol, n, ind, dep, mass, base, r, tx, ty, th,
-              la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
-    """One ROS2 step (see ``simulation.integrator``); returns (x_new, qd_new, ok)."""
+def stroke_hessian_along(x, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
+                         la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
+    """H_j = (d^2 l_j / dq_i^2) qdot_i for every damper j (nd, ni), by one complex step.
+
+    G_r = dl/dq_i is the gradient of the damper lengths as functions of the independent
+    coordinates, so its derivative along qdot_i is the Hessian times qdot_i: one complex
+    evaluation at q_i + i h qdot_i gives it for all dampers.
+    """
     ni = ind.size
+    xc = x.astype(np.complex128)
+    for i in range(ni):
+        xc[i] += 1j * h * x[ni + i]
+    _, _, _, _, grad_c, _, _, _ = evaluate_one(
+        xc, np.zeros(fp.size, dtype=np.complex128), qd.astype(np.complex128), 2, 0.0,
+        n, ind, dep, mass, base, r, tx, ty, th, la, lb, llen, sa, sb, sk, sfree, da, db,
+        com, comw, fp, fdir)
+    return grad_c.imag / h
+
+
+@nb.njit(**_JIT)
+def ros2_step(x, u, f0, f1, ft, h, gamma, qd, tol, stiff, n, ind, dep, mass, base, r, tx, ty,
+              th, la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
+    """One ROS2 step (see ``simulation.integrator``); returns (x_new, qd_new, ok).
+
+    W carries the stiff part of the Jacobian: the damping block d(qddot)/d(qdot) =
+    -M_r^-1 G_r^T U G_r always, and, when gamma h u_j G_j M_r^-1 G_j^T exceeds ``stiff``
+    for some damper, also the coupling -M_r^-1 G_r^T U H of the stroke velocity to the
+    position (H from :func:`stroke_hessian_along`), which a nearly rigid damper makes stiff.
+    """
+    ni = ind.size
+    nx = x.size
     phi, theta, ypf, mass_r, grad_r, q, _, ok1 = evaluate_one(
         x, f0, qd, 0, tol, n, ind, dep, mass, base, r, tx, ty, th,
         la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
     gh = gamma * h
-    w = mass_r.copy()
-    for k in range(u.size):
-        for i in range(ni):
-            for j in range(ni):
-                w[i, j] += gh * u[k] * grad_r[k, i] * grad_r[k, j]
-    yt = ypf @ ft
-    r1 = phi + theta @ u + ypf @ f0 + gh * yt
-    kv = np.linalg.solve(w, mass_r @ r1[ni:])
-    k1 = np.empty_like(x)
-    k1[:ni] = r1[:ni] + gh * kv
-    k1[ni:] = kv
     qd1 = np.empty(dep.size)
     for i in range(dep.size):
         qd1[i] = q[dep[i]]
+    minv_g = np.linalg.solve(mass_r, grad_r.T.copy())          # M_r^-1 G_r^T (ni, nd)
+    worst = 0.0
+    for j in range(u.size):
+        s = 0.0
+        for i in range(ni):
+            s += grad_r[j, i] * minv_g[i, j]
+        worst = max(worst, gh * u[j] * s)
+    jw = np.zeros((nx, nx))
+    for i in range(ni):
+        jw[i, ni + i] = 1.0
+    for i in range(ni):
+        for k in range(ni):
+            acc = 0.0
+            for j in range(u.size):
+                acc += minv_g[i, j] * u[j] * grad_r[j, k]
+            jw[ni + i, ni + k] = -acc
+    if worst > stiff:
+        hv = stroke_hessian_along(x, qd1, 1e-30, n, ind, dep, mass, base, r, tx, ty, th,
+                                  la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp,
+                                  fdir)
+        for i in range(ni):
+            for k in range(ni):
+                acc = 0.0
+                for j in range(u.size):
+                    acc += minv_g[i, j] * u[j] * hv[j, k]
+                jw[ni + i, k] = -acc
+    w = np.eye(nx) - gh * jw
+    yt = ypf @ ft
+    k1 = np.linalg.solve(w, phi + theta @ u + ypf @ f0 + gh * yt)
     phi2, theta2, ypf2, _, _, q2, _, ok2 = evaluate_one(
         x + h * k1, f1, qd1, 0, tol, n, ind, dep, mass, base, r, tx, ty, th,
         la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
-    r2 = phi2 + theta2 @ u + ypf2 @ f1 - 2.0 * k1 - gh * yt
-    kv2 = np.linalg.solve(w, mass_r @ r2[ni:])
-    k2 = np.empty_like(x)
-    k2[:ni] = r2[:ni] + gh * kv2
-    k2[ni:] = kv2
+    k2 = np.linalg.solve(w, phi2 + theta2 @ u + ypf2 @ f1 - 2.0 * k1 - gh * yt)
     for i in range(dep.size):
         qd1[i] = q2[dep[i]]
     return x + 1.5 * h * k1 + 0.5 * h * k2, qd1, ok1 and ok2
@@ -293,3 +334,46 @@ def mechanism_arrays(mech):
             mech.spring_a, mech.spring_b, mech.spring_k, mech.spring_free_len,
             mech.damper_a, mech.damper_b, mech.com_points, mech.com_weights.copy(),
             mech.force_points, mech.force_dirs.copy())
+
+
+@nb.njit(**_JIT)
+def jacobian_parts(x, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
+                   la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
+    """Complex-step derivatives of Phi, of each column of Theta and of y per force.
+
+    Returns dphi (nx, nx), dtheta (nd, nx, nx), dy (nf, nx, nx); the Jacobian of (A.1) at
+    damping u and force F is ``dphi + sum_j u_j dtheta[j] + sum_f F_f dy[f]`` (A.9).
+    """
+    nx = x.size
+    nd = da.size
+    nf = fp.size
+    dphi = np.empty((nx, nx))
+    dtheta = np.empty((nd, nx, nx))
+    dy = np.empty((nf, nx, nx))
+    xc = x.astype(np.complex128)
+    qc = qd.astype(np.complex128)
+    fc = np.zeros(nf, dtype=np.complex128)
+    for k in range(nx):
+        xc[k] += 1j * h
+        phi, theta, ypf, _, _, _, _, _ = evaluate_one(
+            xc, fc, qc, 2, 0.0, n, ind, dep, mass, base, r, tx, ty, th,
+            la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
+        for i in range(nx):
+            dphi[i, k] = phi[i].imag / h
+            for j in range(nd):
+                dtheta[j, i, k] = theta[i, j].imag / h
+            for f in range(nf):
+                dy[f, i, k] = ypf[i, f].imag / h
+        xc[k] -= 1j * h
+    return dphi, dtheta, dy
+
+
+@nb.njit(**_JIT)
+def assemble_jacobian(dphi, dtheta, dy, u, force):
+    """A = dphi + sum_j u_j dtheta_j + sum_f F_f dy_f."""
+    a = dphi.copy()
+    for j in range(u.size):
+        a += u[j] * dtheta[j]
+    for f in range(force.size):
+        a += force[f] * dy[f]
+    return a

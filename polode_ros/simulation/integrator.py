@@ -4,12 +4,17 @@
 
 ROS2, the two-stage Rosenbrock-W method of Verwer, Spee, Blom and Hundsdorfer (SIAM J. Sci.
 Comput. 20, 1999), with gamma = 1 + 1/sqrt(2).  It is L-stable and second order for *any*
-matrix W, so W need only carry the stiff part of the Jacobian: the damping term.  With
-``C_r = G_r^T diag(u) G_r`` (reduced damper gradients G_r) the stiff part of (A.1) is
-``d(qddot_i)/d(qdot_i) = -M_r^-1 C_r``, and each stage solves one ni x ni system
-``(M_r + gamma h C_r) k_v = M_r r_v``.  A damper at 1e8 N s/m then behaves as a rigid link
-(its stroke velocity is annihilated each step) instead of blowing the step up, as explicit
-Runge-Kutta would.
+matrix W, so W need only carry the stiff part of the Jacobian: the damping term.  With the
+reduced damper gradients G_r = dl/dq_i that part is
+
+- ``d(qddot_i)/d(qdot_i) = -M_r^-1 G_r^T U G_r`` (U = diag(u)), always, and
+- ``d(qddot_i)/d(q_i) = -M_r^-1 G_r^T U H`` with H = (d^2 l / dq_i^2) qdot_i, the change of
+  the stroke velocities with position, added when some damper is stiff on this step
+  (gamma h u_j G_j M_r^-1 G_j^T > STIFF).  Without it a damper at 1e8 N s/m loses accuracy
+  (1.3 % of the roll amplitude over 6 s at 1 ms, against 0.03 % with it).
+
+A damper at 1e8 N s/m then behaves as a rigid link (its stroke velocity is annihilated each
+step) instead of blowing the step up, as explicit Runge-Kutta would.
 
 scipy's ``solve_ivp`` (Radau, BDF) is the reference in the tests; it is not used here
 because a fixed-step, one-factorization-per-step method is what a real-time plant and a
@@ -24,6 +29,7 @@ from polode_ros.errors import ConstraintError
 from polode_ros.mechanics import kernel
 
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
+STIFF = 10.0    # gamma h u G M^-1 G^T above which the position coupling enters W
 
 
 class Ros2Integrator:
@@ -48,8 +54,8 @@ class Ros2Integrator:
         self.h = float(step)
         self.force = force
         self.force_rate = force_rate or self._central_rate
-        ni = dynamics.mech.ni
-        self._ni = ni
+        self.stiff = STIFF
+        self._ni = dynamics.mech.ni
 
     def _central_rate(self, t):
         d = 1e-6
@@ -73,7 +79,7 @@ class Ros2Integrator:
             np.asarray(x, float), np.asarray(u, float), np.asarray(self.force(t), float),
             np.asarray(self.force(t + self.h), float),
             np.asarray(self.force_rate(t), float), self.h, GAMMA, dyn.qd_last, dyn.tol,
-            *dyn.arrays)
+            self.stiff, *dyn.arrays)
         if not ok:
             raise ConstraintError(f'the rigid links cannot be closed at t = {t:.6g} s '
                                   '(singular or unreachable configuration)')
@@ -81,20 +87,28 @@ class Ros2Integrator:
         return x_new
 
     def step_reference(self, x, t, u):
-        """The same step through the numpy :class:`Evaluation` objects (tests, clarity)."""
+        """The same step through the numpy reference :func:`evaluate` (tests, clarity)."""
+        from polode_ros.mechanics.dynamics import COMPLEX_STEP, evaluate
         h, g, ni = self.h, GAMMA, self._ni
+        mech = self.dyn.mech
         u = np.asarray(u, float)
         ev = self.dyn.evaluate(x, self.force(t))
         mass_r = ev.mass_r[0]
         grad_r = ev.damper_grad_r[0]
-        w_mat = mass_r + (g * h) * (grad_r.T * u) @ grad_r
+        minv_g = np.linalg.solve(mass_r, grad_r.T)
+        jw = np.zeros((mech.nx, mech.nx))
+        jw[:ni, ni:] = np.eye(ni)
+        jw[ni:, ni:] = -(minv_g * u) @ grad_r
+        if np.max(g * h * u * np.einsum('ji,ij->j', grad_r, minv_g)) > self.stiff:
+            xc = np.asarray(x, complex).copy()
+            xc[:ni] += 1j * COMPLEX_STEP * xc[ni:]
+            evc = evaluate(mech, xc[None], np.zeros(len(mech.forces)),
+                           ev.q[:, mech.dep].astype(complex), iterations=2)
+            hv = evc.damper_grad_r[0].imag / COMPLEX_STEP
+            jw[ni:, :ni] = -(minv_g * u) @ hv
+        w_mat = np.eye(mech.nx) - (g * h) * jw
         y_t = ev.y_per_force[0] @ np.asarray(self.force_rate(t), float)
-
-        def solve(r):
-            kv = np.linalg.solve(w_mat, mass_r @ r[ni:])
-            return np.concatenate([r[:ni] + (g * h) * kv, kv])
-
-        k1 = solve(ev.f(u)[0] + (g * h) * y_t)
+        k1 = np.linalg.solve(w_mat, ev.f(u)[0] + (g * h) * y_t)
         ev2 = self.dyn.evaluate(x + h * k1, self.force(t + h))
-        k2 = solve(ev2.f(u)[0] - 2.0 * k1 - (g * h) * y_t)
+        k2 = np.linalg.solve(w_mat, ev2.f(u)[0] - 2.0 * k1 - (g * h) * y_t)
         return x + (1.5 * h) * k1 + (0.5 * h) * k2

@@ -1,0 +1,104 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Reduced dynamics (A.1): equilibrium, Jacobians, two implementations, energy laws."""
+
+import numpy as np
+import pytest
+
+from conftest import rng
+from polode_ros.mechanics.dynamics import batch_jacobian, Dynamics, evaluate
+from polode_ros.simulation.analysis import series, summary_figures
+from polode_ros.simulation.excitation import ConstantForce
+from polode_ros.simulation.simulate import ConstantDamping, simulate
+
+
+def _random_state(mech, g):
+    x = np.concatenate([mech.q0[mech.ind] + g.uniform(-0.03, 0.03, mech.ni),
+                        g.uniform(-0.5, 0.5, mech.ni)])
+    return x
+
+
+def test_given_geometry_is_static_equilibrium(dass, mdss):
+    for mech in (dass, mdss):
+        dyn = Dynamics(mech)
+        x0 = dyn.initial_state()
+        xdot = dyn.f(x0, mech.u_nominal, np.zeros(1))
+        assert np.max(np.abs(xdot)) < 1e-10
+
+
+def test_theta_vanishes_at_rest_and_is_linear_in_stroke_velocity(mdss):
+    dyn = Dynamics(mdss)
+    x = dyn.initial_state()
+    x[:mdss.ni] += 0.01
+    ev = dyn.evaluate(x, np.zeros(1))
+    assert np.max(np.abs(ev.theta)) == 0.0
+    x[mdss.ni:] = [0.1, -0.05, 0.2]
+    t1 = dyn.evaluate(x, np.zeros(1)).theta[0]
+    x[mdss.ni:] *= 2.0
+    t2 = dyn.evaluate(x, np.zeros(1)).theta[0]
+    assert np.allclose(t2, 2.0 * t1, rtol=1e-12, atol=1e-15)
+
+
+def test_kernel_equals_numpy_reference(dass, mdss):
+    g = rng(3)
+    for mech in (dass, mdss):
+        dyn = Dynamics(mech)
+        for _ in range(10):
+            x = _random_state(mech, g)
+            force = g.uniform(-2000, 2000, 1)
+            dyn.qd_last = mech.q0[mech.dep].copy()      # same Newton start for both
+            ev = dyn.evaluate(x, force)
+            ref = evaluate(mech, x[None], force, mech.q0[mech.dep][None])
+            for name in ('phi', 'theta', 'y_per_force', 'q', 'qdot', 'mass_r'):
+                a, b = getattr(ev, name), getattr(ref, name)
+                assert np.allclose(a, b, rtol=1e-11, atol=1e-12), name
+
+
+def test_jacobian_matches_finite_differences(dass, mdss):
+    g = rng(4)
+    for mech in (dass, mdss):
+        dyn = Dynamics(mech)
+        for _ in range(5):
+            x = _random_state(mech, g)
+            u = g.uniform(1000.0, 50000.0, len(mech.dampers))
+            force = g.uniform(-2000, 2000, 1)
+            a_mat, _ = dyn.jacobian(x, u, force)
+            fd = np.empty_like(a_mat)
+            for j in range(mech.nx):
+                e = np.zeros(mech.nx)
+                e[j] = 1e-6
+                fd[:, j] = (dyn.f(x + e, u, force) - dyn.f(x - e, u, force)) / 2e-6
+            scale = np.max(np.abs(a_mat))
+            assert np.max(np.abs(a_mat - fd)) < 1e-6 * scale
+            ref = batch_jacobian(mech, x, u, force, dyn.qd_last)
+            assert np.max(np.abs(a_mat - ref)) < 1e-10 * scale
+
+
+def test_energy_conserved_without_damping_to_second_order(dass):
+    """u = 0, no force: the energy drift falls as h^2 and is tiny at the default step."""
+    x0 = Dynamics(dass).initial_state()
+    x0[0] = 0.04
+    drifts = []
+    for h in (0.002, 0.001):
+        traj = simulate(dass, 3.0, h, ConstantForce([0.0]), ConstantDamping([0.0, 0.0]),
+                        x0=x0)
+        s = series(traj)
+        e = s['kinetic'] + s['spring'] + s['gravity']
+        swing = np.max(s['kinetic'])
+        drifts.append(np.max(np.abs(e - e[0])) / swing)
+    assert drifts[1] < 1e-4
+    assert 3.0 < drifts[0] / drifts[1] < 5.0      # second order: ratio ~4
+
+
+def test_energy_balance_of_the_free_run(free_run):
+    """Change of mechanical energy = work of F - energy the dampers dissipate."""
+    _, _, s, fig = free_run
+    assert fig['energy_balance_error_rel'] < 0.005
+    assert fig['dissipated_J'] > 0.0
+    assert np.all(s['p_diss'] >= 0.0)
+
+
+def test_constraints_hold_along_the_run(free_run):
+    _, traj, s, fig = free_run
+    assert traj.t[-1] == pytest.approx(15.0)
+    assert fig['max_link_error_m'] < 1e-9

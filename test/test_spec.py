@@ -1,0 +1,86 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Mechanism files: valid ones load, bad ones are refused naming file, key and reason."""
+
+import copy
+import os
+
+import pytest
+import yaml
+
+from conftest import CONFIG
+from polode_ros.errors import ConfigError
+from polode_ros.mechanics.mechanism import Mechanism, resolve_preloads
+from polode_ros.mechanics.spec import load_mechanism_spec, parse_mechanism
+
+
+def _raw(name):
+    with open(os.path.join(CONFIG, name), encoding='utf-8') as stream:
+        return yaml.safe_load(stream)
+
+
+def test_paper_models_load_with_paper_names():
+    dass = load_mechanism_spec(os.path.join(CONFIG, 'half_car_dass.yaml'))
+    mdss = load_mechanism_spec(os.path.join(CONFIG, 'half_car_mdss.yaml'))
+    assert [d.name for d in dass.dampers] == ['u_L', 'u_R']
+    assert [d.name for d in mdss.dampers] == ['u_L1', 'u_R1', 'u_L2', 'u_R2']
+    coords = [c for b in dass.bodies for c in b.coordinates]
+    assert coords == ['x_G', 'y_G', 'phi', 'chi', 'psi']
+    assert dass.independent == ('phi',)
+    assert mdss.independent == ('x_G', 'y_G', 'phi')
+    for spec in (dass, mdss):
+        for d in spec.dampers:
+            assert d.bounds == (1000.0, 50000.0) and d.nominal == 3593.0
+
+
+@pytest.mark.parametrize('mutate, key, reason', [
+    (lambda d: d['links'][0].update(between=['M_L', 'nowhere']), 'links.MN_L.between',
+     'unknown point'),
+    (lambda d: d['dampers'][0].update(bounds=[60000.0, 50000.0]), 'dampers.u_L.bounds',
+     'greater than u_max'),
+    (lambda d: d['dampers'][0].update(bounds=[-1.0, 50000.0]), 'dampers.u_L.bounds', '>= 0'),
+    (lambda d: d['bodies']['vehicle'].update(mass=-878.76), 'bodies.vehicle.mass',
+     'positive'),
+    (lambda d: d['bodies']['tire_L'].update(inertia=0.0), 'bodies.tire_L.inertia',
+     'positive'),
+    (lambda d: d.update(independent=['phi', 'chi']), 'independent', 'rigid links'),
+    (lambda d: d.update(independent=['theta']), 'independent', 'unknown coordinate'),
+    (lambda d: d['points'].update(X={'body': 'chassis', 'at': [0.0, 0.0]}), 'points.X.body',
+     'unknown body'),
+    (lambda d: d['springs'][0].update(stiffness='stiff'), 'springs.spring_L.stiffness',
+     'expected a number'),
+    (lambda d: d['points']['G'].update(at=[0.0, float('nan')]), 'points.G.at[1]', 'finite'),
+])
+def test_bad_values_are_refused_with_key_and_reason(mutate, key, reason):
+    data = copy.deepcopy(_raw('half_car_dass.yaml'))
+    mutate(data)
+    with pytest.raises(ConfigError) as err:
+        parse_mechanism(data, 'bad.yaml')
+    assert err.value.key == key
+    assert reason in err.value.reason
+    assert str(err.value).startswith('bad.yaml: ' + key)
+    assert '\n' not in str(err.value)
+
+
+def test_malformed_and_missing_files(tmp_path):
+    bad = tmp_path / 'broken.yaml'
+    bad.write_text('bodies: [unclosed\n')
+    with pytest.raises(ConfigError, match='malformed YAML'):
+        load_mechanism_spec(bad)
+    with pytest.raises(ConfigError, match='no such file'):
+        load_mechanism_spec(tmp_path / 'absent.yaml')
+
+
+def test_auto_preload_refused_where_rigid_links_hold_any_preload():
+    # The DASS arms hold the body at any preload: 'auto' has no unique answer there.
+    data = copy.deepcopy(_raw('half_car_dass.yaml'))
+    for s in data['springs']:
+        s['preload'] = 'auto'
+    with pytest.raises(ConfigError, match='not determined'):
+        resolve_preloads(Mechanism(parse_mechanism(data, os.path.join(CONFIG, 'x.yaml'))))
+
+
+def test_dass_shares_the_mdss_preload(dass, mdss):
+    assert dass.springs == mdss.springs
+    assert dass.spring_preload == pytest.approx(mdss.spring_preload, rel=1e-14)
+    assert mdss.spring_preload[0] > 0     # compression: the springs carry the body
