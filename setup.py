@@ -28,6 +28,7 @@ setup(
     entry_points={
         'console_scripts': [
             'study = polode_ros.tools.study:main',
+            'bench = polode_ros.tools.bench:main',
         ],
     },
 )

@@ -7,7 +7,7 @@ model: half_car_mdss.yaml
 duration: 15.0
 step: 0.001
 record_every: 1
-damping: {u_L1: 1.0e8, u_R1: 1.0e8}
+damping: {u_L1: 1.0e+8, u_R1: 1.0e+8}
 excitation:
   force: F
   kind: sine

@@ -8,7 +8,8 @@ class PolodeError(Exception):
 
 
 class ConfigError(PolodeError):
-    """A configuration file, key or value that cannot be used.
+    """
+    A configuration file, key or value that cannot be used.
 
     Parameters
     ----------
@@ -18,6 +19,7 @@ class ConfigError(PolodeError):
         Dotted path of the offending key, e.g. ``dampers.u_L.bounds``.
     reason : str
         What is wrong, in a few words.
+
     """
 
     def __init__(self, source, key, reason):

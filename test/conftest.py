@@ -29,7 +29,7 @@ def mdss():
 
 @pytest.fixture(scope='session')
 def free_run():
-    """The paper's free scenario (DASS at c0, F at the damped roll frequency, 15 s)."""
+    """Run the paper's free scenario (DASS at c0, F at the damped roll frequency, 15 s)."""
     from polode_ros.simulation.analysis import series, summary_figures
     from polode_ros.simulation.scenario import load_scenario
     from polode_ros.simulation.simulate import ConstantDamping, simulate
@@ -40,5 +40,5 @@ def free_run():
 
 
 def rng(seed=0):
-    """A seeded generator, so every random test is reproducible."""
+    """Return a seeded generator, so every random test is reproducible."""
     return np.random.default_rng(seed)

@@ -2,14 +2,13 @@
 # SPDX-License-Identifier: Apache-2.0
 """Reduced dynamics (A.1): equilibrium, Jacobians, two implementations, energy laws."""
 
-import numpy as np
-import pytest
-
 from conftest import rng
+import numpy as np
 from polode_ros.mechanics.dynamics import batch_jacobian, Dynamics, evaluate
-from polode_ros.simulation.analysis import series, summary_figures
+from polode_ros.simulation.analysis import series
 from polode_ros.simulation.excitation import ConstantForce
 from polode_ros.simulation.simulate import ConstantDamping, simulate
+import pytest
 
 
 def _random_state(mech, g):
@@ -75,7 +74,7 @@ def test_jacobian_matches_finite_differences(dass, mdss):
 
 
 def test_energy_conserved_without_damping_to_second_order(dass):
-    """u = 0, no force: the energy drift falls as h^2 and is tiny at the default step."""
+    """Without damping and force the energy drift falls as h^2 and is tiny at 1 ms."""
     x0 = Dynamics(dass).initial_state()
     x0[0] = 0.04
     drifts = []

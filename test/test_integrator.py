@@ -4,20 +4,18 @@
 
 import os
 
-import numpy as np
-from scipy.integrate import solve_ivp
-import yaml
-
 from conftest import CONFIG
+import numpy as np
+from polode_ros.mechanics.diagnostics import roll_frequency
+from polode_ros.mechanics.dynamics import Dynamics
 from polode_ros.mechanics.mechanism import Mechanism, resolve_preloads
 from polode_ros.mechanics.spec import parse_mechanism
 from polode_ros.simulation.analysis import series
-
-from polode_ros.mechanics.diagnostics import roll_frequency
-from polode_ros.mechanics.dynamics import Dynamics
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.integrator import Ros2Integrator
 from polode_ros.simulation.simulate import ConstantDamping, simulate
+from scipy.integrate import solve_ivp
+import yaml
 
 
 def _radau(mech, u, force, t_eval):
@@ -66,7 +64,7 @@ def test_reference_step_equals_kernel_step(mdss):
 
 
 def _dass_with_dampers_at_q_n():
-    """The DASS with its dampers moved to Q-N: what the MDSS is once its LTDs are rigid."""
+    """Build the DASS with its dampers at Q-N: the MDSS once its LTDs are rigid."""
     with open(os.path.join(CONFIG, 'half_car_dass.yaml'), encoding='utf-8') as stream:
         data = yaml.safe_load(stream)
     data['points']['Q_L'] = {'body': 'vehicle', 'at': [-0.75, 0.8]}

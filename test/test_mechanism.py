@@ -2,11 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """Kinematics: exact constraints, velocity transform, and roll centres by Kennedy's theorem."""
 
-import numpy as np
-import pytest
-
 from conftest import rng
+import numpy as np
 from polode_ros.mechanics.diagnostics import kinematic_instant_centre
+import pytest
 
 
 def _line_intersection(p1, p2, p3, p4):
@@ -19,7 +18,8 @@ def _line_intersection(p1, p2, p3, p4):
 
 
 def kennedy_roll_centre(points, upper):
-    """Roll centre by Kennedy's theorem, independent of the engine.
+    """
+    Roll centre by Kennedy's theorem, independent of the engine.
 
     Each wheel's instant centre relative to the body is the intersection of its two arms
     (``upper``-N and O-P); the body's centre relative to ground lies on the line through the

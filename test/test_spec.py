@@ -5,13 +5,12 @@
 import copy
 import os
 
-import pytest
-import yaml
-
 from conftest import CONFIG
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics.mechanism import Mechanism, resolve_preloads
 from polode_ros.mechanics.spec import load_mechanism_spec, parse_mechanism
+import pytest
+import yaml
 
 
 def _raw(name):

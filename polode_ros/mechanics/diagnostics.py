@@ -1,6 +1,7 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""What makes the paper different: instant centres, equivalent inertia, instant frequencies.
+"""
+What makes the paper different: instant centres, equivalent inertia, instant frequencies.
 
 - :func:`dynamic_instant_centre` -- eq. 1, the fixed polode point of the body's motion.
 - :func:`equivalent_inertia` -- eq. 2, the inertia tensor about the instant centre.
@@ -17,12 +18,15 @@ OMEGA_MIN = 1e-3     # rad/s below which eq. 1 is reported undefined
 
 
 def dynamic_instant_centre(x_g, v_g, omega, omega_min=OMEGA_MIN):
-    """Instant centre of rotation x_IC = x_G + (omega x v_G) / |omega|^2 (eq. 1).
+    """
+    Instant centre of rotation x_IC = x_G + (omega x v_G) / |omega|^2 (eq. 1).
 
     Parameters
     ----------
-    x_g, v_g : array_like, shape (..., 2)
-        Position and velocity of the centre of mass.
+    x_g : array_like, shape (..., 2)
+        Position of the centre of mass.
+    v_g : array_like, shape (..., 2)
+        Velocity of the centre of mass.
     omega : array_like, shape (...)
         Angular velocity (about the out-of-plane axis).
     omega_min : float
@@ -34,6 +38,7 @@ def dynamic_instant_centre(x_g, v_g, omega, omega_min=OMEGA_MIN):
     point : ndarray, shape (..., 2)
         The instant centre where valid; x_G (finite) where not.
     valid : ndarray of bool, shape (...)
+
     """
     x_g = np.asarray(x_g, float)
     v_g = np.asarray(v_g, float)
@@ -48,22 +53,28 @@ def dynamic_instant_centre(x_g, v_g, omega, omega_min=OMEGA_MIN):
 
 
 def equivalent_inertia(mass, inertia_g, angle, x_ic, x_g):
-    """Equivalent inertia tensor about the instant centre (eq. 2), fixed-frame axes.
+    """
+    Equivalent inertia tensor about the instant centre (eq. 2), fixed-frame axes.
 
     ``J_eq = R J'_G R^T + m (|d|^2 I - d d^T)`` with d = x_IC - x_G (in the plane, d_z = 0).
 
     Parameters
     ----------
     mass : float
+        Body mass, kg.
     inertia_g : array_like, shape (3, 3)
         J'_G in the body frame.
     angle : array_like, shape (...)
         Body angle (rotation about z).
-    x_ic, x_g : array_like, shape (..., 2)
+    x_ic : array_like, shape (..., 2)
+        Instant centre.
+    x_g : array_like, shape (..., 2)
+        Centre of mass.
 
     Returns
     -------
     ndarray, shape (..., 3, 3)
+
     """
     angle = np.asarray(angle, float)
     c, s = np.cos(angle), np.sin(angle)
@@ -106,7 +117,8 @@ class KinematicCentre:
 
 
 def kinematic_instant_centre(mech, q, locked=()):
-    """Instant centre of the diagnostics body that the rigid links (and locked dampers) allow.
+    """
+    Instant centre of the diagnostics body that the rigid links (and locked dampers) allow.
 
     With the named dampers treated as rigid links, the admissible velocities at ``q`` form a
     space of dimension ``dof``; when it is one, every admissible motion is a rotation of the
@@ -117,6 +129,7 @@ def kinematic_instant_centre(mech, q, locked=()):
     KinematicCentre
         ``valid`` is False where dof != 1 or the body only translates; ``j33`` is the body's
         polar moment of inertia about the centre (eq. 2, J33_eq).
+
     """
     q = np.asarray(q, float)
     basis = mech.velocity_space(q, locked)
@@ -151,7 +164,8 @@ class Modes:
 
 
 def modes(a_mat, roll_index=None):
-    """Damped frequency |Im lambda|/2pi and damping ratio -Re lambda/|lambda| of ``a_mat``.
+    """
+    Damped frequency |Im lambda|/2pi and damping ratio -Re lambda/|lambda| of ``a_mat``.
 
     Parameters
     ----------
@@ -164,6 +178,7 @@ def modes(a_mat, roll_index=None):
     -------
     Modes
         Sorted by increasing damped frequency; real eigenvalues have frequency 0.
+
     """
     lam, vec = np.linalg.eig(np.asarray(a_mat, float))
     keep = lam.imag >= 0.0          # one of each conjugate pair
@@ -182,13 +197,15 @@ def modes(a_mat, roll_index=None):
 
 
 def linearize(mech, x, u, force=None):
-    """A = df/dx (A.9), B = Theta (A.10) and the per-newton force input at (x, u).
+    """
+    Return A = df/dx (A.9), B = Theta (A.10) and the per-newton force input at (x, u).
 
     Returns
     -------
     a_mat : (nx, nx)
     b_mat : (nx, nd)
     y_per_force : (nx, nf)
+
     """
     from polode_ros.mechanics.dynamics import Dynamics
     force = np.zeros(len(mech.forces)) if force is None else force

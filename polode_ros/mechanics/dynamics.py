@@ -1,6 +1,7 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Reduced dynamics in the paper's control-affine form (A.1).
+"""
+Reduced dynamics in the paper's control-affine form (A.1).
 
 With the state x = (q_i, qdot_i) of the independent coordinates, the velocity transform
 ``qdot = T(q) qdot_i`` with ``T = [I; -Gamma_d^-1 Gamma_i]`` and ``qddot = T qddot_i + g``::
@@ -27,7 +28,8 @@ COMPLEX_STEP = 1e-30
 
 @dataclass
 class Evaluation:
-    """One batched evaluation of the reduced dynamics (every array has a leading batch axis).
+    """
+    One batched evaluation of the reduced dynamics (every array has a leading batch axis).
 
     Attributes
     ----------
@@ -39,6 +41,7 @@ class Evaluation:
     theta : (B, nx, nd) control matrix Theta(x) of (A.1).
     y_per_force : (B, nx, nf) external term y of (A.1) per newton of each external force.
     force : (B, nf) the external force magnitudes of this evaluation.
+
     """
 
     q: np.ndarray
@@ -78,11 +81,13 @@ def _velocity_transform(mech, q, pos, jp):
 
 
 def evaluate(mech, x, force, qd_guess, iterations=None):
-    """Evaluate Phi, Theta and y of (A.1) at states ``x``.
+    """
+    Evaluate Phi, Theta and y of (A.1) at states ``x``.
 
     Parameters
     ----------
     mech : Mechanism
+        The compiled mechanism.
     x : ndarray, shape (B, nx)
         States (q_i, qdot_i).
     force : ndarray, shape (nf,) or (B, nf)
@@ -95,6 +100,7 @@ def evaluate(mech, x, force, qd_guess, iterations=None):
     Returns
     -------
     Evaluation
+
     """
     ni = mech.ni
     qi, vi = x[:, :ni], x[:, ni:]
@@ -150,7 +156,8 @@ def evaluate(mech, x, force, qd_guess, iterations=None):
 
 
 class Dynamics:
-    """One state at a time, through the compiled kernel (:mod:`.kernel`).
+    """
+    One state at a time, through the compiled kernel (:mod:`.kernel`).
 
     It keeps the last dependent-coordinate solution as the Newton start, so successive
     calls along a trajectory cost one or two Newton iterations.
@@ -158,6 +165,8 @@ class Dynamics:
     Parameters
     ----------
     mech : Mechanism
+        The compiled mechanism.
+
     """
 
     def __init__(self, mech):
@@ -167,16 +176,18 @@ class Dynamics:
         self.tol = NEWTON_TOL
 
     def initial_state(self):
-        """The state of the given geometry at rest."""
+        """Return the state of the given geometry at rest."""
         return np.concatenate([self.mech.q0[self.mech.ind], np.zeros(self.mech.ni)])
 
     def evaluate(self, x, force):
-        """Evaluate (A.1) at one state ``x`` (nx,); returns a batch-1 :class:`Evaluation`.
+        """
+        Evaluate (A.1) at one state ``x`` (nx,); returns a batch-1 :class:`Evaluation`.
 
         Raises
         ------
         ConstraintError
             If the rigid links cannot be closed at ``x``.
+
         """
         x = np.asarray(x, float)
         force = np.asarray(force, float)
@@ -199,7 +210,8 @@ class Dynamics:
         return self.evaluate(x, force).f(u)[0]
 
     def jacobian(self, x, u, force):
-        """A = d(Phi + Theta u + y)/dx at (x, u) (A.9) by complex-step differentiation.
+        """
+        Return A = d(Phi + Theta u + y)/dx at (x, u) (A.9) by complex-step derivatives.
 
         Complex steps give the derivative to rounding error (no truncation error, no
         subtractive cancellation), through the same code as the function itself.
@@ -209,6 +221,7 @@ class Dynamics:
         a_mat : ndarray, shape (nx, nx)
         ev : Evaluation
             The real evaluation at ``x`` (its ``theta`` is B of (A.10)).
+
         """
         ev = self.evaluate(x, force)
         a_mat = kernel.jacobian_one(np.asarray(x, float), np.asarray(u, float),
@@ -218,7 +231,7 @@ class Dynamics:
 
 
 def batch_jacobian(mech, x, u, force, qd):
-    """Reference complex-step Jacobian with the batched numpy :func:`evaluate` (tests)."""
+    """Compute the complex-step Jacobian with the batched numpy :func:`evaluate` (tests)."""
     nx = mech.nx
     xc = np.asarray(x, complex)[None] + 1j * COMPLEX_STEP * np.eye(nx)
     qdc = np.repeat(np.asarray(qd, complex)[None], nx, axis=0)
@@ -254,7 +267,8 @@ def powers(mech, q, qdot, u, force):
 
 
 def static_generalized_forces(mech, preload, auto):
-    """Reduced static forces at the given geometry, for preload resolution.
+    """
+    Reduced static forces at the given geometry, for preload resolution.
 
     Returns the reduced generalized force of gravity and the fixed preloads, and the
     reduced force per newton of compression of each spring in ``auto``.

@@ -1,6 +1,7 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Compiled single-state kernel of the reduced dynamics (A.1) and of the ROS2 step.
+"""
+Compiled single-state kernel of the reduced dynamics (A.1) and of the ROS2 step.
 
 The batched numpy implementation in :mod:`polode_ros.mechanics.dynamics` is the reference:
 clear, vectorized over many states, used for post-processing.  For one state at a time --
@@ -17,7 +18,85 @@ through the same code.
 import numba as nb
 import numpy as np
 
-_JIT = dict(cache=True, nogil=True)
+_JIT = {'cache': True, 'nogil': True}
+
+
+@nb.njit(**_JIT)
+def _solve(a, b):
+    """
+    Solve a x = b for a small dense ``a`` (m, m) and ``b`` (m, k).
+
+    Gaussian elimination with partial pivoting, without LAPACK's call overhead (the
+    matrices here are at most 8 x 8).
+
+    A zero pivot leaves inf/nan in the result, which the callers detect.
+    """
+    m = a.shape[0]
+    lu = a.copy()
+    x = b.copy()
+    for c in range(m):
+        p = c
+        best = abs(lu[c, c])
+        for i in range(c + 1, m):
+            v = abs(lu[i, c])
+            if v > best:
+                best, p = v, i
+        if p != c:
+            for j in range(m):
+                lu[c, j], lu[p, j] = lu[p, j], lu[c, j]
+            for j in range(x.shape[1]):
+                x[c, j], x[p, j] = x[p, j], x[c, j]
+        piv = lu[c, c]
+        for i in range(c + 1, m):
+            f = lu[i, c] / piv
+            if f != 0.0:
+                for j in range(c + 1, m):
+                    lu[i, j] -= f * lu[c, j]
+                for j in range(x.shape[1]):
+                    x[i, j] -= f * x[c, j]
+    for c in range(m - 1, -1, -1):
+        for j in range(x.shape[1]):
+            acc = x[c, j]
+            for k in range(c + 1, m):
+                acc -= lu[c, k] * x[k, j]
+            x[c, j] = acc / lu[c, c]
+    return x
+
+
+@nb.njit(**_JIT)
+def _mv(a, v):
+    """Return a @ v for a small matrix (explicit loops: no BLAS call overhead)."""
+    out = np.zeros(a.shape[0], dtype=a.dtype)
+    for i in range(a.shape[0]):
+        acc = out[i]
+        for j in range(a.shape[1]):
+            acc += a[i, j] * v[j]
+        out[i] = acc
+    return out
+
+
+@nb.njit(**_JIT)
+def _vm(v, a):
+    """Return v @ a for a small matrix."""
+    out = np.zeros(a.shape[1], dtype=a.dtype)
+    for j in range(a.shape[0]):
+        vj = v[j]
+        if vj != 0.0:
+            for i in range(a.shape[1]):
+                out[i] += vj * a[j, i]
+    return out
+
+
+@nb.njit(**_JIT)
+def _rhs(phi, theta, u, ypf, force):
+    """Phi + Theta u + y (A.1)."""
+    return phi + _mv(theta, u) + _mv(ypf, force)
+
+
+@nb.njit(**_JIT)
+def _solve1(a, b):
+    """:func:`_solve` for a vector right-hand side."""
+    return _solve(a, b.reshape(b.size, 1)).reshape(b.size)
 
 
 @nb.njit(**_JIT)
@@ -93,12 +172,14 @@ def evaluate_one(x, force, qd0, iterations, tol,
                  n, ind, dep, mass, base, r, tx, ty, th,
                  la, lb, llen, sa, sb, sk, sfree, da, db,
                  com, comw, fp, fdir):
-    """Evaluate (A.1) at one state; see ``dynamics.evaluate`` for the meaning.
+    """
+    Evaluate (A.1) at one state; see ``dynamics.evaluate`` for the meaning.
 
     Returns
     -------
     phi (nx,), theta (nx, nd), ypf (nx, nf), mass_r (ni, ni), grad_r (nd, ni), q (n,),
     qdot (n,), ok (bool: Newton converged)
+
     """
     ni = ind.size
     nc = dep.size
@@ -131,10 +212,11 @@ def evaluate_one(x, force, qd0, iterations, tol,
             for k in range(nc):
                 for j in range(nc):
                     jd[k, j] = jac[k, dep[j]]
-            step = np.linalg.solve(jd, gam)
+            step = _solve1(jd, gam)
             for j in range(nc):
                 q[dep[j]] -= step[j]
-        _constraints(q, la, lb, llen, base, r, tx, ty, th, n, gam, jac)
+        if iterations > 0:
+            _constraints(q, la, lb, llen, base, r, tx, ty, th, n, gam, jac)
 
     # Velocity transform T (n, ni) and qdot.
     tm = np.zeros((n, ni), dtype=dt)
@@ -148,12 +230,12 @@ def evaluate_one(x, force, qd0, iterations, tol,
                 gd[k, j] = jac[k, dep[j]]
             for j in range(ni):
                 gi[k, j] = jac[k, ind[j]]
-        td = np.linalg.solve(gd, gi)
+        td = _solve(gd, gi)
         for k in range(nc):
             for j in range(ni):
                 tm[dep[k], j] = -td[k, j]
     vi = x[ni:]
-    qdot = tm @ vi
+    qdot = _mv(tm, vi)
 
     # Constraint quadratic velocity term gamma and the dependent accelerations g.
     acc = np.zeros(n, dtype=dt)
@@ -164,7 +246,7 @@ def evaluate_one(x, force, qd0, iterations, tol,
             bx, by, bvx, bvy, bcx, bcy = _point_motion(q, qdot, lb[k], base, r, tx, ty, th, n)
             dx, dy, dvx, dvy = ax - bx, ay - by, avx - bvx, avy - bvy
             gv[k] = 2.0 * (dvx * dvx + dvy * dvy + dx * (acx - bcx) + dy * (acy - bcy))
-        sol = np.linalg.solve(gd, gv)
+        sol = _solve1(gd, gv)
         for k in range(nc):
             acc[dep[k]] = -sol[k]
 
@@ -189,18 +271,18 @@ def evaluate_one(x, force, qd0, iterations, tol,
     ldot = np.zeros(nd, dtype=dt)
     for k in range(nd):
         _grad_length(q, da[k], db[k], base, r, tx, ty, th, n, g)
-        grad_r[k] = g @ tm
-        ldot[k] = grad_r[k] @ vi
+        grad_r[k] = _vm(g, tm)
+        ldot[k] = np.sum(grad_r[k] * vi)
 
     ncol = 1 + nf + nd
     rhs = np.zeros((ni, ncol), dtype=dt)
-    rhs[:, 0] = gen @ tm
+    rhs[:, 0] = _vm(gen, tm)
     for f in range(nf):
         p = fp[f]
         px, py, rx, ry = _point(q, p, base, r, tx, ty, th, n)
         g[:] = 0.0
         _scatter(g, p, 1.0, fdir[f, 0], fdir[f, 1], rx, ry, tx, ty, th, n)
-        rhs[:, 1 + f] = g @ tm
+        rhs[:, 1 + f] = _vm(g, tm)
     for k in range(nd):
         for i in range(ni):
             rhs[i, 1 + nf + k] = -grad_r[k, i] * ldot[k]
@@ -211,7 +293,7 @@ def evaluate_one(x, force, qd0, iterations, tol,
             for m in range(n):
                 s += tm[m, i] * mass[m] * tm[m, j]
             mass_r[i, j] = s
-    sol = np.linalg.solve(mass_r, rhs)
+    sol = _solve(mass_r, rhs)
     phi = np.zeros(2 * ni, dtype=dt)
     phi[:ni] = vi
     phi[ni:] = sol[:, 0]
@@ -224,8 +306,8 @@ def evaluate_one(x, force, qd0, iterations, tol,
 
 @nb.njit(**_JIT)
 def f_one(phi, theta, ypf, u, force):
-    """xdot = Phi + Theta u + y."""
-    return phi + theta @ u + ypf @ force
+    """Return xdot = Phi + Theta u + y."""
+    return _rhs(phi, theta, u, ypf, force)
 
 
 @nb.njit(**_JIT)
@@ -243,7 +325,7 @@ def jacobian_one(x, u, force, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
         phi, theta, ypf, _, _, _, _, _ = evaluate_one(
             xc, fc, qc, 2, 0.0, n, ind, dep, mass, base, r, tx, ty, th,
             la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
-        fx = phi + theta @ uc + ypf @ fc
+        fx = _rhs(phi, theta, uc, ypf, fc)
         for i in range(nx):
             a[i, k] = fx[i].imag / h
         xc[k] -= 1j * h
@@ -253,7 +335,8 @@ def jacobian_one(x, u, force, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
 @nb.njit(**_JIT)
 def stroke_hessian_along(x, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
                          la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
-    """H_j = (d^2 l_j / dq_i^2) qdot_i for every damper j (nd, ni), by one complex step.
+    """
+    H_j = (d^2 l_j / dq_i^2) qdot_i for every damper j (nd, ni), by one complex step.
 
     G_r = dl/dq_i is the gradient of the damper lengths as functions of the independent
     coordinates, so its derivative along qdot_i is the Hessian times qdot_i: one complex
@@ -273,7 +356,8 @@ def stroke_hessian_along(x, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
 @nb.njit(**_JIT)
 def ros2_step(x, u, f0, f1, ft, h, gamma, qd, tol, stiff, n, ind, dep, mass, base, r, tx, ty,
               th, la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
-    """One ROS2 step (see ``simulation.integrator``); returns (x_new, qd_new, ok).
+    """
+    One ROS2 step (see ``simulation.integrator``); returns (x_new, qd_new, ok).
 
     W carries the stiff part of the Jacobian: the damping block d(qddot)/d(qdot) =
     -M_r^-1 G_r^T U G_r always, and, when gamma h u_j G_j M_r^-1 G_j^T exceeds ``stiff``
@@ -289,7 +373,7 @@ def ros2_step(x, u, f0, f1, ft, h, gamma, qd, tol, stiff, n, ind, dep, mass, bas
     qd1 = np.empty(dep.size)
     for i in range(dep.size):
         qd1[i] = q[dep[i]]
-    minv_g = np.linalg.solve(mass_r, grad_r.T.copy())          # M_r^-1 G_r^T (ni, nd)
+    minv_g = _solve(mass_r, grad_r.T.copy())                   # M_r^-1 G_r^T (ni, nd)
     worst = 0.0
     for j in range(u.size):
         s = 0.0
@@ -316,19 +400,19 @@ def ros2_step(x, u, f0, f1, ft, h, gamma, qd, tol, stiff, n, ind, dep, mass, bas
                     acc += minv_g[i, j] * u[j] * hv[j, k]
                 jw[ni + i, k] = -acc
     w = np.eye(nx) - gh * jw
-    yt = ypf @ ft
-    k1 = np.linalg.solve(w, phi + theta @ u + ypf @ f0 + gh * yt)
+    yt = _mv(ypf, ft)
+    k1 = _solve1(w, _rhs(phi, theta, u, ypf, f0) + gh * yt)
     phi2, theta2, ypf2, _, _, q2, _, ok2 = evaluate_one(
         x + h * k1, f1, qd1, 0, tol, n, ind, dep, mass, base, r, tx, ty, th,
         la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
-    k2 = np.linalg.solve(w, phi2 + theta2 @ u + ypf2 @ f1 - 2.0 * k1 - gh * yt)
+    k2 = _solve1(w, _rhs(phi2, theta2, u, ypf2, f1) - 2.0 * k1 - gh * yt)
     for i in range(dep.size):
         qd1[i] = q2[dep[i]]
     return x + 1.5 * h * k1 + 0.5 * h * k2, qd1, ok1 and ok2
 
 
 def mechanism_arrays(mech):
-    """The mechanism's arrays in the order the kernel functions take them."""
+    """Return the mechanism's arrays in the order the kernel functions take them."""
     return (mech.n, mech.ind, mech.dep, mech.mass_diag, mech.p_base, mech.p_r,
             mech.p_tx, mech.p_ty, mech.p_th, mech.link_a, mech.link_b, mech.link_len,
             mech.spring_a, mech.spring_b, mech.spring_k, mech.spring_free_len,
@@ -339,7 +423,8 @@ def mechanism_arrays(mech):
 @nb.njit(**_JIT)
 def jacobian_parts(x, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
                    la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
-    """Complex-step derivatives of Phi, of each column of Theta and of y per force.
+    """
+    Complex-step derivatives of Phi, of each column of Theta and of y per force.
 
     Returns dphi (nx, nx), dtheta (nd, nx, nx), dy (nf, nx, nx); the Jacobian of (A.1) at
     damping u and force F is ``dphi + sum_j u_j dtheta[j] + sum_f F_f dy[f]`` (A.9).
@@ -370,10 +455,42 @@ def jacobian_parts(x, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
 
 @nb.njit(**_JIT)
 def assemble_jacobian(dphi, dtheta, dy, u, force):
-    """A = dphi + sum_j u_j dtheta_j + sum_f F_f dy_f."""
+    """Return A = dphi + sum_j u_j dtheta_j + sum_f F_f dy_f."""
     a = dphi.copy()
     for j in range(u.size):
         a += u[j] * dtheta[j]
     for f in range(force.size):
         a += force[f] * dy[f]
     return a
+
+
+@nb.njit(**_JIT)
+def ros2_run(x, u, forces, rates, h, gamma, qd, tol, stiff, n, ind, dep, mass, base, r, tx,
+             ty, th, la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
+    """
+    ``forces.shape[0] - 1`` ROS2 steps with damping ``u`` held, in compiled code.
+
+    ``forces`` (m + 1, nf) are the force magnitudes at the step times, ``rates`` (m, nf)
+    their time derivatives; the other arguments are those of :func:`ros2_step`.
+
+    Returns
+    -------
+    xs (m + 1, nx) states, qds (m + 1, n - ni) dependent coordinates (row 0: the start),
+    failed: the index of the first step that could not close the links, or -1.
+
+    """
+    m = forces.shape[0] - 1
+    xs = np.empty((m + 1, x.size))
+    qds = np.empty((m + 1, dep.size))
+    xs[0] = x
+    qds[0] = qd
+    for k in range(m):
+        xn, qn, ok = ros2_step(xs[k], u, forces[k], forces[k + 1], rates[k], h, gamma,
+                               qds[k], tol, stiff, n, ind, dep, mass, base, r, tx, ty, th,
+                               la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
+        ok = ok and np.isfinite(xn).all()
+        if not ok:
+            return xs[:k + 1], qds[:k + 1], k
+        xs[k + 1] = xn
+        qds[k + 1] = qn
+    return xs, qds, -1

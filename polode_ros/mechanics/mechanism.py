@@ -1,6 +1,7 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Planar mechanism kinematics: points, distance elements and exact rigid-link constraints.
+"""
+Planar mechanism kinematics: points, distance elements and exact rigid-link constraints.
 
 Generalized coordinates ``q``: a free body contributes (x_G, y_G, angle), a body hinged to
 ground its angle.  Every body starts at angle 0 in the geometry its file gives.  Rigid links
@@ -28,12 +29,14 @@ NEWTON_MAX_ITER = 25
 
 
 class Mechanism:
-    """A mechanism compiled into index arrays for vectorized evaluation.
+    """
+    A mechanism compiled into index arrays for vectorized evaluation.
 
     Parameters
     ----------
     spec : MechanismSpec
         The validated description (see :mod:`polode_ros.mechanics.spec`).
+
     """
 
     def __init__(self, spec):
@@ -195,12 +198,15 @@ class Mechanism:
         return q
 
     def solve_dependent(self, qi, qd_guess, iterations=None):
-        """Solve Gamma(q_i, q_d) = 0 for q_d by Newton's method from ``qd_guess``.
+        """
+        Solve Gamma(q_i, q_d) = 0 for q_d by Newton's method from ``qd_guess``.
 
         Parameters
         ----------
         qi : ndarray, shape (B, ni)
+            Independent coordinates.
         qd_guess : ndarray, shape (B, n - ni)
+            Start of the iteration (the last solution along a trajectory).
         iterations : int, optional
             A fixed number of iterations (used for complex-step derivatives, starting from a
             converged real solution).  By default iterate to ``NEWTON_TOL``.
@@ -214,6 +220,7 @@ class Mechanism:
         ------
         ConstraintError
             If Newton's method does not converge (the links cannot be closed).
+
         """
         qd = np.array(qd_guess, dtype=np.result_type(qi, qd_guess), copy=True)
         if not self.dep.size:
@@ -260,7 +267,8 @@ class Mechanism:
 
 
 def resolve_preloads(mech, source=None, _seen=None):
-    """Set spring free lengths from their preloads (compression positive, N).
+    """
+    Set spring free lengths from their preloads (compression positive, N).
 
     ``preload: auto`` takes the preloads with which the springs hold the given geometry in
     static equilibrium (least squares on the reduced equations; refused where it is not

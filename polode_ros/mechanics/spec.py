@@ -1,6 +1,7 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Mechanism descriptions as data: parse and validate a mechanism YAML file.
+"""
+Mechanism descriptions as data: parse and validate a mechanism YAML file.
 
 A mechanism file lists bodies, points (by their initial global coordinates), rigid links,
 springs, tunable dampers, gravity, external forces and the independent coordinates.  The
@@ -13,9 +14,8 @@ from dataclasses import dataclass, field
 import math
 import os
 
-import yaml
-
 from polode_ros.errors import ConfigError
+import yaml
 
 GROUND = 'ground'
 
@@ -115,7 +115,8 @@ def _name(value, key, source):
 
 
 def parse_mechanism(data, source='<mechanism>'):
-    """Validate a mechanism description (the parsed YAML mapping).
+    """
+    Validate a mechanism description (the parsed YAML mapping).
 
     Parameters
     ----------
@@ -128,6 +129,7 @@ def parse_mechanism(data, source='<mechanism>'):
     Returns
     -------
     MechanismSpec
+
     """
     if not isinstance(data, dict):
         raise ConfigError(source, '<top>', 'expected a mapping of mechanism keys')

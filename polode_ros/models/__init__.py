@@ -10,7 +10,8 @@ PACKAGE = 'polode_ros'
 
 
 def config_dirs():
-    """Folders searched for configuration files, in order.
+    """
+    Folders searched for configuration files, in order.
 
     ``$POLODE_ROS_CONFIG``; the ``config/`` folder of a source checkout; the installed
     ``share/polode_ros/config`` of a colcon workspace (found through the ament index).
@@ -30,7 +31,8 @@ def config_dirs():
 
 
 def resolve_config(name, relative_to=None):
-    """Path of a configuration file given as a path or as a name in the config folders.
+    """
+    Path of a configuration file given as a path or as a name in the config folders.
 
     Parameters
     ----------
@@ -38,6 +40,7 @@ def resolve_config(name, relative_to=None):
         ``half_car_dass.yaml``, ``half_car_dass`` or a path.
     relative_to : str, optional
         A file whose folder is searched first (a scenario naming its model).
+
     """
     name = os.fspath(name)
     candidates = [name]

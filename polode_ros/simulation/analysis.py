@@ -15,7 +15,8 @@ def full_state(traj):
 
 
 def series(traj, omega_min=diag.OMEGA_MIN):
-    """Time series of what the study reports, as a dict of arrays (one row per sample).
+    """
+    Time series of what the study reports, as a dict of arrays (one row per sample).
 
     Keys: q, qdot (N, n); ic (N, 2) and ic_valid (N,): dynamic instant centre (eq. 1) of
     the diagnostics body; j33_eq (N,) its polar inertia about it (eq. 2), NaN where the
@@ -53,16 +54,19 @@ def roll_frequency_response(mech, u, frequency_hz, force_index=0):
 
 
 def summary_figures(traj, s, window=None):
-    """Scalar figures of a run: roll amplitude and RMS, mean J33_eq, energy balance.
+    """
+    Scalar figures of a run: roll amplitude and RMS, mean J33_eq, energy balance.
 
     Parameters
     ----------
     traj : Trajectory
+        The run.
     s : dict
         :func:`series` of ``traj``.
     window : (float, float), optional
         Time window of the roll figures; the last third of the run by default (steady
         state of a harmonic excitation).
+
     """
     mech = traj.mech
     t = traj.t

@@ -8,7 +8,8 @@ import numpy as np
 
 
 class SineForce:
-    """F(t) = amplitude * sin(2 pi f t + phase) on one of the mechanism's forces.
+    """
+    F(t) = amplitude * sin(2 pi f t + phase) on one of the mechanism's forces.
 
     Parameters
     ----------
@@ -22,6 +23,7 @@ class SineForce:
         Hz.
     phase : float
         rad.
+
     """
 
     def __init__(self, n_forces, index, amplitude, frequency, phase=0.0):
@@ -44,6 +46,16 @@ class SineForce:
         out[self.index] = self.amplitude * self._w * math.cos(self._w * t + self.phase)
         return out
 
+    def sample(self, times):
+        """Return forces and their rates at many times at once: two arrays (N, n_forces)."""
+        times = np.asarray(times, float)
+        forces = np.zeros((times.size, self.n))
+        rates = np.zeros((times.size, self.n))
+        arg = self._w * times + self.phase
+        forces[:, self.index] = self.amplitude * np.sin(arg)
+        rates[:, self.index] = self.amplitude * self._w * np.cos(arg)
+        return forces, rates
+
 
 class ConstantForce:
     """Constant force magnitudes (zero by default)."""
@@ -58,3 +70,8 @@ class ConstantForce:
     def rate(self, t):
         """Zero."""
         return np.zeros_like(self.values)
+
+    def sample(self, times):
+        """Return forces and rates (zero) at many times: two arrays (N, n_forces)."""
+        n = np.size(times)
+        return np.tile(self.values, (n, 1)), np.zeros((n, self.values.size))

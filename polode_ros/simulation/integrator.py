@@ -1,6 +1,7 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""A linearly implicit integrator that stays stable from 0 to 1e8 N s/m of damping.
+"""
+A linearly implicit integrator that stays stable from 0 to 1e8 N s/m of damping.
 
 ROS2, the two-stage Rosenbrock-W method of Verwer, Spee, Blom and Hundsdorfer (SIAM J. Sci.
 Comput. 20, 1999), with gamma = 1 + 1/sqrt(2).  It is L-stable and second order for *any*
@@ -33,7 +34,8 @@ STIFF = 10.0    # gamma h u G M^-1 G^T above which the position coupling enters 
 
 
 class Ros2Integrator:
-    """Fixed-step ROS2 for ``xdot = Phi(x) + Theta(x) u + y(x, t)``.
+    """
+    Fixed-step ROS2 for ``xdot = Phi(x) + Theta(x) u + y(x, t)``.
 
     Parameters
     ----------
@@ -45,6 +47,7 @@ class Ros2Integrator:
     force_rate : callable, optional
         ``force_rate(t) -> ndarray (nf,)``, their time derivative (for the non-autonomous
         term of the method); a central difference of ``force`` by default.
+
     """
 
     def __init__(self, dynamics, step, force, force_rate=None):
@@ -62,7 +65,8 @@ class Ros2Integrator:
         return (np.asarray(self.force(t + d)) - np.asarray(self.force(t - d))) / (2 * d)
 
     def step(self, x, t, u):
-        """Advance one step from ``(t, x)`` with damping ``u`` held constant.
+        """
+        Advance one step from ``(t, x)`` with damping ``u`` held constant.
 
         Returns
         -------
@@ -73,13 +77,22 @@ class Ros2Integrator:
         ------
         ConstraintError
             If the rigid links cannot be closed during the step.
+
+        """
+        return self.advance(np.asarray(x, float), np.asarray(u, float),
+                            np.asarray(self.force(t), float),
+                            np.asarray(self.force(t + self.h), float),
+                            np.asarray(self.force_rate(t), float), t)
+
+    def advance(self, x, u, f0, f1, rate0, t=float('nan')):
+        """
+        :meth:`step` with the forces at t and t + h and the rate at t given (float arrays).
+
+        ``t`` only names the time in an error message.
         """
         dyn = self.dyn
-        x_new, qd, ok = kernel.ros2_step(
-            np.asarray(x, float), np.asarray(u, float), np.asarray(self.force(t), float),
-            np.asarray(self.force(t + self.h), float),
-            np.asarray(self.force_rate(t), float), self.h, GAMMA, dyn.qd_last, dyn.tol,
-            self.stiff, *dyn.arrays)
+        x_new, qd, ok = kernel.ros2_step(x, u, f0, f1, rate0, self.h, GAMMA, dyn.qd_last,
+                                         dyn.tol, self.stiff, *dyn.arrays)
         if not ok:
             raise ConstraintError(f'the rigid links cannot be closed at t = {t:.6g} s '
                                   '(singular or unreachable configuration)')
@@ -87,7 +100,7 @@ class Ros2Integrator:
         return x_new
 
     def step_reference(self, x, t, u):
-        """The same step through the numpy reference :func:`evaluate` (tests, clarity)."""
+        """Take the same step through the numpy reference :func:`evaluate` (tests)."""
         from polode_ros.mechanics.dynamics import COMPLEX_STEP, evaluate
         h, g, ni = self.h, GAMMA, self._ni
         mech = self.dyn.mech

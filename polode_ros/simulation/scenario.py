@@ -1,6 +1,7 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Scenario files: which model, how long, what damping and which excitation.
+"""
+Scenario files: which model, how long, what damping and which excitation.
 
 Example (``config/scenario_free.yaml``)::
 
@@ -23,12 +24,11 @@ import math
 import os
 
 import numpy as np
-import yaml
-
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics.diagnostics import roll_frequency
 from polode_ros.models import load_model, resolve_config
 from polode_ros.simulation.excitation import SineForce
+import yaml
 
 
 @dataclass
@@ -47,14 +47,15 @@ class Scenario:
     raw: dict = field(default_factory=dict)
 
 
-def _num(d, key, source, default=None, positive=True):
+def _num(d, key, source, default=None, positive=True, where=''):
     value = d.get(key, default)
     if value is None:
-        raise ConfigError(source, key, 'missing')
+        raise ConfigError(source, where + key, 'missing')
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ConfigError(source, key, f'expected a finite number, got {value!r}')
+        hint = ' (YAML 1.1 writes 1e8 as 1.0e+8)' if isinstance(value, str) else ''
+        raise ConfigError(source, where + key, f'expected a finite number, got {value!r}{hint}')
     if positive and value <= 0:
-        raise ConfigError(source, key, f'must be positive, got {value!r}')
+        raise ConfigError(source, where + key, f'must be positive, got {value!r}')
     return float(value)
 
 
@@ -69,8 +70,9 @@ def damping_vector(mech, spec, source, key='damping'):
         if name not in mech.dampers:
             raise ConfigError(source, f'{key}.{name}', f'unknown damper; the model has '
                               f'{mech.dampers}')
-        u[mech.dampers.index(name)] = _num(spec, name, source, positive=False)
-        if u[mech.dampers.index(name)] < 0:
+        value = _num(spec, name, source, positive=False, where=key + '.')
+        u[mech.dampers.index(name)] = value
+        if value < 0:
             raise ConfigError(source, f'{key}.{name}', 'damping must not be negative')
     return u
 
@@ -97,7 +99,7 @@ def parse_scenario(data, source='<scenario>'):
     kind = exc.get('kind', 'sine')
     if kind != 'sine':
         raise ConfigError(source, 'excitation.kind', f'only sine is supported, got {kind!r}')
-    amplitude = _num(exc, 'amplitude', source, 0.0, positive=False)
+    amplitude = _num(exc, 'amplitude', source, 0.0, positive=False, where='excitation.')
     freq = exc.get('frequency', 'roll')
     if freq == 'roll':
         try:
@@ -105,9 +107,10 @@ def parse_scenario(data, source='<scenario>'):
         except ValueError as err:
             raise ConfigError(source, 'excitation.frequency', str(err)) from None
     else:
-        freq = _num(exc, 'frequency', source)
+        freq = _num(exc, 'frequency', source, where='excitation.')
     force = SineForce(len(mech.forces), mech.forces.index(fname), amplitude, freq,
-                      _num(exc, 'phase', source, 0.0, positive=False))
+                      _num(exc, 'phase', source, 0.0, positive=False,
+                           where='excitation.'))
     name = data.get('name', os.path.splitext(os.path.basename(source))[0])
     return Scenario(str(name), str(source), mech, duration, step, every, u, force, freq, data)
 

@@ -7,12 +7,16 @@ import math
 
 import numpy as np
 
+from polode_ros.errors import ConstraintError
+from polode_ros.mechanics import kernel
 from polode_ros.mechanics.dynamics import Dynamics
-from polode_ros.simulation.integrator import Ros2Integrator
+from polode_ros.simulation.integrator import GAMMA, Ros2Integrator
 
 
 class ConstantDamping:
     """A damping policy that always returns the same coefficients (a passive suspension)."""
+
+    constant = True
 
     def __init__(self, u):
         self.u = np.array(u, float)
@@ -24,7 +28,8 @@ class ConstantDamping:
 
 @dataclass
 class Trajectory:
-    """Samples of one run: every array has one row per sample time.
+    """
+    Samples of one run: every array has one row per sample time.
 
     ``u`` and ``force`` in row k are those applied from ``t[k]`` on; ``qd_guess`` seeds the
     dependent-coordinate solve when the full coordinates are rebuilt.
@@ -40,18 +45,21 @@ class Trajectory:
 
 def simulate(mech, duration, step, force, policy, control_period=None, record_every=1,
              x0=None, progress=False):
-    """Integrate ``mech`` for ``duration`` seconds.
+    """
+    Integrate ``mech`` for ``duration`` seconds.
 
     Parameters
     ----------
     mech : Mechanism
+        The compiled mechanism.
     duration, step : float
         s; ``duration`` is rounded to a whole number of steps.
     force : callable
-        ``force(t)`` -> external force magnitudes; an optional ``force.rate(t)`` is used.
+        ``force(t)`` -> external force magnitudes; ``force.sample(times)`` (forces and
+        rates at many times) is used when it exists, else ``force.rate`` or a difference.
     policy : callable
         ``policy(t, x)`` -> damping coefficients, called at each control instant and held
-        (zero-order hold) until the next.
+        (zero-order hold) until the next.  A policy with ``constant = True`` is called once.
     control_period : float, optional
         Defaults to ``step``; must be a whole multiple of it.
     record_every : int
@@ -64,42 +72,57 @@ def simulate(mech, duration, step, force, policy, control_period=None, record_ev
     Returns
     -------
     Trajectory
+
+    Raises
+    ------
+    ConstraintError
+        If the links cannot be closed (the mechanism left its range), naming the time.
+
     """
     n_steps = int(round(duration / step))
     sub = steps_per_period(step if control_period is None else control_period, step)
     dyn = Dynamics(mech)
     integ = Ros2Integrator(dyn, step, force, getattr(force, 'rate', None))
     x = dyn.initial_state() if x0 is None else np.array(x0, float)
-    n_rec = n_steps // record_every + 1
-    t_rec = np.empty(n_rec)
-    x_rec = np.empty((n_rec, mech.nx))
-    u_rec = np.empty((n_rec, len(mech.dampers)))
-    f_rec = np.empty((n_rec, len(mech.forces)))
-    qd_rec = np.empty((n_rec, mech.dep.size))
+    times = np.arange(n_steps + 1) * step
+    if hasattr(force, 'sample'):
+        forces, rates = force.sample(times)
+    else:
+        forces = np.array([force(t) for t in times], float).reshape(times.size, -1)
+        rates = np.array([integ.force_rate(t) for t in times], float).reshape(times.size, -1)
+    xs = np.empty((n_steps + 1, mech.nx))
+    qds = np.empty((n_steps + 1, mech.dep.size))
+    us = np.empty((n_steps + 1, len(mech.dampers)))
+    xs[0], qds[0] = x, dyn.qd_last
+    chunk = sub
+    if getattr(policy, 'constant', False):
+        chunk = max(sub, 1000)
     bar = None
     if progress:
         from tqdm import tqdm
         bar = tqdm(total=n_steps, delay=1.0, unit='step', leave=False, disable=None)
-    u = None
-    r = 0
-    for k in range(n_steps + 1):
-        t = k * step
-        if k % sub == 0:
-            u = np.array(policy(t, x), float)
-        if k % record_every == 0:
-            t_rec[r], x_rec[r], u_rec[r], f_rec[r] = t, x, u, force(t)
-            qd_rec[r] = dyn.qd_last
-            r += 1
-        if k == n_steps:
-            break
-        x = integ.step(x, t, u)
-        if not np.all(np.isfinite(x)):
-            raise FloatingPointError(f'the state became non-finite at t = {t + step:.6g} s')
-        if bar is not None and k % 100 == 0:
-            bar.update(min(100, n_steps - k))
+    k = 0
+    u = np.array(policy(0.0, x), float)
+    while k < n_steps:
+        if k % sub == 0 and not getattr(policy, 'constant', False):
+            u = np.array(policy(times[k], xs[k]), float)
+        m = min(chunk, n_steps - k)
+        part, qpart, failed = kernel.ros2_run(
+            xs[k], u, forces[k:k + m + 1], rates[k:k + m], step, GAMMA, qds[k], dyn.tol,
+            integ.stiff, *dyn.arrays)
+        if failed >= 0:
+            raise ConstraintError(
+                f'the rigid links cannot be closed at t = {times[k + failed + 1]:.6g} s: '
+                'the mechanism left its range (or the state became non-finite)')
+        xs[k + 1:k + m + 1], qds[k + 1:k + m + 1], us[k:k + m] = part[1:], qpart[1:], u
+        k += m
+        if bar is not None:
+            bar.update(m)
+    us[n_steps] = u
     if bar is not None:
         bar.close()
-    return Trajectory(mech, t_rec[:r], x_rec[:r], u_rec[:r], f_rec[:r], qd_rec[:r])
+    sel = slice(0, n_steps + 1, record_every)
+    return Trajectory(mech, times[sel], xs[sel], us[sel], forces[sel], qds[sel])
 
 
 def steps_per_period(period, step):

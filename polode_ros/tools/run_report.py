@@ -12,17 +12,19 @@ from polode_ros.mechanics.diagnostics import kinematic_instant_centre
 from polode_ros.simulation.analysis import series, summary_figures
 from polode_ros.tools import plots
 
+ENERGY_COLUMNS = ('kinetic', 'spring', 'gravity', 'p_ext', 'p_diss')
+
 
 def write_csv(path, traj, s):
-    """One row per sample: time, state, full coordinates, damping, force, diagnostics.
+    """
+    One row per sample: time, state, full coordinates, damping, force, diagnostics.
 
     The dynamic instant centre columns are empty where it is undefined (|omega| small).
     """
     mech = traj.mech
     head = (['t'] + mech.coordinates + [c + '_dot' for c in mech.coordinates]
             + mech.dampers + mech.forces
-            + ['ic_x', 'ic_y', 'ic_valid', 'J33_eq', 'kinetic', 'spring', 'gravity',
-               'p_ext', 'p_diss'])
+            + ['ic_x', 'ic_y', 'ic_valid', 'J33_eq'] + list(ENERGY_COLUMNS))
     with open(path, 'w', newline='', encoding='utf-8') as stream:
         w = csv.writer(stream)
         w.writerow(head)
@@ -33,8 +35,7 @@ def write_csv(path, traj, s):
                    + [f'{v:.12g}' for v in s['qdot'][k]] + [f'{v:.9g}' for v in traj.u[k]]
                    + [f'{v:.9g}' for v in traj.force[k]] + ic + [int(valid)]
                    + ([f"{s['j33_eq'][k]:.9g}"] if valid else [''])
-                   + [f'{s[n][k]:.12g}' for n in ('kinetic', 'spring', 'gravity', 'p_ext',
-                                                   'p_diss')])
+                   + [f'{s[n][k]:.12g}' for n in ENERGY_COLUMNS])
             w.writerow(row)
     return path
 

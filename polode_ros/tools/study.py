@@ -1,6 +1,7 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""``study``: offline analysis and simulation of the paper's mechanisms (no ROS needed).
+"""
+``study``: offline analysis and simulation of the paper's mechanisms (no ROS needed).
 
 Usage::
 
@@ -25,7 +26,8 @@ LOCKED_DAMPING = 1e8    # N s/m: a damper this stiff acts as a rigid link (paper
 
 
 def analyze(model, locked=()):
-    """Degrees of freedom, kinematic instant centre, J33 about it and the modes at rest.
+    """
+    Degrees of freedom, kinematic instant centre, J33 about it and the modes at rest.
 
     Parameters
     ----------
@@ -38,6 +40,7 @@ def analyze(model, locked=()):
     -------
     dict
         JSON-ready figures.
+
     """
     from polode_ros.mechanics import diagnostics as diag
     from polode_ros.models import load_model
@@ -94,12 +97,14 @@ def _print_analysis(res):
 
 
 def run(scenario, out=None, progress=True):
-    """Simulate a scenario; write CSV, PNG plots and summary.json to ``out``.
+    """
+    Simulate a scenario; write CSV, PNG plots and summary.json to ``out``.
 
     Returns
     -------
     dict
         The summary figures.
+
     """
     from polode_ros.tools.run_report import write_run
     from polode_ros.simulation.scenario import load_scenario

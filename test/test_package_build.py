@@ -1,0 +1,80 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""colcon builds the package as ament_python; what `ros2 run` relies on is in place."""
+
+import os
+import shutil
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+from conftest import ROOT
+import pytest
+
+EXECUTABLES = ['study']
+
+
+def test_package_xml_is_format_3_with_a_valid_maintainer():
+    from catkin_pkg.package import parse_package
+    pkg = parse_package(os.path.join(ROOT, 'package.xml'))
+    assert pkg.package_format == 3 and pkg.name == 'polode_ros'
+    assert pkg.get_build_type() == 'ament_python'
+    deps = {d.name for d in pkg.exec_depends}
+    assert {'rclpy', 'std_msgs', 'sensor_msgs', 'geometry_msgs', 'diagnostic_msgs',
+            'rosgraph_msgs'} <= deps
+    assert ET.parse(os.path.join(ROOT, 'package.xml')).getroot().get('format') == '3'
+
+
+@pytest.fixture(scope='module')
+def workspace(tmp_path_factory):
+    ws = tmp_path_factory.mktemp('ws')
+    src = ws / 'src' / 'polode_ros'
+    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(
+        '.venv', '.git', 'results', 'build', 'install', 'log', '__pycache__',
+        '.pytest_cache', '.hypothesis'))
+    colcon = os.path.join(os.path.dirname(sys.executable), 'colcon')
+    res = subprocess.run([colcon, 'build', '--base-paths', 'src'], cwd=ws,
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stdout + res.stderr
+    return ws
+
+
+def test_colcon_build_is_ament_python(workspace):
+    log = (workspace / 'log' / 'latest_build' / 'events.log').read_text()
+    assert 'ament_python' in log or (workspace / 'install' / 'polode_ros' / 'share'
+                                     / 'colcon-core' / 'packages' / 'polode_ros').exists()
+
+
+def test_ament_index_resolves_the_package(workspace):
+    prefix = workspace / 'install' / 'polode_ros'
+    marker = prefix / 'share' / 'ament_index' / 'resource_index' / 'packages' / 'polode_ros'
+    assert marker.is_file()
+    code = ('from ament_index_python.packages import get_package_prefix, '
+            'get_package_share_directory;'
+            'print(get_package_prefix("polode_ros")); '
+            'print(get_package_share_directory("polode_ros"))')
+    env = dict(os.environ, AMENT_PREFIX_PATH=str(prefix))
+    res = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True,
+                         text=True, timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.split() == [str(prefix), str(prefix / 'share' / 'polode_ros')]
+    assert (prefix / 'share' / 'polode_ros' / 'config' / 'half_car_dass.yaml').is_file()
+    assert (prefix / 'share' / 'polode_ros' / 'package.xml').is_file()
+
+
+@pytest.mark.parametrize('name', EXECUTABLES)
+def test_executables_are_where_ros2_run_looks(workspace, name):
+    exe = workspace / 'install' / 'polode_ros' / 'lib' / 'polode_ros' / name
+    assert exe.is_file() and os.access(exe, os.X_OK)
+
+
+def test_installed_study_runs_from_the_install_space(workspace, tmp_path):
+    prefix = workspace / 'install' / 'polode_ros'
+    site = next((prefix / 'lib').glob('python3*/site-packages'))
+    env = dict(os.environ, AMENT_PREFIX_PATH=str(prefix), PYTHONPATH=str(site))
+    env.pop('POLODE_ROS_CONFIG', None)
+    res = subprocess.run([sys.executable, str(prefix / 'lib' / 'polode_ros' / 'study'),
+                          'analyze', 'half_car_dass', '--json'], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert '"dof": 1' in res.stdout
