@@ -205,7 +205,7 @@ def evaluate_one(x, force, qd0, iterations, tol,
                         err = np.inf
                     elif e > err:
                         err = e
-                if err < tol:
+                if err < tol or (it == limit - 1 and err < 1e3 * tol):
                     ok = True
                     break
             jd = np.empty((nc, nc), dtype=dt)
@@ -494,3 +494,28 @@ def ros2_run(x, u, forces, rates, h, gamma, qd, tol, stiff, n, ind, dep, mass, b
         xs[k + 1] = xn
         qds[k + 1] = qn
     return xs, qds, -1
+
+
+@nb.njit(**_JIT)
+def linearize_one(x, u, force, qd, tol, h, n, ind, dep, mass, base, r, tx, ty, th,
+                  la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
+    """
+    Evaluate (A.1) at x and linearize it at (x, u): what one controller step needs.
+
+    Returns
+    -------
+    phi (nx,), theta (nx, nd) = B (A.10), ypf (nx, nf), grad_r (nd, ni), q (n,), qdot (n,),
+    a (nx, nx) = A (A.9) by complex step, ok (bool: the links closed).
+
+    """
+    phi, theta, ypf, _, grad_r, q, qdot, ok = evaluate_one(
+        x, force, qd, 0, tol, n, ind, dep, mass, base, r, tx, ty, th,
+        la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
+    qd1 = np.empty(dep.size)
+    for i in range(dep.size):
+        qd1[i] = q[dep[i]]
+    if not ok:
+        return phi, theta, ypf, grad_r, q, qdot, np.zeros((x.size, x.size)), False
+    a = jacobian_one(x, u, force, qd1, h, n, ind, dep, mass, base, r, tx, ty, th,
+                     la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
+    return phi, theta, ypf, grad_r, q, qdot, a, True

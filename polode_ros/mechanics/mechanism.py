@@ -25,6 +25,7 @@ from polode_ros.errors import ConfigError, ConstraintError
 from polode_ros.mechanics.spec import GROUND, load_mechanism_spec
 
 NEWTON_TOL = 1e-12      # constraint residual in metres
+NEWTON_ACCEPT = 1e-9    # accepted after the iteration limit (near a toggle Newton slows)
 NEWTON_MAX_ITER = 25
 
 
@@ -226,12 +227,13 @@ class Mechanism:
         if not self.dep.size:
             return self.assemble(qi, qd)
         limit = NEWTON_MAX_ITER if iterations is None else iterations
+        err = np.inf
         for it in range(limit):
             q = self.assemble(qi, qd)
             gamma = self.constraint_values(q)
             if iterations is None:
                 err = np.max(np.abs(gamma.real) / (2.0 * self.link_len))
-                if err < NEWTON_TOL:
+                if err < NEWTON_TOL or (it == limit - 1 and err < NEWTON_ACCEPT):
                     return q
                 if not np.isfinite(err):
                     break

@@ -4,14 +4,30 @@
 
 import numpy as np
 
+from polode_ros.errors import ConstraintError
 from polode_ros.mechanics import diagnostics as diag
-from polode_ros.mechanics.dynamics import evaluate, mechanical_energy, powers
+from polode_ros.mechanics.dynamics import Dynamics, evaluate, mechanical_energy, powers
 
 
 def full_state(traj):
-    """Full coordinates and velocities (N, n) of every sample, rebuilt in one batch."""
-    ev = evaluate(traj.mech, traj.x, traj.force, traj.qd_guess)
-    return ev.q, ev.qdot
+    """
+    Full coordinates and velocities (N, n) of every sample, rebuilt in one batch.
+
+    Where the batch cannot close the links (a run that ended at a toggle), the samples are
+    rebuilt one by one by the compiled kernel that produced them.
+    """
+    try:
+        ev = evaluate(traj.mech, traj.x, traj.force, traj.qd_guess)
+        return ev.q, ev.qdot
+    except ConstraintError:
+        dyn = Dynamics(traj.mech)
+        q = np.empty((traj.t.size, traj.mech.n))
+        qdot = np.empty_like(q)
+        for k in range(traj.t.size):
+            dyn.qd_last = traj.qd_guess[k]
+            ev = dyn.evaluate(traj.x[k], traj.force[k])
+            q[k], qdot[k] = ev.q[0], ev.qdot[0]
+        return q, qdot
 
 
 def series(traj, omega_min=diag.OMEGA_MIN):

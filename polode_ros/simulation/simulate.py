@@ -41,10 +41,11 @@ class Trajectory:
     u: np.ndarray
     force: np.ndarray
     qd_guess: np.ndarray
+    failure: str = None
 
 
 def simulate(mech, duration, step, force, policy, control_period=None, record_every=1,
-             x0=None, progress=False):
+             x0=None, progress=False, stop_on_failure=False):
     """
     Integrate ``mech`` for ``duration`` seconds.
 
@@ -68,6 +69,8 @@ def simulate(mech, duration, step, force, policy, control_period=None, record_ev
         Initial state; the given geometry at rest by default.
     progress : bool
         Show a progress bar (after one second, on a terminal).
+    stop_on_failure : bool
+        Return the trajectory up to the failure (with ``failure`` set) instead of raising.
 
     Returns
     -------
@@ -111,9 +114,17 @@ def simulate(mech, duration, step, force, policy, control_period=None, record_ev
             xs[k], u, forces[k:k + m + 1], rates[k:k + m], step, GAMMA, qds[k], dyn.tol,
             integ.stiff, *dyn.arrays)
         if failed >= 0:
-            raise ConstraintError(
-                f'the rigid links cannot be closed at t = {times[k + failed + 1]:.6g} s: '
-                'the mechanism left its range (or the state became non-finite)')
+            message = (f'the rigid links cannot be closed at t = {times[k + failed + 1]:.6g} s:'
+                       ' the mechanism left its range (or the state became non-finite)')
+            if not stop_on_failure:
+                raise ConstraintError(message)
+            # keep the states whose own evaluation closed the links: up to the step before
+            xs[k + 1:k + failed + 1], qds[k + 1:k + failed + 1] = part[1:], qpart[1:]
+            us[k:k + failed + 1] = u
+            end = max(k + failed - 1, 0)
+            sel = slice(0, end + 1, record_every)
+            return Trajectory(mech, times[sel], xs[sel], us[sel], forces[sel], qds[sel],
+                              message)
         xs[k + 1:k + m + 1], qds[k + 1:k + m + 1], us[k:k + m] = part[1:], qpart[1:], u
         k += m
         if bar is not None:

@@ -7,6 +7,7 @@ Usage::
 
     study analyze MODEL.yaml [--lock DAMPER ...] [--json]
     study run SCENARIO.yaml [--out DIR]
+    study paper [--out DIR]
 
 MODEL and SCENARIO are paths or names of files in the package's config folder
 (``half_car_dass``, ``scenario_free``, ...).  Errors are reported as one line, exit code 2.
@@ -130,6 +131,9 @@ def main(argv=None):
     pr = sub.add_parser('run', help='simulate a scenario and write its report')
     pr.add_argument('scenario')
     pr.add_argument('--out', default=None, help='output folder (results/<name>)')
+    pp = sub.add_parser('paper', help="the paper's §4.2 comparison and the baselines")
+    pp.add_argument('--out', default=os.path.join('results', 'paper'))
+    pp.add_argument('--study', default='study_paper', help='study file (config name)')
     args = parser.parse_args(argv)
     try:
         if args.command == 'analyze':
@@ -141,6 +145,11 @@ def main(argv=None):
         elif args.command == 'run':
             summary = run(args.scenario, args.out)
             print(json.dumps(summary, indent=2))
+        elif args.command == 'paper':
+            from polode_ros.tools.paper_study import run_study
+            run_study(args.out, args.study)
+            with open(os.path.join(args.out, 'table.md'), encoding='utf-8') as stream:
+                print(stream.read())
     except (PolodeError, FloatingPointError, ValueError) as err:
         print(f'study: error: {err}', file=sys.stderr)
         return 2

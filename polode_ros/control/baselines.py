@@ -1,0 +1,167 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Baselines a user would pick instead of the paper's controller, with the same interface.
+
+- :class:`Passive` -- constant damping (c0, or u_max on every damper).
+- :class:`Skyhook` -- roll skyhook: each damper produces, where it can, the force of a
+  damper c_sky between the body and an inertial "sky" acting against the roll rate; on-off
+  (u_max where it helps, u_min elsewhere) or continuous (the matching coefficient, clipped).
+- :class:`ClippedLQR` -- the classic semi-active benchmark: one constant-gain active LQR
+  designed on the linearization at rest with damper *forces* as inputs, its force demand
+  realized by the damper where the force is dissipative and clipped to the bounds.
+"""
+
+import numpy as np
+
+from polode_ros.control.base import Controller, FallbackRequest
+from polode_ros.control.riccati import care
+from polode_ros.control.slqr import weight_matrix
+from polode_ros.errors import ConfigError
+from polode_ros.mechanics.diagnostics import linearize
+from polode_ros.mechanics.dynamics import Dynamics
+
+
+class Passive(Controller):
+    """Constant damping ``u`` (clipped to the bounds)."""
+
+    name = 'passive'
+
+    def __init__(self, mech, u, **kwargs):
+        super().__init__(mech, **kwargs)
+        self.u = np.array(u, float).reshape(len(mech.dampers))
+
+    def decide(self, t, x, force):
+        """Return the constant damping."""
+        return self.u.copy(), {}
+
+
+class _StrokeModel(Controller):
+    """Shared: stroke velocities and their roll lever arms from the model at x."""
+
+    def __init__(self, mech, **kwargs):
+        super().__init__(mech, **kwargs)
+        if 'phi' not in mech.independent:
+            raise ConfigError('controller', 'model', 'needs an independent roll angle phi')
+        self.k_phi = mech.independent.index('phi')
+        self.dyn = Dynamics(mech)
+
+    def strokes(self, x, force):
+        """Stroke velocities ldot (nd,) and reduced gradients G_r (nd, ni) at x."""
+        ev = self.dyn.evaluate(x, force)
+        return ev.ldot[0], ev.damper_grad_r[0]
+
+
+class Skyhook(_StrokeModel):
+    """
+    Roll skyhook, on-off or continuous.
+
+    The desired generalized roll moment is -c_sky * phi_dot.  Damper j exerts the axial
+    force f_j = -u_j ldot_j, whose roll moment is f_j dl_j/dphi; it can help when
+    ldot_j * phi_dot * dl_j/dphi > 0 (the desired force is dissipative).
+
+    Parameters
+    ----------
+    mech : Mechanism
+        The model.
+    c_sky : float
+        Skyhook roll damping, N m s/rad, shared evenly by the controllable dampers.
+    mode : {'on_off', 'continuous'}
+        Switching law.
+    **kwargs
+        See :class:`Controller`.
+
+    """
+
+    name = 'skyhook'
+
+    def __init__(self, mech, c_sky=2.0e4, mode='on_off', **kwargs):
+        super().__init__(mech, **kwargs)
+        if mode not in ('on_off', 'continuous'):
+            raise ConfigError('controller', 'mode', 'expected on_off or continuous')
+        self.mode = mode
+        self.c_sky = float(c_sky)
+        self.name = f'skyhook_{mode}'
+        self.ctrl = np.flatnonzero(self.u_max > self.u_min)
+
+    def decide(self, t, x, force):
+        """Switch each controllable damper by the skyhook condition."""
+        ldot, grad = self.strokes(x, force)
+        rate = x[self.mech.ni + self.k_phi]
+        lever = grad[:, self.k_phi]
+        u = self.u_min.copy()
+        helps = ldot * rate * lever > 0.0
+        if self.mode == 'on_off':
+            u[helps] = self.u_max[helps]
+        else:
+            n = max(self.ctrl.size, 1)
+            # f_j* with f_j* lever_j summing to -c_sky rate: f_j* = -c_sky rate / (n lever_j)
+            with np.errstate(divide='ignore', invalid='ignore'):
+                want = self.c_sky * rate / (n * lever * ldot)
+            u[helps] = want[helps]
+        u[self.u_max <= self.u_min] = self.u_min[self.u_max <= self.u_min]
+        return np.nan_to_num(u, nan=0.0, posinf=1e300), {}
+
+
+class ClippedLQR(_StrokeModel):
+    """
+    Clipped-optimal control: a constant active LQR, realized by the dampers.
+
+    The LQR is designed once on the linearization at rest without damping (the damper's
+    whole force is the LQR's input) with the axial damper forces as inputs
+    (B_f = [0; M_r^-1 G_r^T] per newton), weights ``q_weights`` and ``r_force`` (on the
+    force scaled by a reference force).  At run time the force demand f* = -K (x - x_0) is
+    produced where it is dissipative (f*_j ldot_j < 0): u_j = -f*_j / ldot_j, clipped;
+    elsewhere u_min.
+
+    Parameters
+    ----------
+    mech : Mechanism
+        The model.
+    q_weights : dict
+        State weights by name (as for the successive LQR).
+    r_force : float
+        Weight on (force / force_scale)^2.
+    force_scale : float
+        Reference force, N (u_max times a stroke speed of 0.1 m/s by default).
+    **kwargs
+        See :class:`Controller`.
+
+    """
+
+    name = 'clipped_lqr'
+
+    def __init__(self, mech, q_weights, r_force=1.0, force_scale=None, **kwargs):
+        super().__init__(mech, **kwargs)
+        self.ctrl = np.flatnonzero(self.u_max > self.u_min)
+        x0 = self.dyn.initial_state()
+        a_mat, _, _ = linearize(mech, x0, np.zeros(len(mech.dampers)))
+        ev = self.dyn.evaluate(x0, np.zeros(len(mech.forces)))
+        grad = ev.damper_grad_r[0][self.ctrl]
+        minv = np.linalg.inv(ev.mass_r[0])
+        b_f = np.vstack([np.zeros((mech.ni, self.ctrl.size)), minv @ grad.T])
+        if force_scale:
+            scale = float(force_scale)
+        else:
+            scale = float(np.max(self.u_max[self.ctrl])) * 0.1
+        self.scale = scale
+        q = weight_matrix(mech, q_weights)
+        s = care(a_mat, b_f * scale, q, np.eye(self.ctrl.size) * float(r_force))
+        self.gain = (b_f * scale).T @ s / float(r_force) * scale
+        self.x0 = x0
+
+    def decide(self, t, x, force):
+        """Realize the constant-gain force demand where it is dissipative."""
+        ldot, _ = self.strokes(x, force)
+        want = -self.gain @ (x - self.x0)
+        u = self.u_min.copy()
+        ld = ldot[self.ctrl]
+        if not np.all(np.isfinite(ld)):
+            raise FallbackRequest('non-finite stroke velocity')
+        dissipative = want * ld < 0.0
+        with np.errstate(divide='ignore', invalid='ignore'):
+            coeff = -want / ld
+        u_c = self.u_min[self.ctrl].copy()
+        u_c[dissipative] = coeff[dissipative]
+        u[self.ctrl] = u_c
+        return np.nan_to_num(u, nan=0.0, posinf=1e300), {}

@@ -1,0 +1,96 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Build a controller from a plain description (a YAML mapping or ROS parameters).
+
+``{type: lqr | passive | skyhook | clipped_lqr, ...}`` plus shared keys::
+
+    bounds:      {damper: [u_min, u_max]}   the model's bounds by default; u_min == u_max
+                                            holds a damper (MDSS_2D's locked LTDs)
+    fallback:    nominal | {damper: value}  safe damping when no decision can be made
+    pre_damping: nominal | {damper: value}  damping outside the control window
+    window:      [t_on, t_off]              s
+
+``lqr``: ``q_weights`` {state: weight}, ``r_weight``, ``riccati`` (care | care_warm |
+finite), ``horizon``, ``reference_hold`` [coordinates], ``stroke_velocity_min``.
+``passive``: ``u`` (nominal | max | min | {damper: value}).  ``skyhook``: ``mode``
+(on_off | continuous), ``c_sky``.  ``clipped_lqr``: ``q_weights``, ``r_force``,
+``force_scale``.
+"""
+
+import numpy as np
+
+from polode_ros.control.baselines import ClippedLQR, Passive, Skyhook
+from polode_ros.control.slqr import HoldReference, SuccessiveLQR
+from polode_ros.errors import ConfigError
+
+TYPES = ('lqr', 'passive', 'skyhook', 'clipped_lqr')
+
+
+def damping_values(mech, spec, source, key, base=None):
+    """Damping vector from nominal / max / min or a mapping over ``base`` (nominal)."""
+    u = (mech.u_nominal if base is None else np.asarray(base, float)).copy()
+    if spec is None or spec == 'nominal':
+        return mech.u_nominal.copy() if base is None else u
+    if spec == 'max':
+        return mech.u_max.copy()
+    if spec == 'min':
+        return mech.u_min.copy()
+    if not isinstance(spec, dict):
+        raise ConfigError(source, key, f'expected nominal, max, min or a mapping, got {spec!r}')
+    for name, value in spec.items():
+        if name not in mech.dampers:
+            raise ConfigError(source, f'{key}.{name}', f'unknown damper; the model has '
+                              f'{mech.dampers}')
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(
+                value) or value < 0:
+            raise ConfigError(source, f'{key}.{name}', f'expected a damping >= 0, got {value!r}')
+        u[mech.dampers.index(name)] = float(value)
+    return u
+
+
+def build_controller(mech, spec, source='controller'):
+    """Return the controller that ``spec`` describes for mechanism ``mech``."""
+    if not isinstance(spec, dict):
+        raise ConfigError(source, 'controller', 'expected a mapping')
+    kind = spec.get('type')
+    if kind not in TYPES:
+        raise ConfigError(source, 'controller.type', f'expected one of {TYPES}, got {kind!r}')
+    lo, hi = mech.u_min.copy(), mech.u_max.copy()
+    for name, pair in (spec.get('bounds') or {}).items():
+        if name not in mech.dampers:
+            raise ConfigError(source, f'controller.bounds.{name}', 'unknown damper')
+        if (not isinstance(pair, (list, tuple)) or len(pair) != 2
+                or not all(isinstance(v, (int, float)) and np.isfinite(v) for v in pair)):
+            raise ConfigError(source, f'controller.bounds.{name}', 'expected [u_min, u_max]')
+        if pair[0] < 0 or pair[0] > pair[1]:
+            raise ConfigError(source, f'controller.bounds.{name}',
+                              f'need 0 <= u_min <= u_max, got {list(pair)}')
+        k = mech.dampers.index(name)
+        lo[k], hi[k] = float(pair[0]), float(pair[1])
+    held = np.clip(mech.u_nominal, lo, hi)
+    fallback = damping_values(mech, spec.get('fallback'), source, 'controller.fallback', held)
+    pre = damping_values(mech, spec.get('pre_damping', spec.get('fallback')), source,
+                         'controller.pre_damping', fallback)
+    window = spec.get('window')
+    common = {'u_min': lo, 'u_max': hi, 'fallback': fallback, 'pre_damping': pre,
+              'window': window}
+    if kind == 'passive':
+        u = damping_values(mech, spec.get('u', 'nominal'), source, 'controller.u')
+        if spec.get('u') == 'max':
+            u = hi.copy()
+        return Passive(mech, np.clip(u, lo, hi), **common)
+    if kind == 'skyhook':
+        return Skyhook(mech, c_sky=float(spec.get('c_sky', 2.0e4)),
+                       mode=spec.get('mode', 'on_off'), **common)
+    if kind == 'clipped_lqr':
+        return ClippedLQR(mech, spec.get('q_weights', {}),
+                          r_force=float(spec.get('r_force', 1.0)),
+                          force_scale=spec.get('force_scale'), **common)
+    return SuccessiveLQR(mech, spec.get('q_weights', {}),
+                         r_weight=spec.get('r_weight', 1.0),
+                         reference=HoldReference(mech, spec.get('reference_hold', [])),
+                         riccati=spec.get('riccati', 'care_warm'),
+                         horizon=float(spec.get('horizon', 1.0)),
+                         stroke_velocity_min=float(spec.get('stroke_velocity_min', 1e-4)),
+                         **common)

@@ -1,0 +1,229 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Riccati and complementary equations of the successive-linearization LQR (A.14, A.15).
+
+With the signs of DESIGN §6 (H = L + lambda^T f, lambda = S x~ + p)::
+
+    -S' = A^T S + S A - S B R^-1 B^T S + Q,      S(T_h) = 0
+    -p' = (A - B R^-1 B^T S)^T p + S ybar,        p(T_h) = 0
+
+Three ways to get S and p at the current instant:
+
+- :func:`care` -- the steady state: scipy's ``solve_continuous_are`` (the reference);
+- :func:`care_warm` -- the same steady state by Newton-Kleinman iterations started from the
+  previous control instant's S, each a Lyapunov solve; a few tens of microseconds where a
+  scipy CARE solve of six states costs about 0.7 ms.  It falls back to :func:`care` when it
+  does not converge to the stabilizing (positive definite) solution;
+- :func:`finite_horizon` -- the receding horizon T_h with the paper's zero terminal
+  conditions (A.15), by the Hamiltonian matrix exponential over short segments.
+
+The steady costate is p = -(A - B K)^-T S ybar (:func:`steady_costate`).
+"""
+
+import math
+
+import numba as nb
+import numpy as np
+from polode_ros.mechanics.kernel import _solve
+import scipy.linalg
+
+
+class RiccatiError(ArithmeticError):
+    """The Riccati equation has no usable solution at this linearization."""
+
+
+def care(a, b, q, r):
+    """
+    Stabilizing solution S of the CARE by scipy (raises :class:`RiccatiError`).
+
+    Parameters
+    ----------
+    a : ndarray, shape (nx, nx)
+        State matrix.
+    b : ndarray, shape (nx, nu)
+        Input matrix.
+    q : ndarray, shape (nx, nx)
+        State weight.
+    r : ndarray, shape (nu, nu)
+        Input weight.
+
+    Returns
+    -------
+    ndarray, shape (nx, nx)
+
+    """
+    try:
+        s = scipy.linalg.solve_continuous_are(a, b, q, r)
+    except (np.linalg.LinAlgError, ValueError) as err:
+        raise RiccatiError(f'CARE: {err}') from None
+    if not np.all(np.isfinite(s)):
+        raise RiccatiError('CARE: non-finite solution')
+    return s
+
+
+@nb.njit(cache=True, nogil=True)
+def _lyapunov(ac, c):
+    """Solve ac^T X + X ac + c = 0 by its Kronecker form (n <= 8: a 64 x 64 solve)."""
+    n = ac.shape[0]
+    m = n * n
+    big = np.zeros((m, m))
+    for i in range(n):
+        for j in range(n):
+            row = i * n + j
+            for k in range(n):
+                big[row, k * n + j] += ac[k, i]
+                big[row, i * n + k] += ac[k, j]
+    rhs = np.empty((m, 1))
+    for i in range(n):
+        for j in range(n):
+            rhs[i * n + j, 0] = -c[i, j]
+    sol = _solve(big, rhs)
+    x = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            x[i, j] = sol[i * n + j, 0]
+    return 0.5 * (x + x.T)
+
+
+@nb.njit(cache=True, nogil=True)
+def _positive_definite(s):
+    """Cholesky test of a symmetric matrix."""
+    n = s.shape[0]
+    lo = np.zeros((n, n))
+    for j in range(n):
+        d = s[j, j]
+        for k in range(j):
+            d -= lo[j, k] * lo[j, k]
+        if not d > 0.0:
+            return False
+        lo[j, j] = math.sqrt(d)
+        for i in range(j + 1, n):
+            v = s[i, j]
+            for k in range(j):
+                v -= lo[i, k] * lo[j, k]
+            lo[i, j] = v / lo[j, j]
+    return True
+
+
+@nb.njit(cache=True, nogil=True)
+def newton_kleinman(a, b, q, r_inv, s0, tol, max_iter):
+    """
+    Newton-Kleinman iterations for the CARE from ``s0``; returns (S, converged, iters).
+
+    Each iteration: K = R^-1 B^T S, then the Lyapunov equation
+    (A - B K)^T S + S (A - B K) + Q + K^T R K = 0.  Converged means the relative change
+    fell below ``tol`` and S is positive definite (the stabilizing solution, for Q > 0).
+    """
+    s = s0.copy()
+    r = np.linalg.inv(r_inv)
+    for it in range(max_iter):
+        k = r_inv @ (b.T @ s)
+        ac = a - b @ k
+        s_new = _lyapunov(ac, q + k.T @ r @ k)
+        diff = 0.0
+        scale = 1e-300
+        for i in range(s.shape[0]):
+            for j in range(s.shape[1]):
+                diff = max(diff, abs(s_new[i, j] - s[i, j]))
+                scale = max(scale, abs(s_new[i, j]))
+        s = s_new
+        if not np.isfinite(diff):
+            return s, False, it + 1
+        if diff <= tol * scale:
+            return s, _positive_definite(s), it + 1
+    return s, False, max_iter
+
+
+def care_warm(a, b, q, r, s_prev, tol=1e-11, max_iter=15, b_prev=None):
+    """
+    Steady-state S by Newton-Kleinman from ``s_prev``, scipy's CARE where that fails.
+
+    Newton-Kleinman converges to the stabilizing solution when its start makes
+    A - B R^-1 B^T S stable.  The closed loop depends on B B^T S, so when B has shrunk since
+    the last instant (the strokes slowing down) the start is scaled by |B_prev|^2 / |B|^2,
+    which keeps the feedback of the last instant.
+
+    Parameters
+    ----------
+    a, b, q, r : ndarray
+        As for :func:`care`.
+    s_prev : ndarray or None
+        The previous solution; None goes straight to :func:`care`.
+    b_prev : ndarray, optional
+        The B of the previous solution.
+    tol : float
+        Relative change at which the iteration stops.
+    max_iter : int
+        Iteration limit before falling back.
+
+    Returns
+    -------
+    s : ndarray
+    used_scipy : bool
+
+    """
+    if s_prev is not None:
+        start = s_prev
+        if b_prev is not None:
+            shrink = np.sum(b_prev * b_prev) / max(np.sum(b * b), 1e-300)
+            if shrink > 1.0:
+                start = s_prev * shrink
+        s, ok, _ = newton_kleinman(a, b, q, np.linalg.inv(r), start, tol, max_iter)
+        if ok:
+            return s, False
+    return care(a, b, q, r), True
+
+
+def steady_costate(a, b, r_inv, s, ybar):
+    """Steady complementary term p = -(A - B R^-1 B^T S)^-T S ybar (A.14 with p' = 0)."""
+    ac = a - b @ (r_inv @ (b.T @ s))
+    try:
+        p = -np.linalg.solve(ac.T, s @ ybar)
+    except np.linalg.LinAlgError:
+        raise RiccatiError('closed loop singular: no steady costate') from None
+    return p
+
+
+def finite_horizon(a, b, q, r_inv, ybar, horizon, max_segment_norm=1.0, max_segments=2000):
+    """
+    S and p at the start of a horizon T_h with S(T_h) = 0, p(T_h) = 0 (A.14, A.15).
+
+    The affine term is carried by the augmented state z = (x~, 1): A_z = [[A, ybar], [0, 0]],
+    whose Riccati matrix [[S, p], [p^T, .]] solves one Riccati equation.  Backward in time it
+    is integrated exactly over segments of the Hamiltonian H = [[-A_z, G], [Q_z, A_z^T]]
+    (G = B R^-1 B^T), each short enough that expm(H dtau) stays well conditioned.
+
+    Returns
+    -------
+    s : ndarray (nx, nx)
+    p : ndarray (nx,)
+
+    """
+    nx = a.shape[0]
+    nz = nx + 1
+    az = np.zeros((nz, nz))
+    az[:nx, :nx] = a
+    az[:nx, nx] = ybar
+    gz = np.zeros((nz, nz))
+    gz[:nx, :nx] = b @ r_inv @ b.T
+    qz = np.zeros((nz, nz))
+    qz[:nx, :nx] = q
+    ham = np.block([[-az, gz], [qz, az.T]])
+    norm = np.linalg.norm(ham, 1)
+    if not np.isfinite(norm):
+        raise RiccatiError('finite-horizon Riccati: non-finite linearization')
+    segments = max(1, int(math.ceil(horizon * norm / max_segment_norm)))
+    if segments > max_segments:
+        raise RiccatiError(f'finite-horizon Riccati: |H| T_h = {horizon * norm:.3g} needs '
+                           f'more than {max_segments} segments (linearization too stiff)')
+    phi = scipy.linalg.expm(ham * (horizon / segments))
+    p11, p12 = phi[:nz, :nz], phi[:nz, nz:]
+    p21, p22 = phi[nz:, :nz], phi[nz:, nz:]
+    sz = np.zeros((nz, nz))
+    for _ in range(segments):
+        sz = np.linalg.solve((p11 + p12 @ sz).T, (p21 + p22 @ sz).T).T
+        sz = 0.5 * (sz + sz.T)
+    if not np.all(np.isfinite(sz)):
+        raise RiccatiError('finite-horizon Riccati: non-finite solution')
+    return sz[:nx, :nx], sz[:nx, nx]

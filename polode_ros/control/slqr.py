@@ -1,0 +1,182 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The paper's successive-linearization LQR (§2.4, Appendix), with DESIGN §6's signs.
+
+At every control instant t_i, with the measured state x and the last applied damping:
+
+1. A = d(Phi + Theta u + y)/dx at (x, u_last) (A.9), B = Theta(x) (A.10), for the
+   controlled dampers (those whose bounds leave room: u_min < u_max; the others are held).
+2. Reference x_r and u_r = -Theta(x_r)^+ [Phi(x_r) + y - xdot_r] (A.4).
+3. ybar = Phi(x) + A (x_r - x) + B u_r + y - xdot_r (A.16), x~ = x - x_r.
+4. S and p from the Riccati and complementary equations (A.14, A.15): steady state (CARE,
+   scipy or warm-started Newton-Kleinman) or a receding horizon T_h.
+5. u = u_r - R^-1 B^T (S x~ + p), clipped to [u_min, u_max] (the admissible set U).
+
+Damping is scaled by u_max inside (u = u_max * v), so the weights are O(1).  The paper
+writes u = +R^-1 B^T (S x~ + p) (A.17) and flips the sign of S ybar between (38) and (A.14);
+the Hamiltonian H = L + lambda^T f with lambda = S x~ + p gives the signs used here.
+"""
+
+import numpy as np
+
+from polode_ros.control.base import Controller, FallbackRequest
+from polode_ros.control.riccati import care, care_warm, finite_horizon, steady_costate
+from polode_ros.errors import ConfigError
+from polode_ros.mechanics import kernel
+from polode_ros.mechanics.dynamics import COMPLEX_STEP, Dynamics
+
+RICCATI_MODES = ('care', 'care_warm', 'finite')
+
+
+def state_names(mech):
+    """Names of the state entries: the independent coordinates, then their rates."""
+    return list(mech.independent) + [c + '_dot' for c in mech.independent]
+
+
+def weight_matrix(mech, weights, source='controller', key='q_weights'):
+    """Diagonal Q from ``{state name: weight}``; unnamed states weigh 0."""
+    names = state_names(mech)
+    q = np.zeros(len(names))
+    for name, value in (weights or {}).items():
+        if name not in names:
+            raise ConfigError(source, f'{key}.{name}', f'unknown state; the states are {names}')
+        if not np.isfinite(value) or value < 0:
+            raise ConfigError(source, f'{key}.{name}', f'must be finite and >= 0, got {value}')
+        q[names.index(name)] = float(value)
+    return np.diag(q)
+
+
+class HoldReference:
+    """
+    Regulation reference: named coordinates held at their measured values.
+
+    x_r has the held coordinates equal to the measurement, the other coordinates at the
+    model's given geometry (phi = 0 for the half car) and all rates zero, held constant over
+    the horizon (xdot_r = 0).  DASS: hold nothing, x_r = [0, 0] (eq. 84); MDSS: hold x_G,
+    y_G, x_r = [x_G, y_G, 0, 0, 0, 0] (eq. 88).
+    """
+
+    def __init__(self, mech, hold=()):
+        for name in hold:
+            if name not in mech.independent:
+                raise ConfigError('controller', 'reference.hold',
+                                  f'{name!r} is not an independent coordinate '
+                                  f'{mech.independent}')
+        self.base = np.concatenate([mech.q0[mech.ind], np.zeros(mech.ni)])
+        self.held = np.array([mech.independent.index(n) for n in hold], int)
+
+    def __call__(self, t, x):
+        """Return (x_r, xdot_r) for measured ``x`` at ``t``."""
+        x_r = self.base.copy()
+        x_r[self.held] = x[self.held]
+        return x_r, np.zeros_like(x_r)
+
+
+class SuccessiveLQR(Controller):
+    """
+    Successive-linearization LQR choosing damping coefficients (DESIGN §6).
+
+    Parameters
+    ----------
+    mech : Mechanism
+        The model of the plant.
+    q_weights : dict
+        Diagonal state weights by state name (``phi``, ``phi_dot``, ``x_G_dot``, ...).
+    r_weight : float or array_like
+        Weight on the scaled damping u / u_max, per controlled damper.
+    reference : callable, optional
+        ``reference(t, x) -> (x_r, xdot_r)``; :class:`HoldReference` with nothing held by
+        default.
+    riccati : {'care', 'care_warm', 'finite'}
+        Steady state by scipy, steady state by warm-started Newton-Kleinman, or the receding
+        horizon ``horizon`` with zero terminal conditions (A.15).
+    horizon : float
+        T_h for ``riccati='finite'``, s.
+    stroke_velocity_min : float
+        Below this largest stroke speed of the controlled dampers (m/s) the damping has no
+        authority (B ~ 0): the fallback damping is commanded.
+    **kwargs
+        Bounds, fallback, window and pre-control damping: see :class:`Controller`.
+
+    """
+
+    name = 'lqr'
+
+    def __init__(self, mech, q_weights, r_weight=1.0, reference=None, riccati='care_warm',
+                 horizon=1.0, stroke_velocity_min=1e-4, **kwargs):
+        super().__init__(mech, **kwargs)
+        if riccati not in RICCATI_MODES:
+            raise ConfigError('controller', 'riccati', f'expected one of {RICCATI_MODES}')
+        if not horizon > 0:
+            raise ConfigError('controller', 'horizon', 'must be positive')
+        self.q = weight_matrix(mech, q_weights)
+        self.ctrl = np.flatnonzero(self.u_max > self.u_min)
+        self.fixed = np.flatnonzero(self.u_max <= self.u_min)
+        if not self.ctrl.size:
+            raise ConfigError('controller', 'bounds', 'no damper is controllable '
+                              '(u_min == u_max for all)')
+        r = np.broadcast_to(np.asarray(r_weight, float), (self.ctrl.size,))
+        if not np.all(np.isfinite(r)) or np.any(r <= 0):
+            raise ConfigError('controller', 'r_weight', 'must be finite and positive')
+        self.r = np.diag(r)
+        self.r_inv = np.diag(1.0 / r)
+        self.scale = self.u_max[self.ctrl]
+        self.reference = reference or HoldReference(mech)
+        self.riccati = riccati
+        self.horizon = float(horizon)
+        self.stroke_velocity_min = float(stroke_velocity_min)
+        self.dyn = Dynamics(mech)
+        self.reset()
+
+    def reset(self):
+        """Forget the warm start and the last command (linearize at the fallback next)."""
+        self.u_last = self.pre_damping.copy()
+        self.s_prev = None
+        self.b_prev = None
+        self.dyn.qd_last = self.mech.q0[self.mech.dep].copy()
+
+    def decide(self, t, x, force):
+        """One successive-linearization step; see the module docstring."""
+        dyn = self.dyn
+        ctrl, fixed = self.ctrl, self.fixed
+        phi, theta, ypf, grad_r, q, _, a_mat, ok = kernel.linearize_one(
+            x, self.u_last, force, dyn.qd_last, dyn.tol, COMPLEX_STEP, *dyn.arrays)
+        if not ok:
+            raise FallbackRequest('the model links cannot be closed at the measured state')
+        dyn.qd_last = q[self.mech.dep]
+        ldot = grad_r[ctrl] @ x[self.mech.ni:]
+        if np.max(np.abs(ldot)) < self.stroke_velocity_min:
+            raise FallbackRequest('no authority: the controlled dampers barely move (B ~ 0)')
+        b_mat = theta[:, ctrl] * self.scale
+        y = ypf @ force
+        x_r, xdot_r = self.reference(t, x)
+        # u_r (A.4) from Theta at the reference; it vanishes where x_r is at rest.
+        if np.any(x_r[self.mech.ni:] != 0.0):
+            ev_r = dyn.evaluate(x_r, force)
+            theta_r = ev_r.theta[0]
+            drift_r = ev_r.phi[0] + theta_r[:, fixed] @ self.u_last[fixed] + ev_r.y[0]
+            v_r = -np.linalg.pinv(theta_r[:, ctrl] * self.scale, rcond=1e-10) @ (
+                drift_r - xdot_r)
+            dyn.qd_last = q[self.mech.dep]
+        else:
+            v_r = np.zeros(ctrl.size)
+        drift = phi + theta[:, fixed] @ self.u_last[fixed] + y
+        ybar = drift + a_mat @ (x_r - x) + b_mat @ v_r - xdot_r           # (A.16)
+        x_err = x - x_r
+        used_scipy = self.riccati == 'care'
+        if self.riccati == 'finite':
+            s, p = finite_horizon(a_mat, b_mat, self.q, self.r_inv, ybar, self.horizon)
+        else:
+            if self.riccati == 'care':
+                s = care(a_mat, b_mat, self.q, self.r)
+            else:
+                s, used_scipy = care_warm(a_mat, b_mat, self.q, self.r, self.s_prev,
+                                          b_prev=self.b_prev)
+            self.s_prev, self.b_prev = s, b_mat
+            p = steady_costate(a_mat, b_mat, self.r_inv, s, ybar)
+        v = v_r - self.r_inv @ (b_mat.T @ (s @ x_err + p))                 # (A.17)
+        u = self.u_last.copy()
+        u[ctrl] = v * self.scale
+        u[fixed] = self.u_min[fixed]
+        return u, {'scipy_care': used_scipy}
