@@ -31,12 +31,26 @@ def test_steady_state_gains_equal_python_control_lqr(seed):
     assert np.max(np.abs(s_warm - s_ref)) <= 1e-8 * np.max(np.abs(s_ref))
 
 
-def test_warm_start_falls_back_to_scipy_from_a_destabilizing_start():
+def test_destabilizing_warm_start_still_gives_the_stabilizing_solution():
+    """From a start that does not stabilize, the sign function (not scipy) recovers."""
     a, b, q, r = _plant(7)
     s_bad = -10.0 * np.eye(6)
     s, used_scipy = riccati.care_warm(a, b, q, r, s_bad)
-    assert used_scipy
+    assert not used_scipy
     assert np.allclose(s, control.lqr(a, b, q, r)[1], rtol=1e-8, atol=1e-10)
+    _, path = riccati.warm_solve(a, b, q, np.linalg.inv(r), s_bad, 1.0, 1e-11, 15)
+    assert path == 1
+    closed = a - b @ np.linalg.solve(r, b.T @ s)
+    assert np.max(np.linalg.eigvals(closed).real) < 0
+
+
+@pytest.mark.parametrize('seed', range(10))
+def test_sign_function_equals_scipy(seed):
+    a, b, q, r = _plant(20 + seed)
+    s, ok = riccati.sign_function_care(a, b, q, np.linalg.inv(r), 1e-10, 60)
+    assert ok
+    s_ref = riccati.care(a, b, q, r)
+    assert np.max(np.abs(s - s_ref)) <= 1e-7 * np.max(np.abs(s_ref))
 
 
 def test_finite_horizon_converges_to_the_steady_state():

@@ -12,9 +12,11 @@ Three ways to get S and p at the current instant:
 
 - :func:`care` -- the steady state: scipy's ``solve_continuous_are`` (the reference);
 - :func:`care_warm` -- the same steady state by Newton-Kleinman iterations started from the
-  previous control instant's S, each a Lyapunov solve; a few tens of microseconds where a
-  scipy CARE solve of six states costs about 0.7 ms.  It falls back to :func:`care` when it
-  does not converge to the stabilizing (positive definite) solution;
+  previous control instant's S (or from the matrix sign function where that S no longer
+  stabilizes), each a Lyapunov solve; tens of microseconds where a scipy CARE solve of six
+  states costs about 0.7 ms.  It falls back to :func:`care` when neither converges to the
+  stabilizing (positive definite) solution.  These are hand-written (compiled) because
+  scipy's per-call overhead alone exceeds the controller's time budget;
 - :func:`finite_horizon` -- the receding horizon T_h with the paper's zero terminal
   conditions (A.15), by the Hamiltonian matrix exponential over short segments.
 
@@ -113,7 +115,9 @@ def newton_kleinman(a, b, q, r_inv, s0, tol, max_iter):
 
     Each iteration: K = R^-1 B^T S, then the Lyapunov equation
     (A - B K)^T S + S (A - B K) + Q + K^T R K = 0.  Converged means the relative change
-    fell below ``tol`` and S is positive definite (the stabilizing solution, for Q > 0).
+    fell below ``tol`` and S is positive definite (the stabilizing solution).  A first
+    iterate that is not positive definite shows that the start does not stabilize A: the
+    iteration stops there.
     """
     s = s0.copy()
     r = np.linalg.inv(r_inv)
@@ -130,9 +134,88 @@ def newton_kleinman(a, b, q, r_inv, s0, tol, max_iter):
         s = s_new
         if not np.isfinite(diff):
             return s, False, it + 1
+        if it == 0 and not _positive_definite(s):
+            return s, False, 1      # the start does not stabilize: NK would go astray
         if diff <= tol * scale:
             return s, _positive_definite(s), it + 1
     return s, False, max_iter
+
+
+@nb.njit(cache=True, nogil=True)
+def sign_function_care(a, b, q, r_inv, tol, max_iter):
+    """
+    Stabilizing CARE solution by the matrix sign function of the Hamiltonian.
+
+    sign(H) of H = [[A, -G], [-Q, -A^T]] (G = B R^-1 B^T) by the scaled Newton iteration
+    Z <- (c Z + (c Z)^-1) / 2, c = sqrt(|Z^-1| / |Z|) (Roberts 1971; Byers 1987); then S
+    solves [W12; W22 + I] S = -[W11 + I; W21] in the least-squares sense.  It needs no
+    stabilizing start, which is what Newton-Kleinman lacks when the last S no longer
+    stabilizes the new linearization.  Returns (S, converged).
+    """
+    n = a.shape[0]
+    m = 2 * n
+    g = b @ r_inv @ b.T
+    z = np.empty((m, m))
+    z[:n, :n] = a
+    z[:n, n:] = -g
+    z[n:, :n] = -q
+    z[n:, n:] = -a.T
+    eye = np.eye(m)
+    done = False
+    for _ in range(max_iter):
+        zi = _solve(z, eye)
+        nz = np.sqrt(np.sum(z * z))
+        ni = np.sqrt(np.sum(zi * zi))
+        if not (np.isfinite(nz) and np.isfinite(ni)) or nz == 0.0:
+            return np.zeros((n, n)), False
+        c = np.sqrt(ni / nz)
+        z_new = 0.5 * (c * z + zi / c)
+        change = np.sum(np.abs(z_new - z))
+        z = z_new
+        if change <= tol * np.sum(np.abs(z)):
+            done = True
+            break
+    if not done:
+        return np.zeros((n, n)), False
+    lhs = np.empty((m, n))
+    rhs = np.empty((m, n))
+    lhs[:n] = z[:n, n:]
+    lhs[n:] = z[n:, n:] + np.eye(n)
+    rhs[:n] = -(z[:n, :n] + np.eye(n))
+    rhs[n:] = -z[n:, :n]
+    sol = _solve(lhs.T @ lhs, lhs.T @ rhs)
+    return 0.5 * (sol + sol.T), True
+
+
+@nb.njit(cache=True, nogil=True)
+def warm_solve(a, b, q, r_inv, s_prev, shrink, tol, max_iter):
+    """
+    Run the compiled path of :func:`care_warm`; return (S, path).
+
+    Path 0: warm Newton-Kleinman; 1: sign function + Newton-Kleinman; 2: neither converged
+    (use scipy).
+
+    ``s_prev`` with a non-finite first entry means "no previous solution".
+    """
+    if np.isfinite(s_prev[0, 0]):
+        s, ok, _ = newton_kleinman(a, b, q, r_inv, s_prev * max(shrink, 1.0), tol, max_iter)
+        if ok:
+            return s, 0
+    start, ok = sign_function_care(a, b, q, r_inv, 1e-10, 60)
+    if ok:
+        s, ok, _ = newton_kleinman(a, b, q, r_inv, start, tol, max_iter)
+        if ok:
+            return s, 1
+    return start, 2
+
+
+@nb.njit(cache=True, nogil=True)
+def feedback(a, b, r_inv, s, ybar, x_err, v_r):
+    """Return (v, p): v = v_r - R^-1 B^T (S x~ + p), p the steady costate (A.14, A.17)."""
+    k = r_inv @ (b.T @ s)
+    ac = a - b @ k
+    p = _solve(ac.T.copy(), (-(s @ ybar)).reshape(ybar.size, 1)).reshape(ybar.size)
+    return v_r - r_inv @ (b.T @ (s @ x_err + p)), p
 
 
 def care_warm(a, b, q, r, s_prev, tol=1e-11, max_iter=15, b_prev=None):
@@ -140,7 +223,9 @@ def care_warm(a, b, q, r, s_prev, tol=1e-11, max_iter=15, b_prev=None):
     Steady-state S by Newton-Kleinman from ``s_prev``, scipy's CARE where that fails.
 
     Newton-Kleinman converges to the stabilizing solution when its start makes
-    A - B R^-1 B^T S stable.  The closed loop depends on B B^T S, so when B has shrunk since
+    A - B R^-1 B^T S stable.  Where the last S does not, the matrix sign function gives a
+    stabilizing start (:func:`sign_function_care`), polished by Newton-Kleinman; scipy is
+    the last resort.  The closed loop depends on B B^T S, so when B has shrunk since
     the last instant (the strokes slowing down) the start is scaled by |B_prev|^2 / |B|^2,
     which keeps the feedback of the last instant.
 
@@ -163,15 +248,13 @@ def care_warm(a, b, q, r, s_prev, tol=1e-11, max_iter=15, b_prev=None):
     used_scipy : bool
 
     """
-    if s_prev is not None:
-        start = s_prev
-        if b_prev is not None:
-            shrink = np.sum(b_prev * b_prev) / max(np.sum(b * b), 1e-300)
-            if shrink > 1.0:
-                start = s_prev * shrink
-        s, ok, _ = newton_kleinman(a, b, q, np.linalg.inv(r), start, tol, max_iter)
-        if ok:
-            return s, False
+    shrink = 1.0
+    if s_prev is not None and b_prev is not None:
+        shrink = np.sum(b_prev * b_prev) / max(np.sum(b * b), 1e-300)
+    prev = np.full_like(a, np.nan) if s_prev is None else np.asarray(s_prev, float)
+    s, path = warm_solve(a, b, q, np.linalg.inv(r), prev, shrink, tol, max_iter)
+    if path < 2:
+        return s, False
     return care(a, b, q, r), True
 
 

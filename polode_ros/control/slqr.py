@@ -18,15 +18,44 @@ writes u = +R^-1 B^T (S x~ + p) (A.17) and flips the sign of S ybar between (38)
 the Hamiltonian H = L + lambda^T f with lambda = S x~ + p gives the signs used here.
 """
 
+import numba as nb
 import numpy as np
 
 from polode_ros.control.base import Controller, FallbackRequest
-from polode_ros.control.riccati import care, care_warm, finite_horizon, steady_costate
+from polode_ros.control.riccati import care, feedback, finite_horizon, warm_solve
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics import kernel
 from polode_ros.mechanics.dynamics import COMPLEX_STEP, Dynamics
 
 RICCATI_MODES = ('care', 'care_warm', 'finite')
+
+
+@nb.njit(cache=True, nogil=True)
+def _linearized_problem(x, u_last, force, qd, tol, h, ctrl, fixed, scale, x_r, xdot_r, v_r,
+                        arrays):
+    """
+    Run steps 1-3 in compiled code: A, scaled B, ybar (A.16), x~ and the stroke speeds.
+
+    Returns (a, b, ybar, x_err, max_stroke_speed, q, ok).
+    """
+    phi, theta, ypf, grad_r, q, _, a, ok = kernel.linearize_one(
+        x, u_last, force, qd, tol, h, *arrays)
+    ni = arrays[1].size
+    nx = x.size
+    b = np.empty((nx, ctrl.size))
+    for j in range(ctrl.size):
+        for i in range(nx):
+            b[i, j] = theta[i, ctrl[j]] * scale[j]
+    speed = 0.0
+    for j in range(ctrl.size):
+        ld = 0.0
+        for i in range(ni):
+            ld += grad_r[ctrl[j], i] * x[ni + i]
+        speed = max(speed, abs(ld))
+    ybar = phi + ypf @ force - xdot_r + a @ (x_r - x) + b @ v_r
+    for j in range(fixed.size):
+        ybar += theta[:, fixed[j]] * u_last[fixed[j]]
+    return a, b, ybar, x - x_r, speed, q, ok
 
 
 def state_names(mech):
@@ -56,6 +85,8 @@ class HoldReference:
     the horizon (xdot_r = 0).  DASS: hold nothing, x_r = [0, 0] (eq. 84); MDSS: hold x_G,
     y_G, x_r = [x_G, y_G, 0, 0, 0, 0] (eq. 88).
     """
+
+    moving = False      # x_r has zero rates: Theta(x_r) = 0 and u_r = 0
 
     def __init__(self, mech, hold=()):
         for name in hold:
@@ -127,12 +158,13 @@ class SuccessiveLQR(Controller):
         self.horizon = float(horizon)
         self.stroke_velocity_min = float(stroke_velocity_min)
         self.dyn = Dynamics(mech)
+        self._zero_v = np.zeros(self.ctrl.size)
         self.reset()
 
     def reset(self):
         """Forget the warm start and the last command (linearize at the fallback next)."""
         self.u_last = self.pre_damping.copy()
-        self.s_prev = None
+        self.s_prev = np.full((self.mech.nx, self.mech.nx), np.nan)
         self.b_prev = None
         self.dyn.qd_last = self.mech.q0[self.mech.dep].copy()
 
@@ -140,43 +172,45 @@ class SuccessiveLQR(Controller):
         """One successive-linearization step; see the module docstring."""
         dyn = self.dyn
         ctrl, fixed = self.ctrl, self.fixed
-        phi, theta, ypf, grad_r, q, _, a_mat, ok = kernel.linearize_one(
-            x, self.u_last, force, dyn.qd_last, dyn.tol, COMPLEX_STEP, *dyn.arrays)
+        x_r, xdot_r = self.reference(t, x)
+        v_r = self._reference_control(x_r, xdot_r, force)
+        a_mat, b_mat, ybar, x_err, speed, q, ok = _linearized_problem(
+            x, self.u_last, force, dyn.qd_last, dyn.tol, COMPLEX_STEP, ctrl, fixed,
+            self.scale, x_r, xdot_r, v_r, dyn.arrays)
         if not ok:
             raise FallbackRequest('the model links cannot be closed at the measured state')
         dyn.qd_last = q[self.mech.dep]
-        ldot = grad_r[ctrl] @ x[self.mech.ni:]
-        if np.max(np.abs(ldot)) < self.stroke_velocity_min:
+        if speed < self.stroke_velocity_min:
             raise FallbackRequest('no authority: the controlled dampers barely move (B ~ 0)')
-        b_mat = theta[:, ctrl] * self.scale
-        y = ypf @ force
-        x_r, xdot_r = self.reference(t, x)
-        # u_r (A.4) from Theta at the reference; it vanishes where x_r is at rest.
-        if np.any(x_r[self.mech.ni:] != 0.0):
-            ev_r = dyn.evaluate(x_r, force)
-            theta_r = ev_r.theta[0]
-            drift_r = ev_r.phi[0] + theta_r[:, fixed] @ self.u_last[fixed] + ev_r.y[0]
-            v_r = -np.linalg.pinv(theta_r[:, ctrl] * self.scale, rcond=1e-10) @ (
-                drift_r - xdot_r)
-            dyn.qd_last = q[self.mech.dep]
-        else:
-            v_r = np.zeros(ctrl.size)
-        drift = phi + theta[:, fixed] @ self.u_last[fixed] + y
-        ybar = drift + a_mat @ (x_r - x) + b_mat @ v_r - xdot_r           # (A.16)
-        x_err = x - x_r
-        used_scipy = self.riccati == 'care'
         if self.riccati == 'finite':
             s, p = finite_horizon(a_mat, b_mat, self.q, self.r_inv, ybar, self.horizon)
+            v = v_r - self.r_inv @ (b_mat.T @ (s @ x_err + p))               # (A.17)
+            path = 'finite'
         else:
-            if self.riccati == 'care':
+            code = 2
+            if self.riccati == 'care_warm':
+                shrink = 1.0
+                if self.b_prev is not None:
+                    bp, bn = self.b_prev.ravel(), b_mat.ravel()
+                    shrink = float(bp @ bp) / max(float(bn @ bn), 1e-300)
+                s, code = warm_solve(a_mat, b_mat, self.q, self.r_inv, self.s_prev, shrink,
+                                     1e-11, 15)
+            if code == 2:
                 s = care(a_mat, b_mat, self.q, self.r)
-            else:
-                s, used_scipy = care_warm(a_mat, b_mat, self.q, self.r, self.s_prev,
-                                          b_prev=self.b_prev)
+            v, p = feedback(a_mat, b_mat, self.r_inv, s, ybar, x_err, v_r)  # (A.17)
             self.s_prev, self.b_prev = s, b_mat
-            p = steady_costate(a_mat, b_mat, self.r_inv, s, ybar)
-        v = v_r - self.r_inv @ (b_mat.T @ (s @ x_err + p))                 # (A.17)
+            path = ('warm', 'sign', 'scipy')[code]
         u = self.u_last.copy()
         u[ctrl] = v * self.scale
         u[fixed] = self.u_min[fixed]
-        return u, {'scipy_care': used_scipy}
+        return u, {'riccati_path': path}
+
+    def _reference_control(self, x_r, xdot_r, force):
+        """u_r / u_max (A.4); zero where the reference is at rest (Theta(x_r) = 0)."""
+        if not self.reference.moving and not np.any(xdot_r):
+            return self._zero_v
+        ev_r = self.dyn.evaluate(x_r, force)
+        theta_r = ev_r.theta[0]
+        drift_r = ev_r.phi[0] + theta_r[:, self.fixed] @ self.u_last[self.fixed] + ev_r.y[0]
+        return -np.linalg.pinv(theta_r[:, self.ctrl] * self.scale, rcond=1e-10) @ (
+            drift_r - xdot_r)

@@ -175,6 +175,9 @@ def evaluate_one(x, force, qd0, iterations, tol,
     """
     Evaluate (A.1) at one state; see ``dynamics.evaluate`` for the meaning.
 
+    ``iterations`` > 0: that many Newton iterations (complex step from a converged start);
+    0: iterate to ``tol``; < 0: take ``qd0`` as the solution (velocity-only perturbations).
+
     Returns
     -------
     phi (nx,), theta (nx, nd), ypf (nx, nf), mass_r (ni, ni), grad_r (nd, ni), q (n,),
@@ -192,7 +195,9 @@ def evaluate_one(x, force, qd0, iterations, tol,
     gam = np.zeros(nc, dtype=dt)
     jac = np.zeros((nc, n), dtype=dt)
     ok = True
-    if nc > 0:
+    if nc > 0 and iterations < 0:
+        _constraints(q, la, lb, llen, base, r, tx, ty, th, n, gam, jac)
+    elif nc > 0:
         limit = iterations if iterations > 0 else 25
         ok = iterations > 0
         for it in range(limit):
@@ -320,10 +325,12 @@ def jacobian_one(x, u, force, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
     qc = qd.astype(np.complex128)
     uc = u.astype(np.complex128)
     fc = force.astype(np.complex128)
+    ni = ind.size
     for k in range(nx):
         xc[k] += 1j * h
+        # a velocity perturbation leaves the (converged) dependent coordinates as they are
         phi, theta, ypf, _, _, _, _, _ = evaluate_one(
-            xc, fc, qc, 2, 0.0, n, ind, dep, mass, base, r, tx, ty, th,
+            xc, fc, qc, 2 if k < ni else -1, 0.0, n, ind, dep, mass, base, r, tx, ty, th,
             la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
         fx = _rhs(phi, theta, uc, ypf, fc)
         for i in range(nx):
