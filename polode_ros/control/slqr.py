@@ -18,6 +18,8 @@ writes u = +R^-1 B^T (S x~ + p) (A.17) and flips the sign of S ybar between (38)
 the Hamiltonian H = L + lambda^T f with lambda = S x~ + p gives the signs used here.
 """
 
+import time
+
 import numba as nb
 import numpy as np
 
@@ -172,6 +174,7 @@ class SuccessiveLQR(Controller):
         """One successive-linearization step; see the module docstring."""
         dyn = self.dyn
         ctrl, fixed = self.ctrl, self.fixed
+        t0 = time.perf_counter()
         x_r, xdot_r = self.reference(t, x)
         v_r = self._reference_control(x_r, xdot_r, force)
         a_mat, b_mat, ybar, x_err, speed, q, ok = _linearized_problem(
@@ -182,6 +185,7 @@ class SuccessiveLQR(Controller):
         dyn.qd_last = q[self.mech.dep]
         if speed < self.stroke_velocity_min:
             raise FallbackRequest('no authority: the controlled dampers barely move (B ~ 0)')
+        t1 = time.perf_counter()
         if self.riccati == 'finite':
             s, p = finite_horizon(a_mat, b_mat, self.q, self.r_inv, ybar, self.horizon)
             v = v_r - self.r_inv @ (b_mat.T @ (s @ x_err + p))               # (A.17)
@@ -197,13 +201,15 @@ class SuccessiveLQR(Controller):
                                      1e-11, 15)
             if code == 2:
                 s = care(a_mat, b_mat, self.q, self.r)
+            self.last_a = a_mat
             v, p = feedback(a_mat, b_mat, self.r_inv, s, ybar, x_err, v_r)  # (A.17)
             self.s_prev, self.b_prev = s, b_mat
             path = ('warm', 'sign', 'scipy')[code]
+        t2 = time.perf_counter()
         u = self.u_last.copy()
         u[ctrl] = v * self.scale
         u[fixed] = self.u_min[fixed]
-        return u, {'riccati_path': path}
+        return u, {'riccati_path': path, 't_linearize': t1 - t0, 't_riccati': t2 - t1}
 
     def _reference_control(self, x_r, xdot_r, force):
         """u_r / u_max (A.4); zero where the reference is at rest (Theta(x_r) = 0)."""

@@ -25,6 +25,7 @@ import numpy as np
 THREAD_VARS = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
 
 SCENARIOS = ['scenario_free', 'scenario_mdss_locked']
+CONTROLLER_CASES = ('DASS', 'MDSS_2D', 'MDSS_4D')
 
 
 def pin_one_thread(argv):
@@ -62,6 +63,71 @@ def time_scenario(name, repeat):
     return sc, np.array(walls)
 
 
+def _stats(values_s):
+    us = np.asarray(values_s, float) * 1e6
+    return float(np.median(us)), float(np.percentile(us, 99))
+
+
+def time_controller_steps(repeat=1):
+    """Controller step times (us) on the states of the study's closed loops, both modes.
+
+    The states come from the closed-loop runs of ``study paper`` (MDSS_4D up to where it
+    leaves its range); each is fed to a fresh controller in order, so warm starts see what
+    they would see on line.  Returns one row per case and Riccati mode, with the split into
+    linearization, Riccati solve and the rest, and one plain scipy CARE solve of the same
+    size on the same linearizations for comparison.
+    """
+    import scipy.linalg
+    from polode_ros.control.factory import build_controller
+    from polode_ros.mechanics.diagnostics import roll_frequency
+    from polode_ros.models import load_model
+    from polode_ros.simulation.excitation import SineForce
+    from polode_ros.tools.paper_study import load_study, run_case
+    source, study = load_study()
+    models = {'half_car_dass': load_model('half_car_dass')}
+    freq, _ = roll_frequency(models['half_car_dass'])
+    force = SineForce(1, 0, float(study['excitation']['amplitude']), freq)
+    rows = []
+    for case in study['scenarios']:
+        if case['name'] not in CONTROLLER_CASES:
+            continue
+        run = run_case(case, study, force, source, models)
+        states = [(t, x) for t, x in zip(run['traj'].t, run['traj'].x)
+                  if study['window'][0] <= t and (run['traj'].failure is None
+                                                  or t < run['traj'].t[-1] - 0.05)]
+        states = states[::int(round(study['control_period'] / study['step']))]
+        for mode in ('care', 'care_warm'):
+            spec = dict(case['controller'], riccati=mode)
+            ctl = build_controller(run['mech'], spec)
+            total, lin, ric, plain = [], [], [], []
+            for _ in range(repeat):
+                ctl.reset()
+                for t, x in states:
+                    cmd = ctl.step(t, x, force(t))
+                    if cmd.fallback:
+                        continue
+                    total.append(cmd.solve_time)
+                    lin.append(cmd.info['t_linearize'])
+                    ric.append(cmd.info['t_riccati'])
+                    if mode == 'care' and len(plain) < 300:
+                        start = time.perf_counter()
+                        scipy.linalg.solve_continuous_are(ctl.last_a, ctl.b_prev, ctl.q, ctl.r)
+                        plain.append(time.perf_counter() - start)
+            med, p99 = _stats(total)
+            row = {'case': case['name'], 'states': run['mech'].nx,
+                   'dampers_controlled': int(ctl.ctrl.size), 'riccati': mode,
+                   'steps': len(total), 'step_us_median': med, 'step_us_p99': p99,
+                   'linearize_us_median': _stats(lin)[0], 'linearize_us_p99': _stats(lin)[1],
+                   'riccati_us_median': _stats(ric)[0], 'riccati_us_p99': _stats(ric)[1],
+                   'rest_us_median': _stats(np.array(total) - np.array(lin)
+                                            - np.array(ric))[0]}
+            if plain:
+                row['plain_scipy_care_us_median'], row['plain_scipy_care_us_p99'] = \
+                    _stats(plain)
+            rows.append(row)
+    return rows
+
+
 def main(argv=None):
     """Entry point of the ``bench`` executable."""
     parser = argparse.ArgumentParser(prog='bench', description=__doc__.split('\n')[0])
@@ -79,16 +145,29 @@ def main(argv=None):
                      'step_s': sc.step, 'runs': args.repeat, 'wall_median_s': med,
                      'wall_p99_s': p99, 'real_time_factor_median': sc.duration / med,
                      'step_us_median': med / (sc.duration / sc.step) * 1e6})
+    ctl_rows = time_controller_steps()
     info = machine_info()
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, 'bench.json'), 'w', encoding='utf-8') as stream:
-        json.dump({'machine': info, 'offline': rows}, stream, indent=2)
+        json.dump({'machine': info, 'offline': rows, 'controller_step': ctl_rows}, stream,
+                  indent=2)
     lines = ['| scenario | model | step | wall median [s] | wall p99 [s] | x real time | '
              'us/step |', '|---|---|---|---|---|---|---|']
     for r in rows:
         lines.append(f"| {r['scenario']} | {r['model']} | {r['step_s'] * 1e3:g} ms | "
                      f"{r['wall_median_s']:.3f} | {r['wall_p99_s']:.3f} | "
                      f"{r['real_time_factor_median']:.1f} | {r['step_us_median']:.1f} |")
+    lines += ['', '| controller step | states | dampers | Riccati | steps | median [us] | '
+              'p99 [us] | linearize med/p99 | Riccati med/p99 | rest med | plain scipy CARE '
+              'med/p99 |', '|---|---|---|---|---|---|---|---|---|---|---|']
+    for r in ctl_rows:
+        plain = (f"{r['plain_scipy_care_us_median']:.0f} / {r['plain_scipy_care_us_p99']:.0f}"
+                 if 'plain_scipy_care_us_median' in r else '')
+        lines.append(f"| {r['case']} | {r['states']} | {r['dampers_controlled']} | "
+                     f"{r['riccati']} | {r['steps']} | {r['step_us_median']:.0f} | "
+                     f"{r['step_us_p99']:.0f} | {r['linearize_us_median']:.0f} / "
+                     f"{r['linearize_us_p99']:.0f} | {r['riccati_us_median']:.0f} / "
+                     f"{r['riccati_us_p99']:.0f} | {r['rest_us_median']:.0f} | {plain} |")
     lines.append('')
     lines.append('machine: ' + ', '.join(f'{k} {v}' for k, v in info.items()))
     text = '\n'.join(lines) + '\n'
