@@ -69,7 +69,8 @@ def _stats(values_s):
 
 
 def time_controller_steps(repeat=1):
-    """Controller step times (us) on the states of the study's closed loops, both modes.
+    """
+    Time controller steps (us) on the states of the study's closed loops, both modes.
 
     The states come from the closed-loop runs of ``study paper`` (MDSS_4D up to where it
     leaves its range); each is fed to a fresh controller in order, so warm starts see what
