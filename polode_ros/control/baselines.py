@@ -107,8 +107,8 @@ class ClippedLQR(_StrokeModel):
     """
     Clipped-optimal control: a constant active LQR, realized by the dampers.
 
-    The LQR is designed once on the linearization at rest without damping (the damper's
-    whole force is the LQR's input) with the axial damper forces as inputs
+    The LQR is designed once on the linearization at rest without damping from the
+    controlled dampers (their whole force is the LQR's input; held dampers keep theirs) with the axial damper forces as inputs
     (B_f = [0; M_r^-1 G_r^T] per newton), weights ``q_weights`` and ``r_force`` (on the
     force scaled by a reference force).  At run time the force demand f* = -K (x - x_0) is
     produced where it is dissipative (f*_j ldot_j < 0): u_j = -f*_j / ldot_j, clipped;
@@ -135,7 +135,8 @@ class ClippedLQR(_StrokeModel):
         super().__init__(mech, **kwargs)
         self.ctrl = np.flatnonzero(self.u_max > self.u_min)
         x0 = self.dyn.initial_state()
-        a_mat, _, _ = linearize(mech, x0, np.zeros(len(mech.dampers)))
+        held = np.where(self.u_max > self.u_min, 0.0, self.u_min)   # held dampers stay
+        a_mat, _, _ = linearize(mech, x0, held)
         ev = self.dyn.evaluate(x0, np.zeros(len(mech.forces)))
         grad = ev.damper_grad_r[0][self.ctrl]
         minv = np.linalg.inv(ev.mass_r[0])
