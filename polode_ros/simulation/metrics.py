@@ -58,6 +58,10 @@ def window_metrics(traj, s, log, window, q_weights, r_weight, controllable, boun
         acc = np.gradient(s['qdot'][:, k_x], t)[sel]
         out['lateral_acc_rms_m_s2'] = float(np.sqrt(_trapz(acc ** 2, tw) / (tw[-1] - tw[0])))
     out['dissipated_J'] = _trapz(s['p_diss'][sel], tw)
+    j33 = s['j33_eq'][sel]
+    if np.any(np.isfinite(j33)):
+        out['J33_eq_mean'] = float(np.nanmean(j33))
+        out['J33_eq_median'] = float(np.nanmedian(j33))
     names = state_names(mech)
     weights = {k: v for k, v in q_weights.items() if k in names}
     q = np.array([weights.get(n, 0.0) for n in names])

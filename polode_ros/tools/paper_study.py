@@ -161,9 +161,9 @@ def figures(results, out):
 def table(results):
     """Return the comparison table in Markdown."""
     head = ('| case | completed | roll RMS [mrad] | roll peak [mrad] | lat. acc. RMS [m/s²] '
-            '| dissipated [kJ] | LQR cost | at a bound | step median [µs] | step p99 [µs] '
-            '| fallbacks |')
-    rows = [head, '|' + '---|' * 11]
+            '| dissipated [kJ] | LQR cost | J33_eq mean [kg m²] | at a bound | step median [µs] '
+            '| step p99 [µs] | fallbacks |')
+    rows = [head, '|' + '---|' * 12]
 
     def fmt(v, scale=1.0, digits=2):
         return '—' if v is None else f'{v * scale:.{digits}f}'
@@ -174,6 +174,7 @@ def table(results):
             f"| {r['name']} | {done} | {fmt(m.get('roll_rms_rad'), 1e3)} | "
             f"{fmt(m.get('roll_peak_rad'), 1e3)} | {fmt(m.get('lateral_acc_rms_m_s2'))} | "
             f"{fmt(m.get('dissipated_J'), 1e-3)} | {fmt(m.get('lqr_cost'), 1, 1)} | "
+            f"{fmt(m.get('J33_eq_mean'), 1, 0)} | "
             f"{fmt(m.get('fraction_at_bound'), 100, 0)}{'%' if 'fraction_at_bound' in m else ''}"
             f" | {fmt(m.get('step_us_median'), 1, 0)} | {fmt(m.get('step_us_p99'), 1, 0)} | "
             f"{m.get('fallbacks', '—')} |")
