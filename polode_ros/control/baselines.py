@@ -110,9 +110,9 @@ class ClippedLQR(_StrokeModel):
     The LQR is designed once on the linearization at rest without damping from the
     controlled dampers (their whole force is the LQR's input; held dampers keep theirs),
     with the axial damper forces as inputs (B_f = [0; M_r^-1 G_r^T] per newton), weights
-    ``q_weights`` and ``r_force`` (on the force scaled by a reference force).  At run time the force demand f* = -K (x - x_0) is
-    produced where it is dissipative (f*_j ldot_j < 0): u_j = -f*_j / ldot_j, clipped;
-    elsewhere u_min.
+    ``q_weights`` and ``r_force`` (on the force scaled by a reference force).  At run
+    time the force demand f* = -K (x - x_0) is produced where it is dissipative
+    (f*_j ldot_j < 0): u_j = -f*_j / ldot_j, clipped; elsewhere u_min.
 
     Parameters
     ----------
