@@ -145,27 +145,22 @@ class Controller:
         """
         Adapter for :func:`polode_ros.simulation.simulate.simulate`.
 
+        The controller is given the force the plant applies at each instant (the paper's
+        known y), as the ROS controller receives it from the plant.
+
         Parameters
         ----------
         log : list, optional
             Receives (t, Command) for every decision.
 
         """
-        def policy(t, x):
-            cmd = self.step(t, x, self.force_at(t))
+        def policy(t, x, force):
+            cmd = self.step(t, x, force)
             if log is not None:
                 log.append((t, cmd))
             return cmd.u
+        policy.wants_force = True
         return policy
-
-    def force_at(self, t):
-        """Known external force at t (the paper's y); zero unless set by :meth:`know_force`."""
-        return self._force(t) if getattr(self, '_force', None) else np.zeros(
-            len(self.mech.forces))
-
-    def know_force(self, force):
-        """Tell the controller the external force law ``force(t)`` (offline runs)."""
-        self._force = force
 
 
 class FallbackRequest(Exception):

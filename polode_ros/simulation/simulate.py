@@ -44,6 +44,117 @@ class Trajectory:
     failure: str = None
 
 
+class Plant:
+    """
+    A mechanism advanced one control period at a time (what the plant node runs).
+
+    :func:`simulate` is this class in a loop, so a lockstep ROS run and an offline run
+    compute the same numbers.  Times are ``index * step`` and the forces are tabulated for
+    the whole run up front, exactly as the offline run does.
+
+    Parameters
+    ----------
+    mech : Mechanism
+        The compiled mechanism.
+    duration, step : float
+        s.
+    force : callable
+        The external force law (``sample`` used when present).
+    control_period : float, optional
+        A whole multiple of ``step``; ``step`` by default.
+    x0 : array_like, optional
+        Initial state (the given geometry at rest by default).
+
+    """
+
+    def __init__(self, mech, duration, step, force, control_period=None, x0=None):
+        self.mech = mech
+        self.step = float(step)
+        self.n_steps = int(round(duration / step))
+        self.sub = steps_per_period(step if control_period is None else control_period, step)
+        self.dyn = Dynamics(mech)
+        self.integ = Ros2Integrator(self.dyn, step, force, getattr(force, 'rate', None))
+        self.times = np.arange(self.n_steps + 1) * self.step
+        if hasattr(force, 'sample'):
+            self.forces, self.rates = force.sample(self.times)
+        else:
+            self.forces = np.array([force(t) for t in self.times], float).reshape(
+                self.times.size, -1)
+            self.rates = np.array([self.integ.force_rate(t) for t in self.times],
+                                  float).reshape(self.times.size, -1)
+        self.xs = np.empty((self.n_steps + 1, mech.nx))
+        self.qds = np.empty((self.n_steps + 1, mech.dep.size))
+        self.us = np.empty((self.n_steps + 1, len(mech.dampers)))
+        self.xs[0] = self.dyn.initial_state() if x0 is None else np.array(x0, float)
+        self.qds[0] = self.dyn.qd_last
+        self.k = 0
+        self.failure = None
+        self.end = None
+
+    @property
+    def t(self):
+        """Return the current time, s."""
+        return float(self.times[self.k])
+
+    @property
+    def x(self):
+        """Return the current state (q_i, qdot_i)."""
+        return self.xs[self.k]
+
+    @property
+    def force(self):
+        """Return the external force magnitudes applied now."""
+        return self.forces[self.k]
+
+    @property
+    def done(self):
+        """Tell whether the duration is reached or the mechanism left its range."""
+        return self.k >= self.n_steps or self.failure is not None
+
+    def full_state(self):
+        """Full coordinates and velocities (n,) at the current state."""
+        self.dyn.qd_last = self.qds[self.k].copy()
+        ev = self.dyn.evaluate(self.x, self.force)
+        return ev.q[0], ev.qdot[0]
+
+    def advance(self, u, steps=None):
+        """
+        Integrate ``steps`` steps (one control period by default) with damping ``u``.
+
+        Returns False (and sets ``failure``) where the links could not be closed.
+        """
+        if self.done:
+            return False
+        k = self.k
+        u = np.asarray(u, float)
+        m = min(self.sub if steps is None else steps, self.n_steps - k)
+        part, qpart, failed = kernel.ros2_run(
+            self.xs[k], u, self.forces[k:k + m + 1], self.rates[k:k + m], self.step, GAMMA,
+            self.qds[k], self.dyn.tol, self.integ.stiff, *self.dyn.arrays)
+        if failed >= 0:
+            self.failure = (f'the rigid links cannot be closed at t = '
+                            f'{self.times[k + failed + 1]:.6g} s: the mechanism left its '
+                            'range (or the state became non-finite)')
+            # keep the states whose own evaluation closed the links: up to the step before
+            self.xs[k + 1:k + failed + 1] = part[1:]
+            self.qds[k + 1:k + failed + 1] = qpart[1:]
+            self.us[k:k + failed + 1] = u
+            self.end = max(k + failed - 1, 0)
+            return False
+        self.xs[k + 1:k + m + 1], self.qds[k + 1:k + m + 1] = part[1:], qpart[1:]
+        self.us[k:k + m] = u
+        self.us[k + m] = u
+        self.k = k + m
+        return True
+
+    def trajectory(self, record_every=1):
+        """Return the samples so far as a :class:`Trajectory`."""
+        end = self.end if self.failure is not None else self.k
+        sel = slice(0, end + 1, record_every)
+        return Trajectory(self.mech, self.times[sel], self.xs[sel], self.us[sel],
+                          self.forces[sel], self.qds[sel], self.failure)
+
+
 def simulate(mech, duration, step, force, policy, control_period=None, record_every=1,
              x0=None, progress=False, stop_on_failure=False):
     """
@@ -60,7 +171,8 @@ def simulate(mech, duration, step, force, policy, control_period=None, record_ev
         rates at many times) is used when it exists, else ``force.rate`` or a difference.
     policy : callable
         ``policy(t, x)`` -> damping coefficients, called at each control instant and held
-        (zero-order hold) until the next.  A policy with ``constant = True`` is called once.
+        (zero-order hold) until the next; ``policy(t, x, force)`` if it has
+        ``wants_force = True``.  A policy with ``constant = True`` is called once.
     control_period : float, optional
         Defaults to ``step``; must be a whole multiple of it.
     record_every : int
@@ -82,58 +194,31 @@ def simulate(mech, duration, step, force, policy, control_period=None, record_ev
         If the links cannot be closed (the mechanism left its range), naming the time.
 
     """
-    n_steps = int(round(duration / step))
-    sub = steps_per_period(step if control_period is None else control_period, step)
-    dyn = Dynamics(mech)
-    integ = Ros2Integrator(dyn, step, force, getattr(force, 'rate', None))
-    x = dyn.initial_state() if x0 is None else np.array(x0, float)
-    times = np.arange(n_steps + 1) * step
-    if hasattr(force, 'sample'):
-        forces, rates = force.sample(times)
-    else:
-        forces = np.array([force(t) for t in times], float).reshape(times.size, -1)
-        rates = np.array([integ.force_rate(t) for t in times], float).reshape(times.size, -1)
-    xs = np.empty((n_steps + 1, mech.nx))
-    qds = np.empty((n_steps + 1, mech.dep.size))
-    us = np.empty((n_steps + 1, len(mech.dampers)))
-    xs[0], qds[0] = x, dyn.qd_last
-    chunk = sub
-    if getattr(policy, 'constant', False):
-        chunk = max(sub, 1000)
+    plant = Plant(mech, duration, step, force, control_period, x0)
+    constant = getattr(policy, 'constant', False)
+    wants_force = getattr(policy, 'wants_force', False)
     bar = None
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=n_steps, delay=1.0, unit='step', leave=False, disable=None)
-    k = 0
-    u = np.array(policy(0.0, x), float)
-    while k < n_steps:
-        if k % sub == 0 and not getattr(policy, 'constant', False):
-            u = np.array(policy(times[k], xs[k]), float)
-        m = min(chunk, n_steps - k)
-        part, qpart, failed = kernel.ros2_run(
-            xs[k], u, forces[k:k + m + 1], rates[k:k + m], step, GAMMA, qds[k], dyn.tol,
-            integ.stiff, *dyn.arrays)
-        if failed >= 0:
-            message = (f'the rigid links cannot be closed at t = {times[k + failed + 1]:.6g} s:'
-                       ' the mechanism left its range (or the state became non-finite)')
-            if not stop_on_failure:
-                raise ConstraintError(message)
-            # keep the states whose own evaluation closed the links: up to the step before
-            xs[k + 1:k + failed + 1], qds[k + 1:k + failed + 1] = part[1:], qpart[1:]
-            us[k:k + failed + 1] = u
-            end = max(k + failed - 1, 0)
-            sel = slice(0, end + 1, record_every)
-            return Trajectory(mech, times[sel], xs[sel], us[sel], forces[sel], qds[sel],
-                              message)
-        xs[k + 1:k + m + 1], qds[k + 1:k + m + 1], us[k:k + m] = part[1:], qpart[1:], u
-        k += m
+        bar = tqdm(total=plant.n_steps, delay=1.0, unit='step', leave=False, disable=None)
+
+    def decide():
+        if wants_force:
+            return np.array(policy(plant.t, plant.x, plant.force), float)
+        return np.array(policy(plant.t, plant.x), float)
+    u = decide()
+    while not plant.done:
+        if not constant and plant.k % plant.sub == 0 and plant.k > 0:
+            u = decide()
+        before = plant.k
+        ok = plant.advance(u, max(plant.sub, 1000) if constant else None)
         if bar is not None:
-            bar.update(m)
-    us[n_steps] = u
+            bar.update(plant.k - before)
+        if not ok and plant.failure is not None and not stop_on_failure:
+            raise ConstraintError(plant.failure)
     if bar is not None:
         bar.close()
-    sel = slice(0, n_steps + 1, record_every)
-    return Trajectory(mech, times[sel], xs[sel], us[sel], forces[sel], qds[sel])
+    return plant.trajectory(record_every)
 
 
 def steps_per_period(period, step):

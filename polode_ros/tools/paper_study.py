@@ -45,13 +45,15 @@ def load_study(name='study_paper'):
 class _Windowed:
     """Policy: scenario pre-damping before the window, then the controller."""
 
+    wants_force = True
+
     def __init__(self, controller, pre, t_on, log):
         self.controller, self.pre, self.t_on, self.log = controller, pre, t_on, log
 
-    def __call__(self, t, x):
+    def __call__(self, t, x, force):
         if self.pre is not None and t < self.t_on:
             return self.pre
-        cmd = self.controller.step(t, x, self.controller.force_at(t))
+        cmd = self.controller.step(t, x, force)
         self.log.append((t, cmd))
         return cmd.u
 
@@ -66,7 +68,6 @@ def run_case(case, study, force, source, models):
     spec = dict(case['controller'])
     spec['window'] = study['window']
     ctl = build_controller(mech, spec, f'{source}: {name}')
-    ctl.know_force(force)
     pre = None
     if 'pre_damping' in case:
         pre = mech.u_nominal.copy()
