@@ -29,6 +29,10 @@ setup(
         'console_scripts': [
             'study = polode_ros.tools.study:main',
             'bench = polode_ros.tools.bench:main',
+            'plant_sim = polode_ros.nodes.plant_sim:main',
+            'controller = polode_ros.nodes.controller:main',
+            'report = polode_ros.tools.report:main',
+            'closed_loop = polode_ros.tools.closed_loop:main',
         ],
     },
 )

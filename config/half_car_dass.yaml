@@ -64,3 +64,10 @@ dampers:                         # coaxial with the springs; c0 nominal, [1, 50]
 forces:
   - {name: F, point: G, direction: [1.0, 0.0]}    # lateral force F(t) at G (eq. 62)
 independent: [phi]               # eq. 82: x = [phi, phi_dot]
+# Physical range: a wheel tilted beyond 0.6 rad or a body rolled beyond 0.5 rad has left
+# the suspension's working range (the model has no tire or bump-stop contact); a run that
+# gets there stops and says so.
+limits:
+  phi: [-0.5, 0.5]
+  chi: [-0.6, 0.6]
+  psi: [-0.6, 0.6]

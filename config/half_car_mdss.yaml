@@ -64,3 +64,10 @@ dampers:                         # LTDs replace the upper arms M-N; UTDs Q-N (eq
 forces:
   - {name: F, point: G, direction: [1.0, 0.0]}    # lateral force F(t) at G (eq. 62)
 independent: [x_G, y_G, phi]     # eq. 83: x = [x_G, y_G, phi, rates]
+# Physical range: a wheel tilted beyond 0.6 rad or a body rolled beyond 0.5 rad has left
+# the suspension's working range (the model has no tire or bump-stop contact); a run that
+# gets there stops and says so.
+limits:
+  phi: [-0.5, 0.5]
+  chi: [-0.6, 0.6]
+  psi: [-0.6, 0.6]

@@ -3,6 +3,9 @@
 """Shared fixtures: the paper's models and one free-case run, built once per session."""
 
 import os
+import shutil
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -37,6 +40,37 @@ def free_run():
     traj = simulate(sc.mech, sc.duration, sc.step, sc.force, ConstantDamping(sc.damping))
     s = series(traj)
     return sc, traj, s, summary_figures(traj, s)
+
+
+@pytest.fixture(scope='session')
+def workspace(tmp_path_factory):
+    """Build the package with colcon in a temporary workspace, as ros2 run needs it."""
+    ws = tmp_path_factory.mktemp('ws')
+    src = ws / 'src' / 'polode_ros'
+    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(
+        '.venv', '.git', 'results', 'build', 'install', 'log', '__pycache__',
+        '.pytest_cache', '.hypothesis'))
+    colcon = os.path.join(os.path.dirname(sys.executable), 'colcon')
+    res = subprocess.run([colcon, 'build', '--base-paths', 'src'], cwd=ws,
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stdout + res.stderr
+    return ws
+
+
+@pytest.fixture(scope='session')
+def install_prefix(workspace):
+    """Return the install prefix, its site-packages on PYTHONPATH for child processes."""
+    prefix = workspace / 'install' / 'polode_ros'
+    site = next((prefix / 'lib').glob('python3*/site-packages'))
+    os.environ['PYTHONPATH'] = str(site) + os.pathsep + os.environ.get('PYTHONPATH', '')
+    os.environ['AMENT_PREFIX_PATH'] = str(prefix) + os.pathsep + os.environ.get(
+        'AMENT_PREFIX_PATH', '')
+    return prefix
+
+
+def ros_domain(offset=0):
+    """Return a ROS_DOMAIN_ID of this test run (1-200), so parallel runs never meet."""
+    return 1 + (os.getpid() * 7 + offset) % 200
 
 
 def rng(seed=0):

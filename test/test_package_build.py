@@ -3,7 +3,6 @@
 """colcon builds the package as ament_python; what `ros2 run` relies on is in place."""
 
 import os
-import shutil
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -11,7 +10,7 @@ import xml.etree.ElementTree as ET
 from conftest import ROOT
 import pytest
 
-EXECUTABLES = ['study']
+EXECUTABLES = ['study', 'bench', 'plant_sim', 'controller', 'report', 'closed_loop']
 
 
 def test_package_xml_is_format_3_with_a_valid_maintainer():
@@ -23,20 +22,6 @@ def test_package_xml_is_format_3_with_a_valid_maintainer():
     assert {'rclpy', 'std_msgs', 'sensor_msgs', 'geometry_msgs', 'diagnostic_msgs',
             'rosgraph_msgs'} <= deps
     assert ET.parse(os.path.join(ROOT, 'package.xml')).getroot().get('format') == '3'
-
-
-@pytest.fixture(scope='module')
-def workspace(tmp_path_factory):
-    ws = tmp_path_factory.mktemp('ws')
-    src = ws / 'src' / 'polode_ros'
-    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(
-        '.venv', '.git', 'results', 'build', 'install', 'log', '__pycache__',
-        '.pytest_cache', '.hypothesis'))
-    colcon = os.path.join(os.path.dirname(sys.executable), 'colcon')
-    res = subprocess.run([colcon, 'build', '--base-paths', 'src'], cwd=ws,
-                         capture_output=True, text=True, timeout=600)
-    assert res.returncode == 0, res.stdout + res.stderr
-    return ws
 
 
 def test_colcon_build_is_ament_python(workspace):

@@ -19,6 +19,7 @@ import numba as nb
 import numpy as np
 
 _JIT = {'cache': True, 'nogil': True}
+MAX_BRANCH_JUMP = 0.05     # rad or m of a dependent coordinate in one step
 
 
 @nb.njit(**_JIT)
@@ -472,13 +473,15 @@ def assemble_jacobian(dphi, dtheta, dy, u, force):
 
 
 @nb.njit(**_JIT)
-def ros2_run(x, u, forces, rates, h, gamma, qd, tol, stiff, n, ind, dep, mass, base, r, tx,
-             ty, th, la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
+def ros2_run(x, u, forces, rates, h, gamma, qd, tol, stiff, q_lo, q_hi, n, ind, dep, mass,
+             base, r, tx, ty, th, la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp,
+             fdir):
     """
     ``forces.shape[0] - 1`` ROS2 steps with damping ``u`` held, in compiled code.
 
     ``forces`` (m + 1, nf) are the force magnitudes at the step times, ``rates`` (m, nf)
-    their time derivatives; the other arguments are those of :func:`ros2_step`.
+    their time derivatives, ``q_lo``, ``q_hi`` (n,) the physical range of the coordinates
+    (leaving it ends the run); the other arguments are those of :func:`ros2_step`.
 
     Returns
     -------
@@ -496,6 +499,16 @@ def ros2_run(x, u, forces, rates, h, gamma, qd, tol, stiff, n, ind, dep, mass, b
                                qds[k], tol, stiff, n, ind, dep, mass, base, r, tx, ty, th,
                                la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
         ok = ok and np.isfinite(xn).all()
+        # a jump of the dependent coordinates in one step means Newton left the assembly
+        # branch (the linkage went through a toggle): the mechanism has left its range
+        for i in range(dep.size):
+            if not abs(qn[i] - qds[k, i]) < MAX_BRANCH_JUMP:
+                ok = False
+            if not q_lo[dep[i]] <= qn[i] <= q_hi[dep[i]]:
+                ok = False
+        for i in range(ind.size):
+            if not q_lo[ind[i]] <= xn[i] <= q_hi[ind[i]]:
+                ok = False
         if not ok:
             return xs[:k + 1], qds[:k + 1], k
         xs[k + 1] = xn

@@ -130,6 +130,11 @@ class Mechanism:
         self.force_points = np.array([self.point_index[f.point] for f in spec.forces], int)
         self.force_dirs = np.array([f.direction for f in spec.forces]).reshape(-1, 2)
         self.diagnostics_body = spec.diagnostics_body
+        # physical range of each coordinate: a run that leaves it is stopped
+        self.q_lo = np.full(self.n, -np.inf)
+        self.q_hi = np.full(self.n, np.inf)
+        for cname, (lo, hi) in spec.limits.items():
+            self.q_lo[cidx[cname]], self.q_hi[cidx[cname]] = lo, hi
         _, self.diag_idx = self.bodies[spec.diagnostics_body]
         self.diag_com = self.point_index[f'__com_{spec.diagnostics_body}']
 

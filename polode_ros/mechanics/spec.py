@@ -81,6 +81,7 @@ class MechanismSpec:
     gravity: tuple = (0.0, -9.81)
     diagnostics_body: str = None
     notes: dict = field(default_factory=dict)
+    limits: dict = field(default_factory=dict)
 
 
 def _need(d, key, where, source):
@@ -273,11 +274,21 @@ def parse_mechanism(data, source='<mechanism>'):
             f'{len(coords)} coordinates minus {len(independent)} independent ones must equal '
             f'the {len(links)} rigid links')
 
+    limits = {}
+    for cname, pair in (data.get('limits') or {}).items():
+        if cname not in coords:
+            raise ConfigError(source, f'limits.{cname}', 'unknown coordinate')
+        lo, hi = _vector(pair, f'limits.{cname}', source)
+        if lo >= hi:
+            raise ConfigError(source, f'limits.{cname}', f'need lower < upper, got {pair}')
+        limits[cname] = (lo, hi)
+
     diag_body = data.get('diagnostics_body', bodies[0].name)
     if diag_body not in {b.name for b in bodies if b.joint == 'free'}:
         raise ConfigError(source, 'diagnostics_body', f'{diag_body!r} is not a free body')
     return MechanismSpec(name, str(source), bodies, points, links, springs, dampers, forces,
-                         tuple(independent), gravity, diag_body, data.get('notes', {}) or {})
+                         tuple(independent), gravity, diag_body, data.get('notes', {}) or {},
+                         limits)
 
 
 def load_mechanism_spec(path):

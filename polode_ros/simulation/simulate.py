@@ -70,11 +70,13 @@ class Plant:
     def __init__(self, mech, duration, step, force, control_period=None, x0=None):
         self.mech = mech
         self.step = float(step)
+        self.step_ns = int(round(self.step * 1e9))
         self.n_steps = int(round(duration / step))
         self.sub = steps_per_period(step if control_period is None else control_period, step)
         self.dyn = Dynamics(mech)
         self.integ = Ros2Integrator(self.dyn, step, force, getattr(force, 'rate', None))
-        self.times = np.arange(self.n_steps + 1) * self.step
+        # times from integer nanoseconds, as ROS stamps carry them: t = ns / 1e9 exactly
+        self.times = (np.arange(self.n_steps + 1, dtype=np.int64) * self.step_ns) / 1e9
         if hasattr(force, 'sample'):
             self.forces, self.rates = force.sample(self.times)
         else:
@@ -86,6 +88,8 @@ class Plant:
         self.qds = np.empty((self.n_steps + 1, mech.dep.size))
         self.us = np.empty((self.n_steps + 1, len(mech.dampers)))
         self.xs[0] = self.dyn.initial_state() if x0 is None else np.array(x0, float)
+        if x0 is not None:      # close the links at the given start (Newton from the geometry)
+            self.dyn.evaluate(self.xs[0], self.forces[0])
         self.qds[0] = self.dyn.qd_last
         self.k = 0
         self.failure = None
@@ -95,6 +99,11 @@ class Plant:
     def t(self):
         """Return the current time, s."""
         return float(self.times[self.k])
+
+    @property
+    def t_ns(self):
+        """Return the current time in integer nanoseconds (the ROS stamp)."""
+        return self.k * self.step_ns
 
     @property
     def x(self):
@@ -130,11 +139,12 @@ class Plant:
         m = min(self.sub if steps is None else steps, self.n_steps - k)
         part, qpart, failed = kernel.ros2_run(
             self.xs[k], u, self.forces[k:k + m + 1], self.rates[k:k + m], self.step, GAMMA,
-            self.qds[k], self.dyn.tol, self.integ.stiff, *self.dyn.arrays)
+            self.qds[k], self.dyn.tol, self.integ.stiff, self.mech.q_lo, self.mech.q_hi,
+            *self.dyn.arrays)
         if failed >= 0:
-            self.failure = (f'the rigid links cannot be closed at t = '
-                            f'{self.times[k + failed + 1]:.6g} s: the mechanism left its '
-                            'range (or the state became non-finite)')
+            self.failure = (f'the mechanism left its range at t = '
+                            f'{self.times[k + failed + 1]:.6g} s (links that cannot close, '
+                            'a coordinate outside its limits, or a non-finite state)')
             # keep the states whose own evaluation closed the links: up to the step before
             self.xs[k + 1:k + failed + 1] = part[1:]
             self.qds[k + 1:k + failed + 1] = qpart[1:]

@@ -1,0 +1,16 @@
+# ROS 2 parameters of the paper's free case: DASS at c0 (both nodes; --ros-args --params-file)
+plant_sim:
+  ros__parameters:
+    model: half_car_dass
+    timing_mode: lockstep
+    step: 0.001
+    control_period: 0.005
+    duration: 15.0
+    excitation_amplitude: 2000.0
+    excitation_frequency: 0.0          # the DASS's damped roll frequency
+controller:
+  ros__parameters:
+    model: half_car_dass
+    controller_type: passive
+    passive_u: nominal
+    window: [5.0, 15.0]

@@ -1,0 +1,88 @@
+# The wire contract of polode_ros: the single source of truth for every topic's name, type,
+# field layout, units, frame, QoS and publisher.  Both nodes and the tests read this file
+# (installed to share/polode_ros/msg_defs/).  Standard messages only, so a real MR damper
+# driver (e.g. behind a ros2_control forward_command_controller) can take the commands.
+version: 1
+frame_id: world     # the plane of the mechanism: x lateral, y up, road at y = 0
+qos:
+  # reliable, volatile, keep last: the lockstep loop must not lose a state or a command
+  state:       {reliability: reliable, durability: volatile, history: keep_last, depth: 10}
+  command:     {reliability: reliable, durability: volatile, history: keep_last, depth: 10}
+  diagnostics: {reliability: reliable, durability: volatile, history: keep_last, depth: 10}
+  clock:       {reliability: reliable, durability: volatile, history: keep_last, depth: 10}
+topics:
+  state:
+    name: /polode/state
+    type: sensor_msgs/msg/JointState
+    publisher: plant_sim
+    qos: state
+    rate: one message per control period
+    layout:
+      header.stamp: plant time (simulated time in lockstep, ROS time in realtime)
+      header.frame_id: world
+      name: every generalized coordinate of the model, in model order (half car x_G, y_G, phi, chi, psi)
+      position: coordinate values [m for x_G, y_G; rad for angles]
+      velocity: their rates [m/s; rad/s]
+      effort: empty
+  external_force:
+    name: /polode/external_force
+    type: geometry_msgs/msg/WrenchStamped
+    publisher: plant_sim
+    qos: state
+    rate: one message per control period, published just before the state of the same stamp
+    layout:
+      header.stamp: as the state
+      header.frame_id: world
+      wrench.force: the model's external force (the paper's y) at its point (G) [N]; z = 0
+      wrench.torque: zero
+  damping_command:
+    name: /polode/damping_command
+    type: std_msgs/msg/Float64MultiArray
+    publisher: controller
+    qos: command
+    rate: one message per state message
+    layout:
+      data: damping coefficients [N s/m], one per damper in the order of damper_names
+      layout.dim[0].label: >-
+        damper, or damper;stamp=<sec>.<nanosec> with the stamp of the state the command
+        answers (for lockstep and latency); drivers may ignore it
+      layout.dim[0].size: number of dampers
+      layout.dim[0].stride: number of dampers
+      layout.data_offset: 0
+  applied_damping:
+    name: /polode/applied_damping
+    type: std_msgs/msg/Float64MultiArray
+    publisher: plant_sim
+    qos: command
+    rate: one message per control period, when the plant applies it
+    layout:
+      data: damping applied over the period that starts at the stamped state [N s/m]
+        (clamped into the plant's bounds; holds and the passive fallback included)
+      layout.dim[0].label: damper;stamp=<sec>.<nanosec> of that state
+  roll_centre:
+    name: /polode/roll_centre
+    type: geometry_msgs/msg/PointStamped
+    publisher: controller
+    qos: state
+    rate: with each command, only where the dynamic instant centre (eq. 1) is defined
+    layout:
+      header: as the state
+      point: dynamic roll centre RC_D [m]; z = 0
+  diagnostics:
+    name: /diagnostics
+    type: diagnostic_msgs/msg/DiagnosticArray
+    publisher: controller, plant_sim
+    qos: diagnostics
+    rate: diagnostics_rate parameter (Hz) of each node
+    layout:
+      status[].name: >-
+        polode controller: loop, and polode plant_sim: loop (REP-107 style)
+      status[].values: key/value pairs, units in the key (see README)
+  clock:
+    name: /clock
+    type: rosgraph_msgs/msg/Clock
+    publisher: plant_sim (lockstep only)
+    qos: clock
+    rate: one message per control period
+    layout:
+      clock: simulated time

@@ -1,0 +1,100 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The wire contract (``msg_defs/contract.yaml``) as the nodes and tests use it."""
+
+import functools
+import importlib
+import os
+
+from polode_ros.errors import ConfigError
+import yaml
+
+PACKAGE = 'polode_ros'
+STAMP_TAG = ';stamp='
+
+
+def contract_path():
+    """Path of contract.yaml: the source checkout's or the installed share directory's."""
+    here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    candidates = [os.path.join(here, 'msg_defs', 'contract.yaml')]
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        candidates.append(os.path.join(get_package_share_directory(PACKAGE), 'msg_defs',
+                                       'contract.yaml'))
+    except Exception:   # noqa: BLE001 - not installed with colcon
+        pass
+    for path in candidates:
+        if os.path.isfile(path):
+            return path
+    raise ConfigError('msg_defs/contract.yaml', '<file>', 'not found in ' + ', '.join(candidates))
+
+
+@functools.lru_cache(maxsize=1)
+def load_contract():
+    """Return the parsed contract (cached)."""
+    path = contract_path()
+    try:
+        with open(path, encoding='utf-8') as stream:
+            data = yaml.safe_load(stream)
+    except yaml.YAMLError as exc:
+        raise ConfigError(path, '<yaml>', 'malformed YAML: ' + str(exc).splitlines()[0]) \
+            from None
+    for key in ('topics', 'qos', 'frame_id'):
+        if key not in data:
+            raise ConfigError(path, key, 'missing')
+    return data
+
+
+def topic(key):
+    """Look up the contract entry of a topic key (``state``, ``damping_command``, ...)."""
+    return load_contract()['topics'][key]
+
+
+def message_class(type_name):
+    """Import a message class from its ROS name, e.g. ``sensor_msgs/msg/JointState``."""
+    package, kind, name = type_name.split('/')
+    return getattr(importlib.import_module(f'{package}.{kind}'), name)
+
+
+def qos_profile(key):
+    """Build the rclpy QoSProfile of a topic's contract entry."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    spec = load_contract()['qos'][topic(key)['qos']]
+    return QoSProfile(
+        reliability={'reliable': ReliabilityPolicy.RELIABLE,
+                     'best_effort': ReliabilityPolicy.BEST_EFFORT}[spec['reliability']],
+        durability={'volatile': DurabilityPolicy.VOLATILE,
+                    'transient_local': DurabilityPolicy.TRANSIENT_LOCAL}[spec['durability']],
+        history={'keep_last': HistoryPolicy.KEEP_LAST,
+                 'keep_all': HistoryPolicy.KEEP_ALL}[spec['history']],
+        depth=int(spec['depth']))
+
+
+def command_label(stamp_ns=None):
+    """Label of the command's first layout dimension, carrying the answered state's stamp."""
+    if stamp_ns is None:
+        return 'damper'
+    sec, nsec = divmod(int(stamp_ns), 1_000_000_000)
+    return f'damper{STAMP_TAG}{sec}.{nsec:09d}'
+
+
+def parse_command_label(label):
+    """Stamp (ns) carried by a command label, or None when it carries none or is malformed."""
+    if STAMP_TAG not in label:
+        return None
+    text = label.split(STAMP_TAG, 1)[1]
+    sec, _, nsec = text.partition('.')
+    if not (sec.isdigit() and nsec.isdigit() and len(nsec) == 9):
+        return None
+    return int(sec) * 1_000_000_000 + int(nsec)
+
+
+def stamp_to_ns(stamp):
+    """builtin_interfaces/Time -> integer nanoseconds."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def ns_to_stamp(ns, msg):
+    """Fill a builtin_interfaces/Time ``msg`` from integer nanoseconds; returns it."""
+    msg.sec, msg.nanosec = divmod(int(ns), 1_000_000_000)
+    return msg

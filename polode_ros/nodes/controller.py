@@ -1,0 +1,282 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+controller: damping coefficients from the measured state, on standard topics.
+
+Subscribes ``/polode/state`` (sensor_msgs/JointState) and ``/polode/external_force``
+(geometry_msgs/WrenchStamped, the paper's known y); publishes ``/polode/damping_command``
+(std_msgs/Float64MultiArray, N s/m in ``damper_names`` order -- what a forward command
+controller in front of an MR damper driver takes), ``/polode/roll_centre``
+(geometry_msgs/PointStamped, the dynamic roll centre of eq. 1, only when defined) and
+``/diagnostics``.  It computes on each state message (no timer in the loop); a steady-clock
+timer only watches for a stale state.  Contract: ``msg_defs/contract.yaml``; parameters:
+``nodes/settings.py``.
+"""
+
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PointStamped, WrenchStamped
+import numpy as np
+from polode_ros.control.factory import build_controller
+from polode_ros.errors import PolodeError
+from polode_ros.mechanics import diagnostics as diag
+from polode_ros.models import load_model
+from polode_ros.nodes import contract
+from polode_ros.nodes.ros_params import check_params_files, declare, guard
+from polode_ros.nodes.settings import CONTROLLER, controller_spec
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+
+class DampingController(Node):
+    """The controller node."""
+
+    def __init__(self):
+        super().__init__('controller')
+        self.values = declare(self, CONTROLLER)
+        self.mech = load_model(self.values['model'])
+        self.ctl = build_controller(self.mech, controller_spec(self.mech, self.values),
+                                    'controller parameters')
+        warm_up(self.ctl)
+        guard(self, CONTROLLER, self.values, self._apply)
+        mech = self.mech
+        self.index = {c: k for k, c in enumerate(mech.coordinates)}
+        self.dir = mech.force_dirs[0]
+        self.frame = contract.load_contract()['frame_id']
+        self.pub_cmd = self.create_publisher(Float64MultiArray,
+                                             contract.topic('damping_command')['name'],
+                                             contract.qos_profile('damping_command'))
+        self.pub_rc = self.create_publisher(PointStamped, contract.topic('roll_centre')['name'],
+                                            contract.qos_profile('roll_centre'))
+        self.pub_diag = self.create_publisher(DiagnosticArray,
+                                              contract.topic('diagnostics')['name'],
+                                              contract.qos_profile('diagnostics'))
+        self.create_subscription(JointState, contract.topic('state')['name'], self._on_state,
+                                 contract.qos_profile('state'))
+        self.sub_force = self.create_subscription(
+            WrenchStamped, contract.topic('external_force')['name'], self._on_force,
+            contract.qos_profile('external_force'))
+        self.cmd_msg = Float64MultiArray()
+        self.cmd_msg.layout.dim = [MultiArrayDimension(label='damper', size=len(mech.dampers),
+                                                       stride=len(mech.dampers))]
+        self.force = np.zeros(1)
+        self.force_ns = None
+        self.pending = None
+        self.last_ns = None
+        self.last_wall = None
+        self.stale = False
+        self.last_cmd = None
+        self.last_state = None
+        self.solve_us = []
+        self.counts = {'states_received': 0, 'commands_sent': 0, 'roll_centres_sent': 0,
+                       'rejected_names': 0, 'rejected_sizes': 0, 'rejected_nonfinite': 0,
+                       'rejected_time': 0, 'fallbacks': 0, 'stale_timeouts': 0,
+                       'no_force_yet': 0}
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(min(0.05, self.values['state_timeout'] / 2), self._watch,
+                          clock=steady)
+        if self.values['diagnostics_rate'] > 0:
+            self.create_timer(1.0 / self.values['diagnostics_rate'],
+                              self._publish_diagnostics, clock=steady)
+        self.force_seen = False
+        self.get_logger().info(f'{mech.name}: {self.ctl.name} on {mech.dampers}')
+
+    def _apply(self, new):
+        self.ctl = build_controller(self.mech, controller_spec(self.mech, new),
+                                    'controller parameters')
+
+    # ------------------------------------------------------------------ input
+    def _on_force(self, msg):
+        f = msg.wrench.force
+        value = f.x * float(self.dir[0]) + f.y * float(self.dir[1])
+        if not np.isfinite(value):
+            return
+        self.force = np.array([value])
+        self.force_seen = True
+        self.force_ns = contract.stamp_to_ns(msg.header.stamp)
+        pending, self.pending = self.pending, None
+        if pending is not None:
+            self._on_state(pending)
+
+    def _state_vector(self, msg):
+        """(x, q, qdot) from a JointState, or a rejection reason."""
+        names = list(msg.name)
+        if len(set(names)) != len(names) or set(names) != set(self.mech.coordinates):
+            return 'rejected_names'
+        n = len(names)
+        if len(msg.position) != n or len(msg.velocity) != n:
+            return 'rejected_sizes'
+        pos = np.asarray(msg.position, float)
+        vel = np.asarray(msg.velocity, float)
+        if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel))):
+            return 'rejected_nonfinite'
+        order = [names.index(c) for c in self.mech.coordinates]
+        q, qdot = pos[order], vel[order]
+        ind = self.mech.ind
+        return np.concatenate([q[ind], qdot[ind]]), q, qdot
+
+    def _on_state(self, msg):
+        ns = contract.stamp_to_ns(msg.header.stamp)
+        # The force of the same stamp is the paper's known y at this instant; topics may
+        # arrive in either order, so a state waits for its force while a publisher of the
+        # force exists (a newer state releases it with the latest force).
+        if self.sub_force.get_publisher_count() > 0 and self.force_ns != ns:
+            older, self.pending = self.pending, msg
+            if older is None:
+                return
+            msg, ns = older, contract.stamp_to_ns(older.header.stamp)
+        self.counts['states_received'] += 1
+        if self.last_ns is not None and ns <= self.last_ns:
+            self.counts['rejected_time'] += 1
+            self.get_logger().warn('state rejected: time not increasing',
+                                   throttle_duration_sec=2.0)
+            return
+        res = self._state_vector(msg)
+        if isinstance(res, str):
+            self.counts[res] += 1
+            self.get_logger().warn(f'state rejected: {res[9:]}', throttle_duration_sec=2.0)
+            return
+        x, q, qdot = res
+        if not self.force_seen:
+            self.counts['no_force_yet'] += 1
+        self.last_ns = ns
+        self.last_wall = time.monotonic()
+        self.stale = False
+        cmd = self.ctl.step(ns / 1e9, x, self.force)
+        if cmd.fallback:
+            self.counts['fallbacks'] += 1
+        self.last_cmd, self.last_state = cmd, (q, qdot)
+        if cmd.active and not cmd.fallback:
+            self.solve_us.append(cmd.solve_time * 1e6)
+        if len(self.solve_us) > 20000:
+            del self.solve_us[:10000]
+        self._publish_command(cmd.u, ns)
+        x_g, v_g, _, omega = diag.body_motion(self.mech, q, qdot)
+        point, valid = diag.dynamic_instant_centre(x_g, v_g, omega)
+        if valid:
+            rc = PointStamped()
+            rc.header.stamp = msg.header.stamp
+            rc.header.frame_id = self.frame
+            rc.point.x, rc.point.y = float(point[0]), float(point[1])
+            self.pub_rc.publish(rc)
+            self.counts['roll_centres_sent'] += 1
+
+    def _publish_command(self, u, ns=None):
+        self.cmd_msg.layout.dim[0].label = contract.command_label(ns)
+        self.cmd_msg.data = [float(v) for v in u]
+        self.pub_cmd.publish(self.cmd_msg)
+        self.counts['commands_sent'] += 1
+
+    def _watch(self):
+        if self.last_wall is None or self.stale:
+            return
+        if time.monotonic() - self.last_wall > self.values['state_timeout']:
+            self.stale = True
+            self.counts['stale_timeouts'] += 1
+            self.get_logger().warn('state is stale: publishing the fallback damping',
+                                   throttle_duration_sec=2.0)
+            self._publish_command(np.clip(self.ctl.fallback, self.ctl.u_min, self.ctl.u_max),
+                                  self.last_ns)
+            self._publish_diagnostics()
+
+    # ------------------------------------------------------------------ diagnostics
+    def _publish_diagnostics(self):
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        st = DiagnosticStatus(name='polode controller: loop', hardware_id=self.mech.name)
+        values = dict(self.counts)
+        level, message = DiagnosticStatus.OK, 'controlling'
+        if self.stale:
+            level, message = DiagnosticStatus.ERROR, 'state stale: fallback damping'
+        elif self.last_cmd is not None and self.last_cmd.fallback:
+            level, message = DiagnosticStatus.WARN, f'fallback: {self.last_cmd.fallback}'
+        elif self.last_cmd is None:
+            level, message = DiagnosticStatus.WARN, 'no state yet'
+        if self.last_state is not None:
+            q, qdot = self.last_state
+            x_g, v_g, angle, omega = diag.body_motion(self.mech, q, qdot)
+            point, valid = diag.dynamic_instant_centre(x_g, v_g, omega)
+            body, _ = self.mech.bodies[self.mech.diagnostics_body]
+            values['roll_centre_valid'] = bool(valid)
+            if valid:
+                values['roll_centre_x_m'] = f'{point[0]:.6f}'
+                values['roll_centre_y_m'] = f'{point[1]:.6f}'
+                j = diag.equivalent_inertia(body.mass, diag.body_inertia_tensor(body), angle,
+                                            point, x_g)
+                values['J33_eq_kg_m2'] = f'{j[2, 2]:.3f}'
+            a_mat = getattr(self.ctl, 'last_a', None)
+            if a_mat is not None and 'phi' in self.mech.independent:
+                m = diag.modes(a_mat, self.mech.independent.index('phi'))
+                k = m.roll()
+                if k is not None:
+                    values['roll_frequency_hz'] = f'{m.frequency_hz[k]:.4f}'
+                    values['roll_damping_ratio'] = f'{m.damping_ratio[k]:.4f}'
+        if self.last_cmd is not None:
+            values['fallback'] = self.last_cmd.fallback or 'none'
+            values['saturated'] = ','.join(d for d, s in zip(self.mech.dampers,
+                                                             self.last_cmd.saturated) if s)
+            values['active'] = bool(self.last_cmd.active)
+        if self.solve_us:
+            sol = np.array(self.solve_us[-2000:])
+            values['solve_time_us_median'] = f'{np.median(sol):.1f}'
+            values['solve_time_us_p99'] = f'{np.percentile(sol, 99):.1f}'
+        st.level, st.message = level, message
+        st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        arr.status = [st]
+        self.pub_diag.publish(arr)
+
+
+def warm_up(ctl):
+    """Run one decision on a moving state so compiled code is loaded before the loop."""
+    mech = ctl.mech
+    x = np.concatenate([mech.q0[mech.ind], np.full(mech.ni, 0.05)])
+    window = ctl.window
+    ctl.window = (-np.inf, np.inf)
+    try:
+        ctl.step(0.0, x, np.zeros(len(mech.forces)))
+    finally:
+        ctl.window = window
+        ctl.reset()
+        ctl.commands = ctl.fallback_count = 0
+
+
+def main(args=None):
+    """Run the controller node (``ros2 run polode_ros controller``)."""
+    reason = check_params_files(sys.argv if args is None else args)
+    if reason:
+        print(f'controller: error: {reason}', file=sys.stderr)
+        return 2
+    try:
+        rclpy.init(args=args)
+    except Exception as err:   # noqa: BLE001 - a bad --params-file, reported as one line
+        print(f'controller: error: {str(err).splitlines()[0]}', file=sys.stderr)
+        return 2
+    node = None
+    code = 0
+    try:
+        node = DampingController()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (PolodeError, ValueError, TypeError) as err:
+        print(f'controller: error: {err}', file=sys.stderr)
+        code = 2
+    except Exception as err:   # noqa: BLE001 - rclpy parameter errors and the like
+        print(f'controller: error: {type(err).__name__}: {str(err).splitlines()[0]}',
+              file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())

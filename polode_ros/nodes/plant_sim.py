@@ -1,0 +1,315 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+plant_sim: the half-car (any mechanism) simulated, commanded through standard topics.
+
+Publishes ``/polode/state`` (sensor_msgs/JointState), ``/polode/external_force``
+(geometry_msgs/WrenchStamped), ``/polode/applied_damping`` (std_msgs/Float64MultiArray),
+``/clock`` (lockstep) and ``/diagnostics``; subscribes
+``/polode/damping_command`` (std_msgs/Float64MultiArray, N s/m in ``damper_names`` order).
+Topics, layouts and QoS: ``msg_defs/contract.yaml``; parameters: ``nodes/settings.py``.
+
+Timing modes: ``lockstep`` advances one control period as soon as the command answering
+the last state has arrived (or after ``command_timeout`` of wall time, with the passive
+damping) and publishes simulated time on /clock; ``realtime`` advances on a steady-clock
+timer and applies the latest command.  Commands outside the bounds are clamped and
+counted; malformed ones are rejected and counted; no command for ``command_timeout``
+means the passive damping.
+"""
+
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import WrenchStamped
+import numpy as np
+from polode_ros.errors import PolodeError
+from polode_ros.mechanics.diagnostics import roll_frequency
+from polode_ros.models import load_model
+from polode_ros.nodes import contract
+from polode_ros.nodes.ros_params import check_params_files, declare, guard
+from polode_ros.nodes.settings import PLANT, plant_settings
+from polode_ros.simulation.excitation import SineForce
+from polode_ros.simulation.simulate import Plant
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+
+class PlantSim(Node):
+    """The plant simulator node."""
+
+    def __init__(self):
+        super().__init__('plant_sim')
+        self.values = declare(self, PLANT)
+        v = self.values
+        self.mech = load_model(v['model'])
+        if len(self.mech.forces) != 1:
+            raise PolodeError(f'model {self.mech.name}: the contract carries exactly one '
+                              'external force')
+        self.cfg = plant_settings(self.mech, v)
+        freq = v['excitation_frequency']
+        if freq <= 0.0:
+            freq, _ = roll_frequency(load_model(v['frequency_model']))
+        self.force_law = SineForce(1, 0, v['excitation_amplitude'], freq)
+        self.plant = Plant(self.mech, v['duration'], v['step'], self.force_law,
+                           v['control_period'])
+        # load the compiled kernels now, not inside the first period of the loop
+        Plant(self.mech, 2 * v['control_period'], v['step'], self.force_law,
+              v['control_period']).advance(self.cfg['passive'])
+        self.plant.full_state()
+        self.lockstep = v['timing_mode'] == 'lockstep'
+        guard(self, PLANT, self.values, self._apply)
+        frame = contract.load_contract()['frame_id']
+        self.names = list(self.mech.coordinates)
+        self.state_msg = JointState(name=self.names)
+        self.state_msg.header.frame_id = frame
+        self.force_msg = WrenchStamped()
+        self.force_msg.header.frame_id = frame
+        self.dir = self.mech.force_dirs[0]
+        self.pub_state = self.create_publisher(JointState, contract.topic('state')['name'],
+                                               contract.qos_profile('state'))
+        self.pub_force = self.create_publisher(
+            WrenchStamped, contract.topic('external_force')['name'],
+            contract.qos_profile('external_force'))
+        self.pub_applied = self.create_publisher(
+            Float64MultiArray, contract.topic('applied_damping')['name'],
+            contract.qos_profile('applied_damping'))
+        self.applied_msg = Float64MultiArray()
+        self.applied_msg.layout.dim = [MultiArrayDimension(
+            label='damper', size=len(self.mech.dampers), stride=len(self.mech.dampers))]
+        self.pub_diag = self.create_publisher(DiagnosticArray,
+                                              contract.topic('diagnostics')['name'],
+                                              contract.qos_profile('diagnostics'))
+        self.pub_clock = (self.create_publisher(ClockMsg, contract.topic('clock')['name'],
+                                                contract.qos_profile('clock'))
+                          if self.lockstep else None)
+        self.sub_cmd = self.create_subscription(
+            Float64MultiArray, contract.topic('damping_command')['name'], self._on_command,
+            contract.qos_profile('damping_command'))
+        self.counts = {'states_published': 0, 'commands_received': 0, 'commands_applied': 0,
+                       'commands_rejected': 0, 'commands_clamped': 0, 'commands_stale': 0,
+                       'timeouts': 0}
+        self.latency_ns = []
+        self.u_cmd = self.cfg['passive'].copy()
+        self.t_cmd = None
+        self.started = False
+        self.awaiting = False
+        self.finished = False
+        self.t_wait = 0.0
+        self.t_start_wall = time.monotonic()
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        if self.lockstep:
+            self.create_timer(0.002, self._poll_lockstep, clock=steady)
+        else:
+            self.create_timer(v['control_period'], self._tick_realtime, clock=steady)
+        if v['diagnostics_rate'] > 0:
+            self.create_timer(1.0 / v['diagnostics_rate'], self._publish_diagnostics,
+                              clock=steady)
+        self.get_logger().info(
+            f"{self.mech.name}, {v['timing_mode']}, period {v['control_period']} s, "
+            f'F = {self.force_law.amplitude:g} N at {freq:.4f} Hz, {v["duration"]} s')
+
+    # ------------------------------------------------------------------ parameters
+    def _apply(self, new):
+        cfg = plant_settings(self.mech, new)
+        self.cfg = cfg
+        self.force_law.amplitude = float(new['excitation_amplitude'])
+
+    # ------------------------------------------------------------------ publishing
+    def _publish_current(self):
+        ns = self.plant.t_ns if self.lockstep else self.get_clock().now().nanoseconds
+        if self.pub_clock is not None:
+            msg = ClockMsg()
+            contract.ns_to_stamp(ns, msg.clock)
+            self.pub_clock.publish(msg)
+        f = float(self.plant.force[0])
+        contract.ns_to_stamp(ns, self.force_msg.header.stamp)
+        self.force_msg.wrench.force.x = f * float(self.dir[0])
+        self.force_msg.wrench.force.y = f * float(self.dir[1])
+        self.pub_force.publish(self.force_msg)
+        q, qdot = self.plant.full_state()
+        contract.ns_to_stamp(ns, self.state_msg.header.stamp)
+        self.state_msg.position = q.tolist()
+        self.state_msg.velocity = qdot.tolist()
+        self.pub_state.publish(self.state_msg)
+        self.counts['states_published'] += 1
+        self.published_ns = ns
+        self.published_wall = time.monotonic_ns()
+
+    def _applied_damping(self, u):
+        u = np.array(u, float)
+        if self.plant.t < self.cfg['hold_until']:
+            held = self.cfg['hold'] > 0
+            u[held] = self.cfg['hold'][held]
+        return u
+
+    def _advance(self, u):
+        u = self._applied_damping(u)
+        self.applied_msg.layout.dim[0].label = contract.command_label(self.published_ns)
+        self.applied_msg.data = [float(v) for v in u]
+        self.pub_applied.publish(self.applied_msg)
+        if not self.plant.advance(u):
+            self.get_logger().error(f'plant stopped: {self.plant.failure}')
+            self._finish()
+            return
+        self._publish_current()
+        if self.plant.done:
+            self._finish()
+
+    def _finish(self):
+        self.finished = True
+        self.awaiting = False
+        self._publish_diagnostics()
+        self.get_logger().info('run finished: ' + ', '.join(
+            f'{k} {v}' for k, v in self.counts.items()))
+
+    # ------------------------------------------------------------------ commands
+    def _on_command(self, msg):
+        self.counts['commands_received'] += 1
+        u = np.asarray(msg.data, float)
+        if u.size != len(self.mech.dampers) or not np.all(np.isfinite(u)):
+            self.counts['commands_rejected'] += 1
+            self.get_logger().warn(f'command rejected: {u.size} values (want '
+                                   f'{len(self.mech.dampers)}), finite: '
+                                   f'{bool(np.all(np.isfinite(u)))}', throttle_duration_sec=2.0)
+            return
+        clipped = np.clip(u, self.cfg['u_min'], self.cfg['u_max'])
+        if np.any(clipped != u):
+            self.counts['commands_clamped'] += 1
+        label = msg.layout.dim[0].label if msg.layout.dim else ''
+        stamp = contract.parse_command_label(label)
+        if stamp is not None and getattr(self, 'published_ns', None) == stamp:
+            self.latency_ns.append(time.monotonic_ns() - self.published_wall)
+            if len(self.latency_ns) > 100000:
+                del self.latency_ns[:50000]
+        if self.lockstep:
+            if not self.awaiting or self.finished:
+                self.counts['commands_stale'] += 1
+                return
+            if stamp is not None and stamp != self.plant.t_ns:
+                self.counts['commands_stale'] += 1
+                return
+            self.awaiting = False
+            self.counts['commands_applied'] += 1
+            self.u_cmd = clipped
+            self._advance(clipped)
+            if not self.finished:
+                self.awaiting = True
+                self.t_wait = time.monotonic()
+        else:
+            self.u_cmd = clipped
+            self.t_cmd = time.monotonic()
+
+    # ------------------------------------------------------------------ loops
+    def _poll_lockstep(self):
+        if self.finished:
+            if self.values['exit_when_done']:
+                raise SystemExit(0 if self.plant.failure is None else 3)
+            return
+        now = time.monotonic()
+        if not self.started:
+            need = self.values['start_subscribers']
+            ready = (self.pub_state.get_subscription_count() >= need
+                     and (need == 0 or self.sub_cmd.get_publisher_count() >= 1))
+            if need >= 2:      # a recorder besides the controller: it hears every topic
+                ready = ready and all(p.get_subscription_count() >= 1 for p in (
+                    self.pub_force, self.pub_applied, self.pub_diag)
+                    + ((self.pub_clock,) if self.pub_clock is not None else ()))
+            if ready or now - self.t_start_wall > self.values['start_timeout']:
+                if not ready:
+                    self.get_logger().warn('starting without all subscribers')
+                self.started = True
+                self._publish_current()
+                self.awaiting = True
+                self.t_wait = now
+            return
+        if self.awaiting and now - self.t_wait > self.values['command_timeout']:
+            self.counts['timeouts'] += 1
+            self.get_logger().warn('no command within command_timeout: passive damping',
+                                   throttle_duration_sec=2.0)
+            self.awaiting = False
+            self._advance(self.cfg['passive'])
+            if not self.finished:
+                self.awaiting = True
+                self.t_wait = time.monotonic()
+
+    def _tick_realtime(self):
+        if self.finished:
+            if self.values['exit_when_done']:
+                raise SystemExit(0 if self.plant.failure is None else 3)
+            return
+        if not self.started:
+            self.started = True
+            self._publish_current()
+            return
+        u = self.u_cmd
+        if self.t_cmd is None or time.monotonic() - self.t_cmd > self.values['command_timeout']:
+            self.counts['timeouts'] += 1
+            u = self.cfg['passive']
+        else:
+            self.counts['commands_applied'] += 1
+        self._advance(u)
+
+    def _publish_diagnostics(self):
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        st = DiagnosticStatus(name='polode plant_sim: loop', hardware_id=self.mech.name)
+        st.level = DiagnosticStatus.OK
+        st.message = 'running'
+        if self.plant.failure:
+            st.level, st.message = DiagnosticStatus.ERROR, self.plant.failure
+        elif self.counts['timeouts']:
+            st.level, st.message = DiagnosticStatus.WARN, 'command timeouts'
+        lat = np.array(self.latency_ns[-5000:], float) / 1e6
+        values = dict(self.counts)
+        values['sim_time_s'] = f'{self.plant.t:.6f}'
+        values['failure'] = self.plant.failure or 'none'
+        if lat.size:
+            values['latency_ms_median'] = f'{np.median(lat):.4f}'
+            values['latency_ms_p99'] = f'{np.percentile(lat, 99):.4f}'
+        st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        arr.status = [st]
+        self.pub_diag.publish(arr)
+
+
+def main(args=None):
+    """Run the plant_sim node (``ros2 run polode_ros plant_sim``)."""
+    reason = check_params_files(sys.argv if args is None else args)
+    if reason:
+        print(f'plant_sim: error: {reason}', file=sys.stderr)
+        return 2
+    try:
+        rclpy.init(args=args)
+    except Exception as err:   # noqa: BLE001 - a bad --params-file, reported as one line
+        print(f'plant_sim: error: {str(err).splitlines()[0]}', file=sys.stderr)
+        return 2
+    node = None
+    code = 0
+    try:
+        node = PlantSim()
+        rclpy.spin(node)
+    except SystemExit as done:
+        code = int(done.code or 0)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (PolodeError, ValueError, TypeError) as err:
+        print(f'plant_sim: error: {err}', file=sys.stderr)
+        code = 2
+    except Exception as err:   # noqa: BLE001 - rclpy parameter errors and the like
+        print(f'plant_sim: error: {type(err).__name__}: {str(err).splitlines()[0]}',
+              file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())

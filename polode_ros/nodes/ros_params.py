@@ -1,0 +1,89 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Declare a :mod:`polode_ros.nodes.settings` table on an rclpy node and guard its changes."""
+
+from polode_ros.errors import PolodeError
+from polode_ros.nodes.settings import check_value
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+import yaml
+
+
+def check_params_files(argv):
+    """
+    Reason why a ``--params-file`` of ``argv`` cannot be read, or None.
+
+    rcl would refuse it too, but with a C-level log line and an exception text; checking
+    first gives the user one line naming the file and the problem.
+    """
+    argv = list(argv or [])
+    for k, arg in enumerate(argv[:-1]):
+        if arg == '--params-file':
+            path = argv[k + 1]
+            try:
+                with open(path, encoding='utf-8') as stream:
+                    data = yaml.safe_load(stream)
+            except OSError as err:
+                return f'{path}: {err.strerror}'
+            except yaml.YAMLError as err:
+                mark = getattr(err, 'problem_mark', None)
+                where = f'line {mark.line + 1}: ' if mark is not None else ''
+                return f'{path}: {where}malformed YAML ({getattr(err, "problem", err)})'
+            if not isinstance(data, dict):
+                return f'{path}: expected a mapping of node names to ros__parameters'
+    return None
+
+
+def declare(node, table):
+    """Declare every parameter of ``table`` with its descriptor; return the values."""
+    values = {}
+    for p in table:
+        desc = ParameterDescriptor(description=p.description, read_only=p.read_only)
+        if p.choices:
+            desc.additional_constraints = 'one of: ' + ', '.join(p.choices)
+        if isinstance(p.default, float) and p.low is not None:
+            desc.floating_point_range = [FloatingPointRange(from_value=float(p.low),
+                                                            to_value=float(p.high),
+                                                            step=0.0)]
+        elif (isinstance(p.default, int) and not isinstance(p.default, bool)
+              and p.low is not None):
+            desc.integer_range = [IntegerRange(from_value=int(p.low), to_value=int(p.high),
+                                               step=1)]
+        node.declare_parameter(p.name, p.default, desc)
+        values[p.name] = node.get_parameter(p.name).value
+    for p in table:
+        reason = check_value(p, values[p.name])
+        if reason:
+            raise PolodeError(f'parameter {reason}')
+    return values
+
+
+def guard(node, table, values, apply):
+    """
+    Install a set-parameters callback that validates, then calls ``apply(new_values)``.
+
+    ``apply`` raises :class:`PolodeError` (or ValueError) to refuse; the reason goes back to
+    the caller and the node keeps its old values.
+    """
+    by_name = {p.name: p for p in table}
+
+    def callback(params):
+        new = dict(values)
+        for prm in params:
+            p = by_name.get(prm.name)
+            if p is None:
+                continue
+            if p.read_only:
+                return SetParametersResult(successful=False,
+                                           reason=f'{p.name} is read-only')
+            reason = check_value(p, prm.value)
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
+            new[p.name] = prm.value
+        try:
+            apply(new)
+        except (PolodeError, ValueError) as err:
+            return SetParametersResult(successful=False, reason=str(err))
+        values.update(new)
+        return SetParametersResult(successful=True)
+    node.add_on_set_parameters_callback(callback)

@@ -1,0 +1,158 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+``closed_loop``: the closed loop as a user runs it, recorded and reported.
+
+Starts ``plant_sim`` and ``controller`` as two separate processes with a scenario's
+parameter file (``config/ros_<scenario>.yaml``; lockstep timing), records every contract
+topic into a rosbag2 file, waits for the plant to finish, stops the controller the way
+Ctrl-C does, and writes the report of :mod:`polode_ros.tools.report` from the bag.
+
+Usage::
+
+    closed_loop [SCENARIO] [--out DIR] [--prefix INSTALL_PREFIX] [--domain ID]
+
+SCENARIO is free, dass, mdss_2d or mdss_4d (the default).  Without ``--prefix`` the nodes
+run as ``python -m polode_ros.nodes.<node>`` from this environment; with it, the executables
+of a colcon install (``<prefix>/lib/polode_ros/<node>``) run, as ``ros2 run`` would.
+Everything runs on its own ROS_DOMAIN_ID with localhost-only discovery.
+"""
+
+import argparse
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+from polode_ros.errors import PolodeError
+from polode_ros.models import resolve_config
+
+SCENARIOS = ('free', 'dass', 'mdss_2d', 'mdss_4d')
+
+
+def node_command(name, prefix=None):
+    """Command line that starts node ``name`` (plant_sim or controller)."""
+    if prefix:
+        return [os.path.join(prefix, 'lib', 'polode_ros', name)]
+    return [sys.executable, '-m', f'polode_ros.nodes.{name}']
+
+
+def ros_environment(domain):
+    """Environment for the nodes: own domain, localhost discovery, BLAS on one thread."""
+    env = dict(os.environ)
+    env.update({'ROS_DOMAIN_ID': str(domain), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
+                'OPENBLAS_NUM_THREADS': '1', 'OMP_NUM_THREADS': '1', 'MKL_NUM_THREADS': '1'})
+    return env
+
+
+def contract_publisher(key):
+    """Who publishes a contract topic."""
+    from polode_ros.nodes import contract
+    return contract.topic(key)['publisher']
+
+
+def run_closed_loop(scenario='mdss_4d', out=None, prefix=None, domain=None, timeout=900.0,
+                    extra_plant=(), extra_controller=()):
+    """Run, record and report one scenario; returns a dict with paths and counts."""
+    if scenario not in SCENARIOS:
+        raise PolodeError(f'unknown scenario {scenario!r}; choose one of {SCENARIOS}')
+    params = resolve_config(f'ros_{scenario}.yaml')
+    out = out or os.path.join('results', f'closed_loop_{scenario}')
+    bag = os.path.join(out, 'bag')
+    if os.path.exists(bag):
+        shutil.rmtree(bag)
+    os.makedirs(out, exist_ok=True)
+    domain = int(domain if domain is not None else 1 + os.getpid() % 200)
+    env = ros_environment(domain)
+    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    import rclpy
+    from rclpy.node import Node
+
+    from polode_ros.tools.recorder import BagRecorder
+    rclpy.init()
+    node = Node('polode_recorder')
+    recorder = BagRecorder(node, bag)
+    logs = {name: open(os.path.join(out, f'{name}.log'), 'w', encoding='utf-8')
+            for name in ('plant_sim', 'controller')}
+    ctl = subprocess.Popen(node_command('controller', prefix)
+                           + ['--ros-args', '--params-file', params, *extra_controller],
+                           env=env, stdout=logs['controller'], stderr=subprocess.STDOUT)
+    # the recorder must hear the controller's topics before the plant starts the loop
+    wait = time.monotonic()
+    wanted = [recorder.subs[k] for k, key in enumerate(recorder.keys)
+              if 'controller' in contract_publisher(key)]
+    while any(s.get_publisher_count() == 0 for s in wanted):
+        rclpy.spin_once(node, timeout_sec=0.05)
+        if ctl.poll() is not None:
+            break
+        if time.monotonic() - wait > 120.0:
+            raise PolodeError('the controller did not come up within 120 s')
+    plant = subprocess.Popen(node_command('plant_sim', prefix)
+                             + ['--ros-args', '--params-file', params,
+                                '-p', 'start_subscribers:=2', *extra_plant],
+                             env=env, stdout=logs['plant_sim'], stderr=subprocess.STDOUT)
+    start = time.monotonic()
+    try:
+        while plant.poll() is None:
+            rclpy.spin_once(node, timeout_sec=0.05)
+            if time.monotonic() - start > timeout:
+                raise PolodeError(f'the plant did not finish within {timeout} s')
+            if ctl.poll() is not None:
+                raise PolodeError(f'the controller exited early (code {ctl.returncode}); see '
+                                  f"{os.path.join(out, 'controller.log')}")
+        drain = time.monotonic()
+        while time.monotonic() - drain < 0.5:
+            rclpy.spin_once(node, timeout_sec=0.05)
+    finally:
+        if ctl.poll() is None:
+            ctl.send_signal(signal.SIGINT)
+            try:
+                ctl.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                ctl.kill()
+        if plant.poll() is None:
+            plant.kill()
+        end = time.monotonic()
+        while time.monotonic() - end < 0.3:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        counts = recorder.close()
+        node.destroy_node()
+        rclpy.try_shutdown()
+        for f in logs.values():
+            f.close()
+    if plant.returncode not in (0, 3):
+        log = os.path.join(out, 'plant_sim.log')
+        raise PolodeError(f'plant_sim failed (code {plant.returncode}); see {log}')
+    from polode_ros.tools.report import write_report
+    summary = write_report(bag, out)
+    return {'bag': bag, 'out': out, 'recorded': counts, 'summary': summary,
+            'plant_code': plant.returncode, 'controller_code': ctl.returncode,
+            'wall_s': time.monotonic() - start}
+
+
+def main(argv=None):
+    """Entry point of the ``closed_loop`` executable."""
+    parser = argparse.ArgumentParser(prog='closed_loop', description=__doc__.split('\n')[1])
+    parser.add_argument('scenario', nargs='?', default='mdss_4d', choices=SCENARIOS)
+    parser.add_argument('--out', default=None)
+    parser.add_argument('--prefix', default=None, help='colcon install prefix of polode_ros')
+    parser.add_argument('--domain', type=int, default=None)
+    args = parser.parse_args(argv)
+    try:
+        res = run_closed_loop(args.scenario, args.out, args.prefix, args.domain)
+    except PolodeError as err:
+        print(f'closed_loop: error: {err}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+    print(f"bag: {res['bag']} ({sum(res['recorded'].values())} messages)")
+    print(f"report: {res['out']}/table.md")
+    with open(os.path.join(res['out'], 'table.md'), encoding='utf-8') as stream:
+        print(stream.read())
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

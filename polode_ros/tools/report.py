@@ -1,0 +1,208 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+``report``: the §4.2 report of a run recorded on the contract's topics.
+
+Usage::
+
+    report BAG [--out DIR] [--name NAME]
+
+BAG is a rosbag2 folder (sqlite3 or mcap) recorded from these topics -- by ``closed_loop``
+or by ``ros2 bag record /polode/state /polode/external_force /polode/applied_damping
+/polode/damping_command /polode/roll_centre /diagnostics``.  The model is the one the
+plant's diagnostics name (``hardware_id``).  The report has the same figures and table as
+``study paper`` (for the one case in the bag) plus the message counts.
+"""
+
+import argparse
+import json
+import os
+import sys
+
+import numpy as np
+from polode_ros.control.base import Command
+from polode_ros.errors import PolodeError
+from polode_ros.models import load_model
+from polode_ros.nodes import contract
+from polode_ros.simulation.analysis import series
+from polode_ros.simulation.metrics import window_metrics
+from polode_ros.simulation.simulate import Trajectory
+from polode_ros.tools import plots
+from polode_ros.tools.paper_study import load_study, table
+from rosbags.rosbag2 import Reader
+from rosbags.typesys import get_typestore, Stores
+
+
+def read_bag(path):
+    """Messages of the contract topics in a bag, deserialized, grouped by contract key."""
+    store = get_typestore(Stores.ROS2_JAZZY)
+    names = {contract.topic(k)['name']: k for k in contract.load_contract()['topics']}
+    out = {k: [] for k in names.values()}
+    try:
+        with Reader(path) as reader:
+            conns = [c for c in reader.connections if c.topic in names]
+            for conn, stamp, raw in reader.messages(connections=conns):
+                out[names[conn.topic]].append((stamp, store.deserialize_cdr(raw,
+                                                                            conn.msgtype)))
+    except Exception as err:   # noqa: BLE001 - any unreadable bag: one line
+        raise PolodeError(f'{path}: cannot read the bag: {err}') from None
+    return out
+
+
+def _ns(stamp):
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def _diag_values(msgs, prefix):
+    last = {}
+    model = None
+    for _, arr in msgs:
+        for st in arr.status:
+            if st.name.startswith(prefix):
+                last = {kv.key: kv.value for kv in st.values}
+                model = st.hardware_id or model
+    return last, model
+
+
+def trajectory_from_bag(msgs, model=None):
+    """Rebuild a :class:`Trajectory` (one sample per state message) and the commands."""
+    plant_diag, plant_model = _diag_values(msgs['diagnostics'], 'polode plant_sim')
+    ctl_diag, ctl_model = _diag_values(msgs['diagnostics'], 'polode controller')
+    model = model or plant_model or ctl_model
+    if model is None:
+        raise PolodeError('the bag names no model (no plant diagnostics); give --model')
+    mech = load_model(model)
+    states = sorted(((_ns(m.header.stamp), m) for _, m in msgs['state']), key=lambda s: s[0])
+    if not states:
+        raise PolodeError('the bag holds no state messages')
+    forces = {_ns(m.header.stamp): m.wrench.force for _, m in msgs['external_force']}
+    applied = {}
+    for _, m in msgs['applied_damping']:
+        ns = contract.parse_command_label(m.layout.dim[0].label) if m.layout.dim else None
+        if ns is not None:
+            applied[ns] = np.asarray(m.data, float)
+    commands = {}
+    for _, m in msgs['damping_command']:
+        ns = contract.parse_command_label(m.layout.dim[0].label) if m.layout.dim else None
+        if ns is not None:
+            commands[ns] = np.asarray(m.data, float)
+    d = mech.force_dirs[0]
+    t, x, u, f, qd = [], [], [], [], []
+    last_u = mech.u_nominal.copy()
+    for ns, m in states:
+        names = list(m.name)
+        order = [names.index(c) for c in mech.coordinates]
+        q = np.asarray(m.position, float)[order]
+        qdot = np.asarray(m.velocity, float)[order]
+        t.append(ns / 1e9)
+        x.append(np.concatenate([q[mech.ind], qdot[mech.ind]]))
+        # the damping the plant applied from this state on; where the bag has none (the last
+        # state, or a bag without /polode/applied_damping) the command, else the last one
+        last_u = applied.get(ns, last_u) if applied else commands.get(ns, last_u)
+        u.append(last_u)
+        fo = forces.get(ns)
+        f.append([fo.x * d[0] + fo.y * d[1]] if fo is not None else [0.0])
+        qd.append(q[mech.dep])
+    failure = plant_diag.get('failure')
+    traj = Trajectory(mech, np.array(t), np.array(x), np.array(u), np.array(f), np.array(qd),
+                      None if failure in (None, 'none') else failure)
+    cmds = [(ns / 1e9, commands[ns]) for ns, _ in states if ns in commands]
+    return traj, cmds, plant_diag, ctl_diag
+
+
+def write_report(bag, out=None, name=None, model=None):
+    """Write the report of a recorded run into ``out``; returns the summary dict."""
+    msgs = read_bag(bag)
+    traj, cmds, plant_diag, ctl_diag = trajectory_from_bag(msgs, model)
+    mech = traj.mech
+    out = out or os.path.dirname(os.path.abspath(bag))
+    plots.ensure_dir(out)
+    _, study = load_study()
+    window = study['window']
+    u_cmd = np.array([c for _, c in cmds]) if cmds else np.zeros((0, len(mech.dampers)))
+    inside = np.array([window[0] <= tc <= window[1] for tc, _ in cmds], bool)
+    if inside.any():
+        controllable = u_cmd[inside].max(axis=0) > u_cmd[inside].min(axis=0)
+    else:
+        controllable = np.zeros(len(mech.dampers), bool)
+    if not controllable.any():
+        controllable = mech.u_max > mech.u_min
+    log = [(tc, Command(c, active=bool(window[0] <= tc <= window[1])))
+           for tc, c in cmds]
+    s = series(traj)
+    m = window_metrics(traj, s, log, window, study['cost']['q_weights'],
+                       float(study['cost']['r_weight']), controllable,
+                       (mech.u_min, mech.u_max))
+    for key in ('step_us_median', 'step_us_p99'):
+        m.pop(key, None)
+    if 'solve_time_us_median' in ctl_diag:
+        m['step_us_median'] = float(ctl_diag['solve_time_us_median'])
+        m['step_us_p99'] = float(ctl_diag['solve_time_us_p99'])
+    name = name or f'{mech.name} (ROS)'
+    counts = {contract.topic(k)['name']: len(v) for k, v in msgs.items()}
+    summary = {'bag': os.path.abspath(bag), 'model': mech.name, 'metrics': m,
+               'messages_in_bag': counts, 'plant_reported': plant_diag,
+               'controller_reported': ctl_diag}
+    result = {'name': name, 'mech': mech, 'traj': traj, 's': s, 'metrics': m,
+              'controllable': controllable}
+    _figures(result, out)
+    with open(os.path.join(out, 'summary.json'), 'w', encoding='utf-8') as stream:
+        json.dump(summary, stream, indent=2, default=float)
+    with open(os.path.join(out, 'table.md'), 'w', encoding='utf-8') as stream:
+        stream.write(f'# Report of {os.path.abspath(bag)}\n\n')
+        stream.write(table([result]))
+        stream.write('\n## Messages in the bag\n\n| topic | messages |\n|---|---|\n')
+        for topic_name, n in counts.items():
+            stream.write(f'| {topic_name} | {n} |\n')
+        stream.write('\n## Sent, as the nodes report them\n\n')
+        for who, values in (('plant_sim', plant_diag), ('controller', ctl_diag)):
+            ends = ('_published', '_sent', '_received', '_applied', '_rejected', 'timeouts')
+            keys = [k for k in values if k.endswith(ends)]
+            stream.write(f'- {who}: ' + ', '.join(f'{k} {values[k]}' for k in keys) + '\n')
+    return summary
+
+
+def _figures(r, out):
+    mech, traj, s = r['mech'], r['traj'], r['s']
+    t = traj.t
+    k = mech.coordinates.index('phi')
+    curves = {d: traj.u[:, j] / 1e3 for j, d in enumerate(mech.dampers)
+              if r['controllable'][j]}
+    plots.time_plot(os.path.join(out, 'damping.png'), t, curves, 'damping [kN s/m]',
+                    f"{r['name']}: applied damping")
+    plots.time_plot(os.path.join(out, 'roll_angle.png'), t, {'phi': s['q'][:, k]},
+                    'roll angle [rad]', f"{r['name']}: roll angle")
+    plots.time_plot(os.path.join(out, 'roll_rate.png'), t, {'phi_dot': s['qdot'][:, k]},
+                    'roll rate [rad/s]', f"{r['name']}: roll rate")
+    wheels = {c: s['q'][:, mech.coordinates.index(c)] for c in ('chi', 'psi')
+              if c in mech.coordinates}
+    plots.time_plot(os.path.join(out, 'wheel_angles.png'), t, wheels, 'angle [rad]',
+                    f"{r['name']}: wheel angles")
+    ic = np.where(s['ic_valid'][:, None], s['ic'], np.nan)
+    plots.centre_path(os.path.join(out, 'roll_centre.png'), {'RC_D': ic}, {},
+                      f"{r['name']}: dynamic roll centre", plots.robust_limits(ic, [0, 0]))
+    plots.time_plot(os.path.join(out, 'J33_eq.png'), t, {'J33_eq': s['j33_eq']},
+                    'J33_eq [kg m^2]', f"{r['name']}: equivalent roll inertia")
+
+
+def main(argv=None):
+    """Entry point of the ``report`` executable."""
+    parser = argparse.ArgumentParser(prog='report', description=__doc__.split('\n')[1])
+    parser.add_argument('bag')
+    parser.add_argument('--out', default=None)
+    parser.add_argument('--name', default=None)
+    parser.add_argument('--model', default=None, help='model name if the bag has none')
+    args = parser.parse_args(argv)
+    try:
+        write_report(args.bag, args.out, args.name, args.model)
+    except PolodeError as err:
+        print(f'report: error: {err}', file=sys.stderr)
+        return 2
+    out = args.out or os.path.dirname(os.path.abspath(args.bag))
+    with open(os.path.join(out, 'table.md'), encoding='utf-8') as stream:
+        print(stream.read())
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,167 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The two nodes as separate processes from the colcon install: contract, lockstep, bag."""
+
+import os
+import subprocess
+
+from conftest import ros_domain
+import numpy as np
+from polode_ros.control.factory import build_controller
+from polode_ros.mechanics.diagnostics import roll_frequency
+from polode_ros.models import load_model, resolve_config
+from polode_ros.nodes import contract
+from polode_ros.nodes.settings import controller_spec, plant_settings, read_params_file
+from polode_ros.simulation.excitation import SineForce
+from polode_ros.simulation.simulate import simulate
+from polode_ros.tools.closed_loop import run_closed_loop
+from polode_ros.tools.report import read_bag, trajectory_from_bag
+import pytest
+
+
+def offline_reference(scenario):
+    """Run a ROS scenario file in the library: same plant, same controller, no ROS."""
+    path = resolve_config(f'ros_{scenario}.yaml')
+    pv = read_params_file(path, 'plant_sim')
+    cv = read_params_file(path, 'controller')
+    mech = load_model(pv['model'])
+    cfg = plant_settings(mech, pv)
+    f, _ = roll_frequency(load_model(pv['frequency_model']))
+    force = SineForce(1, 0, pv['excitation_amplitude'], f)
+    ctl = build_controller(load_model(cv['model']), controller_spec(mech, cv))
+    log = []
+
+    def policy(t, x, F):
+        cmd = ctl.step(t, x, F)
+        log.append((t, cmd.u.copy()))
+        u = np.clip(cmd.u, cfg['u_min'], cfg['u_max'])
+        if t < cfg['hold_until']:
+            u[cfg['hold'] > 0] = cfg['hold'][cfg['hold'] > 0]
+        return u
+    policy.wants_force = True
+    traj = simulate(mech, pv['duration'], pv['step'], force, policy,
+                    control_period=pv['control_period'], stop_on_failure=True)
+    return traj, log, pv
+
+
+@pytest.fixture(scope='module')
+def ros_run(install_prefix, tmp_path_factory):
+    out = tmp_path_factory.mktemp('closed_loop')
+    return run_closed_loop('dass', str(out), prefix=str(install_prefix),
+                           domain=ros_domain(1), timeout=300)
+
+
+def test_every_contract_topic_with_its_type_and_layout(ros_run):
+    msgs = read_bag(ros_run['bag'])
+    for key in ('state', 'external_force', 'applied_damping', 'damping_command',
+                'roll_centre', 'diagnostics', 'clock'):
+        assert msgs[key], key
+    mech = load_model('half_car_dass')
+    state = msgs['state'][0][1]
+    assert list(state.name) == mech.coordinates
+    assert len(state.position) == len(state.velocity) == mech.n
+    assert state.header.frame_id == contract.load_contract()['frame_id']
+    cmd = msgs['damping_command'][5][1]
+    assert len(cmd.data) == len(mech.dampers)
+    assert cmd.layout.dim[0].size == len(mech.dampers)
+    assert contract.parse_command_label(cmd.layout.dim[0].label) is not None
+    names = {st.name for _, arr in msgs['diagnostics'] for st in arr.status}
+    assert {'polode controller: loop', 'polode plant_sim: loop'} <= names
+
+
+def test_lockstep_ros_run_equals_the_offline_library_run(ros_run):
+    traj_ref, log_ref, pv = offline_reference('dass')
+    msgs = read_bag(ros_run['bag'])
+    traj, cmds, plant_diag, _ = trajectory_from_bag(msgs)
+    sub = int(round(pv['control_period'] / pv['step']))
+    ref_x = traj_ref.x[::sub]
+    assert traj.t.size == ref_x.shape[0] == 3001
+    assert np.allclose(traj.t, traj_ref.t[::sub], rtol=0, atol=1e-12)
+    assert np.max(np.abs(traj.x - ref_x)) < 1e-9
+    ros_u = np.array([u for _, u in cmds[:len(log_ref)]])
+    ref_u = np.array([u for _, u in log_ref[:len(ros_u)]])
+    assert ros_u.shape[0] >= 3000
+    assert np.max(np.abs(ros_u - ref_u) / np.maximum(ref_u, 1.0)) < 1e-9
+
+
+def test_bag_holds_every_published_message(ros_run):
+    summary = ros_run['summary']
+    counts = summary['messages_in_bag']
+    plant, ctl = summary['plant_reported'], summary['controller_reported']
+    assert counts['/polode/state'] == int(plant['states_published'])
+    assert counts['/polode/damping_command'] == int(ctl['commands_sent'])
+    assert counts['/polode/roll_centre'] == int(ctl['roll_centres_sent'])
+    assert int(plant['timeouts']) == 0 and int(plant['commands_rejected']) == 0
+
+
+def test_report_from_the_bag_matches_the_offline_figures(ros_run):
+    from polode_ros.simulation.analysis import series
+    from polode_ros.simulation.metrics import window_metrics
+    traj_ref, _, pv = offline_reference('dass')
+    sub = int(round(pv['control_period'] / pv['step']))
+    from polode_ros.simulation.simulate import Trajectory
+    coarse = Trajectory(traj_ref.mech, traj_ref.t[::sub], traj_ref.x[::sub],
+                        traj_ref.u[::sub], traj_ref.force[::sub], traj_ref.qd_guess[::sub])
+    m_ref = window_metrics(coarse, series(coarse), [], (5.0, 15.0),
+                           {'phi': 1e4, 'phi_dot': 400.0}, 1.0,
+                           np.array([True, True]), (traj_ref.mech.u_min, traj_ref.mech.u_max))
+    m = ros_run['summary']['metrics']
+    for key in ('roll_rms_rad', 'roll_peak_rad', 'dissipated_J', 'lqr_cost', 'J33_eq_mean'):
+        assert m[key] == pytest.approx(m_ref[key], rel=1e-6), key
+    assert os.path.getsize(os.path.join(ros_run['out'], 'table.md')) > 0
+
+
+@pytest.mark.parametrize('override, reason', [
+    ('u_min:=[-5.0, 1000.0]', 'must not be negative'),
+    ('u_min:=[60000.0, 60000.0]', 'exceeds u_max'),
+    ("damper_names:=['u_X', 'u_R']", 'unknown damper'),
+    ('r_weight:=-1.0', 'r_weight'),
+])
+def test_bad_start_up_values_stop_with_one_line(install_prefix, override, reason):
+    exe = os.path.join(install_prefix, 'lib', 'polode_ros', 'controller')
+    env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain(2)),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    res = subprocess.run([exe, '--ros-args', '--params-file',
+                          resolve_config('ros_dass.yaml'), '-p', override], env=env,
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2, res.stderr
+    err = res.stderr.strip()
+    assert 'Traceback' not in err and len(err.splitlines()) == 1, err
+    assert err.startswith('controller: error:') and reason in err, err
+
+
+def test_malformed_params_file_stops_with_one_line(install_prefix, tmp_path):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('controller:\n  ros__parameters:\n    model: [unclosed\n')
+    exe = os.path.join(install_prefix, 'lib', 'polode_ros', 'plant_sim')
+    env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain(3)),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    res = subprocess.run([exe, '--ros-args', '--params-file', str(bad)], env=env,
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2
+    err = res.stderr.strip()
+    assert 'Traceback' not in err and len(err.splitlines()) == 1, err
+
+
+def test_bad_value_at_run_time_is_refused_and_the_old_one_kept():
+    os.environ['ROS_DOMAIN_ID'] = str(ros_domain(4))
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from polode_ros.nodes.controller import DampingController
+    rclpy.init(args=['--ros-args', '--params-file', resolve_config('ros_dass.yaml')])
+    try:
+        node = DampingController()
+        old = list(node.get_parameter('u_min').value)
+        for bad, why in (([-5.0, 1000.0], 'negative'), ([60000.0, 60000.0], 'exceeds'),
+                         ([1000.0], 'expected 2 values')):
+            res = node.set_parameters([Parameter('u_min', value=bad)])[0]
+            assert not res.successful and why in res.reason, res.reason
+            assert list(node.get_parameter('u_min').value) == old
+        res = node.set_parameters([Parameter('model', value='half_car_mdss')])[0]
+        assert not res.successful and 'read-only' in res.reason
+        good = node.set_parameters([Parameter('u_max', value=[40000.0, 40000.0])])[0]
+        assert good.successful and np.all(node.ctl.u_max == 40000.0)
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
