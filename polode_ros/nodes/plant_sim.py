@@ -122,7 +122,7 @@ class PlantSim(Node):
 
     # ------------------------------------------------------------------ publishing
     def _publish_current(self):
-        ns = self.plant.t_ns if self.lockstep else self.get_clock().now().nanoseconds
+        ns = self.plant.t_ns       # the plant's time in both modes (realtime: at wall pace)
         if self.pub_clock is not None:
             msg = ClockMsg()
             contract.ns_to_stamp(ns, msg.clock)
@@ -224,6 +224,7 @@ class PlantSim(Node):
                 if not ready:
                     self.get_logger().warn('starting without all subscribers')
                 self.started = True
+                self.t_start_wall = now
                 self._publish_current()
                 self.awaiting = True
                 self.t_wait = now
@@ -245,6 +246,7 @@ class PlantSim(Node):
             return
         if not self.started:
             self.started = True
+            self.t_start_wall = time.monotonic()
             self._publish_current()
             return
         u = self.u_cmd
@@ -268,6 +270,10 @@ class PlantSim(Node):
         lat = np.array(self.latency_ns[-5000:], float) / 1e6
         values = dict(self.counts)
         values['sim_time_s'] = f'{self.plant.t:.6f}'
+        wall = time.monotonic() - self.t_start_wall
+        if self.started and wall > 0:
+            rate = self.counts['states_published'] / wall
+            values['loop_rate_hz'] = f'{rate:.2f}'
         values['failure'] = self.plant.failure or 'none'
         if lat.size:
             values['latency_ms_median'] = f'{np.median(lat):.4f}'
