@@ -48,7 +48,7 @@ def offline_reference(scenario):
 def ros_run(install_prefix, tmp_path_factory):
     out = tmp_path_factory.mktemp('closed_loop')
     return run_closed_loop('dass', str(out), prefix=str(install_prefix),
-                           domain=ros_domain(1), timeout=300)
+                           domain=ros_domain(1), timeout=900)
 
 
 def test_every_contract_topic_with_its_type_and_layout(ros_run):

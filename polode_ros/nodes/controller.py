@@ -24,7 +24,7 @@ from polode_ros.errors import PolodeError
 from polode_ros.mechanics import diagnostics as diag
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
-from polode_ros.nodes.ros_params import check_params_files, declare, guard
+from polode_ros.nodes.ros_params import check_params_files, declare, guard, spin
 from polode_ros.nodes.settings import CONTROLLER, controller_spec
 import rclpy
 from rclpy.clock import Clock, ClockType
@@ -261,7 +261,7 @@ def main(args=None):
     code = 0
     try:
         node = DampingController()
-        rclpy.spin(node)
+        spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (PolodeError, ValueError, TypeError) as err:

@@ -27,7 +27,7 @@ from polode_ros.errors import PolodeError
 from polode_ros.mechanics.diagnostics import roll_frequency
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
-from polode_ros.nodes.ros_params import check_params_files, declare, guard
+from polode_ros.nodes.ros_params import check_params_files, declare, guard, spin
 from polode_ros.nodes.settings import PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.simulate import Plant
@@ -93,7 +93,7 @@ class PlantSim(Node):
             contract.qos_profile('damping_command'))
         self.counts = {'states_published': 0, 'commands_received': 0, 'commands_applied': 0,
                        'commands_rejected': 0, 'commands_clamped': 0, 'commands_stale': 0,
-                       'timeouts': 0}
+                       'timeouts': 0, 'missed_periods': 0}
         self.latency_ns = []
         self.u_cmd = self.cfg['passive'].copy()
         self.t_cmd = None
@@ -185,8 +185,8 @@ class PlantSim(Node):
         stamp = contract.parse_command_label(label)
         if stamp is not None and getattr(self, 'published_ns', None) == stamp:
             self.latency_ns.append(time.monotonic_ns() - self.published_wall)
-            if len(self.latency_ns) > 100000:
-                del self.latency_ns[:50000]
+            if len(self.latency_ns) > 400000:
+                del self.latency_ns[:200000]
         if self.lockstep:
             if not self.awaiting or self.finished:
                 self.counts['commands_stale'] += 1
@@ -246,9 +246,13 @@ class PlantSim(Node):
             return
         if not self.started:
             self.started = True
-            self.t_start_wall = time.monotonic()
+            self.t_start_wall = self.t_tick = time.monotonic()
             self._publish_current()
             return
+        now = time.monotonic()
+        if now - self.t_tick > 1.5 * self.values['control_period']:
+            self.counts['missed_periods'] += 1
+        self.t_tick = now
         u = self.u_cmd
         if self.t_cmd is None or time.monotonic() - self.t_cmd > self.values['command_timeout']:
             self.counts['timeouts'] += 1
@@ -267,7 +271,7 @@ class PlantSim(Node):
             st.level, st.message = DiagnosticStatus.ERROR, self.plant.failure
         elif self.counts['timeouts']:
             st.level, st.message = DiagnosticStatus.WARN, 'command timeouts'
-        lat = np.array(self.latency_ns[-5000:], float) / 1e6
+        lat = np.array(self.latency_ns, float) / 1e6
         values = dict(self.counts)
         values['sim_time_s'] = f'{self.plant.t:.6f}'
         wall = time.monotonic() - self.t_start_wall
@@ -298,7 +302,7 @@ def main(args=None):
     code = 0
     try:
         node = PlantSim()
-        rclpy.spin(node)
+        spin(node)
     except SystemExit as done:
         code = int(done.code or 0)
     except (KeyboardInterrupt, ExternalShutdownException):

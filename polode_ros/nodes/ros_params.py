@@ -34,6 +34,21 @@ def check_params_files(argv):
     return None
 
 
+def spin(node):
+    """Spin ``node`` with the executor its ``executor`` parameter names."""
+    if node.values.get('executor') == 'events':
+        from rclpy.experimental import EventsExecutor
+        executor = EventsExecutor()
+    else:
+        from rclpy.executors import SingleThreadedExecutor
+        executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        executor.spin()
+    finally:
+        executor.shutdown()
+
+
 def declare(node, table):
     """Declare every parameter of ``table`` with its descriptor; return the values."""
     values = {}

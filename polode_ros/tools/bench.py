@@ -129,11 +129,59 @@ def time_controller_steps(repeat=1):
     return rows
 
 
+def ros_loop(rates=(200, 500, 1000), executors=('single_threaded', 'events'), duration=60.0,
+             out='results/bench'):
+    """
+    Real-time ROS closed loop (DASS, successive LQR) at each rate and executor.
+
+    Two processes on this machine; the plant stamps each state, the controller answers with
+    the stamp, the plant measures the latency on arrival.  Returns one row per run: achieved
+    rate, latency median/p99, missed periods, CPU seconds and peak / first-10-s / last-10-s
+    resident memory of each node.
+    """
+    from polode_ros.tools.closed_loop import run_closed_loop
+    rows = []
+    for rate in rates:
+        for ex in executors:
+            period = 1.0 / rate
+            res = run_closed_loop(
+                'dass', os.path.join(out, f'ros_{rate}hz_{ex}'), domain=150 + len(rows),
+                timeout=duration * 3 + 120,
+                extra_plant=['-p', 'timing_mode:=realtime', '-p', f'control_period:={period}',
+                             '-p', f'duration:={duration}', '-p', 'command_timeout:=0.05',
+                             '-p', f'executor:={ex}'],
+                extra_controller=['-p', f'executor:={ex}'])
+            p = res['summary']['plant_reported']
+            row = {'rate_hz': rate, 'executor': ex,
+                   'achieved_hz': float(p.get('loop_rate_hz', 'nan')),
+                   'latency_ms_median': float(p.get('latency_ms_median', 'nan')),
+                   'latency_ms_p99': float(p.get('latency_ms_p99', 'nan')),
+                   'periods': int(p['states_published']),
+                   'missed_periods': int(p.get('missed_periods', 0)),
+                   'command_timeouts': int(p['timeouts'])}
+            row['on_time_fraction'] = 1.0 - row['missed_periods'] / max(row['periods'], 1)
+            for name, smp in res['process_samples'].items():
+                if not smp:
+                    continue
+                arr = np.array(smp)
+                first = arr[arr[:, 0] <= 10.0, 1]
+                last = arr[arr[:, 0] >= arr[-1, 0] - 10.0, 1]
+                row[f'{name}_cpu_s'] = float(arr[-1, 2])
+                row[f'{name}_rss_peak_mb'] = float(arr[:, 1].max() / 1024)
+                row[f'{name}_rss_first10_mb'] = float(first.mean() / 1024) if first.size else None
+                row[f'{name}_rss_last10_mb'] = float(last.mean() / 1024)
+            rows.append(row)
+    return rows
+
+
 def main(argv=None):
     """Entry point of the ``bench`` executable."""
     parser = argparse.ArgumentParser(prog='bench', description=__doc__.split('\n')[0])
     parser.add_argument('--repeat', type=int, default=5)
     parser.add_argument('--out', default=os.path.join('results', 'bench'))
+    parser.add_argument('--ros', action='store_true',
+                        help='also the real-time ROS loop at 200, 500, 1000 Hz (minutes)')
+    parser.add_argument('--ros-duration', type=float, default=60.0)
     args = parser.parse_args(argv)
     pin_one_thread(sys.argv[1:] if argv is None else list(argv))
     if hasattr(os, 'sched_setaffinity'):
@@ -147,11 +195,12 @@ def main(argv=None):
                      'wall_p99_s': p99, 'real_time_factor_median': sc.duration / med,
                      'step_us_median': med / (sc.duration / sc.step) * 1e6})
     ctl_rows = time_controller_steps()
+    ros_rows = ros_loop(duration=args.ros_duration, out=args.out) if args.ros else []
     info = machine_info()
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, 'bench.json'), 'w', encoding='utf-8') as stream:
-        json.dump({'machine': info, 'offline': rows, 'controller_step': ctl_rows}, stream,
-                  indent=2)
+        json.dump({'machine': info, 'offline': rows, 'controller_step': ctl_rows,
+                   'ros_loop': ros_rows}, stream, indent=2)
     lines = ['| scenario | model | step | wall median [s] | wall p99 [s] | x real time | '
              'us/step |', '|---|---|---|---|---|---|---|']
     for r in rows:
@@ -169,6 +218,22 @@ def main(argv=None):
                      f"{r['step_us_p99']:.0f} | {r['linearize_us_median']:.0f} / "
                      f"{r['linearize_us_p99']:.0f} | {r['riccati_us_median']:.0f} / "
                      f"{r['riccati_us_p99']:.0f} | {r['rest_us_median']:.0f} | {plain} |")
+    if ros_rows:
+        lines += ['', '| ROS loop | executor | achieved [Hz] | on time | latency median / p99 '
+                  '[ms] | timeouts | CPU plant / controller [s] | RSS peak plant / controller '
+                  '[MB] | controller RSS first / last 10 s [MB] |',
+                  '|---|---|---|---|---|---|---|---|---|']
+        for r in ros_rows:
+            lines.append(
+                f"| {r['rate_hz']} Hz | {r['executor']} | {r['achieved_hz']:.1f} | "
+                f"{100 * r['on_time_fraction']:.2f} % | {r['latency_ms_median']:.3f} / "
+                f"{r['latency_ms_p99']:.3f} | {r['command_timeouts']} | "
+                f"{r.get('plant_sim_cpu_s', float('nan')):.1f} / "
+                f"{r.get('controller_cpu_s', float('nan')):.1f} | "
+                f"{r.get('plant_sim_rss_peak_mb', float('nan')):.0f} / "
+                f"{r.get('controller_rss_peak_mb', float('nan')):.0f} | "
+                f"{r.get('controller_rss_first10_mb') or float('nan'):.1f} / "
+                f"{r.get('controller_rss_last10_mb', float('nan')):.1f} |")
     lines.append('')
     lines.append('machine: ' + ', '.join(f'{k} {v}' for k, v in info.items()))
     text = '\n'.join(lines) + '\n'

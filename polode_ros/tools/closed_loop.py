@@ -47,6 +47,19 @@ def ros_environment(domain):
     return env
 
 
+def process_sample(pid):
+    """(RSS in kB, CPU seconds) of a running process from /proc, or None."""
+    try:
+        with open(f'/proc/{pid}/status', encoding='ascii') as stream:
+            rss = next(int(line.split()[1]) for line in stream if line.startswith('VmRSS:'))
+        with open(f'/proc/{pid}/stat', encoding='ascii') as stream:
+            fields = stream.read().rsplit(')', 1)[1].split()
+        ticks = os.sysconf('SC_CLK_TCK')
+        return rss, (int(fields[11]) + int(fields[12])) / ticks
+    except (OSError, StopIteration, ValueError, IndexError):
+        return None
+
+
 def contract_publisher(key):
     """Who publishes a contract topic."""
     from polode_ros.nodes import contract
@@ -87,16 +100,25 @@ def run_closed_loop(scenario='mdss_4d', out=None, prefix=None, domain=None, time
         rclpy.spin_once(node, timeout_sec=0.05)
         if ctl.poll() is not None:
             break
-        if time.monotonic() - wait > 120.0:
-            raise PolodeError('the controller did not come up within 120 s')
+        if time.monotonic() - wait > 900.0:     # a first start compiles the kernels
+            raise PolodeError('the controller did not come up within 900 s')
     plant = subprocess.Popen(node_command('plant_sim', prefix)
                              + ['--ros-args', '--params-file', params,
                                 '-p', 'start_subscribers:=2', *extra_plant],
                              env=env, stdout=logs['plant_sim'], stderr=subprocess.STDOUT)
     start = time.monotonic()
+    samples = {'plant_sim': [], 'controller': []}
+    next_sample = start
     try:
         while plant.poll() is None:
             rclpy.spin_once(node, timeout_sec=0.05)
+            now = time.monotonic()
+            if now >= next_sample:
+                next_sample = now + 1.0
+                for name, proc in (('plant_sim', plant), ('controller', ctl)):
+                    got = process_sample(proc.pid)
+                    if got is not None:
+                        samples[name].append((now - start,) + got)
             if time.monotonic() - start > timeout:
                 raise PolodeError(f'the plant did not finish within {timeout} s')
             if ctl.poll() is not None:
@@ -128,6 +150,7 @@ def run_closed_loop(scenario='mdss_4d', out=None, prefix=None, domain=None, time
     from polode_ros.tools.report import write_report
     summary = write_report(bag, out)
     return {'bag': bag, 'out': out, 'recorded': counts, 'summary': summary,
+            'process_samples': samples,
             'plant_code': plant.returncode, 'controller_code': ctl.returncode,
             'wall_s': time.monotonic() - start}
 
