@@ -213,31 +213,40 @@ class PlantSim(Node):
             return
         now = time.monotonic()
         if not self.started:
-            need = self.values['start_subscribers']
-            ready = (self.pub_state.get_subscription_count() >= need
-                     and (need == 0 or self.sub_cmd.get_publisher_count() >= 1))
-            if need >= 2:      # a recorder besides the controller: it hears every topic
-                ready = ready and all(p.get_subscription_count() >= 1 for p in (
-                    self.pub_force, self.pub_applied, self.pub_diag)
-                    + ((self.pub_clock,) if self.pub_clock is not None else ()))
-            if ready or now - self.t_start_wall > self.values['start_timeout']:
-                if not ready:
-                    self.get_logger().warn('starting without all subscribers')
-                self.started = True
-                self.t_start_wall = now
-                self._publish_current()
-                self.awaiting = True
-                self.t_wait = now
+            if not self._ready(now):
+                return
+            self.started = True
+            self.t_start_wall = now
+            self._publish_current()
+            self.awaiting = True
+            self.t_wait = now
             return
         if self.awaiting and now - self.t_wait > self.values['command_timeout']:
-            self.counts['timeouts'] += 1
-            self.get_logger().warn('no command within command_timeout: passive damping',
-                                   throttle_duration_sec=2.0)
-            self.awaiting = False
-            self._advance(self.cfg['passive'])
-            if not self.finished:
-                self.awaiting = True
-                self.t_wait = time.monotonic()
+            self._lockstep_timeout()
+
+    def _ready(self, now):
+        """Whether the subscribers the run waits for are there (or the wait is over)."""
+        need = self.values['start_subscribers']
+        ready = (self.pub_state.get_subscription_count() >= need
+                 and (need == 0 or self.sub_cmd.get_publisher_count() >= 1))
+        if need >= 2:      # a recorder besides the controller: it hears every topic
+            ready = ready and all(p.get_subscription_count() >= 1 for p in (
+                self.pub_force, self.pub_applied, self.pub_diag)
+                + ((self.pub_clock,) if self.pub_clock is not None else ()))
+        if not ready and now - self.t_start_wall > self.values['start_timeout']:
+            self.get_logger().warn('starting without all subscribers')
+            return True
+        return ready
+
+    def _lockstep_timeout(self):
+        self.counts['timeouts'] += 1
+        self.get_logger().warn('no command within command_timeout: passive damping',
+                               throttle_duration_sec=2.0)
+        self.awaiting = False
+        self._advance(self.cfg['passive'])
+        if not self.finished:
+            self.awaiting = True
+            self.t_wait = time.monotonic()
 
     def _tick_realtime(self):
         if self.finished:
@@ -245,9 +254,11 @@ class PlantSim(Node):
                 raise SystemExit(0 if self.plant.failure is None else 3)
             return
         if not self.started:
-            self.started = True
-            self.t_start_wall = self.t_tick = time.monotonic()
-            self._publish_current()
+            now = time.monotonic()
+            if self._ready(now):
+                self.started = True
+                self.t_start_wall = self.t_tick = now
+                self._publish_current()
             return
         now = time.monotonic()
         if now - self.t_tick > 1.5 * self.values['control_period']:

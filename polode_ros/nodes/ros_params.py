@@ -35,13 +35,14 @@ def check_params_files(argv):
 
 
 def spin(node):
-    """Spin ``node`` with the executor its ``executor`` parameter names."""
-    if node.values.get('executor') == 'events':
-        from rclpy.experimental import EventsExecutor
-        executor = EventsExecutor()
-    else:
-        from rclpy.executors import SingleThreadedExecutor
-        executor = SingleThreadedExecutor()
+    """
+    Spin ``node`` on a SingleThreadedExecutor.
+
+    (rclpy's experimental EventsExecutor was tried: in this Jazzy build it neither fired the
+    nodes' timers nor delivered their subscriptions, so it is not offered.)
+    """
+    from rclpy.executors import SingleThreadedExecutor
+    executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
         executor.spin()

@@ -64,8 +64,6 @@ PLANT = (
     Param('start_timeout', 60.0, 'wall time to wait for them, s', True, 0.0, 3600.0),
     Param('exit_when_done', True, 'shut the node down at the end of the run', True),
     Param('diagnostics_rate', 2.0, 'diagnostics per second of wall time', False, 0.0, 100.0),
-    Param('executor', 'single_threaded', 'rclpy executor: single_threaded or events '
-          '(rclpy.experimental.EventsExecutor)', True, choices=('single_threaded', 'events')),
 )
 
 CONTROLLER = (
@@ -100,8 +98,6 @@ CONTROLLER = (
     Param('state_timeout', 0.5, 'wall time without a valid state after which the fallback '
           'is published and diagnostics report ERROR, s', False, 1e-3, 60.0),
     Param('diagnostics_rate', 2.0, 'diagnostics per second of wall time', False, 0.0, 100.0),
-    Param('executor', 'single_threaded', 'rclpy executor: single_threaded or events '
-          '(rclpy.experimental.EventsExecutor)', True, choices=('single_threaded', 'events')),
 )
 
 

@@ -129,7 +129,7 @@ def time_controller_steps(repeat=1):
     return rows
 
 
-def ros_loop(rates=(200, 500, 1000), executors=('single_threaded', 'events'), duration=60.0,
+def ros_loop(rates=(200, 500, 1000), executors=('single_threaded',), duration=60.0,
              out='results/bench'):
     """
     Real-time ROS closed loop (DASS, successive LQR) at each rate and executor.
@@ -148,9 +148,8 @@ def ros_loop(rates=(200, 500, 1000), executors=('single_threaded', 'events'), du
                 'dass', os.path.join(out, f'ros_{rate}hz_{ex}'), domain=150 + len(rows),
                 timeout=duration * 3 + 120,
                 extra_plant=['-p', 'timing_mode:=realtime', '-p', f'control_period:={period}',
-                             '-p', f'duration:={duration}', '-p', 'command_timeout:=0.05',
-                             '-p', f'executor:={ex}'],
-                extra_controller=['-p', f'executor:={ex}'])
+                             '-p', f'duration:={float(duration)}', '-p',
+                             'command_timeout:=0.05'])
             p = res['summary']['plant_reported']
             row = {'rate_hz': rate, 'executor': ex,
                    'achieved_hz': float(p.get('loop_rate_hz', 'nan')),
