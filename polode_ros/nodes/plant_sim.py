@@ -95,6 +95,8 @@ class PlantSim(Node):
                        'commands_rejected': 0, 'commands_clamped': 0, 'commands_stale': 0,
                        'timeouts': 0, 'missed_periods': 0}
         self.latency_ns = []
+        self.sent_wall = {}
+        self.published_ns = None
         self.u_cmd = self.cfg['passive'].copy()
         self.t_cmd = None
         self.started = False
@@ -139,7 +141,9 @@ class PlantSim(Node):
         self.pub_state.publish(self.state_msg)
         self.counts['states_published'] += 1
         self.published_ns = ns
-        self.published_wall = time.monotonic_ns()
+        self.sent_wall[ns] = time.monotonic_ns()
+        if len(self.sent_wall) > 64:            # the last few periods are enough
+            self.sent_wall.pop(next(iter(self.sent_wall)))
 
     def _applied_damping(self, u):
         u = np.array(u, float)
@@ -183,8 +187,9 @@ class PlantSim(Node):
             self.counts['commands_clamped'] += 1
         label = msg.layout.dim[0].label if msg.layout.dim else ''
         stamp = contract.parse_command_label(label)
-        if stamp is not None and getattr(self, 'published_ns', None) == stamp:
-            self.latency_ns.append(time.monotonic_ns() - self.published_wall)
+        sent = self.sent_wall.get(stamp) if stamp is not None else None
+        if sent is not None:
+            self.latency_ns.append(time.monotonic_ns() - sent)
             if len(self.latency_ns) > 400000:
                 del self.latency_ns[:200000]
         if self.lockstep:

@@ -63,6 +63,70 @@ def time_scenario(name, repeat):
     return sc, np.array(walls)
 
 
+def time_integrator_paths(n=300):
+    """One ROS2 step: numpy reference path against the compiled kernel (us per step)."""
+    from polode_ros.mechanics.dynamics import Dynamics
+    from polode_ros.models import load_model
+    from polode_ros.simulation.excitation import SineForce
+    from polode_ros.simulation.integrator import Ros2Integrator
+    rows = []
+    for model, u in (('half_car_dass', None), ('half_car_mdss', [1e8, 1e8, 3593.0, 3593.0])):
+        mech = load_model(model)
+        u = mech.u_nominal if u is None else np.array(u)
+        force = SineForce(1, 0, 2000.0, 0.7)
+        row = {'model': model}
+        for path in ('step_reference', 'step'):
+            dyn = Dynamics(mech)
+            integ = Ros2Integrator(dyn, 1e-3, force, force.rate)
+            x = dyn.initial_state()
+            step = getattr(integ, path)
+            x = step(x, 0.0, u)
+            times = []
+            for k in range(n):
+                start = time.perf_counter()
+                x = step(x, k * 1e-3, u)
+                times.append(time.perf_counter() - start)
+            row[f'{path}_us_median'], row[f'{path}_us_p99'] = _stats(times)
+        rows.append(row)
+    return rows
+
+
+def time_closed_loops(rates=(200, 1000)):
+    """Offline 15 s closed loops (successive LQR) at each control rate: x real time."""
+    from polode_ros.control.factory import build_controller
+    from polode_ros.mechanics.diagnostics import roll_frequency
+    from polode_ros.models import load_model
+    from polode_ros.simulation.excitation import SineForce
+    from polode_ros.simulation.simulate import simulate
+    from polode_ros.tools.paper_study import _Windowed, load_study
+    _, study = load_study()
+    freq, _ = roll_frequency(load_model('half_car_dass'))
+    force = SineForce(1, 0, 2000.0, freq)
+    rows = []
+    for case in study['scenarios']:
+        if case['name'] not in CONTROLLER_CASES:
+            continue
+        mech = load_model(case['model'])
+        for rate in rates:
+            spec = dict(case['controller'], window=study['window'])
+            ctl = build_controller(mech, spec)
+            pre = None
+            if 'pre_damping' in case:
+                pre = mech.u_nominal.copy()
+                for d, v in case['pre_damping'].items():
+                    pre[mech.dampers.index(d)] = float(v)
+            start = time.perf_counter()
+            traj = simulate(mech, study['duration'], study['step'], force,
+                            _Windowed(ctl, pre, study['window'][0], []),
+                            control_period=1.0 / rate, stop_on_failure=True)
+            wall = time.perf_counter() - start
+            rows.append({'case': case['name'], 'control_hz': rate,
+                         'simulated_s': float(traj.t[-1]), 'wall_s': wall,
+                         'real_time_factor': float(traj.t[-1]) / wall,
+                         'completed': traj.failure is None})
+    return rows
+
+
 def _stats(values_s):
     us = np.asarray(values_s, float) * 1e6
     return float(np.median(us)), float(np.percentile(us, 99))
@@ -194,11 +258,18 @@ def main(argv=None):
                      'wall_p99_s': p99, 'real_time_factor_median': sc.duration / med,
                      'step_us_median': med / (sc.duration / sc.step) * 1e6})
     ctl_rows = time_controller_steps()
-    ros_rows = ros_loop(duration=args.ros_duration, out=args.out) if args.ros else []
+    int_rows = time_integrator_paths()
+    loop_rows = time_closed_loops()
+    ros_rows = []
+    if args.ros:       # two processes on this machine: give the nodes both cores back
+        if hasattr(os, 'sched_setaffinity'):
+            os.sched_setaffinity(0, set(range(os.cpu_count())))
+        ros_rows = ros_loop(duration=args.ros_duration, out=args.out)
     info = machine_info()
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, 'bench.json'), 'w', encoding='utf-8') as stream:
         json.dump({'machine': info, 'offline': rows, 'controller_step': ctl_rows,
+                   'integrator_step': int_rows, 'closed_loop_offline': loop_rows,
                    'ros_loop': ros_rows}, stream, indent=2)
     lines = ['| scenario | model | step | wall median [s] | wall p99 [s] | x real time | '
              'us/step |', '|---|---|---|---|---|---|---|']
@@ -217,6 +288,18 @@ def main(argv=None):
                      f"{r['step_us_p99']:.0f} | {r['linearize_us_median']:.0f} / "
                      f"{r['linearize_us_p99']:.0f} | {r['riccati_us_median']:.0f} / "
                      f"{r['riccati_us_p99']:.0f} | {r['rest_us_median']:.0f} | {plain} |")
+    lines += ['', '| integrator step | numpy reference median / p99 [us] | compiled kernel '
+              'median / p99 [us] |', '|---|---|---|']
+    for r in int_rows:
+        lines.append(f"| {r['model']} | {r['step_reference_us_median']:.0f} / "
+                     f"{r['step_reference_us_p99']:.0f} | {r['step_us_median']:.1f} / "
+                     f"{r['step_us_p99']:.1f} |")
+    lines += ['', '| offline closed loop | control rate | simulated [s] | wall [s] | '
+              'x real time |', '|---|---|---|---|---|']
+    for r in loop_rows:
+        lines.append(f"| {r['case']} | {r['control_hz']} Hz | {r['simulated_s']:.2f}"
+                     f"{'' if r['completed'] else ' (left its range)'} | {r['wall_s']:.2f} | "
+                     f"{r['real_time_factor']:.1f} |")
     if ros_rows:
         lines += ['', '| ROS loop | executor | achieved [Hz] | on time | latency median / p99 '
                   '[ms] | timeouts | CPU plant / controller [s] | RSS peak plant / controller '
