@@ -20,15 +20,12 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, WrenchStamped
 import numpy as np
 from polode_ros.control.factory import build_controller
-from polode_ros.errors import PolodeError
 from polode_ros.mechanics import diagnostics as diag
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
-from polode_ros.nodes.ros_params import check_params_files, declare, guard, spin
+from polode_ros.nodes.ros_params import declare, guard, run_node
 from polode_ros.nodes.settings import CONTROLLER, controller_spec
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
@@ -248,34 +245,7 @@ def warm_up(ctl):
 
 def main(args=None):
     """Run the controller node (``ros2 run polode_ros controller``)."""
-    reason = check_params_files(sys.argv if args is None else args)
-    if reason:
-        print(f'controller: error: {reason}', file=sys.stderr)
-        return 2
-    try:
-        rclpy.init(args=args)
-    except Exception as err:   # noqa: BLE001 - a bad --params-file, reported as one line
-        print(f'controller: error: {str(err).splitlines()[0]}', file=sys.stderr)
-        return 2
-    node = None
-    code = 0
-    try:
-        node = DampingController()
-        spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (PolodeError, ValueError, TypeError) as err:
-        print(f'controller: error: {err}', file=sys.stderr)
-        code = 2
-    except Exception as err:   # noqa: BLE001 - rclpy parameter errors and the like
-        print(f'controller: error: {type(err).__name__}: {str(err).splitlines()[0]}',
-              file=sys.stderr)
-        code = 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    return run_node('controller', DampingController, args)
 
 
 if __name__ == '__main__':

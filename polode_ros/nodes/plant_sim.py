@@ -27,13 +27,11 @@ from polode_ros.errors import PolodeError
 from polode_ros.mechanics.diagnostics import roll_frequency
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
-from polode_ros.nodes.ros_params import check_params_files, declare, guard, spin
+from polode_ros.nodes.ros_params import declare, guard, run_node
 from polode_ros.nodes.settings import PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.simulate import Plant
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
@@ -305,36 +303,7 @@ class PlantSim(Node):
 
 def main(args=None):
     """Run the plant_sim node (``ros2 run polode_ros plant_sim``)."""
-    reason = check_params_files(sys.argv if args is None else args)
-    if reason:
-        print(f'plant_sim: error: {reason}', file=sys.stderr)
-        return 2
-    try:
-        rclpy.init(args=args)
-    except Exception as err:   # noqa: BLE001 - a bad --params-file, reported as one line
-        print(f'plant_sim: error: {str(err).splitlines()[0]}', file=sys.stderr)
-        return 2
-    node = None
-    code = 0
-    try:
-        node = PlantSim()
-        spin(node)
-    except SystemExit as done:
-        code = int(done.code or 0)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (PolodeError, ValueError, TypeError) as err:
-        print(f'plant_sim: error: {err}', file=sys.stderr)
-        code = 2
-    except Exception as err:   # noqa: BLE001 - rclpy parameter errors and the like
-        print(f'plant_sim: error: {type(err).__name__}: {str(err).splitlines()[0]}',
-              file=sys.stderr)
-        code = 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    return run_node('plant_sim', PlantSim, args)
 
 
 if __name__ == '__main__':

@@ -9,6 +9,61 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 import yaml
 
 
+def run_node(name, factory, args=None):
+    """
+    Run a node as its ``main``: start-up errors as one line (exit 2), Jazzy shutdown.
+
+    Parameters
+    ----------
+    name : str
+        Executable name used in error lines.
+    factory : callable
+        Builds the node (after ``rclpy.init``).
+    args : list, optional
+        Command-line arguments (``sys.argv`` by default).
+
+    Returns
+    -------
+    int
+        The process exit code (a node may end its run with ``SystemExit(code)``).
+
+    """
+    import sys
+
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    reason = check_params_files(sys.argv if args is None else args)
+    if reason:
+        print(f'{name}: error: {reason}', file=sys.stderr)
+        return 2
+    try:
+        rclpy.init(args=args)
+    except Exception as err:   # noqa: BLE001 - a bad --params-file, reported as one line
+        print(f'{name}: error: {str(err).splitlines()[0]}', file=sys.stderr)
+        return 2
+    node = None
+    code = 0
+    try:
+        node = factory()
+        spin(node)
+    except SystemExit as done:
+        code = int(done.code or 0)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (PolodeError, ValueError, TypeError) as err:
+        print(f'{name}: error: {err}', file=sys.stderr)
+        code = 2
+    except Exception as err:   # noqa: BLE001 - rclpy parameter errors and the like
+        print(f'{name}: error: {type(err).__name__}: {str(err).splitlines()[0]}',
+              file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
 def check_params_files(argv):
     """
     Reason why a ``--params-file`` of ``argv`` cannot be read, or None.

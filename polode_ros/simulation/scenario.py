@@ -61,20 +61,8 @@ def _num(d, key, source, default=None, positive=True, where=''):
 
 def damping_vector(mech, spec, source, key='damping'):
     """Damping coefficients from ``nominal`` or a mapping of damper names (N s/m)."""
-    u = mech.u_nominal.copy()
-    if spec in (None, 'nominal'):
-        return u
-    if not isinstance(spec, dict):
-        raise ConfigError(source, key, f'expected nominal or a mapping, got {spec!r}')
-    for name, value in spec.items():
-        if name not in mech.dampers:
-            raise ConfigError(source, f'{key}.{name}', f'unknown damper; the model has '
-                              f'{mech.dampers}')
-        value = _num(spec, name, source, positive=False, where=key + '.')
-        u[mech.dampers.index(name)] = value
-        if value < 0:
-            raise ConfigError(source, f'{key}.{name}', 'damping must not be negative')
-    return u
+    from polode_ros.control.factory import damping_values
+    return damping_values(mech, spec, source, key)
 
 
 def parse_scenario(data, source='<scenario>'):
