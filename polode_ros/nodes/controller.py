@@ -23,7 +23,7 @@ from polode_ros.control.factory import build_controller
 from polode_ros.mechanics import diagnostics as diag
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
-from polode_ros.nodes.ros_params import declare, guard, run_node
+from polode_ros.nodes.ros_params import declare, guard, resident_kb, run_node
 from polode_ros.nodes.settings import CONTROLLER, controller_spec
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -224,6 +224,7 @@ class DampingController(Node):
             values['solve_time_us_median'] = f'{np.median(sol):.1f}'
             values['solve_time_us_p99'] = f'{np.percentile(sol, 99):.1f}'
         st.level, st.message = level, message
+        values['rss_kb'] = resident_kb()
         st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         arr.status = [st]
         self.pub_diag.publish(arr)

@@ -27,7 +27,7 @@ from polode_ros.errors import PolodeError
 from polode_ros.mechanics.diagnostics import roll_frequency
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
-from polode_ros.nodes.ros_params import declare, guard, run_node
+from polode_ros.nodes.ros_params import declare, guard, resident_kb, run_node
 from polode_ros.nodes.settings import PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.simulate import Plant
@@ -36,6 +36,9 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+
+REALTIME_BLOCK = 10.0      # s of plant history kept in realtime mode
 
 
 class PlantSim(Node):
@@ -54,13 +57,16 @@ class PlantSim(Node):
         if freq <= 0.0:
             freq, _ = roll_frequency(load_model(v['frequency_model']))
         self.force_law = SineForce(1, 0, v['excitation_amplitude'], freq)
-        self.plant = Plant(self.mech, v['duration'], v['step'], self.force_law,
-                           v['control_period'])
+        self.lockstep = v['timing_mode'] == 'lockstep'
+        # lockstep: one plant for the run (identical to the offline run); realtime: blocks
+        # of REALTIME_BLOCK s chained, so a long run keeps its memory bounded
+        self.end_ns = int(round(v['duration'] / v['step'])) * int(round(v['step'] * 1e9))
+        first = v['duration'] if self.lockstep else min(v['duration'], REALTIME_BLOCK)
+        self.plant = Plant(self.mech, first, v['step'], self.force_law, v['control_period'])
         # load the compiled kernels now, not inside the first period of the loop
         Plant(self.mech, 2 * v['control_period'], v['step'], self.force_law,
               v['control_period']).advance(self.cfg['passive'])
         self.plant.full_state()
-        self.lockstep = v['timing_mode'] == 'lockstep'
         guard(self, PLANT, self.values, self._apply)
         frame = contract.load_contract()['frame_id']
         self.names = list(self.mech.coordinates)
@@ -159,6 +165,9 @@ class PlantSim(Node):
             self.get_logger().error(f'plant stopped: {self.plant.failure}')
             self._finish()
             return
+        if self.plant.done and self.plant.t_ns < self.end_ns:
+            left = (self.end_ns - self.plant.t_ns) / 1e9
+            self.plant = self.plant.continued(min(left, REALTIME_BLOCK))
         self._publish_current()
         if self.plant.done:
             self._finish()
@@ -188,8 +197,8 @@ class PlantSim(Node):
         sent = self.sent_wall.get(stamp) if stamp is not None else None
         if sent is not None:
             self.latency_ns.append(time.monotonic_ns() - sent)
-            if len(self.latency_ns) > 400000:
-                del self.latency_ns[:200000]
+            if len(self.latency_ns) > 200000:       # the last 100000 or more
+                del self.latency_ns[:100000]
         if self.lockstep:
             if not self.awaiting or self.finished:
                 self.counts['commands_stale'] += 1
@@ -296,6 +305,7 @@ class PlantSim(Node):
         if lat.size:
             values['latency_ms_median'] = f'{np.median(lat):.4f}'
             values['latency_ms_p99'] = f'{np.percentile(lat, 99):.4f}'
+        values['rss_kb'] = resident_kb()
         st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         arr.status = [st]
         self.pub_diag.publish(arr)

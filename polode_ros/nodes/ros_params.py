@@ -9,6 +9,15 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 import yaml
 
 
+def resident_kb():
+    """Resident memory of this process, kB (from /proc; 0 where there is none)."""
+    try:
+        with open('/proc/self/status', encoding='ascii') as stream:
+            return next(int(line.split()[1]) for line in stream if line.startswith('VmRSS:'))
+    except (OSError, StopIteration, ValueError):
+        return 0
+
+
 def run_node(name, factory, args=None):
     """
     Run a node as its ``main``: start-up errors as one line (exit 2), Jazzy shutdown.

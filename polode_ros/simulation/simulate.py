@@ -64,10 +64,15 @@ class Plant:
         A whole multiple of ``step``; ``step`` by default.
     x0 : array_like, optional
         Initial state (the given geometry at rest by default).
+    t0_ns : int
+        Start time in nanoseconds (a run continued in blocks).
+    qd0 : array_like, optional
+        Dependent coordinates at ``x0`` (skips the first Newton solve).
 
     """
 
-    def __init__(self, mech, duration, step, force, control_period=None, x0=None):
+    def __init__(self, mech, duration, step, force, control_period=None, x0=None, t0_ns=0,
+                 qd0=None):
         self.mech = mech
         self.step = float(step)
         self.step_ns = int(round(self.step * 1e9))
@@ -76,7 +81,9 @@ class Plant:
         self.dyn = Dynamics(mech)
         self.integ = Ros2Integrator(self.dyn, step, force, getattr(force, 'rate', None))
         # times from integer nanoseconds, as ROS stamps carry them: t = ns / 1e9 exactly
-        self.times = (np.arange(self.n_steps + 1, dtype=np.int64) * self.step_ns) / 1e9
+        self.t0_ns = int(t0_ns)
+        self.times = (self.t0_ns + np.arange(self.n_steps + 1, dtype=np.int64)
+                      * self.step_ns) / 1e9
         if hasattr(force, 'sample'):
             self.forces, self.rates = force.sample(self.times)
         else:
@@ -88,7 +95,9 @@ class Plant:
         self.qds = np.empty((self.n_steps + 1, mech.dep.size))
         self.us = np.empty((self.n_steps + 1, len(mech.dampers)))
         self.xs[0] = self.dyn.initial_state() if x0 is None else np.array(x0, float)
-        if x0 is not None:      # close the links at the given start (Newton from the geometry)
+        if qd0 is not None:
+            self.dyn.qd_last = np.array(qd0, float)
+        elif x0 is not None:    # close the links at the given start (Newton from the geometry)
             self.dyn.evaluate(self.xs[0], self.forces[0])
         self.qds[0] = self.dyn.qd_last
         self.k = 0
@@ -103,7 +112,7 @@ class Plant:
     @property
     def t_ns(self):
         """Return the current time in integer nanoseconds (the ROS stamp)."""
-        return self.k * self.step_ns
+        return self.t0_ns + self.k * self.step_ns
 
     @property
     def x(self):
@@ -119,6 +128,15 @@ class Plant:
     def done(self):
         """Tell whether the duration is reached or the mechanism left its range."""
         return self.k >= self.n_steps or self.failure is not None
+
+    def continued(self, duration):
+        """
+        A new :class:`Plant` that goes on from this one's state for ``duration`` s.
+
+        A long real-time run is a chain of such blocks, so memory stays bounded.
+        """
+        return Plant(self.mech, duration, self.step, self.integ.force, self.sub * self.step,
+                     x0=self.x, t0_ns=self.t_ns, qd0=self.qds[self.k])
 
     def full_state(self):
         """Full coordinates and velocities (n,) at the current state."""

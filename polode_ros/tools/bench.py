@@ -198,8 +198,9 @@ def ros_loop(rates=(200, 500, 1000), executors=('single_threaded',), duration=60
     """
     Real-time ROS closed loop (DASS, successive LQR) at each rate and executor.
 
-    Two processes on this machine; the plant stamps each state, the controller answers with
-    the stamp, the plant measures the latency on arrival.  Returns one row per run: achieved
+    Two processes on this machine (the launcher records only /diagnostics); the plant
+    stamps each state, the controller answers with the stamp, the plant measures the
+    latency on arrival.  Returns one row per run: achieved
     rate, latency median/p99, missed periods, CPU seconds and peak / first-10-s / last-10-s
     resident memory of each node.
     """
@@ -213,7 +214,7 @@ def ros_loop(rates=(200, 500, 1000), executors=('single_threaded',), duration=60
                 timeout=duration * 3 + 120,
                 extra_plant=['-p', 'timing_mode:=realtime', '-p', f'control_period:={period}',
                              '-p', f'duration:={float(duration)}', '-p',
-                             'command_timeout:=0.05'])
+                             'command_timeout:=0.05'], diagnostics_only=True)
             p = res['summary']['plant_reported']
             row = {'rate_hz': rate, 'executor': ex,
                    'achieved_hz': float(p.get('loop_rate_hz', 'nan')),
@@ -224,13 +225,28 @@ def ros_loop(rates=(200, 500, 1000), executors=('single_threaded',), duration=60
                    'command_timeouts': int(p['timeouts'])}
             row['on_time_fraction'] = 1.0 - row['missed_periods'] / max(row['periods'], 1)
             for name, smp in res['process_samples'].items():
-                if not smp:
+                if smp:
+                    arr = np.array(smp)
+                    row[f'{name}_cpu_s'] = float(arr[-1, 2])
+                    row[f'{name}_rss_peak_mb'] = float(arr[:, 1].max() / 1024)
+            # memory over the run itself, from the nodes' own diagnostics (wall seconds
+            # since the run started: the plant's sim time runs at wall pace)
+            series = {'plant_sim': [], 'controller': []}
+            t_run = None
+            for stamp, statuses in res['summary']['diagnostics']:
+                plant = statuses.get('polode plant_sim: loop')
+                if plant and float(plant.get('sim_time_s', 0)) > 0 and t_run is None:
+                    t_run = stamp - float(plant['sim_time_s']) * 1e9
+                for name in series:
+                    st = statuses.get(f'polode {name}: loop')
+                    if st and 'rss_kb' in st and t_run is not None:
+                        series[name].append(((stamp - t_run) / 1e9, int(st['rss_kb'])))
+            for name, pts in series.items():
+                arr = np.array(pts, float).reshape(-1, 2)
+                if not arr.size:
                     continue
-                arr = np.array(smp)
                 first = arr[arr[:, 0] <= 10.0, 1]
                 last = arr[arr[:, 0] >= arr[-1, 0] - 10.0, 1]
-                row[f'{name}_cpu_s'] = float(arr[-1, 2])
-                row[f'{name}_rss_peak_mb'] = float(arr[:, 1].max() / 1024)
                 row[f'{name}_rss_first10_mb'] = float(first.mean() / 1024) if first.size else None
                 row[f'{name}_rss_last10_mb'] = float(last.mean() / 1024)
             rows.append(row)
@@ -303,7 +319,7 @@ def main(argv=None):
     if ros_rows:
         lines += ['', '| ROS loop | executor | achieved [Hz] | on time | latency median / p99 '
                   '[ms] | timeouts | CPU plant / controller [s] | RSS peak plant / controller '
-                  '[MB] | controller RSS first / last 10 s [MB] |',
+                  '[MB] | RSS first / last 10 s of the run, plant; controller [MB] |',
                   '|---|---|---|---|---|---|---|---|---|']
         for r in ros_rows:
             lines.append(
@@ -314,6 +330,8 @@ def main(argv=None):
                 f"{r.get('controller_cpu_s', float('nan')):.1f} | "
                 f"{r.get('plant_sim_rss_peak_mb', float('nan')):.0f} / "
                 f"{r.get('controller_rss_peak_mb', float('nan')):.0f} | "
+                f"{r.get('plant_sim_rss_first10_mb') or float('nan'):.1f} / "
+                f"{r.get('plant_sim_rss_last10_mb', float('nan')):.1f}; "
                 f"{r.get('controller_rss_first10_mb') or float('nan'):.1f} / "
                 f"{r.get('controller_rss_last10_mb', float('nan')):.1f} |")
     lines.append('')

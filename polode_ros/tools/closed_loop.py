@@ -67,8 +67,13 @@ def contract_publisher(key):
 
 
 def run_closed_loop(scenario='mdss_4d', out=None, prefix=None, domain=None, timeout=900.0,
-                    extra_plant=(), extra_controller=()):
-    """Run, record and report one scenario; returns a dict with paths and counts."""
+                    extra_plant=(), extra_controller=(), diagnostics_only=False):
+    """
+    Run, record and report one scenario; returns a dict with paths and counts.
+
+    ``diagnostics_only`` records /diagnostics alone and skips the report: the benchmark's
+    mode, where a recorder of every topic would be a third busy process on the machine.
+    """
     if scenario not in SCENARIOS:
         raise PolodeError(f'unknown scenario {scenario!r}; choose one of {SCENARIOS}')
     params = resolve_config(f'ros_{scenario}.yaml')
@@ -86,7 +91,8 @@ def run_closed_loop(scenario='mdss_4d', out=None, prefix=None, domain=None, time
     from polode_ros.tools.recorder import BagRecorder
     rclpy.init()
     node = Node('polode_recorder')
-    recorder = BagRecorder(node, bag)
+    from polode_ros.tools.recorder import RECORDED
+    recorder = BagRecorder(node, bag, ('diagnostics',) if diagnostics_only else RECORDED)
     logs = {name: open(os.path.join(out, f'{name}.log'), 'w', encoding='utf-8')
             for name in ('plant_sim', 'controller')}
     ctl = subprocess.Popen(node_command('controller', prefix)
@@ -103,8 +109,9 @@ def run_closed_loop(scenario='mdss_4d', out=None, prefix=None, domain=None, time
         if time.monotonic() - wait > 900.0:     # a first start compiles the kernels
             raise PolodeError('the controller did not come up within 900 s')
     plant = subprocess.Popen(node_command('plant_sim', prefix)
-                             + ['--ros-args', '--params-file', params,
-                                '-p', 'start_subscribers:=2', *extra_plant],
+                             + ['--ros-args', '--params-file', params, '-p',
+                                f'start_subscribers:={1 if diagnostics_only else 2}',
+                                *extra_plant],
                              env=env, stdout=logs['plant_sim'], stderr=subprocess.STDOUT)
     start = time.monotonic()
     samples = {'plant_sim': [], 'controller': []}
@@ -147,8 +154,18 @@ def run_closed_loop(scenario='mdss_4d', out=None, prefix=None, domain=None, time
     if plant.returncode not in (0, 3):
         log = os.path.join(out, 'plant_sim.log')
         raise PolodeError(f'plant_sim failed (code {plant.returncode}); see {log}')
-    from polode_ros.tools.report import write_report
-    summary = write_report(bag, out)
+    from polode_ros.tools import report
+    if diagnostics_only:
+        msgs = report.read_bag(bag)
+        summary = {'plant_reported': report.diag_values(msgs['diagnostics'],
+                                                        'polode plant_sim')[0],
+                   'controller_reported': report.diag_values(msgs['diagnostics'],
+                                                             'polode controller')[0],
+                   'diagnostics': [(stamp, {st.name: {kv.key: kv.value for kv in st.values}
+                                            for st in arr.status})
+                                   for stamp, arr in msgs['diagnostics']]}
+    else:
+        summary = report.write_report(bag, out)
     return {'bag': bag, 'out': out, 'recorded': counts, 'summary': summary,
             'process_samples': samples,
             'plant_code': plant.returncode, 'controller_code': ctl.returncode,

@@ -53,7 +53,8 @@ def _ns(stamp):
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
-def _diag_values(msgs, prefix):
+def diag_values(msgs, prefix):
+    """Last key/values and hardware id of the diagnostics statuses whose name starts so."""
     last = {}
     model = None
     for _, arr in msgs:
@@ -66,8 +67,8 @@ def _diag_values(msgs, prefix):
 
 def trajectory_from_bag(msgs, model=None):
     """Rebuild a :class:`Trajectory` (one sample per state message) and the commands."""
-    plant_diag, plant_model = _diag_values(msgs['diagnostics'], 'polode plant_sim')
-    ctl_diag, ctl_model = _diag_values(msgs['diagnostics'], 'polode controller')
+    plant_diag, plant_model = diag_values(msgs['diagnostics'], 'polode plant_sim')
+    ctl_diag, ctl_model = diag_values(msgs['diagnostics'], 'polode controller')
     model = model or plant_model or ctl_model
     if model is None:
         raise PolodeError('the bag names no model (no plant diagnostics); give --model')
