@@ -131,7 +131,7 @@ class Plant:
 
     def continued(self, duration):
         """
-        A new :class:`Plant` that goes on from this one's state for ``duration`` s.
+        Return a new :class:`Plant` going on from this state for ``duration`` s.
 
         A long real-time run is a chain of such blocks, so memory stays bounded.
         """
