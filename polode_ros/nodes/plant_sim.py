@@ -206,22 +206,16 @@ class PlantSim(Node):
             if stamp is not None and stamp != self.plant.t_ns:
                 self.counts['commands_stale'] += 1
                 return
-            self.awaiting = False
             self.counts['commands_applied'] += 1
             self.u_cmd = clipped
-            self._advance(clipped)
-            if not self.finished:
-                self.awaiting = True
-                self.t_wait = time.monotonic()
+            self._step_lockstep(clipped)
         else:
             self.u_cmd = clipped
             self.t_cmd = time.monotonic()
 
     # ------------------------------------------------------------------ loops
     def _poll_lockstep(self):
-        if self.finished:
-            if self.values['exit_when_done']:
-                raise SystemExit(0 if self.plant.failure is None else 3)
+        if self._exit_if_finished():
             return
         now = time.monotonic()
         if not self.started:
@@ -254,16 +248,24 @@ class PlantSim(Node):
         self.counts['timeouts'] += 1
         self.get_logger().warn('no command within command_timeout: passive damping',
                                throttle_duration_sec=2.0)
+        self._step_lockstep(self.cfg['passive'])
+
+    def _step_lockstep(self, u):
+        """Advance one period with ``u``, then wait for the answer to the new state."""
         self.awaiting = False
-        self._advance(self.cfg['passive'])
+        self._advance(u)
         if not self.finished:
             self.awaiting = True
             self.t_wait = time.monotonic()
 
+    def _exit_if_finished(self):
+        """End the node's spin once the run is over (exit code 3: the plant failed)."""
+        if self.finished and self.values['exit_when_done']:
+            raise SystemExit(0 if self.plant.failure is None else 3)
+        return self.finished
+
     def _tick_realtime(self):
-        if self.finished:
-            if self.values['exit_when_done']:
-                raise SystemExit(0 if self.plant.failure is None else 3)
+        if self._exit_if_finished():
             return
         if not self.started:
             now = time.monotonic()
