@@ -26,8 +26,8 @@ def test_steady_state_gains_equal_python_control_lqr(seed):
     s = riccati.care(a, b, q, r)
     k = np.linalg.solve(r, b.T @ s)
     assert np.max(np.abs(k - k_ref)) <= 1e-8 * np.max(np.abs(k_ref))
-    s_warm, used_scipy = riccati.care_warm(a, b, q, r, s_ref * 1.3)
-    assert not used_scipy
+    s_warm, path = riccati.care_warm(a, b, q, r, s_ref * 1.3)
+    assert path != 'scipy'
     assert np.max(np.abs(s_warm - s_ref)) <= 1e-8 * np.max(np.abs(s_ref))
 
 
@@ -35,8 +35,8 @@ def test_destabilizing_warm_start_still_gives_the_stabilizing_solution():
     """From a start that does not stabilize, the sign function (not scipy) recovers."""
     a, b, q, r = _plant(7)
     s_bad = -10.0 * np.eye(6)
-    s, used_scipy = riccati.care_warm(a, b, q, r, s_bad)
-    assert not used_scipy
+    s, path = riccati.care_warm(a, b, q, r, s_bad)
+    assert path != 'scipy'
     assert np.allclose(s, control.lqr(a, b, q, r)[1], rtol=1e-8, atol=1e-10)
     _, path = riccati.warm_solve(a, b, q, np.linalg.inv(r), s_bad, 1.0, 1e-11, 15)
     assert path == 1

@@ -218,54 +218,55 @@ def feedback(a, b, r_inv, s, ybar, x_err, v_r):
     return v_r - r_inv @ (b.T @ (s @ x_err + p)), p
 
 
-def care_warm(a, b, q, r, s_prev, tol=1e-11, max_iter=15, b_prev=None):
+def care_warm(a, b, q, r, s_prev, tol=1e-11, max_iter=15, b_prev=None, r_inv=None):
     """
     Steady-state S by Newton-Kleinman from ``s_prev``, scipy's CARE where that fails.
 
     Newton-Kleinman converges to the stabilizing solution when its start makes
-    A - B R^-1 B^T S stable.  Where the last S does not, the matrix sign function gives a
-    stabilizing start (:func:`sign_function_care`), polished by Newton-Kleinman; scipy is
-    the last resort.  The closed loop depends on B B^T S, so when B has shrunk since
+    A - B R^-1 B^T S stable.  The closed loop depends on B B^T S, so when B has shrunk since
     the last instant (the strokes slowing down) the start is scaled by |B_prev|^2 / |B|^2,
-    which keeps the feedback of the last instant.
+    which keeps the feedback of the last instant.  Where the last S does not stabilize, the
+    matrix sign function gives a stabilizing start (:func:`sign_function_care`), polished by
+    Newton-Kleinman; scipy is the last resort.
 
     Parameters
     ----------
     a, b, q, r : ndarray
         As for :func:`care`.
     s_prev : ndarray or None
-        The previous solution; None goes straight to :func:`care`.
-    b_prev : ndarray, optional
-        The B of the previous solution.
+        The previous solution; None (or a non-finite first entry): no warm start.
     tol : float
         Relative change at which the iteration stops.
     max_iter : int
         Iteration limit before falling back.
+    b_prev : ndarray, optional
+        The B of the previous solution.
+    r_inv : ndarray, optional
+        R^-1, if the caller has it.
 
     Returns
     -------
     s : ndarray
-    used_scipy : bool
+    path : str
+        ``warm``, ``sign`` or ``scipy``: which way S was found.
 
     """
+    r_inv = np.linalg.inv(r) if r_inv is None else r_inv
     shrink = 1.0
     if s_prev is not None and b_prev is not None:
-        shrink = np.sum(b_prev * b_prev) / max(np.sum(b * b), 1e-300)
+        bp, bn = b_prev.ravel(), b.ravel()
+        shrink = float(bp @ bp) / max(float(bn @ bn), 1e-300)
     prev = np.full_like(a, np.nan) if s_prev is None else np.asarray(s_prev, float)
-    s, path = warm_solve(a, b, q, np.linalg.inv(r), prev, shrink, tol, max_iter)
-    if path < 2:
-        return s, False
-    return care(a, b, q, r), True
+    s, code = warm_solve(a, b, q, r_inv, prev, shrink, tol, max_iter)
+    if code < 2:
+        return s, ('warm', 'sign')[code]
+    return care(a, b, q, r), 'scipy'
 
 
 def steady_costate(a, b, r_inv, s, ybar):
     """Steady complementary term p = -(A - B R^-1 B^T S)^-T S ybar (A.14 with p' = 0)."""
-    ac = a - b @ (r_inv @ (b.T @ s))
-    try:
-        p = -np.linalg.solve(ac.T, s @ ybar)
-    except np.linalg.LinAlgError:
-        raise RiccatiError('closed loop singular: no steady costate') from None
-    return p
+    zero = np.zeros(a.shape[0])
+    return feedback(a, b, r_inv, s, np.asarray(ybar, float), zero, np.zeros(b.shape[1]))[1]
 
 
 def finite_horizon(a, b, q, r_inv, ybar, horizon, max_segment_norm=1.0, max_segments=2000):

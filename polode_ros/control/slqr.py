@@ -24,7 +24,7 @@ import numba as nb
 import numpy as np
 
 from polode_ros.control.base import Controller, FallbackRequest
-from polode_ros.control.riccati import care, feedback, finite_horizon, warm_solve
+from polode_ros.control.riccati import care, care_warm, feedback, finite_horizon
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics import kernel
 from polode_ros.mechanics.dynamics import COMPLEX_STEP, Dynamics
@@ -166,7 +166,7 @@ class SuccessiveLQR(Controller):
     def reset(self):
         """Forget the warm start and the last command (linearize at the fallback next)."""
         self.u_last = self.pre_damping.copy()
-        self.s_prev = np.full((self.mech.nx, self.mech.nx), np.nan)
+        self.s_prev = None
         self.b_prev = None
         self.dyn.qd_last = self.mech.q0[self.mech.dep].copy()
 
@@ -186,25 +186,19 @@ class SuccessiveLQR(Controller):
         if speed < self.stroke_velocity_min:
             raise FallbackRequest('no authority: the controlled dampers barely move (B ~ 0)')
         t1 = time.perf_counter()
+        self.last_a = a_mat
         if self.riccati == 'finite':
             s, p = finite_horizon(a_mat, b_mat, self.q, self.r_inv, ybar, self.horizon)
             v = v_r - self.r_inv @ (b_mat.T @ (s @ x_err + p))               # (A.17)
             path = 'finite'
         else:
-            code = 2
             if self.riccati == 'care_warm':
-                shrink = 1.0
-                if self.b_prev is not None:
-                    bp, bn = self.b_prev.ravel(), b_mat.ravel()
-                    shrink = float(bp @ bp) / max(float(bn @ bn), 1e-300)
-                s, code = warm_solve(a_mat, b_mat, self.q, self.r_inv, self.s_prev, shrink,
-                                     1e-11, 15)
-            if code == 2:
-                s = care(a_mat, b_mat, self.q, self.r)
-            self.last_a = a_mat
+                s, path = care_warm(a_mat, b_mat, self.q, self.r, self.s_prev,
+                                    b_prev=self.b_prev, r_inv=self.r_inv)
+            else:
+                s, path = care(a_mat, b_mat, self.q, self.r), 'scipy'
             v, p = feedback(a_mat, b_mat, self.r_inv, s, ybar, x_err, v_r)  # (A.17)
             self.s_prev, self.b_prev = s, b_mat
-            path = ('warm', 'sign', 'scipy')[code]
         t2 = time.perf_counter()
         u = self.u_last.copy()
         u[ctrl] = v * self.scale

@@ -200,11 +200,6 @@ class Dynamics:
         return Evaluation(q[None], qdot[None], mass_r[None], grad_r[None], ldot[None],
                           phi[None], theta[None], ypf[None], force[None])
 
-    def full_coordinates(self, x):
-        """Full q and qdot (n,) at state ``x`` (nx,)."""
-        ev = self.evaluate(x, np.zeros(len(self.mech.forces)))
-        return ev.q[0], ev.qdot[0]
-
     def f(self, x, u, force):
         """Return xdot = Phi(x) + Theta(x) u + y (A.1) at one state."""
         return self.evaluate(x, force).f(u)[0]

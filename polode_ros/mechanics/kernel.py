@@ -311,12 +311,6 @@ def evaluate_one(x, force, qd0, iterations, tol,
 
 
 @nb.njit(**_JIT)
-def f_one(phi, theta, ypf, u, force):
-    """Return xdot = Phi + Theta u + y."""
-    return _rhs(phi, theta, u, ypf, force)
-
-
-@nb.njit(**_JIT)
 def jacobian_one(x, u, force, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
                  la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
     """Complex-step A = d(Phi + Theta u + y)/dx at x (nx, nx), from a converged ``qd``."""
@@ -426,50 +420,6 @@ def mechanism_arrays(mech):
             mech.spring_a, mech.spring_b, mech.spring_k, mech.spring_free_len,
             mech.damper_a, mech.damper_b, mech.com_points, mech.com_weights.copy(),
             mech.force_points, mech.force_dirs.copy())
-
-
-@nb.njit(**_JIT)
-def jacobian_parts(x, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
-                   la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
-    """
-    Complex-step derivatives of Phi, of each column of Theta and of y per force.
-
-    Returns dphi (nx, nx), dtheta (nd, nx, nx), dy (nf, nx, nx); the Jacobian of (A.1) at
-    damping u and force F is ``dphi + sum_j u_j dtheta[j] + sum_f F_f dy[f]`` (A.9).
-    """
-    nx = x.size
-    nd = da.size
-    nf = fp.size
-    dphi = np.empty((nx, nx))
-    dtheta = np.empty((nd, nx, nx))
-    dy = np.empty((nf, nx, nx))
-    xc = x.astype(np.complex128)
-    qc = qd.astype(np.complex128)
-    fc = np.zeros(nf, dtype=np.complex128)
-    for k in range(nx):
-        xc[k] += 1j * h
-        phi, theta, ypf, _, _, _, _, _ = evaluate_one(
-            xc, fc, qc, 2, 0.0, n, ind, dep, mass, base, r, tx, ty, th,
-            la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
-        for i in range(nx):
-            dphi[i, k] = phi[i].imag / h
-            for j in range(nd):
-                dtheta[j, i, k] = theta[i, j].imag / h
-            for f in range(nf):
-                dy[f, i, k] = ypf[i, f].imag / h
-        xc[k] -= 1j * h
-    return dphi, dtheta, dy
-
-
-@nb.njit(**_JIT)
-def assemble_jacobian(dphi, dtheta, dy, u, force):
-    """Return A = dphi + sum_j u_j dtheta_j + sum_f F_f dy_f."""
-    a = dphi.copy()
-    for j in range(u.size):
-        a += u[j] * dtheta[j]
-    for f in range(force.size):
-        a += force[f] * dy[f]
-    return a
 
 
 @nb.njit(**_JIT)

@@ -60,10 +60,6 @@ class BagRecorder:
             self.counts[name] += 1
         return write
 
-    def subscriber_count(self):
-        """Count the contract topics whose publishers this recorder is matched to."""
-        return sum(1 for s in self.subs if s.get_publisher_count() > 0)
-
     def close(self):
         """Close the bag; returns the message counts per topic."""
         for s in self.subs:
