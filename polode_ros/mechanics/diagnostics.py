@@ -196,6 +196,41 @@ def modes(a_mat, roll_index=None):
     return Modes(lam[order], freq[order], mag[order] / (2 * np.pi), zeta[order], part[order])
 
 
+def mode_instant_centre(mech, q, mode):
+    """
+    Instant centre of the diagnostics body moving in one mode of a linearization (eq. 1).
+
+    Parameters
+    ----------
+    mech : Mechanism
+        The model.
+    q : array_like, shape (n,)
+        Full coordinates the linearization was taken at.
+    mode : array_like, shape (2 ni,)
+        A (complex) eigenvector of A; its rate half gives the independent velocities.
+
+    Returns
+    -------
+    point : ndarray, shape (2,)
+        The instant centre of the mode's motion, phase-normalized so that the body's angular
+        velocity is real.  NaN where the mode does not rotate the body.
+    spread : float
+        Size of the imaginary part of the normalized centre (m): 0 when every point of the
+        body moves in phase and the centre stays put over the cycle; large when it wanders.
+
+    """
+    q = np.asarray(q, float)
+    basis = mech.velocity_space(q)
+    t_mat = basis @ np.linalg.inv(basis[mech.ind])      # qdot = T qdot_i
+    qdot = t_mat @ np.asarray(mode)[mech.ni:]
+    x_g, v_g, _, omega = body_motion(mech, q, qdot)
+    if abs(omega) <= 1e-12 * max(1.0, float(np.max(np.abs(qdot)))):
+        return np.full(2, np.nan), float('inf')
+    w = v_g / omega
+    centre = x_g + np.array([-w[1], w[0]])
+    return centre.real, float(np.hypot(*centre.imag))
+
+
 def linearize(mech, x, u, force=None):
     """
     Return A = df/dx (A.9), B = Theta (A.10) and the per-newton force input at (x, u).

@@ -128,7 +128,7 @@ def evaluate(mech, x, force, qd_guess, iterations=None):
     gen = np.einsum('bpin,pi->bn', jp[:, mech.com_points], mech.com_weights)
     if mech.springs:
         _, ls, gs = mech.distance_terms(pos, jp, mech.spring_a, mech.spring_b)
-        tension = mech.spring_k * (ls - mech.spring_free_len)
+        tension = mech.spring_k * ls - mech.spring_offset
         gen = gen - np.einsum('be,ben->bn', tension, gs)
     gen = gen - mech.mass_diag * acc
 
@@ -241,8 +241,9 @@ def mechanical_energy(mech, q, qdot):
     spring = np.zeros(q.shape[0])
     if mech.springs:
         d = pos[:, mech.spring_a] - pos[:, mech.spring_b]
-        stretch = np.sqrt(np.sum(d * d, axis=-1)) - mech.spring_free_len
-        spring = 0.5 * np.sum(mech.spring_k * stretch ** 2, axis=1)
+        stretch = np.sqrt(np.sum(d * d, axis=-1)) - mech.spring_len0
+        spring = np.sum(0.5 * mech.spring_k * stretch ** 2 - mech.spring_preload * stretch,
+                        axis=1)
     gravity = -np.einsum('bpi,pi->b', pos[:, mech.com_points], mech.com_weights)
     return kinetic, spring, gravity
 

@@ -171,7 +171,7 @@ def _constraints(q, la, lb, llen, base, r, tx, ty, th, n, gam, jac):
 @nb.njit(**_JIT)
 def evaluate_one(x, force, qd0, iterations, tol,
                  n, ind, dep, mass, base, r, tx, ty, th,
-                 la, lb, llen, sa, sb, sk, sfree, da, db,
+                 la, lb, llen, sa, sb, sk, soff, da, db,
                  com, comw, fp, fdir):
     """
     Evaluate (A.1) at one state; see ``dynamics.evaluate`` for the meaning.
@@ -265,7 +265,7 @@ def evaluate_one(x, force, qd0, iterations, tol,
     g = np.zeros(n, dtype=dt)
     for k in range(sa.size):
         length = _grad_length(q, sa[k], sb[k], base, r, tx, ty, th, n, g)
-        tension = sk[k] * (length - sfree[k])
+        tension = sk[k] * length - soff[k]
         for j in range(n):
             gen[j] -= tension * g[j]
     for j in range(n):
@@ -312,7 +312,7 @@ def evaluate_one(x, force, qd0, iterations, tol,
 
 @nb.njit(**_JIT)
 def jacobian_one(x, u, force, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
-                 la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
+                 la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir):
     """Complex-step A = d(Phi + Theta u + y)/dx at x (nx, nx), from a converged ``qd``."""
     nx = x.size
     a = np.empty((nx, nx))
@@ -326,7 +326,7 @@ def jacobian_one(x, u, force, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
         # a velocity perturbation leaves the (converged) dependent coordinates as they are
         phi, theta, ypf, _, _, _, _, _ = evaluate_one(
             xc, fc, qc, 2 if k < ni else -1, 0.0, n, ind, dep, mass, base, r, tx, ty, th,
-            la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
+            la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir)
         fx = _rhs(phi, theta, uc, ypf, fc)
         for i in range(nx):
             a[i, k] = fx[i].imag / h
@@ -336,7 +336,7 @@ def jacobian_one(x, u, force, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
 
 @nb.njit(**_JIT)
 def stroke_hessian_along(x, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
-                         la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
+                         la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir):
     """
     H_j = (d^2 l_j / dq_i^2) qdot_i for every damper j (nd, ni), by one complex step.
 
@@ -350,14 +350,14 @@ def stroke_hessian_along(x, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
         xc[i] += 1j * h * x[ni + i]
     _, _, _, _, grad_c, _, _, _ = evaluate_one(
         xc, np.zeros(fp.size, dtype=np.complex128), qd.astype(np.complex128), 2, 0.0,
-        n, ind, dep, mass, base, r, tx, ty, th, la, lb, llen, sa, sb, sk, sfree, da, db,
+        n, ind, dep, mass, base, r, tx, ty, th, la, lb, llen, sa, sb, sk, soff, da, db,
         com, comw, fp, fdir)
     return grad_c.imag / h
 
 
 @nb.njit(**_JIT)
 def ros2_step(x, u, f0, f1, ft, h, gamma, qd, tol, stiff, n, ind, dep, mass, base, r, tx, ty,
-              th, la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
+              th, la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir):
     """
     One ROS2 step (see ``simulation.integrator``); returns (x_new, qd_new, ok).
 
@@ -370,7 +370,7 @@ def ros2_step(x, u, f0, f1, ft, h, gamma, qd, tol, stiff, n, ind, dep, mass, bas
     nx = x.size
     phi, theta, ypf, mass_r, grad_r, q, _, ok1 = evaluate_one(
         x, f0, qd, 0, tol, n, ind, dep, mass, base, r, tx, ty, th,
-        la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
+        la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir)
     gh = gamma * h
     qd1 = np.empty(dep.size)
     for i in range(dep.size):
@@ -393,7 +393,7 @@ def ros2_step(x, u, f0, f1, ft, h, gamma, qd, tol, stiff, n, ind, dep, mass, bas
             jw[ni + i, ni + k] = -acc
     if worst > stiff:
         hv = stroke_hessian_along(x, qd1, 1e-30, n, ind, dep, mass, base, r, tx, ty, th,
-                                  la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp,
+                                  la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp,
                                   fdir)
         for i in range(ni):
             for k in range(ni):
@@ -406,7 +406,7 @@ def ros2_step(x, u, f0, f1, ft, h, gamma, qd, tol, stiff, n, ind, dep, mass, bas
     k1 = _solve1(w, _rhs(phi, theta, u, ypf, f0) + gh * yt)
     phi2, theta2, ypf2, _, _, q2, _, ok2 = evaluate_one(
         x + h * k1, f1, qd1, 0, tol, n, ind, dep, mass, base, r, tx, ty, th,
-        la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
+        la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir)
     k2 = _solve1(w, _rhs(phi2, theta2, u, ypf2, f1) - 2.0 * k1 - gh * yt)
     for i in range(dep.size):
         qd1[i] = q2[dep[i]]
@@ -417,14 +417,14 @@ def mechanism_arrays(mech):
     """Return the mechanism's arrays in the order the kernel functions take them."""
     return (mech.n, mech.ind, mech.dep, mech.mass_diag, mech.p_base, mech.p_r,
             mech.p_tx, mech.p_ty, mech.p_th, mech.link_a, mech.link_b, mech.link_len,
-            mech.spring_a, mech.spring_b, mech.spring_k, mech.spring_free_len,
+            mech.spring_a, mech.spring_b, mech.spring_k, mech.spring_offset,
             mech.damper_a, mech.damper_b, mech.com_points, mech.com_weights.copy(),
             mech.force_points, mech.force_dirs.copy())
 
 
 @nb.njit(**_JIT)
 def ros2_run(x, u, forces, rates, h, gamma, qd, tol, stiff, q_lo, q_hi, n, ind, dep, mass,
-             base, r, tx, ty, th, la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp,
+             base, r, tx, ty, th, la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp,
              fdir):
     """
     ``forces.shape[0] - 1`` ROS2 steps with damping ``u`` held, in compiled code.
@@ -447,7 +447,7 @@ def ros2_run(x, u, forces, rates, h, gamma, qd, tol, stiff, q_lo, q_hi, n, ind, 
     for k in range(m):
         xn, qn, ok = ros2_step(xs[k], u, forces[k], forces[k + 1], rates[k], h, gamma,
                                qds[k], tol, stiff, n, ind, dep, mass, base, r, tx, ty, th,
-                               la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
+                               la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir)
         ok = ok and np.isfinite(xn).all()
         # a jump of the dependent coordinates in one step means Newton left the assembly
         # branch (the linkage went through a toggle): the mechanism has left its range
@@ -468,7 +468,7 @@ def ros2_run(x, u, forces, rates, h, gamma, qd, tol, stiff, q_lo, q_hi, n, ind, 
 
 @nb.njit(**_JIT)
 def linearize_one(x, u, force, qd, tol, h, n, ind, dep, mass, base, r, tx, ty, th,
-                  la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir):
+                  la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir):
     """
     Evaluate (A.1) at x and linearize it at (x, u): what one controller step needs.
 
@@ -480,12 +480,12 @@ def linearize_one(x, u, force, qd, tol, h, n, ind, dep, mass, base, r, tx, ty, t
     """
     phi, theta, ypf, _, grad_r, q, qdot, ok = evaluate_one(
         x, force, qd, 0, tol, n, ind, dep, mass, base, r, tx, ty, th,
-        la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
+        la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir)
     qd1 = np.empty(dep.size)
     for i in range(dep.size):
         qd1[i] = q[dep[i]]
     if not ok:
         return phi, theta, ypf, grad_r, q, qdot, np.zeros((x.size, x.size)), False
     a = jacobian_one(x, u, force, qd1, h, n, ind, dep, mass, base, r, tx, ty, th,
-                     la, lb, llen, sa, sb, sk, sfree, da, db, com, comw, fp, fdir)
+                     la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir)
     return phi, theta, ypf, grad_r, q, qdot, a, True

@@ -138,8 +138,9 @@ class Mechanism:
         _, self.diag_idx = self.bodies[spec.diagnostics_body]
         self.diag_com = self.point_index[f'__com_{spec.diagnostics_body}']
 
-        # The free lengths are fixed by the preloads (compression positive) below.
-        self.spring_free_len = self.spring_len0.copy()
+        # Spring tension k l - spring_offset, with spring_offset = k l0 + preload (compression
+        # positive) set by resolve_preloads: k = 0 with preload -F is a constant pull F.
+        self.spring_offset = self.spring_k * self.spring_len0
         self.spring_preload = np.zeros(len(self.springs))
         jac = self.constraint_jacobian(self.q0[None])[0]
         if self.dep.size:
@@ -320,7 +321,7 @@ def resolve_preloads(mech, source=None, _seen=None):
             raise ConfigError(source, 'springs', 'no spring preload holds the given geometry '
                               f'in static equilibrium (residual {np.max(np.abs(resid)):.3g})')
     mech.spring_preload = pre
-    mech.spring_free_len = mech.spring_len0 + pre / mech.spring_k if len(pre) else pre
+    mech.spring_offset = mech.spring_k * mech.spring_len0 + pre
     return mech
 
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import math
 import os
 
+from polode_ros import yaml_loader
 from polode_ros.errors import ConfigError
 import yaml
 
@@ -218,7 +219,7 @@ def parse_mechanism(data, source='<mechanism>'):
             kw = {}
             if kind == 'spring':
                 kw['stiffness'] = _number(_need(e, 'stiffness', key + '.', source),
-                                          key + '.stiffness', source, positive=True)
+                                          key + '.stiffness', source, nonneg=True)
                 pre = e.get('preload', 0.0)
                 if pre == 'auto' or (isinstance(pre, dict) and set(pre) == {'from'}):
                     kw['preload'] = pre
@@ -296,7 +297,7 @@ def load_mechanism_spec(path):
     path = os.fspath(path)
     try:
         with open(path, encoding='utf-8') as stream:
-            data = yaml.safe_load(stream)
+            data = yaml_loader.load(stream)
     except FileNotFoundError:
         raise ConfigError(path, '<file>', 'no such file') from None
     except OSError as exc:

@@ -6,6 +6,7 @@ import functools
 import importlib
 import os
 
+from polode_ros import yaml_loader
 from polode_ros.errors import ConfigError
 import yaml
 
@@ -35,7 +36,7 @@ def load_contract():
     path = contract_path()
     try:
         with open(path, encoding='utf-8') as stream:
-            data = yaml.safe_load(stream)
+            data = yaml_loader.load(stream)
     except yaml.YAMLError as exc:
         raise ConfigError(path, '<yaml>', 'malformed YAML: ' + str(exc).splitlines()[0]) \
             from None

@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Declare a :mod:`polode_ros.nodes.settings` table on an rclpy node and guard its changes."""
 
+from polode_ros import yaml_loader
 from polode_ros.errors import PolodeError
 from polode_ros.nodes.settings import check_value
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
@@ -86,7 +87,7 @@ def check_params_files(argv):
             path = argv[k + 1]
             try:
                 with open(path, encoding='utf-8') as stream:
-                    data = yaml.safe_load(stream)
+                    data = yaml_loader.load(stream)
             except OSError as err:
                 return f'{path}: {err.strerror}'
             except yaml.YAMLError as err:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
+from polode_ros import yaml_loader
 from polode_ros.errors import ConfigError
 import yaml
 
@@ -216,7 +217,7 @@ def read_params_file(path, node):
     table = {'plant_sim': PLANT, 'controller': CONTROLLER}[node]
     try:
         with open(path, encoding='utf-8') as stream:
-            data = yaml.safe_load(stream)
+            data = yaml_loader.load(stream)
     except (OSError, yaml.YAMLError) as exc:
         raise ConfigError(path, '<file>', str(exc).splitlines()[0]) from None
     values = defaults(table)

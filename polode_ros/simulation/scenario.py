@@ -24,6 +24,7 @@ import math
 import os
 
 import numpy as np
+from polode_ros import yaml_loader
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics.diagnostics import roll_frequency
 from polode_ros.models import load_model, resolve_config
@@ -108,7 +109,7 @@ def load_scenario(name):
     path = resolve_config(name)
     try:
         with open(path, encoding='utf-8') as stream:
-            data = yaml.safe_load(stream)
+            data = yaml_loader.load(stream)
     except yaml.YAMLError as exc:
         raise ConfigError(path, '<yaml>', f'malformed YAML: {exc}') from None
     return parse_scenario(data, path)

@@ -13,6 +13,7 @@ import os
 import time
 
 import numpy as np
+from polode_ros import yaml_loader
 from polode_ros.control.factory import build_controller
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics.diagnostics import kinematic_instant_centre, roll_frequency
@@ -32,7 +33,7 @@ def load_study(name='study_paper'):
     path = resolve_config(name)
     with open(path, encoding='utf-8') as stream:
         try:
-            data = yaml.safe_load(stream)
+            data = yaml_loader.load(stream)
         except yaml.YAMLError as exc:
             raise ConfigError(path, '<yaml>', f'malformed YAML: {exc}') from None
     for key in ('duration', 'step', 'control_period', 'window', 'excitation', 'scenarios',

@@ -8,6 +8,8 @@ Usage::
     study analyze MODEL.yaml [--lock DAMPER ...] [--json]
     study run SCENARIO.yaml [--out DIR]
     study paper [--out DIR]
+    study elemental [--out DIR]
+    study polode --sliders 4|8 [--out DIR]
 
 MODEL and SCENARIO are paths or names of files in the package's config folder
 (``half_car_dass``, ``scenario_free``, ...).  Errors are reported as one line, exit code 2.
@@ -134,6 +136,11 @@ def main(argv=None):
     pp = sub.add_parser('paper', help="the paper's §4.2 comparison and the baselines")
     pp.add_argument('--out', default=os.path.join('results', 'paper'))
     pp.add_argument('--study', default='study_paper', help='study file (config name)')
+    pe = sub.add_parser('elemental', help="the paper's §2.2 example: eq. 5, eq. 7, the sweep")
+    pe.add_argument('--out', default=os.path.join('results', 'elemental'))
+    pl = sub.add_parser('polode', help="the paper's §3: polode tracking with 4 or 8 sliders")
+    pl.add_argument('--sliders', type=int, choices=(4, 8), required=True)
+    pl.add_argument('--out', default=None, help='output folder (results/polode_<N>)')
     args = parser.parse_args(argv)
     try:
         if args.command == 'analyze':
@@ -149,6 +156,17 @@ def main(argv=None):
             from polode_ros.tools.paper_study import run_study
             run_study(args.out, args.study)
             with open(os.path.join(args.out, 'table.md'), encoding='utf-8') as stream:
+                print(stream.read())
+        elif args.command == 'elemental':
+            from polode_ros.tools.elemental_study import run_elemental
+            run_elemental(args.out)
+            with open(os.path.join(args.out, 'table.md'), encoding='utf-8') as stream:
+                print(stream.read())
+        elif args.command == 'polode':
+            from polode_ros.tools.polode_study import run_polode
+            out = args.out or os.path.join('results', f'polode_{args.sliders}')
+            run_polode(args.sliders, out)
+            with open(os.path.join(out, 'table.md'), encoding='utf-8') as stream:
                 print(stream.read())
     except (PolodeError, FloatingPointError, ValueError) as err:
         print(f'study: error: {err}', file=sys.stderr)
