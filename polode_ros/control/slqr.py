@@ -28,8 +28,10 @@ from polode_ros.control.riccati import care, care_warm, feedback, finite_horizon
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics import kernel
 from polode_ros.mechanics.dynamics import COMPLEX_STEP, Dynamics
+from scipy.optimize import lsq_linear
 
 RICCATI_MODES = ('care', 'care_warm', 'finite')
+REFERENCE_CONTROLS = ('pinv', 'bounded')
 
 
 @nb.njit(cache=True, nogil=True)
@@ -137,7 +139,8 @@ class SuccessiveLQR(Controller):
     name = 'lqr'
 
     def __init__(self, mech, q_weights, r_weight=1.0, reference=None, riccati='care_warm',
-                 horizon=1.0, stroke_velocity_min=1e-4, **kwargs):
+                 horizon=1.0, stroke_velocity_min=1e-4, reference_control='pinv',
+                 reference_at='target', **kwargs):
         super().__init__(mech, **kwargs)
         if riccati not in RICCATI_MODES:
             raise ConfigError('controller', 'riccati', f'expected one of {RICCATI_MODES}')
@@ -159,6 +162,13 @@ class SuccessiveLQR(Controller):
         self.riccati = riccati
         self.horizon = float(horizon)
         self.stroke_velocity_min = float(stroke_velocity_min)
+        if reference_control not in REFERENCE_CONTROLS:
+            raise ConfigError('controller', 'reference_control',
+                              f'expected one of {REFERENCE_CONTROLS}')
+        if reference_at not in ('target', 'measured'):
+            raise ConfigError('controller', 'reference_at', "expected 'target' or 'measured'")
+        self.reference_control = reference_control
+        self.reference_at = reference_at
         self.dyn = Dynamics(mech)
         self._zero_v = np.zeros(self.ctrl.size)
         self.reset()
@@ -176,7 +186,7 @@ class SuccessiveLQR(Controller):
         ctrl, fixed = self.ctrl, self.fixed
         t0 = time.perf_counter()
         x_r, xdot_r = self.reference(t, x)
-        v_r = self._reference_control(x_r, xdot_r, force)
+        v_r = self._reference_control(x_r, xdot_r, force, x)
         a_mat, b_mat, ybar, x_err, speed, q, ok = _linearized_problem(
             x, self.u_last, force, dyn.qd_last, dyn.tol, COMPLEX_STEP, ctrl, fixed,
             self.scale, x_r, xdot_r, v_r, dyn.arrays)
@@ -205,12 +215,25 @@ class SuccessiveLQR(Controller):
         u[fixed] = self.u_min[fixed]
         return u, {'riccati_path': path, 't_linearize': t1 - t0, 't_riccati': t2 - t1}
 
-    def _reference_control(self, x_r, xdot_r, force):
-        """u_r / u_max (A.4); zero where the reference is at rest (Theta(x_r) = 0)."""
+    def _reference_control(self, x_r, xdot_r, force, x=None):
+        """
+        u_r / u_max (A.4); zero where the reference is at rest (Theta(x_r) = 0).
+
+        ``reference_control='pinv'`` is the paper's pseudo-inverse; ``'bounded'`` the
+        admissible u_r (inside [u_min, u_max]) that best reproduces xdot_r, by bounded least
+        squares (scipy.optimize.lsq_linear).  ``reference_at='measured'`` evaluates Theta and
+        Phi at the measured state instead of x_r.
+        """
         if not self.reference.moving and not np.any(xdot_r):
             return self._zero_v
-        ev_r = self.dyn.evaluate(x_r, force)
+        at = x if (self.reference_at == 'measured' and x is not None) else x_r
+        ev_r = self.dyn.evaluate(at, force)
         theta_r = ev_r.theta[0]
         drift_r = ev_r.phi[0] + theta_r[:, self.fixed] @ self.u_last[self.fixed] + ev_r.y[0]
-        return -np.linalg.pinv(theta_r[:, self.ctrl] * self.scale, rcond=1e-10) @ (
-            drift_r - xdot_r)
+        b_r = theta_r[:, self.ctrl] * self.scale
+        if self.reference_control == 'bounded':
+            lo = self.u_min[self.ctrl] / self.scale
+            sol = lsq_linear(b_r, xdot_r - drift_r, bounds=(lo, np.ones_like(lo)),
+                             method='bvls')
+            return sol.x
+        return -np.linalg.pinv(b_r, rcond=1e-10) @ (drift_r - xdot_r)

@@ -85,8 +85,10 @@ def locked_cases(mech):
 
 def trade_sweep(mech, n=81, c_lo=1e-1, c_hi=1e6):
     """
-    From case 1 to case 2 through the free system: c1 falls from ``c_hi`` to ``c_lo`` with
-    c2 = ``c_lo`` (s in [0, 1/2]), then c2 rises to ``c_hi`` with c1 = ``c_lo`` (s in [1/2, 1]).
+    Sweep from case 1 to case 2 through the free system.
+
+    c1 falls from ``c_hi`` to ``c_lo`` with c2 = ``c_lo`` (s in [0, 1/2]), then c2 rises to
+    ``c_hi`` with c1 = ``c_lo`` (s in [1/2, 1]).
 
     Returns a dict of arrays over the sweep parameter s.
     """
