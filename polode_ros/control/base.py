@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from polode_ros.errors import ConfigError
+from polode_ros.errors import ConfigError, ConstraintError
 
 
 @dataclass
@@ -131,7 +131,7 @@ class Controller:
                     reason = 'non-finite demand'
             except FallbackRequest as req:
                 reason = str(req)
-            except (ArithmeticError, ValueError, np.linalg.LinAlgError) as err:
+            except (ConstraintError, ArithmeticError, ValueError, np.linalg.LinAlgError) as err:
                 reason = f'{type(err).__name__}: {err}'
         if reason is not None:
             self.fallback_count += 1

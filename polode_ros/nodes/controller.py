@@ -31,6 +31,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 
+FUTURE_NS = 1_000_000_000     # a state stamped further ahead of the node's clock is rejected
+MAX_RATE = 100.0               # m/s or rad/s: a faster state is not a vehicle's, it is rejected
+
+
 class DampingController(Node):
     """The controller node."""
 
@@ -73,7 +77,8 @@ class DampingController(Node):
         self.solve_us = []
         self.counts = {'states_received': 0, 'commands_sent': 0, 'roll_centres_sent': 0,
                        'rejected_names': 0, 'rejected_sizes': 0, 'rejected_nonfinite': 0,
-                       'rejected_time': 0, 'fallbacks': 0, 'stale_timeouts': 0,
+                       'rejected_time': 0, 'rejected_range': 0, 'rejected_future': 0,
+                       'fallbacks': 0, 'stale_timeouts': 0, 'source_restarts': 0,
                        'no_force_yet': 0}
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(min(0.05, self.values['state_timeout'] / 2), self._watch,
@@ -115,6 +120,9 @@ class DampingController(Node):
             return 'rejected_nonfinite'
         order = [names.index(c) for c in self.mech.coordinates]
         q, qdot = pos[order], vel[order]
+        if (np.any(q < self.mech.q_lo) or np.any(q > self.mech.q_hi)
+                or np.any(np.abs(qdot) > MAX_RATE)):
+            return 'rejected_range'
         ind = self.mech.ind
         return np.concatenate([q[ind], qdot[ind]]), q, qdot
 
@@ -129,6 +137,18 @@ class DampingController(Node):
                 return
             msg, ns = older, contract.stamp_to_ns(older.header.stamp)
         self.counts['states_received'] += 1
+        now_ns = self.get_clock().now().nanoseconds
+        if now_ns > 0 and ns > now_ns + FUTURE_NS:
+            self.counts['rejected_future'] += 1
+            self.get_logger().warn('state rejected: stamped more than 1 s ahead of the clock',
+                                   throttle_duration_sec=2.0)
+            return
+        if self.last_ns is not None and ns < self.last_ns and self.stale:
+            # the state source restarted (its time began again) after a silence: a new run
+            self.counts['source_restarts'] += 1
+            self.get_logger().info('state source restarted: controller reset')
+            self.last_ns = None
+            self.ctl.reset()
         if self.last_ns is not None and ns <= self.last_ns:
             self.counts['rejected_time'] += 1
             self.get_logger().warn('state rejected: time not increasing',

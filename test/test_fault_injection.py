@@ -1,0 +1,46 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Bad state messages at the controller node: each is counted and rejected, no bad command."""
+
+import json
+import os
+import subprocess
+import sys
+
+from conftest import ROOT, ros_domain
+import pytest
+
+
+@pytest.fixture(scope='module')
+def results():
+    env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain(40)),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_PYTHON_CHECK_FIELDS='1',
+               OPENBLAS_NUM_THREADS='1', PYTHONPATH=ROOT)
+    proc = subprocess.run([sys.executable, '-m', 'polode_ros.tools.fault_injection', '--json'],
+                          capture_output=True, text=True, env=env, timeout=300, cwd=ROOT)
+    assert proc.returncode in (0, 1), proc.stderr[-2000:]
+    assert 'Traceback' not in proc.stderr
+    return {r['case']: r for r in json.loads(proc.stdout)}
+
+
+def test_every_bad_state_is_counted_under_its_reason(results):
+    assert len(results) == 16
+    for name, r in results.items():
+        assert r['ok'], (name, r)
+        assert r['commands_safe'], name
+
+
+@pytest.mark.parametrize('case', ['wrong joint names', 'missing velocities', 'NaN position',
+                                  'roll of 3 rad', '1e6 m/s', 'stamp 10 s in the future'])
+def test_a_rejected_state_makes_no_command_of_its_own(results, case):
+    r = results[case]
+    # the case sends one valid state first: exactly that one is answered
+    assert r['counters']['states_received'] == 2
+    assert r['counters'].get('commands_sent', 0) == 1
+
+
+def test_silence_gives_the_fallback_and_a_restarted_source_is_followed(results):
+    assert results['silence longer than state_timeout']['counters'] == {
+        'commands_sent': 1, 'stale_timeouts': 1}
+    assert results['source restarted (time begins again)']['counters']['source_restarts'] == 1
+    assert results['valid state after the restart']['counters']['commands_sent'] >= 1
