@@ -12,8 +12,9 @@ from polode_ros.tools.study import main as study_main
 import pytest
 
 # Measured on 2026-12-12 with config/study_polode.yaml: max | |G - P| - l | over 5 s was
-# 0.0333 m with 8 sliders (0.386 m with 4).  The test fails if it widens by more than 20 %.
-BAND_8 = 0.0333
+# 0.0344 m with 8 sliders (0.0329-0.0354 m when x0 is moved by +-1e-12: the bang-bang law is
+# sensitive; 0.61-0.74 m with 4).  The test fails if it widens by more than 20 %.
+BAND_8 = 0.0344
 
 
 @pytest.fixture(scope='module')
@@ -72,9 +73,9 @@ def test_bounded_reference_control_is_admissible_and_no_worse_than_clipped_pinv(
     for mode in ('pinv', 'bounded'):
         ctl = SuccessiveLQR(mech, {'phi': 1.0}, reference=ref, reference_control=mode,
                             reference_at='measured')
-        v = ctl._reference_control(x_r, xdot_r, np.zeros(0), x)
-        v = np.clip(v, ctl.u_min / ctl.scale, 1.0)
         ev = ctl.dyn.evaluate(x, np.zeros(0))
+        v = ctl._reference_control(ev.theta[0] * ctl.scale, ev.phi[0] + ev.y[0], xdot_r)
+        v = np.clip(v, ctl.u_min / ctl.scale, 1.0)
         errs[mode] = np.linalg.norm(ev.phi[0] + ev.theta[0] @ (v * ctl.scale) - xdot_r)
     assert errs['bounded'] <= errs['pinv'] + 1e-12
 

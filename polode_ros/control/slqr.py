@@ -32,15 +32,17 @@ from scipy.optimize import lsq_linear
 
 RICCATI_MODES = ('care', 'care_warm', 'finite')
 REFERENCE_CONTROLS = ('pinv', 'bounded')
+REFERENCE_AT = ('target', 'measured')
 
 
 @nb.njit(cache=True, nogil=True)
-def _linearized_problem(x, u_last, force, qd, tol, h, ctrl, fixed, scale, x_r, xdot_r, v_r,
+def _linearized_problem(x, u_last, force, qd, tol, h, ctrl, fixed, scale, x_r, xdot_r,
                         arrays):
     """
-    Run steps 1-3 in compiled code: A, scaled B, ybar (A.16), x~ and the stroke speeds.
+    Run steps 1-3 in compiled code: A, scaled B, ybar (A.16) but B u_r, x~, stroke speeds.
 
-    Returns (a, b, ybar, x_err, max_stroke_speed, q, ok).
+    ``drift`` = Phi(x) + Theta_fixed u_fixed + y at the measured state, for u_r (A.4) there.
+    Returns (a, b, ybar_without_b_ur, drift, x_err, max_stroke_speed, q, ok).
     """
     phi, theta, ypf, grad_r, q, _, a, ok = kernel.linearize_one(
         x, u_last, force, qd, tol, h, *arrays)
@@ -56,10 +58,10 @@ def _linearized_problem(x, u_last, force, qd, tol, h, ctrl, fixed, scale, x_r, x
         for i in range(ni):
             ld += grad_r[ctrl[j], i] * x[ni + i]
         speed = max(speed, abs(ld))
-    ybar = phi + ypf @ force - xdot_r + a @ (x_r - x) + b @ v_r
+    drift = phi + ypf @ force
     for j in range(fixed.size):
-        ybar += theta[:, fixed[j]] * u_last[fixed[j]]
-    return a, b, ybar, x - x_r, speed, q, ok
+        drift += theta[:, fixed[j]] * u_last[fixed[j]]
+    return a, b, drift - xdot_r + a @ (x_r - x), drift, x - x_r, speed, q, ok
 
 
 def state_names(mech):
@@ -165,8 +167,8 @@ class SuccessiveLQR(Controller):
         if reference_control not in REFERENCE_CONTROLS:
             raise ConfigError('controller', 'reference_control',
                               f'expected one of {REFERENCE_CONTROLS}')
-        if reference_at not in ('target', 'measured'):
-            raise ConfigError('controller', 'reference_at', "expected 'target' or 'measured'")
+        if reference_at not in REFERENCE_AT:
+            raise ConfigError('controller', 'reference_at', f'expected one of {REFERENCE_AT}')
         self.reference_control = reference_control
         self.reference_at = reference_at
         self.dyn = Dynamics(mech)
@@ -186,13 +188,24 @@ class SuccessiveLQR(Controller):
         ctrl, fixed = self.ctrl, self.fixed
         t0 = time.perf_counter()
         x_r, xdot_r = self.reference(t, x)
-        v_r = self._reference_control(x_r, xdot_r, force, x)
-        a_mat, b_mat, ybar, x_err, speed, q, ok = _linearized_problem(
+        a_mat, b_mat, ybar, drift, x_err, speed, q, ok = _linearized_problem(
             x, self.u_last, force, dyn.qd_last, dyn.tol, COMPLEX_STEP, ctrl, fixed,
-            self.scale, x_r, xdot_r, v_r, dyn.arrays)
+            self.scale, x_r, xdot_r, dyn.arrays)
         if not ok:
             raise FallbackRequest('the model links cannot be closed at the measured state')
         dyn.qd_last = q[self.mech.dep]
+        if self.reference.moving or np.any(xdot_r):
+            if self.reference_at == 'measured':        # Theta, Phi of this linearization
+                v_r = self._reference_control(b_mat, drift, xdot_r)
+            else:
+                ev_r = self.dyn.evaluate(x_r, force)
+                theta_r = ev_r.theta[0]
+                v_r = self._reference_control(
+                    theta_r[:, ctrl] * self.scale,
+                    ev_r.phi[0] + theta_r[:, fixed] @ self.u_last[fixed] + ev_r.y[0], xdot_r)
+            ybar = ybar + b_mat @ v_r                                          # (A.16)
+        else:
+            v_r = self._zero_v      # x_r at rest: Theta(x_r) = 0 and u_r = 0
         if speed < self.stroke_velocity_min:
             raise FallbackRequest('no authority: the controlled dampers barely move (B ~ 0)')
         t1 = time.perf_counter()
@@ -215,25 +228,16 @@ class SuccessiveLQR(Controller):
         u[fixed] = self.u_min[fixed]
         return u, {'riccati_path': path, 't_linearize': t1 - t0, 't_riccati': t2 - t1}
 
-    def _reference_control(self, x_r, xdot_r, force, x=None):
+    def _reference_control(self, b_r, drift_r, xdot_r):
         """
-        u_r / u_max (A.4); zero where the reference is at rest (Theta(x_r) = 0).
+        u_r / u_max (A.4) from the scaled Theta and the drift Phi + y at the chosen state.
 
         ``reference_control='pinv'`` is the paper's pseudo-inverse; ``'bounded'`` the
         admissible u_r (inside [u_min, u_max]) that best reproduces xdot_r, by bounded least
-        squares (scipy.optimize.lsq_linear).  ``reference_at='measured'`` evaluates Theta and
-        Phi at the measured state instead of x_r.
+        squares (scipy.optimize.lsq_linear).
         """
-        if not self.reference.moving and not np.any(xdot_r):
-            return self._zero_v
-        at = x if (self.reference_at == 'measured' and x is not None) else x_r
-        ev_r = self.dyn.evaluate(at, force)
-        theta_r = ev_r.theta[0]
-        drift_r = ev_r.phi[0] + theta_r[:, self.fixed] @ self.u_last[self.fixed] + ev_r.y[0]
-        b_r = theta_r[:, self.ctrl] * self.scale
         if self.reference_control == 'bounded':
             lo = self.u_min[self.ctrl] / self.scale
-            sol = lsq_linear(b_r, xdot_r - drift_r, bounds=(lo, np.ones_like(lo)),
-                             method='bvls')
-            return sol.x
+            return lsq_linear(b_r, xdot_r - drift_r, bounds=(lo, np.ones_like(lo)),
+                              method='bvls').x
         return -np.linalg.pinv(b_r, rcond=1e-10) @ (drift_r - xdot_r)

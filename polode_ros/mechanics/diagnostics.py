@@ -226,9 +226,9 @@ def mode_instant_centre(mech, q, mode):
     x_g, v_g, _, omega = body_motion(mech, q, qdot)
     if abs(omega) <= 1e-12 * max(1.0, float(np.max(np.abs(qdot)))):
         return np.full(2, np.nan), float('inf')
-    w = v_g / omega
-    centre = x_g + np.array([-w[1], w[0]])
-    return centre.real, float(np.hypot(*centre.imag))
+    w = v_g / omega                     # the body's velocity field at unit real rotation
+    centre, _ = dynamic_instant_centre(x_g, w.real, 1.0)             # eq. 1
+    return centre, float(np.hypot(*w.imag))
 
 
 def linearize(mech, x, u, force=None):

@@ -248,16 +248,23 @@ def mechanical_energy(mech, q, qdot):
     return kinetic, spring, gravity
 
 
-def powers(mech, q, qdot, u, force):
-    """Power of the external forces and power dissipated by the dampers (B,) each (W)."""
+def stroke_velocities(mech, q, qdot):
+    """Stroke velocity of every damper at full coordinates (B, n): (B, nd), m/s."""
     pos, rot = mech.point_positions(q)
     jp = mech.point_jacobians(rot)
+    _, _, gd = mech.distance_terms(pos, jp, mech.damper_a, mech.damper_b)
+    return np.einsum('ben,bn->be', gd, qdot)
+
+
+def powers(mech, q, qdot, u, force):
+    """Power of the external forces and power dissipated by the dampers (B,) each (W)."""
     external = np.zeros(q.shape[0])
     if mech.forces:
+        _, rot = mech.point_positions(q)
+        jp = mech.point_jacobians(rot)
         vp = np.einsum('bfin,bn->bfi', jp[:, mech.force_points], qdot)
         external = np.einsum('bfi,fi,bf->b', vp, mech.force_dirs, np.atleast_2d(force))
-    _, _, gd = mech.distance_terms(pos, jp, mech.damper_a, mech.damper_b)
-    ldot = np.einsum('ben,bn->be', gd, qdot)
+    ldot = stroke_velocities(mech, q, qdot)
     dissipated = np.sum(np.atleast_2d(u) * ldot * ldot, axis=1)
     return external, dissipated
 

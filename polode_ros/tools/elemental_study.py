@@ -139,7 +139,7 @@ def figures(mech, trade, grid, out):
     axes[1].legend(fontsize=8)
     for ax in axes:
         ax.grid(True, alpha=0.3)
-    paths.append(plots._save(fig, os.path.join(out, 'elemental_trade.png')))
+    paths.append(plots.save(fig, os.path.join(out, 'elemental_trade.png')))
 
     paths.append(plots.centre_path(
         os.path.join(out, 'elemental_ic_path.png'), {'modal IC, c1 -> c2': trade['ic']},
@@ -153,7 +153,7 @@ def figures(mech, trade, grid, out):
     ax.set_xlabel('log10 c1 [N s/m]')
     ax.set_ylabel('log10 c2 [N s/m]')
     ax.set_title('Natural frequency over (c1, c2); blank: no oscillatory mode')
-    paths.append(plots._save(fig, os.path.join(out, 'elemental_frequency_map.png')))
+    paths.append(plots.save(fig, os.path.join(out, 'elemental_frequency_map.png')))
     return paths
 
 

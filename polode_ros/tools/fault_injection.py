@@ -129,7 +129,7 @@ def run(params_file, domain=None):
                 contract.ns_to_stamp(ns, msg.header.stamp)
                 msg.name, msg.position, msg.velocity = names, pos, vel
                 pub.publish(msg)
-                if len(item) <= 3 or item[3] in ('restart',):
+                if len(item) <= 3 or item[3] == 'restart':
                     last['ns'] = ns
                 spin(0.002)
             spin(0.15)

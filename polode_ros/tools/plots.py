@@ -11,7 +11,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def _save(fig, path):
+def save(fig, path):
+    """Lay out, write and close a figure; return its path."""
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -29,7 +30,7 @@ def time_plot(path, t, curves, ylabel, title):
     ax.grid(True, alpha=0.3)
     if len(curves) > 1:
         ax.legend(fontsize=8)
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def centre_path(path, paths, markers, title, limits=None):
@@ -47,7 +48,7 @@ def centre_path(path, paths, markers, title, limits=None):
     if limits is not None:
         ax.set_xlim(*limits[0])
         ax.set_ylim(*limits[1])
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def robust_limits(points, centre, spread=4.0):

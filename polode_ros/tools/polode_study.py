@@ -20,6 +20,7 @@ from polode_ros import yaml_loader
 from polode_ros.control.slqr import SuccessiveLQR
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics import diagnostics as diag
+from polode_ros.mechanics.dynamics import stroke_velocities
 from polode_ros.models import load_model, resolve_config
 from polode_ros.models.pendulum import PendulumParams, PendulumReference
 from polode_ros.simulation.analysis import series
@@ -80,7 +81,7 @@ def metrics(traj, s, target, ref, u_bounds):
     rms = lambda v: float(np.sqrt(np.mean(np.square(v)))) if np.size(v) else float('nan')  # noqa
     jerr = s['j_eq'] - target['j_eq']
     tv = np.sum(np.abs(np.diff(traj.u, axis=0)), axis=0) / (t[-1] - t[0])
-    ldot = _stroke_speeds(traj, s)
+    ldot = stroke_velocities(traj.mech, s['q'], s['qdot'])
     power = -traj.u * ldot ** 2                   # each damper's power, <= 0 if c >= 0
     lo, hi = u_bounds
     energy = s['kinetic'] + s['spring'] + s['gravity']      # the pull is the zero-k spring
@@ -99,15 +100,6 @@ def metrics(traj, s, target, ref, u_bounds):
         'non_finite': int(np.sum(~np.isfinite(traj.u))),
         'max_damper_power_W': float(np.max(power)),
     }
-
-
-def _stroke_speeds(traj, s):
-    """Stroke velocity of every damper at every sample, from the full state."""
-    mech = traj.mech
-    pos, rot = mech.point_positions(s['q'])
-    jp = mech.point_jacobians(rot)
-    _, _, grad = mech.distance_terms(pos, jp, mech.damper_a, mech.damper_b)
-    return np.einsum('ben,bn->be', grad, s['qdot'])
 
 
 def run_case(n_sliders, study, source, policy_kind='lqr'):
@@ -163,7 +155,7 @@ def figures(run, out, tag):
     ax.set_title('Trajectory of G (Fig. 8, 12)')
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    paths.append(plots._save(fig, os.path.join(out, f'{tag}_trajectory.png')))
+    paths.append(plots.save(fig, os.path.join(out, f'{tag}_trajectory.png')))
 
     nd = traj.u.shape[1]
     fig, axes = plt.subplots(nd, 1, figsize=(8, 1.2 * nd + 0.8), sharex=True)
@@ -173,7 +165,7 @@ def figures(run, out, tag):
         ax.grid(True, alpha=0.3)
     np.atleast_1d(axes)[-1].set_xlabel('t [s]')
     fig.suptitle('Damping coefficients [N s/m] (Fig. 9, 10)')
-    paths.append(plots._save(fig, os.path.join(out, f'{tag}_damping.png')))
+    paths.append(plots.save(fig, os.path.join(out, f'{tag}_damping.png')))
 
     names = ['x_G', 'y_G', 'phi', 'x_G_dot', 'y_G_dot', 'phi_dot']
     fig, axes = plt.subplots(3, 2, figsize=(9, 6.5), sharex=True)
@@ -184,7 +176,7 @@ def figures(run, out, tag):
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(fontsize=7)
     fig.suptitle('State against target (Fig. 11)')
-    paths.append(plots._save(fig, os.path.join(out, f'{tag}_state.png')))
+    paths.append(plots.save(fig, os.path.join(out, f'{tag}_state.png')))
 
     ic = np.where(s['ic_valid'][:, None], s['ic'], np.nan)
     paths.append(plots.time_plot(os.path.join(out, f'{tag}_instant_centre.png'), t,
@@ -201,7 +193,7 @@ def figures(run, out, tag):
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(fontsize=7)
     fig.suptitle('Equivalent inertia tensor (eq. 2, Fig. 14)')
-    paths.append(plots._save(fig, os.path.join(out, f'{tag}_inertia.png')))
+    paths.append(plots.save(fig, os.path.join(out, f'{tag}_inertia.png')))
     return paths
 
 
