@@ -49,6 +49,12 @@ def test_paper_models_load_with_paper_names():
     (lambda d: d['springs'][0].update(stiffness='stiff'), 'springs.spring_L.stiffness',
      'expected a number'),
     (lambda d: d['points']['G'].update(at=[0.0, float('nan')]), 'points.G.at[1]', 'finite'),
+    (lambda d: d['links'][0].update(length=0.1), 'links.MN_L.length', 'unknown key'),
+    (lambda d: d['springs'][0].update(stifness=1.0), 'springs.spring_L.stifness',
+     'unknown key'),
+    (lambda d: d['bodies']['vehicle'].update(Mass=1.0), 'bodies.vehicle.Mass', 'unknown key'),
+    (lambda d: d.update(dampres=[]), 'dampres', 'unknown key'),
+    (lambda d: d['points']['G'].update(body='nowhere'), 'points.G.body', 'unknown body'),
 ])
 def test_bad_values_are_refused_with_key_and_reason(mutate, key, reason):
     data = copy.deepcopy(_raw('half_car_dass.yaml'))

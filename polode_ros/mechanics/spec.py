@@ -116,6 +116,24 @@ def _name(value, key, source):
     return value
 
 
+TOP_KEYS = ('name', 'gravity', 'bodies', 'points', 'links', 'springs', 'dampers', 'forces',
+            'independent', 'limits', 'diagnostics_body', 'notes')
+BODY_KEYS = ('joint', 'coordinates', 'mass', 'inertia', 'centre_of_mass', 'hinge',
+             'inertia_in_plane')
+ELEMENT_KEYS = {'link': ('name', 'between'),
+                'spring': ('name', 'between', 'stiffness', 'preload'),
+                'damper': ('name', 'between', 'bounds', 'nominal')}
+
+
+def _known(d, allowed, where, source):
+    """Refuse a key that is not one of ``allowed`` (a typo would otherwise be ignored)."""
+    if isinstance(d, dict):
+        for k in d:
+            if k not in allowed:
+                raise ConfigError(source, f'{where}{k}',
+                                  'unknown key (expected one of: ' + ', '.join(allowed) + ')')
+
+
 def parse_mechanism(data, source='<mechanism>'):
     """
     Validate a mechanism description (the parsed YAML mapping).
@@ -135,6 +153,7 @@ def parse_mechanism(data, source='<mechanism>'):
     """
     if not isinstance(data, dict):
         raise ConfigError(source, '<top>', 'expected a mapping of mechanism keys')
+    _known(data, TOP_KEYS, '', source)
     name = _name(data.get('name', os.path.splitext(os.path.basename(source))[0]), 'name',
                  source)
     gravity = _vector(data.get('gravity', [0.0, -9.81]), 'gravity', source)
@@ -148,6 +167,7 @@ def parse_mechanism(data, source='<mechanism>'):
         _name(bname, key, source)
         if bname == GROUND:
             raise ConfigError(source, key, f'"{GROUND}" is reserved')
+        _known(b, BODY_KEYS, key + '.', source)
         joint = _need(b, 'joint', key + '.', source)
         if joint not in ('free', 'hinge'):
             raise ConfigError(source, key + '.joint', f'expected free or hinge, got {joint!r}')
@@ -187,6 +207,7 @@ def parse_mechanism(data, source='<mechanism>'):
     for pname, p in points_in.items():
         key = f'points.{pname}'
         _name(pname, key, source)
+        _known(p, ('body', 'at'), key + '.', source)
         body = _need(p, 'body', key + '.', source)
         if body not in body_names:
             raise ConfigError(source, key + '.body', f'unknown body {body!r}')
@@ -202,6 +223,7 @@ def parse_mechanism(data, source='<mechanism>'):
             key = f'{section}[{i}]'
             ename = _name(_need(e, 'name', key + '.', source), key + '.name', source)
             key = f'{section}.{ename}'
+            _known(e, ELEMENT_KEYS[kind], key + '.', source)
             between = _need(e, 'between', key + '.', source)
             if not isinstance(between, list) or len(between) != 2:
                 raise ConfigError(source, key + '.between', 'expected two point names')
@@ -251,6 +273,7 @@ def parse_mechanism(data, source='<mechanism>'):
     for i, f in enumerate(data.get('forces', []) or []):
         key = f'forces[{i}]'
         fname = _name(_need(f, 'name', key + '.', source), key + '.name', source)
+        _known(f, ('name', 'point', 'direction'), f'forces.{fname}.', source)
         pn = _need(f, 'point', key + '.', source)
         if pn not in points:
             raise ConfigError(source, f'forces.{fname}.point', f'unknown point {pn!r}')

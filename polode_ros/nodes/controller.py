@@ -13,6 +13,7 @@ timer only watches for a stale state.  Contract: ``msg_defs/contract.yaml``; par
 ``nodes/settings.py``.
 """
 
+from collections import deque
 import sys
 import time
 
@@ -74,12 +75,16 @@ class DampingController(Node):
         self.stale = False
         self.last_cmd = None
         self.last_state = None
-        self.solve_us = []
+        self.solve_us = deque(maxlen=2000)      # fixed memory in a long run
+        self.step_us = deque(maxlen=2000)
+        self.step_us_max = 0.0
+        self.period_ns = None
         self.counts = {'states_received': 0, 'commands_sent': 0, 'roll_centres_sent': 0,
                        'rejected_names': 0, 'rejected_sizes': 0, 'rejected_nonfinite': 0,
                        'rejected_time': 0, 'rejected_range': 0, 'rejected_future': 0,
                        'fallbacks': 0, 'stale_timeouts': 0, 'source_restarts': 0,
-                       'no_force_yet': 0}
+                       'no_force_yet': 0, 'state_gaps': 0, 'states_missed': 0,
+                       'late_steps': 0}
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(min(0.05, self.values['state_timeout'] / 2), self._watch,
                           clock=steady)
@@ -88,6 +93,10 @@ class DampingController(Node):
                               self._publish_diagnostics, clock=steady)
         self.force_seen = False
         self.get_logger().info(f'{mech.name}: {self.ctl.name} on {mech.dampers}')
+
+    def final_report(self):
+        """Publish the diagnostics once more as the node stops (the counts of the whole run)."""
+        self._publish_diagnostics()
 
     def _apply(self, new):
         self.ctl = build_controller(self.mech, controller_spec(self.mech, new),
@@ -127,6 +136,7 @@ class DampingController(Node):
         return np.concatenate([q[ind], qdot[ind]]), q, qdot
 
     def _on_state(self, msg):
+        t_in = time.monotonic_ns()
         ns = contract.stamp_to_ns(msg.header.stamp)
         # The force of the same stamp is the paper's known y at this instant; topics may
         # arrive in either order, so a state waits for its force while a publisher of the
@@ -147,7 +157,7 @@ class DampingController(Node):
             # the state source restarted (its time began again) after a silence: a new run
             self.counts['source_restarts'] += 1
             self.get_logger().info('state source restarted: controller reset')
-            self.last_ns = None
+            self.last_ns = self.period_ns = None
             self.ctl.reset()
         if self.last_ns is not None and ns <= self.last_ns:
             self.counts['rejected_time'] += 1
@@ -162,6 +172,7 @@ class DampingController(Node):
         x, q, qdot = res
         if not self.force_seen:
             self.counts['no_force_yet'] += 1
+        self._count_gap(ns)
         self.last_ns = ns
         self.last_wall = time.monotonic()
         self.stale = False
@@ -171,9 +182,8 @@ class DampingController(Node):
         self.last_cmd, self.last_state = cmd, (q, qdot)
         if cmd.active and not cmd.fallback:
             self.solve_us.append(cmd.solve_time * 1e6)
-        if len(self.solve_us) > 20000:
-            del self.solve_us[:10000]
         self._publish_command(cmd.u, ns)
+        self._time_step(t_in)
         x_g, v_g, _, omega = diag.body_motion(self.mech, q, qdot)
         point, valid = diag.dynamic_instant_centre(x_g, v_g, omega)
         if valid:
@@ -183,6 +193,31 @@ class DampingController(Node):
             rc.point.x, rc.point.y = float(point[0]), float(point[1])
             self.pub_rc.publish(rc)
             self.counts['roll_centres_sent'] += 1
+
+    def _count_gap(self, ns):
+        """Count the states missing before ``ns`` (the period: the shortest interval seen)."""
+        if self.last_ns is None:
+            return
+        delta = ns - self.last_ns
+        if self.period_ns is None or delta < self.period_ns:
+            self.period_ns = delta
+        if delta > 1.5 * self.period_ns:
+            self.counts['state_gaps'] += 1
+            self.counts['states_missed'] += int(round(delta / self.period_ns)) - 1
+
+    def _time_step(self, t_in):
+        """Time from the state's arrival to its command; count it late past the deadline."""
+        us = (time.monotonic_ns() - t_in) / 1e3
+        self.step_us.append(us)
+        self.step_us_max = max(self.step_us_max, us)
+        deadline = self.values['step_deadline']
+        if deadline <= 0.0 and self.period_ns:
+            deadline = self.period_ns / 1e9
+        if deadline > 0.0 and us > deadline * 1e6:
+            self.counts['late_steps'] += 1
+            self.get_logger().warn(f'late command: {us / 1e3:.2f} ms from state to command '
+                                   f'(deadline {deadline * 1e3:.2f} ms)',
+                                   throttle_duration_sec=2.0)
 
     def _publish_command(self, u, ns=None):
         self.cmd_msg.layout.dim[0].label = contract.command_label(ns)
@@ -240,9 +275,14 @@ class DampingController(Node):
                                                              self.last_cmd.saturated) if s)
             values['active'] = bool(self.last_cmd.active)
         if self.solve_us:
-            sol = np.array(self.solve_us[-2000:])
+            sol = np.array(self.solve_us)
             values['solve_time_us_median'] = f'{np.median(sol):.1f}'
             values['solve_time_us_p99'] = f'{np.percentile(sol, 99):.1f}'
+        if self.step_us:
+            values['step_time_us_p99'] = f'{np.percentile(np.array(self.step_us), 99):.1f}'
+            values['step_time_us_max'] = f'{self.step_us_max:.1f}'
+        if self.period_ns:
+            values['state_period_s'] = f'{self.period_ns / 1e9:.6f}'
         st.level, st.message = level, message
         values['rss_kb'] = resident_kb()
         st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]

@@ -17,6 +17,7 @@ counted; malformed ones are rejected and counted; no command for ``command_timeo
 means the passive damping.
 """
 
+from collections import deque
 import sys
 import time
 
@@ -39,6 +40,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 
 REALTIME_BLOCK = 10.0      # s of plant history kept in realtime mode
+LATENCY_WINDOW = 20000     # round trips kept for the diagnostics' median and p99
 
 
 class PlantSim(Node):
@@ -97,8 +99,10 @@ class PlantSim(Node):
             contract.qos_profile('damping_command'))
         self.counts = {'states_published': 0, 'commands_received': 0, 'commands_applied': 0,
                        'commands_rejected': 0, 'commands_clamped': 0, 'commands_stale': 0,
-                       'timeouts': 0, 'missed_periods': 0}
-        self.latency_ns = []
+                       'commands_duplicate': 0, 'commands_late': 0, 'timeouts': 0,
+                       'missed_periods': 0, 'command_publishers_max': 0}
+        self.latency_ns = deque(maxlen=LATENCY_WINDOW)   # memory stays flat in a long run
+        self.cmd_stamp = None
         self.sent_wall = {}
         self.published_ns = None
         self.u_cmd = self.cfg['passive'].copy()
@@ -119,6 +123,10 @@ class PlantSim(Node):
         self.get_logger().info(
             f"{self.mech.name}, {v['timing_mode']}, period {v['control_period']} s, "
             f'F = {self.force_law.amplitude:g} N at {freq:.4f} Hz, {v["duration"]} s')
+
+    def final_report(self):
+        """Publish the diagnostics once more as the node stops (the counts of the whole run)."""
+        self._publish_diagnostics()
 
     # ------------------------------------------------------------------ parameters
     def _apply(self, new):
@@ -197,8 +205,6 @@ class PlantSim(Node):
         sent = self.sent_wall.get(stamp) if stamp is not None else None
         if sent is not None:
             self.latency_ns.append(time.monotonic_ns() - sent)
-            if len(self.latency_ns) > 200000:       # the last 100000 or more
-                del self.latency_ns[:100000]
         if self.lockstep:
             if not self.awaiting or self.finished:
                 self.counts['commands_stale'] += 1
@@ -210,7 +216,15 @@ class PlantSim(Node):
             self.u_cmd = clipped
             self._step_lockstep(clipped)
         else:
+            if stamp is not None and self.cmd_stamp is not None and stamp <= self.cmd_stamp:
+                # a second answer to a state already answered (a second publisher, or a
+                # replay), or an older one overtaken: the first, newest command stands
+                key = 'commands_duplicate' if stamp == self.cmd_stamp else 'commands_stale'
+                self.counts[key] += 1
+                return
+            self.counts['commands_applied'] += 1
             self.u_cmd = clipped
+            self.cmd_stamp = stamp
             self.t_cmd = time.monotonic()
 
     # ------------------------------------------------------------------ loops
@@ -282,8 +296,10 @@ class PlantSim(Node):
         if self.t_cmd is None or time.monotonic() - self.t_cmd > self.values['command_timeout']:
             self.counts['timeouts'] += 1
             u = self.cfg['passive']
-        else:
-            self.counts['commands_applied'] += 1
+        elif self.cmd_stamp is not None and self.cmd_stamp != self.published_ns:
+            # the answer to the state of the last tick missed its period: the previous
+            # command goes on (until command_timeout, then the passive damping)
+            self.counts['commands_late'] += 1
         self._advance(u)
 
     def _publish_diagnostics(self):
@@ -297,7 +313,14 @@ class PlantSim(Node):
         elif self.counts['timeouts']:
             st.level, st.message = DiagnosticStatus.WARN, 'command timeouts'
         lat = np.array(self.latency_ns, float) / 1e6
+        publishers = self.get_publishers_info_by_topic(self.sub_cmd.topic_name)
+        self.counts['command_publishers_max'] = max(self.counts['command_publishers_max'],
+                                                    len(publishers))
+        if len(publishers) > 1 and st.level == DiagnosticStatus.OK:
+            st.level, st.message = DiagnosticStatus.WARN, 'more than one command publisher'
         values = dict(self.counts)
+        values['command_publishers'] = ','.join(sorted(
+            f'{p.node_namespace.rstrip("/")}/{p.node_name}' for p in publishers))
         values['sim_time_s'] = f'{self.plant.t:.6f}'
         wall = time.monotonic() - self.t_start_wall
         if self.started and wall > 0:

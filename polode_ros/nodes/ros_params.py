@@ -46,8 +46,18 @@ def run_node(name, factory, args=None):
     if reason:
         print(f'{name}: error: {reason}', file=sys.stderr)
         return 2
+    import signal
+    import time
+
+    from rclpy.signals import SignalHandlerOptions
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
     try:
-        rclpy.init(args=args)
+        # Python's own SIGINT (and SIGTERM, alike) rather than rclpy's, which would shut the
+        # context down first: the node still publishes its last diagnostics as it stops
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        signal.signal(signal.SIGTERM, interrupt)
     except Exception as err:   # noqa: BLE001 - a bad --params-file, reported as one line
         print(f'{name}: error: {str(err).splitlines()[0]}', file=sys.stderr)
         return 2
@@ -59,7 +69,13 @@ def run_node(name, factory, args=None):
     except SystemExit as done:
         code = int(done.code or 0)
     except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        final = getattr(node, 'final_report', None)
+        if final is not None and rclpy.ok():
+            try:
+                final()
+                time.sleep(0.1)        # let the last message leave before the node goes
+            except Exception:   # noqa: BLE001 - stopping anyway; never a traceback here
+                pass
     except (PolodeError, ValueError, TypeError) as err:
         print(f'{name}: error: {err}', file=sys.stderr)
         code = 2
