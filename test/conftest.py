@@ -76,3 +76,9 @@ def ros_domain(offset=0):
 def rng(seed=0):
     """Return a seeded generator, so every random test is reproducible."""
     return np.random.default_rng(seed)
+
+
+def pytest_addoption(parser):
+    """``--soak-seconds``: length of the 1 kHz soak run (default 120 s)."""
+    parser.addoption('--soak-seconds', type=float, default=120.0,
+                     help='length of the 1 kHz real-time soak run in test_fault_runs, s')

@@ -84,7 +84,8 @@ class DampingController(Node):
                        'rejected_time': 0, 'rejected_range': 0, 'rejected_future': 0,
                        'fallbacks': 0, 'stale_timeouts': 0, 'source_restarts': 0,
                        'no_force_yet': 0, 'state_gaps': 0, 'states_missed': 0,
-                       'late_steps': 0}
+                       'late_steps': 0, 'states_unanswered': 0}
+        self.ready = self.values['start_subscribers'] == 0
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(min(0.05, self.values['state_timeout'] / 2), self._watch,
                           clock=steady)
@@ -136,16 +137,25 @@ class DampingController(Node):
         return np.concatenate([q[ind], qdot[ind]]), q, qdot
 
     def _on_state(self, msg):
-        t_in = time.monotonic_ns()
         ns = contract.stamp_to_ns(msg.header.stamp)
         # The force of the same stamp is the paper's known y at this instant; topics may
         # arrive in either order, so a state waits for its force while a publisher of the
-        # force exists (a newer state releases it with the latest force).
+        # force exists (a newer state releases it with the latest force).  States are
+        # handled in stamp order: an older one still waiting goes first.
+        older = self.pending
         if self.sub_force.get_publisher_count() > 0 and self.force_ns != ns:
-            older, self.pending = self.pending, msg
-            if older is None:
-                return
-            msg, ns = older, contract.stamp_to_ns(older.header.stamp)
+            self.pending = msg
+            if older is not None:
+                self._handle(older)
+            return
+        if older is not None and contract.stamp_to_ns(older.header.stamp) <= ns:
+            self.pending = None
+            self._handle(older)
+        self._handle(msg)
+
+    def _handle(self, msg):
+        t_in = time.monotonic_ns()
+        ns = contract.stamp_to_ns(msg.header.stamp)
         self.counts['states_received'] += 1
         now_ns = self.get_clock().now().nanoseconds
         if now_ns > 0 and ns > now_ns + FUTURE_NS:
@@ -170,6 +180,12 @@ class DampingController(Node):
             self.get_logger().warn(f'state rejected: {res[9:]}', throttle_duration_sec=2.0)
             return
         x, q, qdot = res
+        if not self.ready:
+            self.ready = (self.pub_cmd.get_subscription_count()
+                          >= self.values['start_subscribers'])
+            if not self.ready:
+                self.counts['states_unanswered'] += 1
+                return
         if not self.force_seen:
             self.counts['no_force_yet'] += 1
         self._count_gap(ns)

@@ -40,7 +40,8 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 
 REALTIME_BLOCK = 10.0      # s of plant history kept in realtime mode
-LATENCY_WINDOW = 20000     # round trips kept for the diagnostics' median and p99
+LATENCY_WINDOW = 10000     # round trips kept for the diagnostics' median and p99
+DRAIN = 0.25               # s after the run's end: commands still in flight are counted
 
 
 class PlantSim(Node):
@@ -99,10 +100,12 @@ class PlantSim(Node):
             contract.qos_profile('damping_command'))
         self.counts = {'states_published': 0, 'commands_received': 0, 'commands_applied': 0,
                        'commands_rejected': 0, 'commands_clamped': 0, 'commands_stale': 0,
-                       'commands_duplicate': 0, 'commands_late': 0, 'timeouts': 0,
+                       'commands_duplicate': 0, 'commands_foreign': 0, 'commands_late': 0,
+                       'commands_after_end': 0, 'applied_published': 0, 'timeouts': 0,
                        'missed_periods': 0, 'command_publishers_max': 0}
         self.latency_ns = deque(maxlen=LATENCY_WINDOW)   # memory stays flat in a long run
         self.cmd_stamp = None
+        self.t_stamped = None
         self.sent_wall = {}
         self.published_ns = None
         self.u_cmd = self.cfg['passive'].copy()
@@ -110,6 +113,9 @@ class PlantSim(Node):
         self.started = False
         self.awaiting = False
         self.finished = False
+        self.reported = False
+        self.reported_counts = {}
+        self.t_finished = None
         self.t_wait = 0.0
         self.t_start_wall = time.monotonic()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -169,6 +175,7 @@ class PlantSim(Node):
         self.applied_msg.layout.dim[0].label = contract.command_label(self.published_ns)
         self.applied_msg.data = [float(v) for v in u]
         self.pub_applied.publish(self.applied_msg)
+        self.counts['applied_published'] += 1
         if not self.plant.advance(u):
             self.get_logger().error(f'plant stopped: {self.plant.failure}')
             self._finish()
@@ -181,11 +188,10 @@ class PlantSim(Node):
             self._finish()
 
     def _finish(self):
+        """End the run; the final report follows after DRAIN s, once commands in flight are in."""
         self.finished = True
         self.awaiting = False
-        self._publish_diagnostics()
-        self.get_logger().info('run finished: ' + ', '.join(
-            f'{k} {v}' for k, v in self.counts.items()))
+        self.t_finished = time.monotonic()
 
     # ------------------------------------------------------------------ commands
     def _on_command(self, msg):
@@ -197,16 +203,27 @@ class PlantSim(Node):
                                    f'{len(self.mech.dampers)}), finite: '
                                    f'{bool(np.all(np.isfinite(u)))}', throttle_duration_sec=2.0)
             return
+        label = msg.layout.dim[0].label if msg.layout.dim else ''
+        stamp = contract.parse_command_label(label)
+        now = time.monotonic()
+        if self._foreign(stamp, now):
+            self.counts['commands_foreign'] += 1
+            self.get_logger().warn('command ignored: it answers no state this plant published '
+                                   '(a second command publisher?)', throttle_duration_sec=2.0)
+            return
         clipped = np.clip(u, self.cfg['u_min'], self.cfg['u_max'])
         if np.any(clipped != u):
             self.counts['commands_clamped'] += 1
-        label = msg.layout.dim[0].label if msg.layout.dim else ''
-        stamp = contract.parse_command_label(label)
         sent = self.sent_wall.get(stamp) if stamp is not None else None
         if sent is not None:
             self.latency_ns.append(time.monotonic_ns() - sent)
+        if stamp is not None:
+            self.t_stamped = now
         if self.lockstep:
-            if not self.awaiting or self.finished:
+            if self.finished:
+                self.counts['commands_after_end'] += 1
+                return
+            if not self.awaiting:
                 self.counts['commands_stale'] += 1
                 return
             if stamp is not None and stamp != self.plant.t_ns:
@@ -216,6 +233,9 @@ class PlantSim(Node):
             self.u_cmd = clipped
             self._step_lockstep(clipped)
         else:
+            if self.finished:
+                self.counts['commands_after_end'] += 1
+                return
             if stamp is not None and self.cmd_stamp is not None and stamp <= self.cmd_stamp:
                 # a second answer to a state already answered (a second publisher, or a
                 # replay), or an older one overtaken: the first, newest command stands
@@ -225,7 +245,20 @@ class PlantSim(Node):
             self.counts['commands_applied'] += 1
             self.u_cmd = clipped
             self.cmd_stamp = stamp
-            self.t_cmd = time.monotonic()
+            self.t_cmd = now
+
+    def _foreign(self, stamp, now):
+        """
+        Whether a command cannot come from the controller of this loop.
+
+        A stamp ahead of the newest published state answers nothing this plant sent; an
+        unstamped command is taken (a plain driver-style source) only while no stamped
+        command has come within ``command_timeout``.
+        """
+        if stamp is not None:
+            return self.published_ns is None or stamp > self.published_ns
+        return (self.t_stamped is not None
+                and now - self.t_stamped <= self.values['command_timeout'])
 
     # ------------------------------------------------------------------ loops
     def _poll_lockstep(self):
@@ -273,10 +306,18 @@ class PlantSim(Node):
             self.t_wait = time.monotonic()
 
     def _exit_if_finished(self):
-        """End the node's spin once the run is over (exit code 3: the plant failed)."""
-        if self.finished and self.values['exit_when_done']:
+        """Report, then end the node's spin once the run is over (exit 3: the plant failed)."""
+        if not self.finished or time.monotonic() - self.t_finished < DRAIN:
+            return self.finished
+        if not self.reported:
+            self.reported = True
+            self._publish_diagnostics()
+            self.get_logger().info('run finished: ' + ', '.join(
+                f'{k} {v}' for k, v in self.counts.items()))
+        if self.values['exit_when_done']:
+            time.sleep(0.05)           # let the report leave before the node goes
             raise SystemExit(0 if self.plant.failure is None else 3)
-        return self.finished
+        return True
 
     def _tick_realtime(self):
         if self._exit_if_finished():
@@ -306,18 +347,26 @@ class PlantSim(Node):
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         st = DiagnosticStatus(name='polode plant_sim: loop', hardware_id=self.mech.name)
-        st.level = DiagnosticStatus.OK
-        st.message = 'running'
-        if self.plant.failure:
-            st.level, st.message = DiagnosticStatus.ERROR, self.plant.failure
-        elif self.counts['timeouts']:
-            st.level, st.message = DiagnosticStatus.WARN, 'command timeouts'
         lat = np.array(self.latency_ns, float) / 1e6
         publishers = self.get_publishers_info_by_topic(self.sub_cmd.topic_name)
         self.counts['command_publishers_max'] = max(self.counts['command_publishers_max'],
                                                     len(publishers))
-        if len(publishers) > 1 and st.level == DiagnosticStatus.OK:
-            st.level, st.message = DiagnosticStatus.WARN, 'more than one command publisher'
+        # WARN for what happened since the last report (or holds now), ERROR for a failure
+        since = {k: v - self.reported_counts.get(k, 0) for k, v in self.counts.items()}
+        self.reported_counts = dict(self.counts)
+        warnings = []
+        if len(publishers) > 1:
+            warnings.append(f'{len(publishers)} command publishers')
+        if since['timeouts']:
+            warnings.append('command timeouts')
+        bad = since['commands_rejected'] + since['commands_foreign']
+        if bad:
+            warnings.append(f'{bad} commands refused')
+        st.level, st.message = DiagnosticStatus.OK, 'running'
+        if warnings:
+            st.level, st.message = DiagnosticStatus.WARN, '; '.join(warnings)
+        if self.plant.failure:
+            st.level, st.message = DiagnosticStatus.ERROR, self.plant.failure
         values = dict(self.counts)
         values['command_publishers'] = ','.join(sorted(
             f'{p.node_namespace.rstrip("/")}/{p.node_name}' for p in publishers))

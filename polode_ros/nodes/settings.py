@@ -98,6 +98,9 @@ CONTROLLER = (
     Param('c_sky', 2.0e4, 'skyhook roll damping, N m s/rad', False, 0.0, 1e9),
     Param('state_timeout', 0.5, 'wall time without a valid state after which the fallback '
           'is published and diagnostics report ERROR, s', False, 1e-3, 60.0),
+    Param('start_subscribers', 0, 'commands begin once the command topic has this many '
+          'subscribers (the plant or damper driver, plus any recorder); a state before that is '
+          'counted unanswered', True, 0, 100),
     Param('step_deadline', 0.0, 'wall time from a state to its command beyond which the '
           'command is counted late (late_steps), s; 0: one state period, measured from the '
           'stamps', False, 0.0, 10.0),

@@ -29,10 +29,13 @@ class BagRecorder:
         Bag folder to create (must not exist).
     topics : sequence of str
         Contract keys to record.
+    depth : int
+        History depth of the recorder's subscriptions (at least the contract's): a busy
+        recorder queues this many messages per topic before it would lose one.
 
     """
 
-    def __init__(self, node, path, topics=RECORDED):
+    def __init__(self, node, path, topics=RECORDED, depth=1000):
         self.node = node
         self.path = str(path)
         self.store = get_typestore(Stores.ROS2_JAZZY)
@@ -48,9 +51,10 @@ class BagRecorder:
             self.connections[name] = self.writer.add_connection(name, type_name,
                                                                 typestore=self.store)
             self.counts[name] = 0
+            qos = contract.qos_profile(key)
+            qos.depth = max(qos.depth, depth)
             self.subs.append(node.create_subscription(
-                contract.message_class(type_name), name, self._callback(name),
-                contract.qos_profile(key), raw=True))
+                contract.message_class(type_name), name, self._callback(name), qos, raw=True))
 
     def _callback(self, name):
         conn = self.connections[name]

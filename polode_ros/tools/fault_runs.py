@@ -1,0 +1,804 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+``fault_runs``: the closed loop under faults, as processes, recorded and checked.
+
+Each run starts ``plant_sim`` (realtime timing) and ``controller`` as separate processes on
+their own ROS_DOMAIN_ID with localhost discovery, records the contract topics into a rosbag2
+file from a harness node, injects one fault and measures from the bag what happened:
+
+- ``controller_restart``: the controller is killed (SIGKILL) mid-run and started again;
+- ``plant_restart``: the plant runs, stops, and a new plant run starts;
+- ``loss_10`` / ``loss_50``: a relay drops 10 % / 50 % of the state messages on their way
+  to the controller (``loss_0``: the same relay, nothing dropped, for comparison);
+- ``slow_step``: the controller runs in the harness with a delay injected into its solve;
+- ``second_publisher``: a second node publishes bad, unstamped and replayed commands;
+- ``soak``: a long 1 kHz run, commands and memory watched.
+
+Usage::
+
+    fault_runs [RUN ...] [--out DIR] [--prefix INSTALL_PREFIX] [--soak-seconds S] [--json]
+
+The exit code is 1 when a run's checks fail.
+"""
+
+import argparse
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+from polode_ros.errors import PolodeError
+from polode_ros.models import load_model, resolve_config
+from polode_ros.nodes import contract
+from polode_ros.tools.closed_loop import node_command, process_sample, ros_environment
+
+PERIOD = 0.005              # control period of the fault runs, s (the paper's 200 Hz)
+COMMAND_TIMEOUT = 0.05      # plant: passive damping after this long without a command, s
+PARAMS = 'ros_dass.yaml'    # DASS, successive-linearization LQR
+RUNS = ('controller_restart', 'plant_restart', 'loss_0', 'loss_10', 'loss_50', 'slow_step',
+        'second_publisher', 'soak')
+
+
+def plant_args(duration, period=PERIOD, subscribers=2):
+    """Parameter overrides of a realtime plant run (it waits for controller and recorder)."""
+    return ['-p', 'timing_mode:=realtime', '-p', f'duration:={float(duration)}',
+            '-p', f'control_period:={float(period)}', '-p', f'step:={min(0.001, period)}',
+            '-p', f'command_timeout:={COMMAND_TIMEOUT}', '-p',
+            f'start_subscribers:={subscribers}', '-p', 'diagnostics_rate:=4.0']
+
+
+# commands begin when the plant and the recorder hear them, so the bag misses none
+CONTROLLER_ARGS = ['-p', 'window:=[0.0, 1000000000.0]', '-p', 'diagnostics_rate:=4.0',
+                   '-p', 'start_subscribers:=2']
+
+
+class Harness:
+    """
+    The nodes as processes, and a harness node that records, relays and watches.
+
+    Parameters
+    ----------
+    out : str
+        Folder for the bag and the nodes' logs.
+    prefix : str, optional
+        colcon install prefix (the nodes then run as ``ros2 run`` would start them).
+    domain : int, optional
+        ROS_DOMAIN_ID of the run.
+    topics : sequence of str
+        Contract keys to record.
+
+    """
+
+    def __init__(self, out, prefix=None, domain=None, topics=None, args=None):
+        import rclpy
+        from rclpy.node import Node
+
+        from polode_ros.tools.recorder import BagRecorder, RECORDED
+        os.makedirs(out, exist_ok=True)
+        self.out, self.prefix = out, prefix
+        domain = int(domain if domain is not None else 1 + os.getpid() % 200)
+        self.env = ros_environment(domain)
+        os.environ.update({k: self.env[k] for k in ('ROS_DOMAIN_ID',
+                                                   'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+        self.rclpy = rclpy
+        rclpy.init(args=args)
+        self.node = Node('polode_fault_harness')
+        self.bag = os.path.join(out, 'bag')
+        if os.path.exists(self.bag):
+            shutil.rmtree(self.bag)
+        self.recorder = BagRecorder(self.node, self.bag, topics or RECORDED)
+        self.procs = {}
+        self.logs = []
+        self.samples = {}
+        self.events = {}
+        self.extra_nodes = []
+        self.next_sample = 0.0
+
+    def start(self, name, node, *overrides, remap=()):
+        """Start node ``node`` (plant_sim or controller) as process ``name``."""
+        log = open(os.path.join(self.out, f'{name}.log'), 'w', encoding='utf-8')
+        self.logs.append(log)
+        cmd = node_command(node, self.prefix) + ['--ros-args', '--params-file',
+                                                 resolve_config(PARAMS), *overrides]
+        for rule in remap:
+            cmd += ['-r', rule]
+        self.procs[name] = subprocess.Popen(cmd, env=self.env, stdout=log,
+                                            stderr=subprocess.STDOUT)
+        self.events[f'{name}_start'] = time.time_ns()
+        self.samples.setdefault(name, [])
+        return self.procs[name]
+
+    def wait_for_controller(self, timeout=300.0):
+        """Spin until a controller publishes commands (its start-up loads compiled code)."""
+        topic = contract.topic('damping_command')['name']
+        start = time.monotonic()
+        matched = [s for s in self.recorder.subs if s.topic_name == topic]
+        while not (any(i.node_name == 'controller'
+                       for i in self.node.get_publishers_info_by_topic(topic))
+                   and all(s.get_publisher_count() > 0 for s in matched)):
+            self.spin(0.05)
+            if time.monotonic() - start > timeout:
+                raise PolodeError(f'no controller came up within {timeout} s')
+
+    def wait_for_states(self, timeout=300.0, key='state'):
+        """Spin until a new plant's run has begun (its first ``key`` message is recorded)."""
+        topic = contract.topic(key)['name']
+        seen = self.recorder.counts.get(topic, 0)
+        if not self.spin(timeout, until=lambda: self.recorder.counts.get(topic, 0) > seen):
+            raise PolodeError(f'no plant state within {timeout} s')
+
+    def spin(self, seconds, until=None):
+        """Spin the harness ``seconds`` (or until ``until()``), sampling the processes."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.rclpy.spin_once(self.node, timeout_sec=0.01)
+            for extra in self.extra_nodes:
+                self.rclpy.spin_once(extra, timeout_sec=0)
+            now = time.monotonic()
+            if now >= self.next_sample:
+                self.next_sample = now + 1.0
+                for name, proc in self.procs.items():
+                    got = process_sample(proc.pid) if proc.poll() is None else None
+                    if got is not None:
+                        self.samples[name].append((time.time_ns(),) + got)
+            if until is not None and until():
+                return True
+        return False
+
+    def wait_exit(self, name, timeout):
+        """Spin until process ``name`` exits; returns its code."""
+        proc = self.procs[name]
+        if not self.spin(timeout, until=lambda: proc.poll() is not None):
+            raise PolodeError(f'{name} did not finish within {timeout} s')
+        self.events[f'{name}_exit'] = time.time_ns()
+        return proc.returncode
+
+    def stop(self, name, sig=signal.SIGINT):
+        """Stop process ``name`` with ``sig`` (SIGKILL: a crash) and note when."""
+        proc = self.procs[name]
+        self.events[f'{name}_stop'] = time.time_ns()
+        if proc.poll() is None:
+            proc.send_signal(sig)
+            self.spin(5.0, until=lambda: proc.poll() is not None)
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+        return proc.returncode
+
+    def close(self):
+        """Stop what still runs, drain, close the bag; returns the counts per topic."""
+        for name in list(self.procs):
+            if self.procs[name].poll() is None:
+                self.stop(name)
+        self.spin(0.3)
+        counts = self.recorder.close()
+        for extra in self.extra_nodes:
+            extra.destroy_node()
+        self.node.destroy_node()
+        self.rclpy.try_shutdown()
+        for log in self.logs:
+            log.close()
+        return counts
+
+
+# ---------------------------------------------------------------------- reading the bag
+def bag_records(bag):
+    """The bag's messages by contract key, with the write time (ns) and the label stamp."""
+    from polode_ros.tools.report import read_bag
+    msgs = read_bag(bag)
+    out = {'messages': msgs}
+    for key in ('damping_command', 'applied_damping'):
+        rows = []
+        for t, m in msgs[key]:
+            label = m.layout.dim[0].label if m.layout.dim else ''
+            rows.append((t, contract.parse_command_label(label), np.asarray(m.data, float)))
+        out[key] = rows
+    out['state'] = [(t, contract.stamp_to_ns(m.header.stamp), m) for t, m in msgs['state']]
+    return out
+
+
+def diagnostics(msgs, prefix, after=None, before=None):
+    """History [(write time, level, message, values)] of one node's diagnostics."""
+    rows = []
+    for t, arr in msgs['diagnostics']:
+        if (after is not None and t < after) or (before is not None and t > before):
+            continue
+        for st in arr.status:
+            if st.name.startswith(prefix):
+                level = st.level if isinstance(st.level, int) else int.from_bytes(st.level,
+                                                                                'little')
+                rows.append((t, level, st.message, {kv.key: kv.value for kv in st.values}))
+    return rows
+
+
+def last_values(rows):
+    """Values of the last diagnostics row (empty when there is none)."""
+    return rows[-1][3] if rows else {}
+
+
+def num(values, key):
+    """A diagnostics value as a number (0 when absent)."""
+    return float(values.get(key, 0) or 0)
+
+
+def roll_series(state_rows, mech):
+    """(t, phi) of the recorded states."""
+    k = mech.coordinates.index('phi')
+    t = np.array([s / 1e9 for _, s, _ in state_rows])
+    phi = np.array([m.position[list(m.name).index(mech.coordinates[k])]
+                    for _, _, m in state_rows])
+    return t, phi
+
+
+def bounds_ok(rows, mech):
+    """(out of bounds, non-finite) counts over command rows."""
+    oob = nonfinite = 0
+    for _, _, u in rows:
+        if not np.all(np.isfinite(u)):
+            nonfinite += 1
+        elif u.size != len(mech.dampers) or np.any(u < mech.u_min) or np.any(u > mech.u_max):
+            oob += 1
+    return oob, nonfinite
+
+
+def check(result, name, ok, detail):
+    """Record one check of a run."""
+    result['checks'].append({'check': name, 'ok': bool(ok), 'detail': detail})
+
+
+# ---------------------------------------------------------------------- the runs
+def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=3.0,
+                           down_for=1.0):
+    """Kill the controller mid-run, start it again; the plant goes passive, then resumes."""
+    mech = load_model('half_car_dass')
+    h = Harness(out, prefix, domain)
+    try:
+        h.start('controller_1', 'controller', *CONTROLLER_ARGS)
+        h.wait_for_controller()
+        h.start('plant', 'plant_sim', *plant_args(duration))
+        h.wait_for_states()
+        h.spin(kill_at)
+        h.stop('controller_1', signal.SIGKILL)
+        h.spin(down_for)
+        h.start('controller_2', 'controller', *CONTROLLER_ARGS)
+        code = h.wait_exit('plant', duration + 120.0)
+        h.stop('controller_2')
+        recorded = h.close()
+    except BaseException:
+        h.close()
+        raise
+    rec = bag_records(h.bag)
+    msgs = rec['messages']
+    ev = h.events
+    cmds = rec['damping_command']
+    c1 = [r for r in cmds if r[0] < ev['controller_2_start']]
+    c2 = [r for r in cmds if r[0] >= ev['controller_2_start']]
+    passive = mech.u_nominal
+    applied = rec['applied_damping']
+    last1 = max(s for _, s, _ in c1)
+    first2 = min(s for _, s, _ in c2)
+    gap = [(s, u) for _, s, u in applied if last1 < s < first2]
+    passive_from = next((s for s, u in gap if np.allclose(u, passive)), None)
+    fallback_s = (passive_from - last1) / 1e9 if passive_from is not None else None
+    after = [(s, u) for _, s, u in applied if s >= first2]
+    by_stamp = {s: u for _, s, u in c2}
+    resumed = next((s for s, u in after if s in by_stamp and np.allclose(u, by_stamp[s])),
+                   None)
+    plant = last_values(diagnostics(msgs, 'polode plant_sim'))
+    ctl2 = last_values(diagnostics(msgs, 'polode controller', after=ev['controller_2_start']))
+    ctl1 = last_values(diagnostics(msgs, 'polode controller', before=ev['controller_2_start']))
+    res = {'run': 'controller_restart', 'plant_code': code, 'checks': [],
+           'commands_before_kill': len(c1), 'commands_after_restart': len(c2),
+           'fallback_after_s': fallback_s,
+           'passive_period_s': (first2 - last1) / 1e9,
+           'resumed_after_restart_s': (resumed - first2) / 1e9 if resumed else None,
+           'gap_periods_not_passive': sum(1 for s, u in gap if s >= (passive_from or 0)
+                                          and not np.allclose(u, passive)),
+           'plant_timeouts': num(plant, 'timeouts'), 'recorded': recorded,
+           'sent_received': sent_received(msgs, rec, plant, [ctl1, ctl2], len(c2))}
+    check(res, 'plant ran to its end', code == 0, f'exit code {code}')
+    check(res, 'passive damping within command_timeout of the last command',
+          fallback_s is not None and fallback_s <= COMMAND_TIMEOUT + 2 * PERIOD,
+          f'{fallback_s} s (command_timeout {COMMAND_TIMEOUT} s)')
+    check(res, 'only passive damping while the controller was down',
+          res['gap_periods_not_passive'] == 0, f"{res['gap_periods_not_passive']} periods")
+    check(res, 'the loop resumed with the restarted controller',
+          resumed is not None and len(c2) > 100, f'{len(c2)} commands after the restart')
+    check(res, 'every message in the bag', res['sent_received']['all_match'],
+          res['sent_received']['rows'])
+    return res
+
+
+def sent_received(msgs, rec, plant, controllers, commands_last):
+    """
+    Sent (as the nodes count them) against received (plant) and recorded, per topic.
+
+    The plant's last report comes a moment after its last state, once the commands in
+    flight are in.
+    """
+    ctl_last = controllers[-1]
+    rows = [
+        ('/polode/state', num(plant, 'states_published'), len(msgs['state'])),
+        ('/polode/external_force', num(plant, 'states_published'),
+         len(msgs['external_force'])),
+        ('/polode/applied_damping', num(plant, 'applied_published'),
+         len(msgs['applied_damping'])),
+        ('/polode/damping_command (received by the plant)', num(plant, 'commands_received'),
+         len(msgs['damping_command'])),
+        ('/polode/damping_command (the last controller)', num(ctl_last, 'commands_sent'),
+         commands_last),
+    ]
+    table = [{'topic': t, 'sent': int(s), 'in_bag': int(b)} for t, s, b in rows]
+    # discovery completes on each side separately: the restarted controller's first
+    # command can reach the recorder before the plant's reader has matched the new writer,
+    # so the bag may hold one command more than the plant received, never fewer
+    killed = table[3]['in_bag'] - table[3]['sent']
+    match = all(r['sent'] == r['in_bag'] for k, r in enumerate(table) if k != 3)
+    return {'rows': table, 'all_match': match and killed in (0, 1),
+            'commands_in_bag_not_at_the_plant': killed}
+
+
+def run_plant_restart(out, prefix=None, domain=None, first=3.0, pause=1.5, second=3.0):
+    """Stop the plant, start a new run: the controller reports stale, then follows it."""
+    h = Harness(out, prefix, domain)
+    try:
+        h.start('controller', 'controller', *CONTROLLER_ARGS)
+        h.wait_for_controller()
+        h.start('plant_1', 'plant_sim', *plant_args(first))
+        h.wait_for_states()
+        code1 = h.wait_exit('plant_1', first + 120.0)
+        h.spin(pause)
+        h.start('plant_2', 'plant_sim', *plant_args(second))
+        h.wait_for_states()
+        code2 = h.wait_exit('plant_2', second + 120.0)
+        h.spin(0.3)
+        h.stop('controller')
+        recorded = h.close()
+    except BaseException:
+        h.close()
+        raise
+    rec = bag_records(h.bag)
+    msgs = rec['messages']
+    ev = h.events
+    between = diagnostics(msgs, 'polode controller', after=ev['plant_1_exit'],
+                          before=ev['plant_2_start'])
+    stale_seen = [r for r in between if r[1] == 2 and 'stale' in r[2]]
+    ctl = last_values(diagnostics(msgs, 'polode controller'))
+    states2 = [r for r in rec['state'] if r[0] >= ev['plant_2_start']]
+    stamps2 = {s for _, s, _ in states2}
+    answered2 = sum(1 for t, s, _ in rec['damping_command']
+                    if t >= ev['plant_2_start'] and s in stamps2)
+    plant2 = last_values(diagnostics(msgs, 'polode plant_sim', after=ev['plant_2_start']))
+    res = {'run': 'plant_restart', 'checks': [], 'plant_codes': [code1, code2],
+           'stale_reports_between_runs': len(stale_seen),
+           'stale_timeouts': num(ctl, 'stale_timeouts'),
+           'source_restarts': num(ctl, 'source_restarts'),
+           'states_second_run': len(states2), 'answered_second_run': answered2,
+           'plant2_commands_applied': num(plant2, 'commands_applied'), 'recorded': recorded}
+    check(res, 'both plant runs ended', code1 == 0 and code2 == 0, f'{code1}, {code2}')
+    check(res, 'controller reported ERROR stale between the runs', len(stale_seen) >= 1,
+          f'{len(stale_seen)} reports')
+    check(res, 'controller followed the restarted source', ctl.get('source_restarts') == '1',
+          f"source_restarts {ctl.get('source_restarts')}")
+    check(res, 'every state of the second run answered',
+          answered2 >= len(states2) - 1 and len(states2) > 100,
+          f'{answered2} of {len(states2)}')
+    return res
+
+
+class Relay:
+    """Forward the state topic to the controller, dropping a seeded share of it."""
+
+    def __init__(self, node, drop, seed=7):
+        from sensor_msgs.msg import JointState
+        name = contract.topic('state')['name']
+        qos = contract.qos_profile('state')
+        self.pub = node.create_publisher(JointState, name + '_relay', qos)
+        self.sub = node.create_subscription(JointState, name, self._on, qos, raw=True)
+        self.rng = np.random.default_rng(seed)
+        self.drop = float(drop)
+        self.kept = []            # True/False per state seen, in order
+
+    def _on(self, data):
+        keep = self.rng.random() >= self.drop
+        self.kept.append(bool(keep))
+        if keep:
+            self.pub.publish(data)
+
+    def dropped_inside(self):
+        """States dropped between the first and the last forwarded one."""
+        kept = np.array(self.kept, bool)
+        idx = np.flatnonzero(kept)
+        if idx.size < 2:
+            return 0, 0
+        inner = ~kept[idx[0]:idx[-1] + 1]
+        runs = int(np.sum(inner[1:] & ~inner[:-1]) + (1 if inner[0] else 0))
+        return int(inner.sum()), runs
+
+
+def run_loss(out, drop, prefix=None, domain=None, duration=6.0):
+    """Drop a share of the state messages before the controller."""
+    mech = load_model('half_car_dass')
+    state = contract.topic('state')['name']
+    h = Harness(out, prefix, domain)
+    try:
+        relay = Relay(h.node, drop)
+        h.start('controller', 'controller', *CONTROLLER_ARGS,
+                remap=[f'{state}:={state}_relay'])
+        h.wait_for_controller()
+        h.start('plant', 'plant_sim', *plant_args(duration))
+        h.wait_for_states()
+        code = h.wait_exit('plant', duration + 120.0)
+        h.spin(0.3)
+        h.stop('controller')
+        recorded = h.close()
+    except BaseException:
+        h.close()
+        raise
+    rec = bag_records(h.bag)
+    msgs = rec['messages']
+    ctl = last_values(diagnostics(msgs, 'polode controller'))
+    plant = last_values(diagnostics(msgs, 'polode plant_sim'))
+    missed, gaps = relay.dropped_inside()
+    t, phi = roll_series(rec['state'], mech)
+    late = t >= 1.0
+    oob, nonfinite = bounds_ok(rec['applied_damping'], mech)
+    res = {'run': f'loss_{int(round(drop * 100))}', 'drop': drop, 'checks': [],
+           'plant_code': code, 'states_seen_by_relay': len(relay.kept),
+           'dropped_inside': missed, 'drop_runs': gaps,
+           'controller_states_missed': num(ctl, 'states_missed'),
+           'controller_state_gaps': num(ctl, 'state_gaps'),
+           'plant_commands_late': num(plant, 'commands_late'),
+           'plant_timeouts': num(plant, 'timeouts'),
+           'roll_peak_mrad': float(np.max(np.abs(phi[late])) * 1e3),
+           'roll_rms_mrad': float(np.sqrt(np.mean(phi[late] ** 2)) * 1e3),
+           'applied_out_of_bounds': oob, 'applied_nonfinite': nonfinite, 'recorded': recorded}
+    check(res, 'plant ran to its end', code == 0, f'exit code {code}')
+    check(res, 'controller counted every dropped state',
+          res['controller_states_missed'] == missed
+          and res['controller_state_gaps'] == gaps,
+          f"missed {res['controller_states_missed']:g} of {missed}, gaps "
+          f"{res['controller_state_gaps']:g} of {gaps}")
+    free = free_roll(mech, t[late][0], duration)
+    res.update({'free_roll_peak_mrad': free[0], 'free_roll_rms_mrad': free[1]})
+    check(res, 'applied damping finite and in bounds', oob == 0 and nonfinite == 0,
+          f'{oob} out of bounds, {nonfinite} non-finite')
+    check(res, 'roll bounded: below the passive (nominal damping) run',
+          res['roll_peak_mrad'] < free[0] and res['roll_rms_mrad'] < free[1],
+          f"peak {res['roll_peak_mrad']:.2f} mrad (passive {free[0]:.2f}), RMS "
+          f"{res['roll_rms_mrad']:.2f} (passive {free[1]:.2f})")
+    return res
+
+
+def free_roll(mech, t_from, duration):
+    """Roll peak and RMS (mrad) over [t_from, duration] of the plant at nominal damping."""
+    from polode_ros.mechanics.diagnostics import roll_frequency
+    from polode_ros.nodes.settings import read_params_file
+    from polode_ros.simulation.excitation import SineForce
+    from polode_ros.simulation.simulate import ConstantDamping, simulate
+    pv = read_params_file(resolve_config(PARAMS), 'plant_sim')
+    f, _ = roll_frequency(load_model(pv.get('frequency_model', 'half_car_dass')))
+    traj = simulate(mech, duration, 0.001, SineForce(1, 0, pv['excitation_amplitude'], f),
+                    ConstantDamping(mech.u_nominal))
+    phi = traj.x[traj.t >= t_from, mech.independent.index('phi')]
+    return float(np.max(np.abs(phi)) * 1e3), float(np.sqrt(np.mean(phi ** 2)) * 1e3)
+
+
+class SlowStep:
+    """Wrap a controller's ``step``: sleep ``delay`` s inside every ``every``-th decision."""
+
+    def __init__(self, step, delay, every):
+        self.inner, self.delay, self.every = step, delay, every
+        self.calls = self.injected = 0
+
+    def __call__(self, *args):
+        self.calls += 1
+        if self.calls % self.every == 0:
+            self.injected += 1
+            time.sleep(self.delay)
+        return self.inner(*args)
+
+
+def run_slow_step(out, prefix=None, domain=None, duration=6.0, delay=0.02, every=50):
+    """Run the controller in the harness with a delay injected into its solve."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    from polode_ros.nodes.controller import DampingController
+    mech = load_model('half_car_dass')
+    h = Harness(out, prefix, domain, args=['--ros-args', '--params-file',
+                                           resolve_config(PARAMS), *CONTROLLER_ARGS])
+    ctl_node = DampingController()
+    slow = SlowStep(ctl_node.ctl.step, delay, every)
+    ctl_node.ctl.step = slow
+    executor = SingleThreadedExecutor()
+    executor.add_node(ctl_node)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    try:
+        h.start('plant', 'plant_sim', *plant_args(duration))
+        h.wait_for_states()
+        code = h.wait_exit('plant', duration + 120.0)
+        h.spin(0.3)
+        ctl_node.final_report()
+        h.spin(0.3)
+        counts = dict(ctl_node.counts)
+    finally:
+        executor.shutdown(timeout_sec=1.0)
+        thread.join(timeout=2.0)
+        ctl_node.destroy_node()
+        recorded = h.close()
+    rec = bag_records(h.bag)
+    msgs = rec['messages']
+    plant = last_values(diagnostics(msgs, 'polode plant_sim'))
+    oob, nonfinite = bounds_ok(rec['applied_damping'], mech)
+    res = {'run': 'slow_step', 'checks': [], 'plant_code': code, 'delay_s': delay,
+           'every': every, 'injected': slow.injected, 'late_steps': counts['late_steps'],
+           'plant_commands_late': num(plant, 'commands_late'),
+           'plant_timeouts': num(plant, 'timeouts'),
+           'applied_out_of_bounds': oob, 'applied_nonfinite': nonfinite, 'recorded': recorded}
+    check(res, 'plant ran to its end', code == 0, f'exit code {code}')
+    check(res, 'controller counted each injected delay as a late step',
+          slow.injected <= counts['late_steps'] <= slow.injected + max(3, slow.injected // 5),
+          f"{counts['late_steps']} late steps, {slow.injected} delays injected")
+    check(res, 'plant counted the periods without an answer (last command held)',
+          res['plant_commands_late'] >= slow.injected,
+          f"{res['plant_commands_late']:g} late periods")
+    check(res, 'applied damping finite and in bounds', oob == 0 and nonfinite == 0,
+          f'{oob} out of bounds, {nonfinite} non-finite')
+    return res
+
+
+class Rogue:
+    """
+    A second node on the command topic: malformed, out of range, unstamped, replayed.
+
+    Every command it sends that could pass as a damping carries ``ODD`` on one damper, a
+    value the controller never commands, so an applied damping with it came from here.
+    """
+
+    ODD = 1234.5
+
+    def __init__(self, node_class, n_dampers):
+        from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+        self.node = node_class('rogue_publisher')
+        name = contract.topic('damping_command')['name']
+        qos = contract.qos_profile('damping_command')
+        self.pub = self.node.create_publisher(Float64MultiArray, name, qos)
+        self.node.create_subscription(Float64MultiArray, name, self._heard, qos)
+        self.msg_class, self.dim_class = Float64MultiArray, MultiArrayDimension
+        self.n = n_dampers
+        self.last_label = None
+        self.last_stamp = 0
+        self.until_ns = 0
+        self.active = False
+        self.sent = {'nan': 0, 'wrong_length': 0, 'unstamped': 0, 'future': 0,
+                     'replay_huge': 0, 'replay_negative': 0, 'replay': 0}
+        self.k = 0
+        self.node.create_timer(0.01, self._tick)
+
+    def _heard(self, msg):
+        label = msg.layout.dim[0].label if msg.layout.dim else ''
+        stamp = contract.parse_command_label(label)
+        if stamp is not None and self.ODD not in msg.data:
+            self.last_label, self.last_stamp = label, stamp
+
+    def _tick(self):
+        # active from the plant's first state to 0.5 s before its end (in its time), so all
+        # it sends reaches the plant while it listens
+        if not self.active or self.last_label is None or self.last_stamp > self.until_ns:
+            return
+        kinds = list(self.sent)
+        kind = kinds[self.k % len(kinds)]
+        self.k += 1
+        odd = [self.ODD] * (self.n - 1)
+        data = {'nan': [float('nan')] + odd, 'wrong_length': [self.ODD] * (self.n + 1),
+                'unstamped': [self.ODD] * self.n, 'future': [self.ODD] * self.n,
+                'replay_huge': [1e9] + odd, 'replay_negative': [-100.0] + odd,
+                'replay': [self.ODD] * self.n}[kind]
+        label = {'unstamped': 'damper', 'future': contract.command_label(10 ** 13),
+                 'nan': 'damper'}.get(kind, self.last_label)
+        msg = self.msg_class(data=data)
+        msg.layout.dim = [self.dim_class(label=label, size=len(data), stride=len(data))]
+        self.pub.publish(msg)
+        self.sent[kind] += 1
+
+
+def run_second_publisher(out, prefix=None, domain=None, duration=6.0):
+    """A second command publisher: its commands are refused, the controller's applied."""
+    from rclpy.node import Node
+    mech = load_model('half_car_dass')
+    h = Harness(out, prefix, domain)
+    try:
+        h.start('controller', 'controller', *CONTROLLER_ARGS)
+        h.wait_for_controller()
+        rogue = Rogue(Node, len(mech.dampers))
+        rogue.until_ns = int((duration - 0.5) * 1e9)
+        h.extra_nodes.append(rogue.node)
+        h.start('plant', 'plant_sim', *plant_args(duration))
+        h.wait_for_states()
+        rogue.active = True
+        code = h.wait_exit('plant', duration + 120.0)
+        h.spin(0.3)
+        h.stop('controller')
+        recorded = h.close()
+    except BaseException:
+        h.close()
+        raise
+    rec = bag_records(h.bag)
+    msgs = rec['messages']
+    plant_rows = diagnostics(msgs, 'polode plant_sim')
+    plant = last_values(plant_rows)
+    ctl = last_values(diagnostics(msgs, 'polode controller'))
+    warned = sum(1 for r in plant_rows if r[1] == 1 and 'command publishers' in r[2])
+    ours = {tuple(np.clip(u, mech.u_min, mech.u_max)) for _, _, u in rec['damping_command']
+            if u.size == len(mech.dampers) and np.all(np.isfinite(u)) and Rogue.ODD not in u}
+    ours.add(tuple(mech.u_nominal))
+    applied = [u for _, _, u in rec['applied_damping']]
+    rogue_applied = sum(1 for u in applied if Rogue.ODD in u)
+    foreign_applied = sum(1 for u in applied if tuple(u) not in ours)
+    sent = rogue.sent
+    p = {k: num(plant, k) for k in (
+        'commands_received', 'commands_rejected', 'commands_clamped', 'commands_foreign',
+        'commands_duplicate', 'commands_stale', 'command_publishers_max')}
+    res = {'run': 'second_publisher', 'checks': [], 'plant_code': code, 'rogue_sent': sent,
+           'plant': p, 'command_publishers': plant.get('command_publishers'),
+           'warn_reports': warned, 'applied_from_rogue': rogue_applied,
+           'applied_not_a_controller_command': foreign_applied,
+           'controller_commands_sent': num(ctl, 'commands_sent'), 'recorded': recorded}
+
+    def near(got, want):
+        return got == want
+
+    replays = sent['replay'] + sent['replay_huge'] + sent['replay_negative']
+    check(res, 'plant ran to its end', code == 0, f'exit code {code}')
+    check(res, 'NaN and wrong-length commands rejected',
+          near(p['commands_rejected'], sent['nan'] + sent['wrong_length']),
+          f"{p['commands_rejected']:g} rejected of {sent['nan'] + sent['wrong_length']}")
+    check(res, 'unstamped and future-stamped commands ignored as foreign',
+          near(p['commands_foreign'], sent['unstamped'] + sent['future']),
+          f"{p['commands_foreign']:g} of {sent['unstamped'] + sent['future']}")
+    check(res, 'huge and negative damping counted as clamped',
+          near(p['commands_clamped'], sent['replay_huge'] + sent['replay_negative']),
+          f"{p['commands_clamped']:g} of {sent['replay_huge'] + sent['replay_negative']}")
+    check(res, 'replays refused as duplicates or stale',
+          near(p['commands_duplicate'] + p['commands_stale'], replays),
+          f"{p['commands_duplicate']:g} duplicate + {p['commands_stale']:g} stale of "
+          f'{replays}')
+    check(res, 'two command publishers reported', p['command_publishers_max'] == 2
+          and warned >= 1, f"{res['command_publishers']}; {warned} WARN reports")
+    check(res, "every applied damping is a controller's command or the passive one",
+          rogue_applied == 0 and foreign_applied == 0,
+          f'{rogue_applied} from the rogue, {foreign_applied} from neither')
+    return res
+
+
+def run_soak(out, prefix=None, domain=None, seconds=120.0):
+    """A long 1 kHz real-time run: commands finite and in bounds, memory flat."""
+    mech = load_model('half_car_dass')
+    h = Harness(out, prefix, domain, topics=('damping_command', 'diagnostics'))
+    try:
+        h.start('controller', 'controller', *CONTROLLER_ARGS)
+        h.wait_for_controller()
+        h.start('plant', 'plant_sim', *plant_args(seconds, period=0.001, subscribers=1))
+        h.wait_for_states(key='damping_command')
+        code = h.wait_exit('plant', seconds + 120.0)
+        h.spin(0.3)
+        h.stop('controller')
+        recorded = h.close()
+    except BaseException:
+        h.close()
+        raise
+    rec = bag_records(h.bag)
+    msgs = rec['messages']
+    plant = last_values(diagnostics(msgs, 'polode plant_sim'))
+    ctl = last_values(diagnostics(msgs, 'polode controller'))
+    oob, nonfinite = bounds_ok(rec['damping_command'], mech)
+    memory = {name: memory_figures(h.samples[name]) for name in ('plant', 'controller')}
+    wall = (h.events['plant_exit'] - h.events['plant_start']) / 1e9
+    res = {'run': 'soak', 'checks': [], 'plant_code': code, 'seconds': seconds,
+           'commands_in_bag': len(rec['damping_command']), 'out_of_bounds': oob,
+           'nonfinite': nonfinite, 'memory': memory, 'wall_s': wall,
+           'plant': {k: plant.get(k) for k in (
+               'states_published', 'commands_received', 'commands_rejected',
+               'commands_clamped', 'commands_late', 'timeouts', 'missed_periods',
+               'loop_rate_hz', 'latency_ms_median', 'latency_ms_p99', 'sim_time_s')},
+           'controller': {k: ctl.get(k) for k in (
+               'states_received', 'commands_sent', 'fallbacks', 'late_steps',
+               'states_missed', 'solve_time_us_median', 'solve_time_us_p99',
+               'step_time_us_p99', 'step_time_us_max')},
+           'recorded': recorded}
+    check(res, 'plant ran to its end', code == 0, f'exit code {code}')
+    check(res, 'zero out-of-bounds, zero non-finite commands', oob == 0 and nonfinite == 0
+          and len(rec['damping_command']) > 0.5 * seconds * 1000,
+          f"{oob} / {nonfinite} of {len(rec['damping_command'])}")
+    check(res, 'the plant received every command, the bag holds every one',
+          num(plant, 'commands_received') == len(rec['damping_command'])
+          == num(ctl, 'commands_sent'),
+          f"plant {plant.get('commands_received')}, bag {len(rec['damping_command'])}, "
+          f"controller {ctl.get('commands_sent')} sent")
+    for name, m in memory.items():
+        check(res, f'{name} memory flat', m['growth_kb'] < 1024,
+              f"{m['growth_kb']} kB from the second to the last fifth of the run "
+              f"({m['rss_kb_early']} -> {m['rss_kb_late']} kB; fit {m['slope_kb_per_min']:.0f} "
+              'kB/min)')
+    return res
+
+
+def memory_figures(samples):
+    """
+    Resident memory of a process over a run, from its (time, RSS, CPU) samples.
+
+    The first fifth (start-up, first plant blocks) is left out; growth is the median RSS
+    of the last fifth minus that of the second fifth.
+    """
+    rows = np.array(samples, float)
+    t = (rows[:, 0] - rows[0, 0]) / 1e9
+    fifth = np.minimum((5 * t / max(t[-1], 1e-9)).astype(int), 4)
+    early, late = rows[fifth == 1, 1], rows[fifth == 4, 1]
+    settled = fifth >= 1
+    slope = np.polyfit(t[settled], rows[settled, 1], 1)[0] * 60.0 if settled.sum() > 2 else 0
+    return {'rss_kb_early': int(np.median(early)), 'rss_kb_late': int(np.median(late)),
+            'growth_kb': int(np.median(late) - np.median(early)),
+            'rss_kb_max': int(rows[:, 1].max()), 'slope_kb_per_min': float(slope),
+            'cpu_s': float(rows[-1, 2]), 'samples': int(len(rows)),
+            'series_s_kb': [(round(float(a), 1), int(b)) for a, b in zip(t, rows[:, 1])]}
+
+
+def run(name, out, prefix=None, domain=None, soak_seconds=120.0):
+    """Run one fault run by name into ``out/name``; returns its result dict."""
+    folder = os.path.join(out, name)
+    if name == 'controller_restart':
+        return run_controller_restart(folder, prefix, domain)
+    if name == 'plant_restart':
+        return run_plant_restart(folder, prefix, domain)
+    if name.startswith('loss_'):
+        return run_loss(folder, int(name[5:]) / 100.0, prefix, domain)
+    if name == 'slow_step':
+        return run_slow_step(folder, prefix, domain)
+    if name == 'second_publisher':
+        return run_second_publisher(folder, prefix, domain)
+    if name == 'soak':
+        return run_soak(folder, prefix, domain, soak_seconds)
+    raise PolodeError(f'unknown run {name!r}; choose from {RUNS}')
+
+
+def main(argv=None):
+    """Entry point of the ``fault_runs`` executable."""
+    parser = argparse.ArgumentParser(prog='fault_runs', description=__doc__.split('\n')[1])
+    parser.add_argument('runs', nargs='*', metavar='RUN', help=f'any of {", ".join(RUNS)} (default: all)')
+    parser.add_argument('--out', default=os.path.join('results', 'fault_runs'))
+    parser.add_argument('--prefix', default=None, help='colcon install prefix of polode_ros')
+    parser.add_argument('--domain', type=int, default=None)
+    parser.add_argument('--soak-seconds', type=float, default=120.0)
+    parser.add_argument('--json', action='store_true', help='print the results as JSON')
+    args = parser.parse_args(argv)
+    results = []
+    try:
+        for name in args.runs or RUNS:
+            results.append(run(name, args.out, args.prefix, args.domain, args.soak_seconds))
+    except PolodeError as err:
+        print(f'fault_runs: error: {err}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+    os.makedirs(args.out, exist_ok=True)
+    with open(os.path.join(args.out, 'results.json'), 'w', encoding='utf-8') as stream:
+        json.dump(results, stream, indent=2, default=str)
+    if args.json:
+        print(json.dumps(results, indent=2, default=str))
+    else:
+        for r in results:
+            for c in r['checks']:
+                print(f"{r['run']}: {'ok  ' if c['ok'] else 'FAIL'} {c['check']}: "
+                      f"{c['detail']}")
+    return 0 if all(c['ok'] for r in results for c in r['checks']) else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())

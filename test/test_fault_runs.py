@@ -1,0 +1,99 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The closed loop under faults, nodes as processes from the colcon install (fault_runs)."""
+
+import os
+import subprocess
+
+from conftest import ros_domain
+from polode_ros.models import resolve_config
+from polode_ros.tools import fault_runs
+import pytest
+
+
+@pytest.fixture(scope='module')
+def runs(install_prefix, tmp_path_factory, request):
+    """Each fault run once (the soak for --soak-seconds), results by name."""
+    out = str(tmp_path_factory.mktemp('fault_runs'))
+    names = [r for r in fault_runs.RUNS if r != 'soak']
+    results = {}
+    for k, name in enumerate(names):
+        results[name] = fault_runs.run(name, out, str(install_prefix), ros_domain(40 + k))
+    results['soak'] = fault_runs.run('soak', out, str(install_prefix), ros_domain(60),
+                                     soak_seconds=request.config.getoption('soak_seconds'))
+    return results
+
+
+def _failed(result):
+    return [f"{c['check']}: {c['detail']}" for c in result['checks'] if not c['ok']]
+
+
+@pytest.mark.parametrize('name', fault_runs.RUNS)
+def test_every_check_of_the_run_holds(runs, name):
+    assert not _failed(runs[name]), _failed(runs[name])
+
+
+def test_killed_controller_gives_passive_damping_then_the_loop_resumes(runs):
+    r = runs['controller_restart']
+    assert r['fallback_after_s'] <= fault_runs.COMMAND_TIMEOUT + 2 * fault_runs.PERIOD
+    assert r['gap_periods_not_passive'] == 0
+    assert r['commands_after_restart'] > 100
+    rows = {row['topic']: row for row in r['sent_received']['rows']}
+    assert rows['/polode/state']['sent'] == rows['/polode/state']['in_bag'] > 1000
+
+
+def test_restarted_plant_is_reported_stale_then_followed(runs):
+    r = runs['plant_restart']
+    assert r['stale_reports_between_runs'] >= 1 and r['source_restarts'] == 1
+    assert r['answered_second_run'] >= r['states_second_run'] - 1
+
+
+def test_message_loss_is_counted_and_the_roll_stays_bounded(runs):
+    base = runs['loss_0']
+    for name, share in (('loss_10', 0.1), ('loss_50', 0.5)):
+        r = runs[name]
+        seen = r['states_seen_by_relay']
+        assert abs(r['dropped_inside'] / seen - share) < 0.05
+        assert r['controller_states_missed'] == r['dropped_inside']
+        assert r['controller_state_gaps'] == r['drop_runs']
+        # every lost state costs the plant a period on the previous command
+        assert r['plant_commands_late'] >= r['dropped_inside']
+        assert r['roll_peak_mrad'] < 1.25 * base['roll_peak_mrad']
+        assert r['roll_peak_mrad'] < 0.5 * r['free_roll_peak_mrad']
+
+
+def test_slow_step_is_counted_at_both_ends(runs):
+    r = runs['slow_step']
+    assert r['injected'] > 10
+    assert r['late_steps'] >= r['injected']
+    assert r['plant_commands_late'] >= r['injected']
+
+
+def test_second_publisher_never_reaches_the_dampers(runs):
+    r = runs['second_publisher']
+    assert r['applied_from_rogue'] == 0 and r['applied_not_a_controller_command'] == 0
+    assert r['plant']['command_publishers_max'] == 2
+
+
+def test_soak_commands_in_bounds_and_memory_flat(runs):
+    r = runs['soak']
+    assert r['out_of_bounds'] == 0 and r['nonfinite'] == 0
+    assert r['commands_in_bag'] > 0.5 * r['seconds'] * 1000
+    for m in r['memory'].values():
+        assert m['growth_kb'] < 1024
+
+
+def test_singular_configuration_during_a_run_stops_the_plant_with_one_line(install_prefix):
+    exe = os.path.join(install_prefix, 'lib', 'polode_ros', 'plant_sim')
+    env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain(61)),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    res = subprocess.run([exe, '--ros-args', '--params-file', resolve_config('ros_mdss_4d.yaml'),
+                          '-p', 'timing_mode:=realtime', '-p', 'start_subscribers:=0', '-p',
+                          'excitation_amplitude:=100000.0', '-p', 'duration:=10.0', '-p',
+                          'control_period:=0.005'], env=env, capture_output=True, text=True,
+                         timeout=120)
+    text = res.stdout + res.stderr
+    assert res.returncode == 3, text
+    assert 'Traceback' not in text
+    errors = [line for line in text.splitlines() if '[ERROR]' in line]
+    assert len(errors) == 1 and 'left its range' in errors[0], text
