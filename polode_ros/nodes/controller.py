@@ -9,8 +9,9 @@ Subscribes ``/polode/state`` (sensor_msgs/JointState) and ``/polode/external_for
 controller in front of an MR damper driver takes), ``/polode/roll_centre``
 (geometry_msgs/PointStamped, the dynamic roll centre of eq. 1, only when defined) and
 ``/diagnostics``.  It computes on each state message (no timer in the loop); a steady-clock
-timer only watches for a stale state.  Contract: ``msg_defs/contract.yaml``; parameters:
-``nodes/settings.py``.
+timer only watches for a stale state.  Bad states are rejected and counted, missing ones
+counted from the stamps, late steps counted (README: "Faults and bad input").  Contract:
+``msg_defs/contract.yaml``; parameters: ``nodes/settings.py``.
 """
 
 from collections import deque

@@ -12,9 +12,12 @@ Topics, layouts and QoS: ``msg_defs/contract.yaml``; parameters: ``nodes/setting
 Timing modes: ``lockstep`` advances one control period as soon as the command answering
 the last state has arrived (or after ``command_timeout`` of wall time, with the passive
 damping) and publishes simulated time on /clock; ``realtime`` advances on a steady-clock
-timer and applies the latest command.  Commands outside the bounds are clamped and
-counted; malformed ones are rejected and counted; no command for ``command_timeout``
-means the passive damping.
+timer and applies the newest command (the previous one over a period whose answer has not
+come: ``commands_late``).  Commands outside the bounds are clamped and counted; malformed,
+foreign (stamped with a state never published, or unstamped while a stamped controller is
+active), duplicate and stale ones are refused and counted; no command for
+``command_timeout`` means the passive damping.  The README's "Faults and bad input" lists
+every case and its diagnostics key.
 """
 
 from collections import deque
@@ -98,13 +101,16 @@ class PlantSim(Node):
         self.sub_cmd = self.create_subscription(
             Float64MultiArray, contract.topic('damping_command')['name'], self._on_command,
             contract.qos_profile('damping_command'))
-        self.counts = {'states_published': 0, 'commands_received': 0, 'commands_applied': 0,
+        self.counts = {'states_published': 0, 'commands_received': 0, 'commands_lost': 0,
+                       'commands_applied': 0,
                        'commands_rejected': 0, 'commands_clamped': 0, 'commands_stale': 0,
                        'commands_duplicate': 0, 'commands_foreign': 0, 'commands_late': 0,
                        'commands_after_end': 0, 'applied_published': 0, 'timeouts': 0,
                        'missed_periods': 0, 'command_publishers_max': 0}
         self.latency_ns = deque(maxlen=LATENCY_WINDOW)   # memory stays flat in a long run
         self.cmd_stamp = None
+        self.first_stamp = self.last_stamp = None      # of the commands received
+        self.last_seq = None
         self.t_stamped = None
         self.sent_wall = {}
         self.published_ns = None
@@ -194,8 +200,23 @@ class PlantSim(Node):
         self.t_finished = time.monotonic()
 
     # ------------------------------------------------------------------ commands
-    def _on_command(self, msg):
+    def _count_lost(self, info):
+        """
+        Count commands lost before this reader (its queue overflowed in a stall).
+
+        From the writer's sequence numbers, while the topic has one publisher (several
+        writers' numbers interleave, and a new writer starts again at 1).
+        """
+        seq = info.get('publication_sequence_number') if isinstance(info, dict) else None
+        if seq is None:
+            return
+        last, self.last_seq = self.last_seq, seq
+        if last is not None and seq > last + 1 and self.sub_cmd.get_publisher_count() == 1:
+            self.counts['commands_lost'] += seq - last - 1
+
+    def _on_command(self, msg, info):
         self.counts['commands_received'] += 1
+        self._count_lost(info)
         u = np.asarray(msg.data, float)
         if u.size != len(self.mech.dampers) or not np.all(np.isfinite(u)):
             self.counts['commands_rejected'] += 1
@@ -205,6 +226,9 @@ class PlantSim(Node):
             return
         label = msg.layout.dim[0].label if msg.layout.dim else ''
         stamp = contract.parse_command_label(label)
+        if stamp is not None:
+            self.first_stamp = stamp if self.first_stamp is None else self.first_stamp
+            self.last_stamp = stamp
         now = time.monotonic()
         if self._foreign(stamp, now):
             self.counts['commands_foreign'] += 1
@@ -371,6 +395,9 @@ class PlantSim(Node):
         values['command_publishers'] = ','.join(sorted(
             f'{p.node_namespace.rstrip("/")}/{p.node_name}' for p in publishers))
         values['sim_time_s'] = f'{self.plant.t:.6f}'
+        if self.first_stamp is not None:
+            values['first_command_stamp_s'] = f'{self.first_stamp / 1e9:.6f}'
+            values['last_command_stamp_s'] = f'{self.last_stamp / 1e9:.6f}'
         wall = time.monotonic() - self.t_start_wall
         if self.started and wall > 0:
             rate = self.counts['states_published'] / wall

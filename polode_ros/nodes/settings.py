@@ -124,6 +124,8 @@ def check_value(p, value):
     """Reason why ``value`` is not acceptable for parameter ``p``, or None."""
     if isinstance(p.default, bool):
         return None if isinstance(value, bool) else f'{p.name}: expected true or false'
+    if isinstance(p.default, int) and not isinstance(value, int):
+        return f'{p.name}: expected an integer, got {value!r}'
     if isinstance(p.default, (int, float)):
         return _check_number(p, value)
     if isinstance(p.default, str):
@@ -234,3 +236,45 @@ def read_params_file(path, node):
         if reason:
             raise ConfigError(path, f'{node}.ros__parameters.{p.name}', reason)
     return values
+
+
+def markdown_table(table):
+    """
+    Write the README's table of a node's parameters (type, default, range, read-only, text).
+
+    Parameters
+    ----------
+    table : tuple of Param
+        ``PLANT`` or ``CONTROLLER``.
+
+    Returns
+    -------
+    str
+        Markdown lines, header included.
+
+    """
+    def kind(v):
+        if isinstance(v, bool):
+            return 'bool'
+        if isinstance(v, int):
+            return 'integer'
+        if isinstance(v, float):
+            return 'double'
+        if isinstance(v, list):
+            return ('double' if isinstance(v[0], float) else 'string') + '[]'
+        return 'string'
+
+    def default(v):
+        if isinstance(v, list):
+            return '[]' if v == [''] else '[' + ', '.join(str(x) for x in v) + ']'
+        return str(v)
+
+    lines = ['| parameter | type | default | range / choices | read-only | description |',
+             '|---|---|---|---|---|---|']
+    for p in table:
+        rng = ', '.join(p.choices) if p.choices else (
+            f'[{p.low:g}, {p.high:g}]' if p.low is not None else '')
+        ro = 'yes' if p.read_only else ''
+        lines.append(f'| `{p.name}` | {kind(p.default)} | {default(p.default)} | {rng} | '
+                     f'{ro} | {p.description} |')
+    return '\n'.join(lines) + '\n'

@@ -84,8 +84,8 @@ class Harness:
         self.out, self.prefix = out, prefix
         domain = int(domain if domain is not None else 1 + os.getpid() % 200)
         self.env = ros_environment(domain)
-        os.environ.update({k: self.env[k] for k in ('ROS_DOMAIN_ID',
-                                                   'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+        keys = ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')
+        os.environ.update({k: self.env[k] for k in keys})
         self.rclpy = rclpy
         rclpy.init(args=args)
         self.node = Node('polode_fault_harness')
@@ -99,6 +99,7 @@ class Harness:
         self.events = {}
         self.extra_nodes = []
         self.next_sample = 0.0
+        self.counts = None
 
     def start(self, name, node, *overrides, remap=()):
         """Start node ``node`` (plant_sim or controller) as process ``name``."""
@@ -171,13 +172,29 @@ class Harness:
                 proc.wait()
         return proc.returncode
 
+    def plant_run(self, name, duration, period=PERIOD, subscribers=2, key='state'):
+        """Start a realtime plant run as process ``name``, wait for its end; its exit code."""
+        self.start(name, 'plant_sim', *plant_args(duration, period, subscribers))
+        self.wait_for_states(key=key)
+        return self.wait_exit(name, duration + 120.0)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self.counts is None:
+            self.close()
+
     def close(self):
-        """Stop what still runs, drain, close the bag; returns the counts per topic."""
+        """Let messages in flight arrive, stop what still runs, close the bag; the counts."""
+        if self.counts is not None:
+            return self.counts
+        self.spin(0.3)
         for name in list(self.procs):
             if self.procs[name].poll() is None:
                 self.stop(name)
         self.spin(0.3)
-        counts = self.recorder.close()
+        counts = self.counts = self.recorder.close()
         for extra in self.extra_nodes:
             extra.destroy_node()
         self.node.destroy_node()
@@ -189,7 +206,7 @@ class Harness:
 
 # ---------------------------------------------------------------------- reading the bag
 def bag_records(bag):
-    """The bag's messages by contract key, with the write time (ns) and the label stamp."""
+    """Read the bag: messages by contract key, with write time (ns) and label stamp."""
     from polode_ros.tools.report import read_bag
     msgs = read_bag(bag)
     out = {'messages': msgs}
@@ -211,8 +228,9 @@ def diagnostics(msgs, prefix, after=None, before=None):
             continue
         for st in arr.status:
             if st.name.startswith(prefix):
-                level = st.level if isinstance(st.level, int) else int.from_bytes(st.level,
-                                                                                'little')
+                level = st.level
+                if not isinstance(level, int):
+                    level = int.from_bytes(level, 'little')
                 rows.append((t, level, st.message, {kv.key: kv.value for kv in st.values}))
     return rows
 
@@ -223,7 +241,7 @@ def last_values(rows):
 
 
 def num(values, key):
-    """A diagnostics value as a number (0 when absent)."""
+    """Return a diagnostics value as a number (0 when absent)."""
     return float(values.get(key, 0) or 0)
 
 
@@ -257,8 +275,7 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
                            down_for=1.0):
     """Kill the controller mid-run, start it again; the plant goes passive, then resumes."""
     mech = load_model('half_car_dass')
-    h = Harness(out, prefix, domain)
-    try:
+    with Harness(out, prefix, domain) as h:
         h.start('controller_1', 'controller', *CONTROLLER_ARGS)
         h.wait_for_controller()
         h.start('plant', 'plant_sim', *plant_args(duration))
@@ -270,9 +287,6 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
         code = h.wait_exit('plant', duration + 120.0)
         h.stop('controller_2')
         recorded = h.close()
-    except BaseException:
-        h.close()
-        raise
     rec = bag_records(h.bag)
     msgs = rec['messages']
     ev = h.events
@@ -320,49 +334,43 @@ def sent_received(msgs, rec, plant, controllers, commands_last):
     Sent (as the nodes count them) against received (plant) and recorded, per topic.
 
     The plant's last report comes a moment after its last state, once the commands in
-    flight are in.
+    flight are in; a command recorded after it (the controller's fallback once the state
+    has gone stale) is counted apart.
     """
     ctl_last = controllers[-1]
+    until_report = commands_until_report(rec)
     rows = [
         ('/polode/state', num(plant, 'states_published'), len(msgs['state'])),
         ('/polode/external_force', num(plant, 'states_published'),
          len(msgs['external_force'])),
         ('/polode/applied_damping', num(plant, 'applied_published'),
          len(msgs['applied_damping'])),
-        ('/polode/damping_command (received by the plant)', num(plant, 'commands_received'),
-         len(msgs['damping_command'])),
+        ('/polode/damping_command (received by the plant)',
+         num(plant, 'commands_received') + num(plant, 'commands_lost'), until_report),
         ('/polode/damping_command (the last controller)', num(ctl_last, 'commands_sent'),
          commands_last),
     ]
     table = [{'topic': t, 'sent': int(s), 'in_bag': int(b)} for t, s, b in rows]
-    # discovery completes on each side separately: the restarted controller's first
-    # command can reach the recorder before the plant's reader has matched the new writer,
-    # so the bag may hold one command more than the plant received, never fewer
-    killed = table[3]['in_bag'] - table[3]['sent']
-    match = all(r['sent'] == r['in_bag'] for k, r in enumerate(table) if k != 3)
-    return {'rows': table, 'all_match': match and killed in (0, 1),
-            'commands_in_bag_not_at_the_plant': killed}
+    return {'rows': table, 'all_match': all(r['sent'] == r['in_bag'] for r in table),
+            'commands_after_the_plant_ended': len(msgs['damping_command']) - until_report}
+
+
+def commands_until_report(rec):
+    """Commands recorded up to the plant's last diagnostics report."""
+    rows = diagnostics(rec['messages'], 'polode plant_sim')
+    end = rows[-1][0] if rows else float('inf')
+    return sum(1 for t, _, _ in rec['damping_command'] if t <= end)
 
 
 def run_plant_restart(out, prefix=None, domain=None, first=3.0, pause=1.5, second=3.0):
     """Stop the plant, start a new run: the controller reports stale, then follows it."""
-    h = Harness(out, prefix, domain)
-    try:
+    with Harness(out, prefix, domain) as h:
         h.start('controller', 'controller', *CONTROLLER_ARGS)
         h.wait_for_controller()
-        h.start('plant_1', 'plant_sim', *plant_args(first))
-        h.wait_for_states()
-        code1 = h.wait_exit('plant_1', first + 120.0)
+        code1 = h.plant_run('plant_1', first)
         h.spin(pause)
-        h.start('plant_2', 'plant_sim', *plant_args(second))
-        h.wait_for_states()
-        code2 = h.wait_exit('plant_2', second + 120.0)
-        h.spin(0.3)
-        h.stop('controller')
+        code2 = h.plant_run('plant_2', second)
         recorded = h.close()
-    except BaseException:
-        h.close()
-        raise
     rec = bag_records(h.bag)
     msgs = rec['messages']
     ev = h.events
@@ -426,21 +434,13 @@ def run_loss(out, drop, prefix=None, domain=None, duration=6.0):
     """Drop a share of the state messages before the controller."""
     mech = load_model('half_car_dass')
     state = contract.topic('state')['name']
-    h = Harness(out, prefix, domain)
-    try:
+    with Harness(out, prefix, domain) as h:
         relay = Relay(h.node, drop)
         h.start('controller', 'controller', *CONTROLLER_ARGS,
                 remap=[f'{state}:={state}_relay'])
         h.wait_for_controller()
-        h.start('plant', 'plant_sim', *plant_args(duration))
-        h.wait_for_states()
-        code = h.wait_exit('plant', duration + 120.0)
-        h.spin(0.3)
-        h.stop('controller')
+        code = h.plant_run('plant', duration)
         recorded = h.close()
-    except BaseException:
-        h.close()
-        raise
     rec = bag_records(h.bag)
     msgs = rec['messages']
     ctl = last_values(diagnostics(msgs, 'polode controller'))
@@ -521,9 +521,7 @@ def run_slow_step(out, prefix=None, domain=None, duration=6.0, delay=0.02, every
     thread = threading.Thread(target=executor.spin, daemon=True)
     thread.start()
     try:
-        h.start('plant', 'plant_sim', *plant_args(duration))
-        h.wait_for_states()
-        code = h.wait_exit('plant', duration + 120.0)
+        code = h.plant_run('plant', duration)
         h.spin(0.3)
         ctl_node.final_report()
         h.spin(0.3)
@@ -610,11 +608,10 @@ class Rogue:
 
 
 def run_second_publisher(out, prefix=None, domain=None, duration=6.0):
-    """A second command publisher: its commands are refused, the controller's applied."""
+    """Add a second command publisher: its commands refused, the controller's applied."""
     from rclpy.node import Node
     mech = load_model('half_car_dass')
-    h = Harness(out, prefix, domain)
-    try:
+    with Harness(out, prefix, domain) as h:
         h.start('controller', 'controller', *CONTROLLER_ARGS)
         h.wait_for_controller()
         rogue = Rogue(Node, len(mech.dampers))
@@ -624,12 +621,7 @@ def run_second_publisher(out, prefix=None, domain=None, duration=6.0):
         h.wait_for_states()
         rogue.active = True
         code = h.wait_exit('plant', duration + 120.0)
-        h.spin(0.3)
-        h.stop('controller')
         recorded = h.close()
-    except BaseException:
-        h.close()
-        raise
     rec = bag_records(h.bag)
     msgs = rec['messages']
     plant_rows = diagnostics(msgs, 'polode plant_sim')
@@ -679,21 +671,13 @@ def run_second_publisher(out, prefix=None, domain=None, duration=6.0):
 
 
 def run_soak(out, prefix=None, domain=None, seconds=120.0):
-    """A long 1 kHz real-time run: commands finite and in bounds, memory flat."""
+    """Run the loop long at 1 kHz real time: commands finite and in bounds, memory flat."""
     mech = load_model('half_car_dass')
-    h = Harness(out, prefix, domain, topics=('damping_command', 'diagnostics'))
-    try:
+    with Harness(out, prefix, domain, topics=('damping_command', 'diagnostics')) as h:
         h.start('controller', 'controller', *CONTROLLER_ARGS)
         h.wait_for_controller()
-        h.start('plant', 'plant_sim', *plant_args(seconds, period=0.001, subscribers=1))
-        h.wait_for_states(key='damping_command')
-        code = h.wait_exit('plant', seconds + 120.0)
-        h.spin(0.3)
-        h.stop('controller')
+        code = h.plant_run('plant', seconds, 0.001, 1, 'damping_command')
         recorded = h.close()
-    except BaseException:
-        h.close()
-        raise
     rec = bag_records(h.bag)
     msgs = rec['messages']
     plant = last_values(diagnostics(msgs, 'polode plant_sim'))
@@ -705,7 +689,7 @@ def run_soak(out, prefix=None, domain=None, seconds=120.0):
            'commands_in_bag': len(rec['damping_command']), 'out_of_bounds': oob,
            'nonfinite': nonfinite, 'memory': memory, 'wall_s': wall,
            'plant': {k: plant.get(k) for k in (
-               'states_published', 'commands_received', 'commands_rejected',
+               'states_published', 'commands_received', 'commands_lost', 'commands_rejected',
                'commands_clamped', 'commands_late', 'timeouts', 'missed_periods',
                'loop_rate_hz', 'latency_ms_median', 'latency_ms_p99', 'sim_time_s')},
            'controller': {k: ctl.get(k) for k in (
@@ -717,11 +701,14 @@ def run_soak(out, prefix=None, domain=None, seconds=120.0):
     check(res, 'zero out-of-bounds, zero non-finite commands', oob == 0 and nonfinite == 0
           and len(rec['damping_command']) > 0.5 * seconds * 1000,
           f"{oob} / {nonfinite} of {len(rec['damping_command'])}")
-    check(res, 'the plant received every command, the bag holds every one',
-          num(plant, 'commands_received') == len(rec['damping_command'])
-          == num(ctl, 'commands_sent'),
-          f"plant {plant.get('commands_received')}, bag {len(rec['damping_command'])}, "
-          f"controller {ctl.get('commands_sent')} sent")
+    until_report = commands_until_report(rec)
+    res['commands_after_the_plant_ended'] = len(rec['damping_command']) - until_report
+    check(res, 'every command in the bag; the plant received or counted each as lost',
+          num(plant, 'commands_received') + num(plant, 'commands_lost') == until_report
+          and len(rec['damping_command']) == num(ctl, 'commands_sent'),
+          f"plant {plant.get('commands_received')} + {plant.get('commands_lost')} lost of "
+          f'{until_report} in the bag up to its last report; bag '
+          f"{len(rec['damping_command'])} of {ctl.get('commands_sent')} sent")
     for name, m in memory.items():
         check(res, f'{name} memory flat', m['growth_kb'] < 1024,
               f"{m['growth_kb']} kB from the second to the last fifth of the run "
@@ -771,7 +758,8 @@ def run(name, out, prefix=None, domain=None, soak_seconds=120.0):
 def main(argv=None):
     """Entry point of the ``fault_runs`` executable."""
     parser = argparse.ArgumentParser(prog='fault_runs', description=__doc__.split('\n')[1])
-    parser.add_argument('runs', nargs='*', metavar='RUN', help=f'any of {", ".join(RUNS)} (default: all)')
+    parser.add_argument('runs', nargs='*', metavar='RUN',
+                        help='any of ' + ', '.join(RUNS) + ' (default: all)')
     parser.add_argument('--out', default=os.path.join('results', 'fault_runs'))
     parser.add_argument('--prefix', default=None, help='colcon install prefix of polode_ros')
     parser.add_argument('--domain', type=int, default=None)
