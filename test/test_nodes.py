@@ -143,6 +143,27 @@ def test_malformed_params_file_stops_with_one_line(install_prefix, tmp_path):
     assert 'Traceback' not in err and len(err.splitlines()) == 1, err
 
 
+@pytest.mark.parametrize('body, key, reason', [
+    ('u_min: [60000.0, 60000.0, 60000.0, 60000.0]', 'u_min', 'exceeds u_max'),
+    ('q_state_names: [phi, theta_dot]\n    q_weights: [1.0, 2.0]', 'q_weights.theta_dot',
+     'unknown state'),
+    ('model: /nowhere/car.yaml', '<file>', 'no such file'),
+])
+def test_bad_value_in_a_params_file_names_file_key_and_reason(install_prefix, tmp_path, body,
+                                                              key, reason):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('controller:\n  ros__parameters:\n    ' + body + '\n')
+    exe = os.path.join(install_prefix, 'lib', 'polode_ros', 'controller')
+    env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain(5)),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    res = subprocess.run([exe, '--ros-args', '--params-file', str(bad)], env=env,
+                         capture_output=True, text=True, timeout=120)
+    err = res.stderr.strip()
+    assert res.returncode == 2 and len(err.splitlines()) == 1, err
+    where = '/nowhere/car.yaml' if key == '<file>' else str(bad)
+    assert f'{where}' in err and f': {key}: ' in err and reason in err, err
+
+
 def test_bad_value_at_run_time_is_refused_and_the_old_one_kept():
     os.environ['ROS_DOMAIN_ID'] = str(ros_domain(4))
     import rclpy

@@ -3,7 +3,7 @@
 """Declare a :mod:`polode_ros.nodes.settings` table on an rclpy node and guard its changes."""
 
 from polode_ros import yaml_loader
-from polode_ros.errors import PolodeError
+from polode_ros.errors import ConfigError, PolodeError
 from polode_ros.nodes.settings import check_value
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
@@ -76,6 +76,9 @@ def run_node(name, factory, args=None):
                 time.sleep(0.1)        # let the last message leave before the node goes
             except Exception:   # noqa: BLE001 - stopping anyway; never a traceback here
                 pass
+    except ConfigError as err:
+        print(f'{name}: error: {config_error_line(err, args)}', file=sys.stderr)
+        code = 2
     except (PolodeError, ValueError, TypeError) as err:
         print(f'{name}: error: {err}', file=sys.stderr)
         code = 2
@@ -88,6 +91,27 @@ def run_node(name, factory, args=None):
             node.destroy_node()
         rclpy.try_shutdown()
     return code
+
+
+def params_files(argv):
+    """Return the ``--params-file`` paths of a command line."""
+    argv = list(argv or [])
+    return [argv[k + 1] for k, arg in enumerate(argv[:-1]) if arg == '--params-file']
+
+
+def config_error_line(err, args=None):
+    """
+    One line for a refused configuration: file, key, reason.
+
+    A mechanism file names itself; a node parameter is named with the parameter files of
+    the command line it may have come from (or ``-p`` overrides).
+    """
+    import sys
+    if err.source not in ('parameters', 'controller', 'controller parameters'):
+        return str(err)
+    files = params_files(sys.argv if args is None else args)
+    source = ', '.join(files) + ' (or a -p override)' if files else 'parameters'
+    return f'{source}: {err.key}: {err.reason}'
 
 
 def check_params_files(argv):
@@ -179,6 +203,8 @@ def guard(node, table, values, apply):
             new[p.name] = prm.value
         try:
             apply(new)
+        except ConfigError as err:
+            return SetParametersResult(successful=False, reason=f'{err.key}: {err.reason}')
         except (PolodeError, ValueError) as err:
             return SetParametersResult(successful=False, reason=str(err))
         values.update(new)

@@ -151,11 +151,11 @@ def _per_damper(values, mech, name, default):
     if values == [-1.0]:
         return np.array(default, float)
     if len(values) != len(mech.dampers):
-        raise ConfigError(name, name, f'expected {len(mech.dampers)} values, one per damper '
-                          f'{mech.dampers}, got {len(values)}')
+        raise ConfigError('parameters', name, f'expected {len(mech.dampers)} values, one per '
+                          f'damper {mech.dampers}, got {len(values)}')
     arr = np.array(values)
     if np.any(arr < 0):
-        raise ConfigError(name, name, 'damping must not be negative')
+        raise ConfigError('parameters', name, 'damping must not be negative')
     return arr
 
 
@@ -165,7 +165,7 @@ def check_dampers(mech, names):
     if names and names != mech.dampers:
         unknown = [n for n in names if n not in mech.dampers]
         why = f'unknown damper(s) {unknown}' if unknown else 'wrong order or count'
-        raise ConfigError('damper_names', 'damper_names',
+        raise ConfigError('parameters', 'damper_names',
                           f'{why}: the model {mech.name} has {mech.dampers}')
 
 
@@ -175,7 +175,7 @@ def plant_settings(mech, v):
     u_min = _per_damper(v['u_min'], mech, 'u_min', mech.u_min)
     u_max = _per_damper(v['u_max'], mech, 'u_max', mech.u_max)
     if np.any(u_min > u_max):
-        raise ConfigError('u_min', 'u_min', f'u_min {u_min.tolist()} exceeds u_max '
+        raise ConfigError('parameters', 'u_min', f'{u_min.tolist()} exceeds u_max '
                           f'{u_max.tolist()}')
     passive = np.clip(_per_damper(v['passive_damping'], mech, 'passive_damping',
                                   mech.u_nominal), u_min, u_max)
@@ -191,15 +191,15 @@ def controller_spec(mech, v):
     check_dampers(mech, v['damper_names'])
     names, weights = list(v['q_state_names']), [float(w) for w in v['q_weights']]
     if len(names) != len(weights):
-        raise ConfigError('q_weights', 'q_weights', f'{len(weights)} weights for '
+        raise ConfigError('parameters', 'q_weights', f'{len(weights)} weights for '
                           f'{len(names)} q_state_names')
     lo = _per_damper(v['u_min'], mech, 'u_min', mech.u_min)
     hi = _per_damper(v['u_max'], mech, 'u_max', mech.u_max)
     if np.any(lo > hi):
-        raise ConfigError('u_min', 'u_min', f'u_min {lo.tolist()} exceeds u_max {hi.tolist()}')
+        raise ConfigError('parameters', 'u_min', f'{lo.tolist()} exceeds u_max {hi.tolist()}')
     window = [float(w) for w in v['window']]
     if len(window) != 2 or window[0] > window[1]:
-        raise ConfigError('window', 'window', f'expected [t_on, t_off] with t_on <= t_off, '
+        raise ConfigError('parameters', 'window', f'expected [t_on, t_off] with t_on <= t_off, '
                           f'got {window}')
     spec = {'type': v['controller_type'], 'window': window,
             'bounds': {d: [float(lo[k]), float(hi[k])] for k, d in enumerate(mech.dampers)},
