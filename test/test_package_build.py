@@ -10,7 +10,8 @@ import xml.etree.ElementTree as ET
 from conftest import ROOT
 import pytest
 
-EXECUTABLES = ['study', 'bench', 'plant_sim', 'controller', 'report', 'closed_loop']
+EXECUTABLES = ['study', 'bench', 'plant_sim', 'controller', 'report', 'closed_loop',
+               'fault_injection', 'fault_runs']
 
 
 def test_package_xml_is_format_3_with_a_valid_maintainer():
