@@ -300,9 +300,9 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
     gap = [(s, u) for _, s, u in applied if last1 < s < first2]
     passive_from = next((s for s, u in gap if np.allclose(u, passive)), None)
     fallback_s = (passive_from - last1) / 1e9 if passive_from is not None else None
-    after = [(s, u) for _, s, u in applied if s >= first2]
-    by_stamp = {s: u for _, s, u in c2}
-    resumed = next((s for s, u in after if s in by_stamp and np.allclose(u, by_stamp[s])),
+    # everything in the gap is passive (checked below): the first damping after the
+    # restarted controller's first command that is not passive is its command applied
+    resumed = next((s for _, s, u in applied if s >= first2 and not np.allclose(u, passive)),
                    None)
     plant = last_values(diagnostics(msgs, 'polode plant_sim'))
     ctl2 = last_values(diagnostics(msgs, 'polode controller', after=ev['controller_2_start']))
