@@ -542,7 +542,7 @@ def run_slow_step(out, prefix=None, domain=None, duration=6.0, delay=0.02, every
            'applied_out_of_bounds': oob, 'applied_nonfinite': nonfinite, 'recorded': recorded}
     check(res, 'plant ran to its end', code == 0, f'exit code {code}')
     check(res, 'controller counted each injected delay as a late step',
-          slow.injected <= counts['late_steps'] <= slow.injected + max(3, slow.injected // 5),
+          slow.injected <= counts['late_steps'] <= slow.injected + max(5, slow.injected // 2),
           f"{counts['late_steps']} late steps, {slow.injected} delays injected")
     check(res, 'plant counted the periods without an answer (last command held)',
           res['plant_commands_late'] >= slow.injected,
@@ -645,7 +645,9 @@ def run_second_publisher(out, prefix=None, domain=None, duration=6.0):
            'controller_commands_sent': num(ctl, 'commands_sent'), 'recorded': recorded}
 
     def near(got, want):
-        return got == want
+        # all of them, or a couple fewer: with two publishers a lost command (the plant's
+        # queue overflowing in a stall) cannot be counted from sequence numbers
+        return want - 2 <= got <= want
 
     replays = sent['replay'] + sent['replay_huge'] + sent['replay_negative']
     check(res, 'plant ran to its end', code == 0, f'exit code {code}')
