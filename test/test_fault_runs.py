@@ -97,3 +97,17 @@ def test_singular_configuration_during_a_run_stops_the_plant_with_one_line(insta
     assert 'Traceback' not in text
     errors = [line for line in text.splitlines() if '[ERROR]' in line]
     assert len(errors) == 1 and 'left its range' in errors[0], text
+
+
+def test_report_lists_every_run_and_check(runs):
+    text = fault_runs.markdown(list(runs.values()))
+    for name in fault_runs.RUNS:
+        assert f'## {name}' in text
+    assert '| NO |' not in text
+    assert text.count('| yes |') == sum(len(r['checks']) for r in runs.values())
+
+
+def test_unknown_run_is_one_line_and_exit_2(tmp_path, capsys):
+    assert fault_runs.main(['sideways', '--out', str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith('fault_runs: error: unknown run') and '\n' not in err

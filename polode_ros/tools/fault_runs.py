@@ -757,6 +757,25 @@ def run(name, out, prefix=None, domain=None, soak_seconds=120.0):
     raise PolodeError(f'unknown run {name!r}; choose from {RUNS}')
 
 
+def markdown(results):
+    """Write the runs' checks, and sent against recorded per topic, as Markdown."""
+    out = ['# Fault runs', '']
+    for r in results:
+        out += [f"## {r['run']}", '', '| check | ok | detail |', '|---|---|---|']
+        out += [f"| {c['check']} | {'yes' if c['ok'] else 'NO'} | "
+                f"{'the table below' if isinstance(c['detail'], list) else c['detail']} |"
+                for c in r['checks']]
+        table = r.get('sent_received')
+        if table:
+            out += ['', '| topic | sent (the nodes count) | in the bag |', '|---|---|---|']
+            out += [f"| {row['topic']} | {row['sent']} | {row['in_bag']} |"
+                    for row in table['rows']]
+        if 'recorded' in r:
+            out += ['', 'recorded: ' + ', '.join(f'{k} {v}' for k, v in r['recorded'].items())]
+        out.append('')
+    return '\n'.join(out)
+
+
 def main(argv=None):
     """Entry point of the ``fault_runs`` executable."""
     parser = argparse.ArgumentParser(prog='fault_runs', description=__doc__.split('\n')[1])
@@ -780,13 +799,14 @@ def main(argv=None):
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, 'results.json'), 'w', encoding='utf-8') as stream:
         json.dump(results, stream, indent=2, default=str)
-    if args.json:
-        print(json.dumps(results, indent=2, default=str))
-    else:
-        for r in results:
-            for c in r['checks']:
-                print(f"{r['run']}: {'ok  ' if c['ok'] else 'FAIL'} {c['check']}: "
-                      f"{c['detail']}")
+    lines = []
+    for r in results:
+        for c in r['checks']:
+            lines.append(f"{r['run']}: {'ok  ' if c['ok'] else 'FAIL'} {c['check']}: "
+                         f"{c['detail']}")
+    with open(os.path.join(args.out, 'results.md'), 'w', encoding='utf-8') as stream:
+        stream.write(markdown(results))
+    print(json.dumps(results, indent=2, default=str) if args.json else '\n'.join(lines))
     return 0 if all(c['ok'] for r in results for c in r['checks']) else 1
 
 
