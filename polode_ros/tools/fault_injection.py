@@ -36,6 +36,8 @@ def _cases(mech, x0_pos, x0_vel):
     nan_pos[0] = float('nan')
     inf_vel = list(x0_vel)
     inf_vel[-1] = float('inf')
+    neg_inf_pos = list(x0_pos)
+    neg_inf_pos[roll] = float('-inf')
     wrong = ['bogus'] + names[1:]
     return [
         ('valid state', [good], 'commands_sent'),
@@ -47,6 +49,7 @@ def _cases(mech, x0_pos, x0_vel):
         ('arrays of unequal length', [(names, good[1][:-1], good[2])], 'rejected_sizes'),
         ('NaN position', [(names, nan_pos, good[2])], 'rejected_nonfinite'),
         ('+inf velocity', [(names, good[1], inf_vel)], 'rejected_nonfinite'),
+        ('-inf roll', [(names, neg_inf_pos, good[2])], 'rejected_nonfinite'),
         ('roll of 3 rad', [(names, big_roll, good[2])], 'rejected_range'),
         ('1e6 m/s', [(names, good[1], fast)], 'rejected_range'),
         ('time going backwards', [good + (-0.5,)], 'rejected_time'),

@@ -11,7 +11,8 @@ file from a harness node, injects one fault and measures from the bag what happe
 - ``plant_restart``: the plant runs, stops, and a new plant run starts;
 - ``loss_10`` / ``loss_50``: a relay drops 10 % / 50 % of the state messages on their way
   to the controller (``loss_0``: the same relay, nothing dropped, for comparison);
-- ``slow_step``: the controller runs in the harness with a delay injected into its solve;
+- ``slow_step``: the controller runs in the harness with a delay injected into its solve
+  (``slow_step_lockstep``: the same against a lockstep plant);
 - ``second_publisher``: a second node publishes bad, unstamped and replayed commands;
 - ``soak``: a long 1 kHz run, commands and memory watched.
 
@@ -42,14 +43,15 @@ PERIOD = 0.005              # control period of the fault runs, s (the paper's 2
 COMMAND_TIMEOUT = 0.05      # plant: passive damping after this long without a command, s
 PARAMS = 'ros_dass.yaml'    # DASS, successive-linearization LQR
 RUNS = ('controller_restart', 'plant_restart', 'loss_0', 'loss_10', 'loss_50', 'slow_step',
-        'second_publisher', 'soak')
+        'slow_step_lockstep', 'second_publisher', 'soak')
 
 
-def plant_args(duration, period=PERIOD, subscribers=2):
-    """Parameter overrides of a realtime plant run (it waits for controller and recorder)."""
-    return ['-p', 'timing_mode:=realtime', '-p', f'duration:={float(duration)}',
+def plant_args(duration, period=PERIOD, subscribers=2, mode='realtime',
+               timeout=COMMAND_TIMEOUT):
+    """Parameter overrides of a plant run (it waits for controller and recorder)."""
+    return ['-p', f'timing_mode:={mode}', '-p', f'duration:={float(duration)}',
             '-p', f'control_period:={float(period)}', '-p', f'step:={min(0.001, period)}',
-            '-p', f'command_timeout:={COMMAND_TIMEOUT}', '-p',
+            '-p', f'command_timeout:={float(timeout)}', '-p',
             f'start_subscribers:={subscribers}', '-p', 'diagnostics_rate:=4.0']
 
 
@@ -172,9 +174,9 @@ class Harness:
                 proc.wait()
         return proc.returncode
 
-    def plant_run(self, name, duration, period=PERIOD, subscribers=2, key='state'):
-        """Start a realtime plant run as process ``name``, wait for its end; its exit code."""
-        self.start(name, 'plant_sim', *plant_args(duration, period, subscribers))
+    def plant_run(self, name, duration, period=PERIOD, subscribers=2, key='state', **kw):
+        """Start a plant run as process ``name``, wait for its end; its exit code."""
+        self.start(name, 'plant_sim', *plant_args(duration, period, subscribers, **kw))
         self.wait_for_states(key=key)
         return self.wait_exit(name, duration + 120.0)
 
@@ -505,8 +507,13 @@ class SlowStep:
         return self.inner(*args)
 
 
-def run_slow_step(out, prefix=None, domain=None, duration=6.0, delay=0.02, every=50):
-    """Run the controller in the harness with a delay injected into its solve."""
+def run_slow_step(out, prefix=None, domain=None, duration=6.0, delay=0.02, every=50,
+                  mode='realtime'):
+    """
+    Run the controller in the harness with a delay injected into its solve.
+
+    In ``lockstep`` mode the plant's command_timeout is 10 ms, shorter than the delay.
+    """
     from rclpy.executors import SingleThreadedExecutor
 
     from polode_ros.nodes.controller import DampingController
@@ -521,7 +528,9 @@ def run_slow_step(out, prefix=None, domain=None, duration=6.0, delay=0.02, every
     thread = threading.Thread(target=executor.spin, daemon=True)
     thread.start()
     try:
-        code = h.plant_run('plant', duration)
+        lockstep = mode == 'lockstep'
+        code = h.plant_run('plant', duration, mode=mode,
+                           timeout=0.01 if lockstep else COMMAND_TIMEOUT)
         h.spin(0.3)
         ctl_node.final_report()
         h.spin(0.3)
@@ -535,18 +544,26 @@ def run_slow_step(out, prefix=None, domain=None, duration=6.0, delay=0.02, every
     msgs = rec['messages']
     plant = last_values(diagnostics(msgs, 'polode plant_sim'))
     oob, nonfinite = bounds_ok(rec['applied_damping'], mech)
-    res = {'run': 'slow_step', 'checks': [], 'plant_code': code, 'delay_s': delay,
-           'every': every, 'injected': slow.injected, 'late_steps': counts['late_steps'],
+    res = {'run': 'slow_step_lockstep' if lockstep else 'slow_step', 'checks': [],
+           'plant_code': code, 'delay_s': delay, 'every': every, 'injected': slow.injected,
+           'late_steps': counts['late_steps'],
            'plant_commands_late': num(plant, 'commands_late'),
+           'plant_commands_stale': num(plant, 'commands_stale'),
            'plant_timeouts': num(plant, 'timeouts'),
            'applied_out_of_bounds': oob, 'applied_nonfinite': nonfinite, 'recorded': recorded}
     check(res, 'plant ran to its end', code == 0, f'exit code {code}')
     check(res, 'controller counted each injected delay as a late step',
           slow.injected <= counts['late_steps'] <= slow.injected + max(5, slow.injected // 2),
           f"{counts['late_steps']} late steps, {slow.injected} delays injected")
-    check(res, 'plant counted the periods without an answer (last command held)',
-          res['plant_commands_late'] >= slow.injected,
-          f"{res['plant_commands_late']:g} late periods")
+    if lockstep:
+        check(res, 'plant stepped with the passive damping and refused each late answer',
+              res['plant_timeouts'] >= slow.injected
+              and res['plant_commands_stale'] >= slow.injected,
+              f"{res['plant_timeouts']:g} timeouts, {res['plant_commands_stale']:g} stale")
+    else:
+        check(res, 'plant counted the periods without an answer (last command held)',
+              res['plant_commands_late'] >= slow.injected,
+              f"{res['plant_commands_late']:g} late periods")
     check(res, 'applied damping finite and in bounds', oob == 0 and nonfinite == 0,
           f'{oob} out of bounds, {nonfinite} non-finite')
     return res
@@ -750,6 +767,8 @@ def run(name, out, prefix=None, domain=None, soak_seconds=120.0):
         return run_loss(folder, int(name[5:]) / 100.0, prefix, domain)
     if name == 'slow_step':
         return run_slow_step(folder, prefix, domain)
+    if name == 'slow_step_lockstep':
+        return run_slow_step(folder, prefix, domain, duration=3.0, mode='lockstep')
     if name == 'second_publisher':
         return run_second_publisher(folder, prefix, domain)
     if name == 'soak':
