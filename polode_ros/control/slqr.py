@@ -194,6 +194,8 @@ class SuccessiveLQR(Controller):
         if not ok:
             raise FallbackRequest('the model links cannot be closed at the measured state')
         dyn.qd_last = q[self.mech.dep]
+        if speed < self.stroke_velocity_min:       # before u_r: its work would be thrown away
+            raise FallbackRequest('no authority: the controlled dampers barely move (B ~ 0)')
         if self.reference.moving or np.any(xdot_r):
             if self.reference_at == 'measured':        # Theta, Phi of this linearization
                 v_r = self._reference_control(b_mat, drift, xdot_r)
@@ -206,8 +208,6 @@ class SuccessiveLQR(Controller):
             ybar = ybar + b_mat @ v_r                                          # (A.16)
         else:
             v_r = self._zero_v      # x_r at rest: Theta(x_r) = 0 and u_r = 0
-        if speed < self.stroke_velocity_min:
-            raise FallbackRequest('no authority: the controlled dampers barely move (B ~ 0)')
         t1 = time.perf_counter()
         self.last_a = a_mat
         if self.riccati == 'finite':

@@ -49,7 +49,6 @@ class DampingController(Node):
         warm_up(self.ctl)
         guard(self, CONTROLLER, self.values, self._apply)
         mech = self.mech
-        self.index = {c: k for k, c in enumerate(mech.coordinates)}
         self.dir = mech.force_dirs[0]
         self.frame = contract.load_contract()['frame_id']
         self.pub_cmd = self.create_publisher(Float64MultiArray,
@@ -93,7 +92,6 @@ class DampingController(Node):
         if self.values['diagnostics_rate'] > 0:
             self.create_timer(1.0 / self.values['diagnostics_rate'],
                               self._publish_diagnostics, clock=steady)
-        self.force_seen = False
         self.get_logger().info(f'{mech.name}: {self.ctl.name} on {mech.dampers}')
 
     def final_report(self):
@@ -111,7 +109,6 @@ class DampingController(Node):
         if not np.isfinite(value):
             return
         self.force = np.array([value])
-        self.force_seen = True
         self.force_ns = contract.stamp_to_ns(msg.header.stamp)
         pending, self.pending = self.pending, None
         if pending is not None:
@@ -187,7 +184,7 @@ class DampingController(Node):
             if not self.ready:
                 self.counts['states_unanswered'] += 1
                 return
-        if not self.force_seen:
+        if self.force_ns is None:
             self.counts['no_force_yet'] += 1
         self._count_gap(ns)
         self.last_ns = ns

@@ -109,7 +109,6 @@ class PlantSim(Node):
                        'missed_periods': 0, 'command_publishers_max': 0}
         self.latency_ns = deque(maxlen=LATENCY_WINDOW)   # memory stays flat in a long run
         self.cmd_stamp = None
-        self.first_stamp = self.last_stamp = None      # of the commands received
         self.last_seq = None
         self.t_stamped = None
         self.sent_wall = {}
@@ -207,7 +206,7 @@ class PlantSim(Node):
         From the writer's sequence numbers, while the topic has one publisher (several
         writers' numbers interleave, and a new writer starts again at 1).
         """
-        seq = info.get('publication_sequence_number') if isinstance(info, dict) else None
+        seq = info.get('publication_sequence_number')
         if seq is None:
             return
         last, self.last_seq = self.last_seq, seq
@@ -226,14 +225,14 @@ class PlantSim(Node):
             return
         label = msg.layout.dim[0].label if msg.layout.dim else ''
         stamp = contract.parse_command_label(label)
-        if stamp is not None:
-            self.first_stamp = stamp if self.first_stamp is None else self.first_stamp
-            self.last_stamp = stamp
         now = time.monotonic()
         if self._foreign(stamp, now):
             self.counts['commands_foreign'] += 1
             self.get_logger().warn('command ignored: it answers no state this plant published '
                                    '(a second command publisher?)', throttle_duration_sec=2.0)
+            return
+        if self.finished:
+            self.counts['commands_after_end'] += 1
             return
         clipped = np.clip(u, self.cfg['u_min'], self.cfg['u_max'])
         if np.any(clipped != u):
@@ -244,9 +243,6 @@ class PlantSim(Node):
         if stamp is not None:
             self.t_stamped = now
         if self.lockstep:
-            if self.finished:
-                self.counts['commands_after_end'] += 1
-                return
             if not self.awaiting:
                 self.counts['commands_stale'] += 1
                 return
@@ -254,12 +250,8 @@ class PlantSim(Node):
                 self.counts['commands_stale'] += 1
                 return
             self.counts['commands_applied'] += 1
-            self.u_cmd = clipped
             self._step_lockstep(clipped)
         else:
-            if self.finished:
-                self.counts['commands_after_end'] += 1
-                return
             if stamp is not None and self.cmd_stamp is not None and stamp <= self.cmd_stamp:
                 # a second answer to a state already answered (a second publisher, or a
                 # replay), or an older one overtaken: the first, newest command stands
@@ -358,7 +350,7 @@ class PlantSim(Node):
             self.counts['missed_periods'] += 1
         self.t_tick = now
         u = self.u_cmd
-        if self.t_cmd is None or time.monotonic() - self.t_cmd > self.values['command_timeout']:
+        if self.t_cmd is None or now - self.t_cmd > self.values['command_timeout']:
             self.counts['timeouts'] += 1
             u = self.cfg['passive']
         elif self.cmd_stamp is not None and self.cmd_stamp != self.published_ns:
@@ -395,9 +387,6 @@ class PlantSim(Node):
         values['command_publishers'] = ','.join(sorted(
             f'{p.node_namespace.rstrip("/")}/{p.node_name}' for p in publishers))
         values['sim_time_s'] = f'{self.plant.t:.6f}'
-        if self.first_stamp is not None:
-            values['first_command_stamp_s'] = f'{self.first_stamp / 1e9:.6f}'
-            values['last_command_stamp_s'] = f'{self.last_stamp / 1e9:.6f}'
         wall = time.monotonic() - self.t_start_wall
         if self.started and wall > 0:
             rate = self.counts['states_published'] / wall

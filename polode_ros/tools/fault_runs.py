@@ -308,7 +308,6 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
                    None)
     plant = last_values(diagnostics(msgs, 'polode plant_sim'))
     ctl2 = last_values(diagnostics(msgs, 'polode controller', after=ev['controller_2_start']))
-    ctl1 = last_values(diagnostics(msgs, 'polode controller', before=ev['controller_2_start']))
     res = {'run': 'controller_restart', 'plant_code': code, 'checks': [],
            'commands_before_kill': len(c1), 'commands_after_restart': len(c2),
            'fallback_after_s': fallback_s,
@@ -317,7 +316,7 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
            'gap_periods_not_passive': sum(1 for s, u in gap if s >= (passive_from or 0)
                                           and not np.allclose(u, passive)),
            'plant_timeouts': num(plant, 'timeouts'), 'recorded': recorded,
-           'sent_received': sent_received(msgs, rec, plant, [ctl1, ctl2], len(c2))}
+           'sent_received': sent_received(msgs, rec, plant, ctl2, len(c2))}
     check(res, 'plant ran to its end', code == 0, f'exit code {code}')
     check(res, 'passive damping within command_timeout of the last command',
           fallback_s is not None and fallback_s <= COMMAND_TIMEOUT + 2 * PERIOD,
@@ -331,7 +330,7 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
     return res
 
 
-def sent_received(msgs, rec, plant, controllers, commands_last):
+def sent_received(msgs, rec, plant, ctl_last, commands_last):
     """
     Sent (as the nodes count them) against received (plant) and recorded, per topic.
 
@@ -339,7 +338,6 @@ def sent_received(msgs, rec, plant, controllers, commands_last):
     flight are in; a command recorded after it (the controller's fallback once the state
     has gone stale) is counted apart.
     """
-    ctl_last = controllers[-1]
     until_report = commands_until_report(rec)
     rows = [
         ('/polode/state', num(plant, 'states_published'), len(msgs['state'])),
