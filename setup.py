@@ -3,10 +3,33 @@
 """ament_python package polode_ros: executables go to lib/polode_ros for `ros2 run`."""
 
 from glob import glob
+import os
+import subprocess
+import sys
 
 from setuptools import find_packages, setup
+from setuptools.command.install import install
 
 PACKAGE = 'polode_ros'
+
+
+class InstallAndCompile(install):
+    """``install`` (what ``colcon build`` runs), then the numba kernels compiled into the cache.
+
+    The kernels are compiled from the installed copy, so its ``__pycache__`` holds them and
+    the first ``ros2 run`` loads instead of compiling (about 30 s).  Where that fails (no
+    numba yet), the install still succeeds and the nodes compile at their first start.
+    """
+
+    def run(self):
+        super().run()
+        lib = os.path.abspath(self.install_lib)
+        env = dict(os.environ, PYTHONPATH=lib + os.pathsep + os.environ.get('PYTHONPATH', ''))
+        print('polode_ros: compiling the numerical kernels into the cache (once, ~1 min)')
+        code = subprocess.call([sys.executable, '-m', 'polode_ros.tools.precompile'],
+                               env=env, cwd=lib)
+        if code:
+            print('polode_ros: kernels not precompiled; the nodes compile them at first start')
 
 setup(
     name=PACKAGE,
@@ -25,6 +48,7 @@ setup(
     description='Damping control of polodes: semi-active suspension control for ROS 2',
     license='Apache-2.0',
     tests_require=['pytest'],
+    cmdclass={'install': InstallAndCompile},
     entry_points={
         'console_scripts': [
             'study = polode_ros.tools.study:main',
@@ -35,6 +59,7 @@ setup(
             'closed_loop = polode_ros.tools.closed_loop:main',
             'fault_injection = polode_ros.tools.fault_injection:main',
             'fault_runs = polode_ros.tools.fault_runs:main',
+            'precompile = polode_ros.tools.precompile:main',
         ],
     },
 )

@@ -5,30 +5,45 @@
 version: 1
 frame_id: world     # the plane of the mechanism: x lateral, y up, road at y = 0
 qos:
-  # reliable, volatile, keep last: the lockstep loop must not lose a state or a command
-  state:       {reliability: reliable, durability: volatile, history: keep_last, depth: 10}
-  command:     {reliability: reliable, durability: volatile, history: keep_last, depth: 10}
+  # realtime: the sensor-data profile for what is measured each period (best effort, keep the
+  # last few: a late state is worth less than the next one); lockstep: reliable, the loop
+  # must not lose a state.  Commands: keep the last one only -- a late command is worthless.
+  sensor_data: {reliability: best_effort, durability: volatile, history: keep_last, depth: 5}
+  reliable:    {reliability: reliable, durability: volatile, history: keep_last, depth: 10}
+  command:     {reliability: reliable, durability: volatile, history: keep_last, depth: 1}
   diagnostics: {reliability: reliable, durability: volatile, history: keep_last, depth: 10}
   clock:       {reliability: reliable, durability: volatile, history: keep_last, depth: 10}
+# Time base of every stamp.  realtime: the publishing node's clock (ROS time: wall clock,
+# or /clock where use_sim_time is true); lockstep: simulated time, which the plant also
+# publishes on /clock -- nodes that take it set use_sim_time (config/ros_*.yaml do).
+time_base:
+  realtime: ROS time of the node clock at publication
+  lockstep: simulated plant time (0 at the start of the run), published on /clock
+# Names: every polode topic is relative, so `--ros-args -r __ns:=/car2` moves a plant and its
+# controller to /car2/polode/...; the root namespace gives /polode/....  /diagnostics and
+# /clock are the ROS-wide absolute topics.
+# Recording and echo: `ros2 topic echo` and `ros2 bag record` (Jazzy) adapt their QoS to the
+# publishers they find, so no override is needed; a subscriber started before the publisher
+# should ask for best effort (`--qos-reliability best_effort`) to hear a realtime state.
 topics:
   state:
-    name: /polode/state
+    name: polode/state
     type: sensor_msgs/msg/JointState
     publisher: plant_sim
-    qos: state
+    qos: {realtime: sensor_data, lockstep: reliable}
     rate: one message per control period
     layout:
-      header.stamp: plant time (simulated time in lockstep, ROS time in realtime)
+      header.stamp: see time_base (ROS time in realtime, simulated time in lockstep)
       header.frame_id: world
       name: every generalized coordinate of the model, in model order (half car x_G, y_G, phi, chi, psi)
       position: coordinate values [m for x_G, y_G; rad for angles]
       velocity: their rates [m/s; rad/s]
       effort: empty
   external_force:
-    name: /polode/external_force
+    name: polode/external_force
     type: geometry_msgs/msg/WrenchStamped
     publisher: plant_sim
-    qos: state
+    qos: {realtime: sensor_data, lockstep: reliable}
     rate: one message per control period, published just before the state of the same stamp
     layout:
       header.stamp: as the state
@@ -36,7 +51,7 @@ topics:
       wrench.force: the model's external force (the paper's y) at its point (G) [N]; z = 0
       wrench.torque: zero
   damping_command:
-    name: /polode/damping_command
+    name: polode/damping_command
     type: std_msgs/msg/Float64MultiArray
     publisher: controller
     qos: command
@@ -50,20 +65,20 @@ topics:
       layout.dim[0].stride: number of dampers
       layout.data_offset: 0
   applied_damping:
-    name: /polode/applied_damping
+    name: polode/applied_damping
     type: std_msgs/msg/Float64MultiArray
     publisher: plant_sim
-    qos: command
+    qos: reliable
     rate: one message per control period, when the plant applies it
     layout:
       data: damping applied over the period that starts at the stamped state [N s/m]
         (clamped into the plant's bounds; holds and the passive fallback included)
       layout.dim[0].label: damper;stamp=<sec>.<nanosec> of that state
   roll_centre:
-    name: /polode/roll_centre
+    name: polode/roll_centre
     type: geometry_msgs/msg/PointStamped
     publisher: controller
-    qos: state
+    qos: reliable
     rate: with each command, only where the dynamic instant centre (eq. 1) is defined
     layout:
       header: as the state

@@ -24,4 +24,10 @@ echo "setup: creating $venv (pinned requirements; a few minutes the first time)"
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
   -r "$top/requirements.txt" -c "$top/constraints.txt" 2>&1 | grep -v 'is ignored: it is neither' >&2 || true
 [ "${PIPESTATUS[0]}" -eq 0 ] || { echo "setup: error: pip install failed" >&2; exit 1; }
+# the real Jazzy command line (ros2 run/topic/param/...), for the tests and for users
+cli="$top/../shared/tools/install_ros2cli.sh"
+[ -f "$cli" ] || cli="$top/scripts/vendor/install_ros2cli.sh"
+bash "$cli" "$venv" >/dev/null || { echo "setup: error: installing the ros2 command line failed" >&2; exit 1; }
+# the numba kernels, compiled once into the source tree's cache (the nodes then start fast)
+"$venv/bin/python" -m polode_ros.tools.precompile || { echo "setup: error: precompile failed" >&2; exit 1; }
 echo "$want" > "$stamp"

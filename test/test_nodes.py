@@ -8,7 +8,6 @@ import subprocess
 from conftest import ros_domain
 import numpy as np
 from polode_ros.control.factory import build_controller
-from polode_ros.mechanics.diagnostics import roll_frequency
 from polode_ros.models import load_model, resolve_config
 from polode_ros.nodes import contract
 from polode_ros.nodes.settings import controller_spec, plant_settings, read_params_file
@@ -26,8 +25,7 @@ def offline_reference(scenario):
     cv = read_params_file(path, 'controller')
     mech = load_model(pv['model'])
     cfg = plant_settings(mech, pv)
-    f, _ = roll_frequency(load_model(pv['frequency_model']))
-    force = SineForce(1, 0, pv['excitation_amplitude'], f)
+    force = SineForce(1, 0, pv['excitation_amplitude'], pv['excitation_frequency'])
     ctl = build_controller(load_model(cv['model']), controller_spec(mech, cv))
     log = []
 

@@ -100,6 +100,16 @@ class Controller:
     def reset(self):
         """Forget internal state (warm starts, last command)."""
 
+    def carry_over(self, old):
+        """
+        Take over what ``old`` (the controller this one replaces) has learnt of the run.
+
+        The last command, clipped into this controller's bounds; subclasses add their warm
+        starts.  Used when parameters change at run time.
+        """
+        if type(old) is type(self) and old.mech is self.mech:
+            self.u_last = np.clip(old.u_last, self.u_min, self.u_max)
+
     def step(self, t, x, force):
         """
         Return the :class:`Command` for state ``x`` at time ``t``.

@@ -182,6 +182,22 @@ class SuccessiveLQR(Controller):
         self.b_prev = None
         self.dyn.qd_last = self.mech.q0[self.mech.dep].copy()
 
+    def carry_over(self, old):
+        """
+        Keep ``old``'s warm start where the controlled dampers are the same.
+
+        S from the last Riccati solve stays a good first guess when only the weights or the
+        bounds change (``care_warm`` checks it stabilizes before it uses it); so do the
+        dependent coordinates of the last state.
+        """
+        super().carry_over(old)
+        if (type(old) is type(self) and old.mech is self.mech
+                and np.array_equal(old.ctrl, self.ctrl)):
+            self.s_prev = old.s_prev
+            # B is kept scaled by u_max: the last B in this controller's scale
+            self.b_prev = None if old.b_prev is None else old.b_prev / old.scale * self.scale
+            self.dyn.qd_last = old.dyn.qd_last.copy()
+
     def decide(self, t, x, force):
         """One successive-linearization step; see the module docstring."""
         dyn = self.dyn

@@ -51,16 +51,37 @@ def topic(key):
     return load_contract()['topics'][key]
 
 
+def key_of(topic_name):
+    """
+    Contract key of a resolved topic name, or None.
+
+    ``/polode/state`` and ``/car2/polode/state`` are both ``state`` (relative names under any
+    namespace); ``/diagnostics`` and ``/clock`` match exactly.
+    """
+    for key, entry in load_contract()['topics'].items():
+        name = entry['name']
+        if topic_name == name if name.startswith('/') else (
+                topic_name.endswith('/' + name)):
+            return key
+    return None
+
+
 def message_class(type_name):
     """Import a message class from its ROS name, e.g. ``sensor_msgs/msg/JointState``."""
     package, kind, name = type_name.split('/')
     return getattr(importlib.import_module(f'{package}.{kind}'), name)
 
 
-def qos_profile(key):
-    """Build the rclpy QoSProfile of a topic's contract entry."""
+def qos_name(key, mode='realtime'):
+    """Name of the QoS profile of a topic in a timing mode (``realtime`` or ``lockstep``)."""
+    entry = topic(key)['qos']
+    return entry[mode] if isinstance(entry, dict) else entry
+
+
+def qos_profile(key, mode='realtime'):
+    """Build the rclpy QoSProfile of a topic's contract entry in a timing mode."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-    spec = load_contract()['qos'][topic(key)['qos']]
+    spec = load_contract()['qos'][qos_name(key, mode)]
     return QoSProfile(
         reliability={'reliable': ReliabilityPolicy.RELIABLE,
                      'best_effort': ReliabilityPolicy.BEST_EFFORT}[spec['reliability']],

@@ -3,13 +3,17 @@
 """
 controller: damping coefficients from the measured state, on standard topics.
 
-Subscribes ``/polode/state`` (sensor_msgs/JointState) and ``/polode/external_force``
-(geometry_msgs/WrenchStamped, the paper's known y); publishes ``/polode/damping_command``
+Subscribes ``polode/state`` (sensor_msgs/JointState) and ``polode/external_force``
+(geometry_msgs/WrenchStamped, the paper's known y); publishes ``polode/damping_command``
 (std_msgs/Float64MultiArray, N s/m in ``damper_names`` order -- what a forward command
-controller in front of an MR damper driver takes), ``/polode/roll_centre``
+controller in front of an MR damper driver takes), ``polode/roll_centre``
 (geometry_msgs/PointStamped, the dynamic roll centre of eq. 1, only when defined) and
-``/diagnostics``.  It computes on each state message (no timer in the loop); a steady-clock
-timer only watches for a stale state.  Bad states are rejected and counted, missing ones
+``/diagnostics``.  Topic names are relative to the node's namespace.  It computes on each
+state message (no timer in the loop); a steady-clock timer only watches for a stale state.
+Stamps are checked against the node clock (ROS time, or /clock with ``use_sim_time``): one
+more than 1 s ahead, or older than ``state_timeout``, is refused.  The control window counts
+plant time from the first state of a run; states that resume after a stale silence start a
+new run (``source_restarts``).  Bad states are rejected and counted, missing ones
 counted from the stamps, late steps counted (README: "Faults and bad input").  Contract:
 ``msg_defs/contract.yaml``; parameters: ``nodes/settings.py``.
 """
@@ -27,6 +31,7 @@ from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.ros_params import declare, guard, resident_kb, run_node
 from polode_ros.nodes.settings import CONTROLLER, controller_spec
+from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -44,10 +49,13 @@ class DampingController(Node):
         super().__init__('controller')
         self.values = declare(self, CONTROLLER)
         self.mech = load_model(self.values['model'])
-        self.ctl = build_controller(self.mech, controller_spec(self.mech, self.values),
-                                    'controller parameters')
+        mode = 'realtime' if self.values['state_qos'] == 'sensor_data' else 'lockstep'
+        if not precompile.cached():
+            self.get_logger().info('compiling the numerical kernels (once, about a minute; '
+                                   'later starts load them from the cache)')
+        self.ctl = self._build(self.values)
         warm_up(self.ctl)
-        guard(self, CONTROLLER, self.values, self._apply)
+        guard(self, CONTROLLER, self.values, self._build, self._apply)
         mech = self.mech
         self.dir = mech.force_dirs[0]
         self.frame = contract.load_contract()['frame_id']
@@ -59,11 +67,12 @@ class DampingController(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray,
                                               contract.topic('diagnostics')['name'],
                                               contract.qos_profile('diagnostics'))
-        self.create_subscription(JointState, contract.topic('state')['name'], self._on_state,
-                                 contract.qos_profile('state'))
+        self.sub_state = self.create_subscription(
+            JointState, contract.topic('state')['name'], self._on_state,
+            contract.qos_profile('state', mode))
         self.sub_force = self.create_subscription(
             WrenchStamped, contract.topic('external_force')['name'], self._on_force,
-            contract.qos_profile('external_force'))
+            contract.qos_profile('external_force', mode))
         self.cmd_msg = Float64MultiArray()
         self.cmd_msg.layout.dim = [MultiArrayDimension(label='damper', size=len(mech.dampers),
                                                        stride=len(mech.dampers))]
@@ -71,6 +80,7 @@ class DampingController(Node):
         self.force_ns = None
         self.pending = None
         self.last_ns = None
+        self.t0_ns = None
         self.last_wall = None
         self.stale = False
         self.last_cmd = None
@@ -84,23 +94,42 @@ class DampingController(Node):
                        'rejected_time': 0, 'rejected_range': 0, 'rejected_future': 0,
                        'fallbacks': 0, 'stale_timeouts': 0, 'source_restarts': 0,
                        'no_force_yet': 0, 'state_gaps': 0, 'states_missed': 0,
-                       'late_steps': 0, 'states_unanswered': 0}
+                       'late_steps': 0, 'states_unanswered': 0, 'rejected_stale': 0}
         self.ready = self.values['start_subscribers'] == 0
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(min(0.05, self.values['state_timeout'] / 2), self._watch,
-                          clock=steady)
-        if self.values['diagnostics_rate'] > 0:
-            self.create_timer(1.0 / self.values['diagnostics_rate'],
-                              self._publish_diagnostics, clock=steady)
-        self.get_logger().info(f'{mech.name}: {self.ctl.name} on {mech.dampers}')
+                          clock=self.steady)
+        self.diag_timer = None
+        self._set_diagnostics_rate(self.values['diagnostics_rate'])
+        self.get_logger().info(f'{mech.name}: {self.ctl.name} on {mech.dampers}; state from '
+                               f'{self.sub_state.topic_name} ({self.values["state_qos"]}), '
+                               f'commands on {self.pub_cmd.topic_name}')
+
+    def _set_diagnostics_rate(self, rate):
+        if self.diag_timer is not None:
+            self.destroy_timer(self.diag_timer)
+            self.diag_timer = None
+        if rate > 0:
+            self.diag_timer = self.create_timer(1.0 / rate, self._publish_diagnostics,
+                                                clock=self.steady)
 
     def final_report(self):
         """Publish the diagnostics once more as the node stops (the counts of the whole run)."""
         self._publish_diagnostics()
 
-    def _apply(self, new):
-        self.ctl = build_controller(self.mech, controller_spec(self.mech, new),
-                                    'controller parameters')
+    def _build(self, values):
+        """The controller that parameter ``values`` describe (validates; changes nothing)."""
+        return build_controller(self.mech, controller_spec(self.mech, values),
+                                'controller parameters')
+
+    def _apply(self, ctl):
+        """Swap in a validated controller, keeping the warm start (post-set callback)."""
+        ctl.carry_over(self.ctl)
+        self.ctl = ctl
+        rate = self.values['diagnostics_rate']
+        if self.diag_timer is None or abs(self.diag_timer.timer_period_ns - round(
+                1e9 / max(rate, 1e-9))) > 1:
+            self._set_diagnostics_rate(rate)
 
     # ------------------------------------------------------------------ input
     def _on_force(self, msg):
@@ -161,11 +190,19 @@ class DampingController(Node):
             self.get_logger().warn('state rejected: stamped more than 1 s ahead of the clock',
                                    throttle_duration_sec=2.0)
             return
-        if self.last_ns is not None and ns < self.last_ns and self.stale:
-            # the state source restarted (its time began again) after a silence: a new run
+        if now_ns > 0 and ns < now_ns - self.values['state_timeout'] * 1e9:
+            self.counts['rejected_stale'] += 1
+            self.get_logger().warn(
+                f'state rejected: stamped {(now_ns - ns) / 1e9:.3g} s before the node clock '
+                '(older than state_timeout; from a lockstep plant, set use_sim_time)',
+                throttle_duration_sec=2.0)
+            return
+        if self.last_ns is not None and self.stale:
+            # states resume after a silence (the source restarted, or was paused): a new run
             self.counts['source_restarts'] += 1
-            self.get_logger().info('state source restarted: controller reset')
-            self.last_ns = self.period_ns = None
+            self.get_logger().info('states resumed after a silence: a new run, controller '
+                                   'reset')
+            self.last_ns = self.period_ns = self.t0_ns = None
             self.ctl.reset()
         if self.last_ns is not None and ns <= self.last_ns:
             self.counts['rejected_time'] += 1
@@ -187,10 +224,12 @@ class DampingController(Node):
         if self.force_ns is None:
             self.counts['no_force_yet'] += 1
         self._count_gap(ns)
+        if self.t0_ns is None:
+            self.t0_ns = ns           # plant time 0 of the run: the control window counts from it
         self.last_ns = ns
         self.last_wall = time.monotonic()
         self.stale = False
-        cmd = self.ctl.step(ns / 1e9, x, self.force)
+        cmd = self.ctl.step((ns - self.t0_ns) / 1e9, x, self.force)
         if cmd.fallback:
             self.counts['fallbacks'] += 1
         self.last_cmd, self.last_state = cmd, (q, qdot)
@@ -224,10 +263,10 @@ class DampingController(Node):
         us = (time.monotonic_ns() - t_in) / 1e3
         self.step_us.append(us)
         self.step_us_max = max(self.step_us_max, us)
-        deadline = self.values['step_deadline']
-        if deadline <= 0.0 and self.period_ns:
-            deadline = self.period_ns / 1e9
-        if deadline > 0.0 and us > deadline * 1e6:
+        if not self.period_ns:
+            return
+        deadline = self.values['step_deadline'] * self.period_ns / 1e9
+        if us > deadline * 1e6:
             self.counts['late_steps'] += 1
             self.get_logger().warn(f'late command: {us / 1e3:.2f} ms from state to command '
                                    f'(deadline {deadline * 1e3:.2f} ms)',

@@ -3,17 +3,24 @@
 """
 plant_sim: the half-car (any mechanism) simulated, commanded through standard topics.
 
-Publishes ``/polode/state`` (sensor_msgs/JointState), ``/polode/external_force``
-(geometry_msgs/WrenchStamped), ``/polode/applied_damping`` (std_msgs/Float64MultiArray),
+Publishes ``polode/state`` (sensor_msgs/JointState), ``polode/external_force``
+(geometry_msgs/WrenchStamped), ``polode/applied_damping`` (std_msgs/Float64MultiArray),
 ``/clock`` (lockstep) and ``/diagnostics``; subscribes
-``/polode/damping_command`` (std_msgs/Float64MultiArray, N s/m in ``damper_names`` order).
-Topics, layouts and QoS: ``msg_defs/contract.yaml``; parameters: ``nodes/settings.py``.
+``polode/damping_command`` (std_msgs/Float64MultiArray, N s/m in ``damper_names`` order).
+Topic names are relative to the node's namespace (``/polode/...`` in the root one).
+Topics, layouts, QoS and time base: ``msg_defs/contract.yaml``; parameters:
+``nodes/settings.py``.
 
-Timing modes: ``lockstep`` advances one control period as soon as the command answering
-the last state has arrived (or after ``command_timeout`` of wall time, with the passive
-damping) and publishes simulated time on /clock; ``realtime`` advances on a steady-clock
-timer and applies the newest command (the previous one over a period whose answer has not
-come: ``commands_late``).  Commands outside the bounds are clamped and counted; malformed,
+With no arguments it runs the DASS in realtime at 200 Hz under the paper's lateral force at
+the model's own damped roll frequency, until shutdown.  Timing modes: ``realtime`` advances
+on a steady-clock timer, stamps each state with the node clock (ROS time) and applies the
+newest command (the previous one over a period whose answer has not come:
+``commands_late``); ``lockstep`` advances one control period as soon as the command
+answering the last state has arrived (or after ``command_timeout`` of wall time, with the
+passive damping), stamps with simulated time and publishes it on /clock.  When the
+mechanism leaves its range the plant reports ERROR, applies the passive damping and, as
+``on_divergence`` says, starts again from rest (``reset``) or holds its last valid
+configuration (``hold``); it never exits on its own but at the end of a finite duration.  Commands outside the bounds are clamped and counted; malformed,
 foreign (stamped with a state never published, or unstamped while a stamped controller is
 active), duplicate and stale ones are refused and counted; no command for
 ``command_timeout`` means the passive damping.  The README's "Faults and bad input" lists
@@ -34,7 +41,8 @@ from polode_ros.nodes import contract
 from polode_ros.nodes.ros_params import declare, guard, resident_kb, run_node
 from polode_ros.nodes.settings import PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
-from polode_ros.simulation.simulate import Plant
+from polode_ros.simulation.simulate import HeldPlant, Plant
+from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -54,26 +62,33 @@ class PlantSim(Node):
         super().__init__('plant_sim')
         self.values = declare(self, PLANT)
         v = self.values
+        self.lockstep = v['timing_mode'] == 'lockstep'
+        mode = v['timing_mode']
+        if not self.lockstep and self.get_parameter('use_sim_time').value:
+            raise PolodeError('use_sim_time: a realtime plant stamps with the wall clock; '
+                              'simulated time (/clock) needs timing_mode lockstep')
         self.mech = load_model(v['model'])
         if len(self.mech.forces) != 1:
             raise PolodeError(f'model {self.mech.name}: the contract carries exactly one '
                               'external force')
         self.cfg = plant_settings(self.mech, v)
         freq = v['excitation_frequency']
-        if freq <= 0.0:
-            freq, _ = roll_frequency(load_model(v['frequency_model']))
         self.force_law = SineForce(1, 0, v['excitation_amplitude'], freq)
-        self.lockstep = v['timing_mode'] == 'lockstep'
-        # lockstep: one plant for the run (identical to the offline run); realtime: blocks
-        # of REALTIME_BLOCK s chained, so a long run keeps its memory bounded
-        self.end_ns = int(round(v['duration'] / v['step'])) * int(round(v['step'] * 1e9))
-        first = v['duration'] if self.lockstep else min(v['duration'], REALTIME_BLOCK)
-        self.plant = Plant(self.mech, first, v['step'], self.force_law, v['control_period'])
+        self.period_ns = int(round(v['control_period'] * 1e9))
+        # a finite lockstep run is one plant (identical to the offline run); otherwise blocks
+        # of REALTIME_BLOCK s are chained, so a long run keeps its memory bounded
+        self.end_ns = (None if v['duration'] == float('inf') else
+                       int(round(v['duration'] / v['step'])) * int(round(v['step'] * 1e9)))
+        if not precompile.cached():
+            self.get_logger().info('compiling the numerical kernels (once, about a minute; '
+                                   'later starts load them from the cache)')
+        self.plant = self._new_plant(0)
         # load the compiled kernels now, not inside the first period of the loop
         Plant(self.mech, 2 * v['control_period'], v['step'], self.force_law,
               v['control_period']).advance(self.cfg['passive'])
         self.plant.full_state()
-        guard(self, PLANT, self.values, self._apply)
+        guard(self, PLANT, self.values, lambda new: plant_settings(self.mech, new),
+              self._apply)
         frame = contract.load_contract()['frame_id']
         self.names = list(self.mech.coordinates)
         self.state_msg = JointState(name=self.names)
@@ -82,31 +97,31 @@ class PlantSim(Node):
         self.force_msg.header.frame_id = frame
         self.dir = self.mech.force_dirs[0]
         self.pub_state = self.create_publisher(JointState, contract.topic('state')['name'],
-                                               contract.qos_profile('state'))
+                                               contract.qos_profile('state', mode))
         self.pub_force = self.create_publisher(
             WrenchStamped, contract.topic('external_force')['name'],
-            contract.qos_profile('external_force'))
+            contract.qos_profile('external_force', mode))
         self.pub_applied = self.create_publisher(
             Float64MultiArray, contract.topic('applied_damping')['name'],
-            contract.qos_profile('applied_damping'))
+            contract.qos_profile('applied_damping', mode))
         self.applied_msg = Float64MultiArray()
         self.applied_msg.layout.dim = [MultiArrayDimension(
             label='damper', size=len(self.mech.dampers), stride=len(self.mech.dampers))]
         self.pub_diag = self.create_publisher(DiagnosticArray,
                                               contract.topic('diagnostics')['name'],
-                                              contract.qos_profile('diagnostics'))
+                                              contract.qos_profile('diagnostics', mode))
         self.pub_clock = (self.create_publisher(ClockMsg, contract.topic('clock')['name'],
-                                                contract.qos_profile('clock'))
+                                                contract.qos_profile('clock', mode))
                           if self.lockstep else None)
         self.sub_cmd = self.create_subscription(
             Float64MultiArray, contract.topic('damping_command')['name'], self._on_command,
-            contract.qos_profile('damping_command'))
+            contract.qos_profile('damping_command', mode))
         self.counts = {'states_published': 0, 'commands_received': 0, 'commands_lost': 0,
                        'commands_applied': 0,
                        'commands_rejected': 0, 'commands_clamped': 0, 'commands_stale': 0,
                        'commands_duplicate': 0, 'commands_foreign': 0, 'commands_late': 0,
                        'commands_after_end': 0, 'applied_published': 0, 'timeouts': 0,
-                       'missed_periods': 0, 'command_publishers_max': 0}
+                       'missed_periods': 0, 'command_publishers_max': 0, 'divergences': 0}
         self.latency_ns = deque(maxlen=LATENCY_WINDOW)   # memory stays flat in a long run
         self.cmd_stamp = None
         self.last_seq = None
@@ -120,34 +135,61 @@ class PlantSim(Node):
         self.finished = False
         self.reported = False
         self.reported_counts = {}
+        self.divergence = None
+        self.first_divergence_s = None
+        self.said_waiting = False
         self.t_finished = None
         self.t_wait = 0.0
         self.t_start_wall = time.monotonic()
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         if self.lockstep:
-            self.create_timer(0.002, self._poll_lockstep, clock=steady)
+            self.create_timer(0.002, self._poll_lockstep, clock=self.steady)
         else:
-            self.create_timer(v['control_period'], self._tick_realtime, clock=steady)
-        if v['diagnostics_rate'] > 0:
-            self.create_timer(1.0 / v['diagnostics_rate'], self._publish_diagnostics,
-                              clock=steady)
+            self.create_timer(v['control_period'], self._tick_realtime, clock=self.steady)
+        self.diag_timer = None
+        self._set_diagnostics_rate(v['diagnostics_rate'])
+        runs = 'until shutdown' if self.end_ns is None else f'for {v["duration"]} s'
         self.get_logger().info(
             f"{self.mech.name}, {v['timing_mode']}, period {v['control_period']} s, "
-            f'F = {self.force_law.amplitude:g} N at {freq:.4f} Hz, {v["duration"]} s')
+            f'F = {self.force_law.amplitude:g} N at {freq:.4f} Hz, {runs}; state on '
+            f'{self.pub_state.topic_name}, commands on {self.sub_cmd.topic_name}')
+
+    def _new_plant(self, t0_ns, x0=None, qd0=None):
+        """A plant block from ``t0_ns`` (the initial state at rest unless ``x0`` is given)."""
+        v = self.values
+        left = None if self.end_ns is None else (self.end_ns - t0_ns) / 1e9
+        if self.lockstep and left is not None and t0_ns == 0:
+            length = left
+        else:
+            length = REALTIME_BLOCK if left is None else min(left, REALTIME_BLOCK)
+        return Plant(self.mech, length, v['step'], self.force_law, v['control_period'],
+                     x0=x0, t0_ns=t0_ns, qd0=qd0)
+
+    def _set_diagnostics_rate(self, rate):
+        if self.diag_timer is not None:
+            self.destroy_timer(self.diag_timer)
+            self.diag_timer = None
+        if rate > 0:
+            self.diag_timer = self.create_timer(1.0 / rate, self._publish_diagnostics,
+                                                clock=self.steady)
 
     def final_report(self):
         """Publish the diagnostics once more as the node stops (the counts of the whole run)."""
         self._publish_diagnostics()
 
     # ------------------------------------------------------------------ parameters
-    def _apply(self, new):
-        cfg = plant_settings(self.mech, new)
+    def _apply(self, cfg):
+        """Swap in a validated change (the post-set callback; see ``ros_params.guard``)."""
         self.cfg = cfg
-        self.force_law.amplitude = float(new['excitation_amplitude'])
+        self.force_law.amplitude = float(self.values['excitation_amplitude'])
+        if self.diag_timer is None or abs(self.diag_timer.timer_period_ns - round(
+                1e9 / max(self.values['diagnostics_rate'], 1e-9))) > 1:
+            self._set_diagnostics_rate(self.values['diagnostics_rate'])
 
     # ------------------------------------------------------------------ publishing
     def _publish_current(self):
-        ns = self.plant.t_ns       # the plant's time in both modes (realtime: at wall pace)
+        # lockstep: simulated time (also on /clock); realtime: the node clock (ROS time)
+        ns = self.plant.t_ns if self.lockstep else self.get_clock().now().nanoseconds
         if self.pub_clock is not None:
             msg = ClockMsg()
             contract.ns_to_stamp(ns, msg.clock)
@@ -181,16 +223,42 @@ class PlantSim(Node):
         self.applied_msg.data = [float(v) for v in u]
         self.pub_applied.publish(self.applied_msg)
         self.counts['applied_published'] += 1
+        t_last = self.plant.t_ns
         if not self.plant.advance(u):
-            self.get_logger().error(f'plant stopped: {self.plant.failure}')
-            self._finish()
-            return
-        if self.plant.done and self.plant.t_ns < self.end_ns:
-            left = (self.end_ns - self.plant.t_ns) / 1e9
+            self._diverged(t_last)
+        elif self.plant.done and (self.end_ns is None or self.plant.t_ns < self.end_ns):
+            left = (REALTIME_BLOCK if self.end_ns is None
+                    else (self.end_ns - self.plant.t_ns) / 1e9)
             self.plant = self.plant.continued(min(left, REALTIME_BLOCK))
         self._publish_current()
-        if self.plant.done:
+        if self.end_ns is not None and self.plant.t_ns >= self.end_ns:
             self._finish()
+
+    def _diverged(self, t_last):
+        """
+        Handle the mechanism leaving its range in the period that began at ``t_last``.
+
+        ERROR diagnostics, the passive damping, then ``on_divergence``: a new start from
+        rest, or the last valid configuration held.
+        """
+        failure = self.plant.failure
+        self.counts['divergences'] += 1
+        if self.first_divergence_s is None:
+            self.first_divergence_s = self.plant.t     # plant time of that period's start
+        action = self.values['on_divergence']
+        self.divergence = f'{failure}; {action}'
+        self.get_logger().error(f'{failure}: passive damping, then {action}')
+        t0 = t_last + self.period_ns        # the next period: stamps keep increasing
+        if action == 'reset':
+            self.plant = self._new_plant(t0)
+        else:
+            q, _ = self.plant.full_state()
+            left = REALTIME_BLOCK if self.end_ns is None else (self.end_ns - t0) / 1e9
+            self.plant = HeldPlant(self.mech, q, min(left, REALTIME_BLOCK),
+                                   self.values['step'], self.values['control_period'], t0)
+        self.u_cmd = self.cfg['passive'].copy()
+        self.t_cmd = time.monotonic()
+        self._publish_diagnostics()
 
     def _finish(self):
         """End the run; the final report follows after DRAIN s, once commands in flight are in."""
@@ -296,6 +364,11 @@ class PlantSim(Node):
     def _ready(self, now):
         """Whether the subscribers the run waits for are there (or the wait is over)."""
         need = self.values['start_subscribers']
+        if need and not self.said_waiting:
+            self.said_waiting = True
+            self.get_logger().info(f'waiting for {need} subscriber(s) of '
+                                   f'{self.pub_state.topic_name} (start_subscribers), at most '
+                                   f"{self.values['start_timeout']:g} s")
         ready = (self.pub_state.get_subscription_count() >= need
                  and (need == 0 or self.sub_cmd.get_publisher_count() >= 1))
         if need >= 2:      # a recorder besides the controller: it hears every topic
@@ -332,7 +405,7 @@ class PlantSim(Node):
                 f'{k} {v}' for k, v in self.counts.items()))
         if self.values['exit_when_done']:
             time.sleep(0.05)           # let the report leave before the node goes
-            raise SystemExit(0 if self.plant.failure is None else 3)
+            raise SystemExit(0)
         return True
 
     def _tick_realtime(self):
@@ -381,8 +454,8 @@ class PlantSim(Node):
         st.level, st.message = DiagnosticStatus.OK, 'running'
         if warnings:
             st.level, st.message = DiagnosticStatus.WARN, '; '.join(warnings)
-        if self.plant.failure:
-            st.level, st.message = DiagnosticStatus.ERROR, self.plant.failure
+        if since['divergences'] or isinstance(self.plant, HeldPlant):
+            st.level, st.message = DiagnosticStatus.ERROR, self.divergence
         values = dict(self.counts)
         values['command_publishers'] = ','.join(sorted(
             f'{p.node_namespace.rstrip("/")}/{p.node_name}' for p in publishers))
@@ -391,7 +464,9 @@ class PlantSim(Node):
         if self.started and wall > 0:
             rate = self.counts['states_published'] / wall
             values['loop_rate_hz'] = f'{rate:.2f}'
-        values['failure'] = self.plant.failure or 'none'
+        values['failure'] = self.divergence or 'none'
+        if self.first_divergence_s is not None:
+            values['first_divergence_s'] = f'{self.first_divergence_s:.6f}'
         if lat.size:
             values['latency_ms_median'] = f'{np.median(lat):.4f}'
             values['latency_ms_p99'] = f'{np.percentile(lat, 99):.4f}'

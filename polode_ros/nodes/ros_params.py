@@ -2,9 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """Declare a :mod:`polode_ros.nodes.settings` table on an rclpy node and guard its changes."""
 
+import math
+
 from polode_ros import yaml_loader
 from polode_ros.errors import ConfigError, PolodeError
-from polode_ros.nodes.settings import check_value
+from polode_ros.nodes.settings import as_value, check_value, default_of, kind_of
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 import yaml
@@ -155,41 +157,77 @@ def spin(node):
         executor.shutdown()
 
 
+_TYPES = {'bool': 'BOOL', 'integer': 'INTEGER', 'double': 'DOUBLE', 'string': 'STRING',
+          'double[]': 'DOUBLE_ARRAY', 'string[]': 'STRING_ARRAY'}
+
+
+def _descriptor(p, default):
+    text = p.description
+    if p.derive is not None:
+        text += f' (default: {p.default_text})'
+    desc = ParameterDescriptor(description=text, read_only=p.read_only)
+    if p.choices:
+        desc.additional_constraints = 'one of: ' + ', '.join(p.choices)
+    finite = p.low is not None and math.isfinite(p.low) and math.isfinite(p.high)
+    if kind_of(p) == 'double' and finite:
+        desc.floating_point_range = [FloatingPointRange(from_value=float(p.low),
+                                                        to_value=float(p.high), step=0.0)]
+    elif kind_of(p) == 'integer' and finite:
+        desc.integer_range = [IntegerRange(from_value=int(p.low), to_value=int(p.high),
+                                           step=1)]
+    return desc
+
+
 def declare(node, table):
-    """Declare every parameter of ``table`` with its descriptor; return the values."""
+    """
+    Declare every parameter of ``table`` with its descriptor, in order; return the values.
+
+    A derived default is computed from the values declared before it (the model first), so
+    ``ros2 param describe`` and ``ros2 param get`` show the value in force.  An empty list
+    default is declared with its type.
+    """
+    from rclpy.parameter import Parameter
     values = {}
     for p in table:
-        desc = ParameterDescriptor(description=p.description, read_only=p.read_only)
-        if p.choices:
-            desc.additional_constraints = 'one of: ' + ', '.join(p.choices)
-        if isinstance(p.default, float) and p.low is not None:
-            desc.floating_point_range = [FloatingPointRange(from_value=float(p.low),
-                                                            to_value=float(p.high),
-                                                            step=0.0)]
-        elif (isinstance(p.default, int) and not isinstance(p.default, bool)
-              and p.low is not None):
-            desc.integer_range = [IntegerRange(from_value=int(p.low), to_value=int(p.high),
-                                               step=1)]
-        node.declare_parameter(p.name, p.default, desc)
-        values[p.name] = node.get_parameter(p.name).value
-    for p in table:
+        try:
+            default = default_of(p, values)
+        except PolodeError:
+            raise
+        except (KeyError, ValueError, TypeError) as err:
+            raise PolodeError(f'parameter {p.name}: no default: {err}') from None
+        desc = _descriptor(p, default)
+        kind = getattr(Parameter.Type, _TYPES[kind_of(p)])
+        if isinstance(default, list) and not default:
+            node.declare_parameter(p.name, kind, desc)
+            if node.get_parameter_or(p.name).type_ == Parameter.Type.NOT_SET:
+                node.set_parameters([Parameter(p.name, kind, [])])
+        else:
+            node.declare_parameter(p.name, default, desc)
+        values[p.name] = as_value(node.get_parameter(p.name).value)
         reason = check_value(p, values[p.name])
         if reason:
             raise PolodeError(f'parameter {reason}')
     return values
 
 
-def guard(node, table, values, apply):
+def guard(node, table, values, prepare, commit):
     """
-    Install a set-parameters callback that validates, then calls ``apply(new_values)``.
+    Validate parameter changes, then apply them atomically after they are set.
 
-    ``apply`` raises :class:`PolodeError` (or ValueError) to refuse; the reason goes back to
-    the caller and the node keeps its old values.
+    The on-set callback only checks: each value against its declaration, then
+    ``prepare(new_values)``, which builds what the change needs (a new controller, the
+    plant's bounds) without touching the node, or raises :class:`PolodeError` (or
+    ValueError) to refuse it; the reason goes back to the caller and nothing changes.  Once
+    rclpy has set the parameters, the post-set callback swaps in the prepared result with
+    ``commit(prepared)`` and the new values, in one step: never half-applied.
     """
     by_name = {p.name: p for p in table}
+    staged = []
 
-    def callback(params):
+    def on_set(params):
+        staged.clear()
         new = dict(values)
+        changed = False
         for prm in params:
             p = by_name.get(prm.name)
             if p is None:
@@ -200,13 +238,24 @@ def guard(node, table, values, apply):
             reason = check_value(p, prm.value)
             if reason:
                 return SetParametersResult(successful=False, reason=reason)
-            new[p.name] = prm.value
+            new[p.name] = as_value(prm.value)
+            changed = True
+        if not changed:
+            return SetParametersResult(successful=True)
         try:
-            apply(new)
+            prepared = prepare(new)
         except ConfigError as err:
             return SetParametersResult(successful=False, reason=f'{err.key}: {err.reason}')
         except (PolodeError, ValueError) as err:
             return SetParametersResult(successful=False, reason=str(err))
-        values.update(new)
+        staged.append((new, prepared))
         return SetParametersResult(successful=True)
-    node.add_on_set_parameters_callback(callback)
+
+    def post_set(params):
+        if not staged:
+            return
+        new, prepared = staged.pop()
+        values.update(new)
+        commit(prepared)
+    node.add_on_set_parameters_callback(on_set)
+    node.add_post_set_parameters_callback(post_set)

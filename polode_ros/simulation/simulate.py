@@ -183,6 +183,71 @@ class Plant:
                           self.forces[sel], self.qds[sel], self.failure)
 
 
+class HeldPlant:
+    """
+    A mechanism held at rest in one configuration while time goes on (a car on jacks).
+
+    What a plant does after it left its range with ``on_divergence: hold``: it has the
+    interface of :class:`Plant` (``advance``, ``full_state``, ``t_ns``, ``done``,
+    ``continued``), every period advances the time only, the rates are zero and no external
+    force acts.
+
+    Parameters
+    ----------
+    mech : Mechanism
+        The compiled mechanism.
+    q : array_like
+        Full coordinates to hold (n,).
+    duration, step, control_period : float
+        s.
+    t0_ns : int
+        Start time in nanoseconds.
+
+    """
+
+    failure = None
+
+    def __init__(self, mech, q, duration, step, control_period, t0_ns):
+        self.mech = mech
+        self.q = np.array(q, float)
+        self.step = float(step)
+        self.step_ns = int(round(self.step * 1e9))
+        self.n_steps = int(round(duration / step))
+        self.sub = steps_per_period(control_period, step)
+        self.t0_ns = int(t0_ns)
+        self.k = 0
+        self.force = np.zeros(len(mech.forces))
+
+    @property
+    def t_ns(self):
+        """Return the current time in integer nanoseconds."""
+        return self.t0_ns + self.k * self.step_ns
+
+    @property
+    def t(self):
+        """Return the current time, s."""
+        return self.t_ns / 1e9
+
+    @property
+    def done(self):
+        """Tell whether the duration is reached."""
+        return self.k >= self.n_steps
+
+    def continued(self, duration):
+        """Return the same hold going on for ``duration`` s."""
+        return HeldPlant(self.mech, self.q, duration, self.step, self.sub * self.step,
+                         self.t_ns)
+
+    def full_state(self):
+        """Full coordinates and (zero) velocities (n,)."""
+        return self.q.copy(), np.zeros_like(self.q)
+
+    def advance(self, u, steps=None):
+        """Let one control period (or ``steps`` steps) pass; the damping does nothing."""
+        self.k = min(self.k + (self.sub if steps is None else steps), self.n_steps)
+        return True
+
+
 def simulate(mech, duration, step, force, policy, control_period=None, record_every=1,
              x0=None, progress=False, stop_on_failure=False):
     """

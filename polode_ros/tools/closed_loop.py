@@ -4,15 +4,18 @@
 ``closed_loop``: the closed loop as a user runs it, recorded and reported.
 
 Starts ``plant_sim`` and ``controller`` as two separate processes with a scenario's
-parameter file (``config/ros_<scenario>.yaml``; lockstep timing), records every contract
-topic into a rosbag2 file, waits for the plant to finish, stops the controller the way
-Ctrl-C does, and writes the report of :mod:`polode_ros.tools.report` from the bag.
+parameter file (``config/ros_<scenario>.yaml``; lockstep timing, simulated time on /clock),
+records every contract topic into a rosbag2 (MCAP, as ``ros2 bag record`` in Jazzy;
+``--storage sqlite3`` for the other), waits for the plant to finish, stops the controller
+the way Ctrl-C does, and writes the report of :mod:`polode_ros.tools.report` from the bag.
 
 Usage::
 
     closed_loop [SCENARIO] [--out DIR] [--prefix INSTALL_PREFIX] [--domain ID]
+                [--storage mcap|sqlite3]
 
-SCENARIO is free, dass, mdss_2d or mdss_4d (the default).  Without ``--prefix`` the nodes
+SCENARIO is free, dass (the default: the paper's controlled DASS), mdss_2d or mdss_4d (the
+paper's four-damper case, which leaves its range: the report says why).  Without ``--prefix`` the nodes
 run as ``python -m polode_ros.nodes.<node>`` from this environment; with it, the executables
 of a colcon install (``<prefix>/lib/polode_ros/<node>``) run, as ``ros2 run`` would.
 Everything runs on its own ROS_DOMAIN_ID with localhost-only discovery.
@@ -66,8 +69,9 @@ def contract_publisher(key):
     return contract.topic(key)['publisher']
 
 
-def run_closed_loop(scenario='mdss_4d', out=None, prefix=None, domain=None, timeout=900.0,
-                    extra_plant=(), extra_controller=(), diagnostics_only=False):
+def run_closed_loop(scenario='dass', out=None, prefix=None, domain=None, timeout=900.0,
+                    extra_plant=(), extra_controller=(), diagnostics_only=False,
+                    storage='mcap'):
     """
     Run, record and report one scenario; returns a dict with paths and counts.
 
@@ -92,7 +96,8 @@ def run_closed_loop(scenario='mdss_4d', out=None, prefix=None, domain=None, time
     rclpy.init()
     node = Node('polode_recorder')
     from polode_ros.tools.recorder import RECORDED
-    recorder = BagRecorder(node, bag, ('diagnostics',) if diagnostics_only else RECORDED)
+    recorder = BagRecorder(node, bag, ('diagnostics',) if diagnostics_only else RECORDED,
+                           mode='lockstep', storage=storage)
     logs = {name: open(os.path.join(out, f'{name}.log'), 'w', encoding='utf-8')
             for name in ('plant_sim', 'controller')}
     ctl = subprocess.Popen(node_command('controller', prefix)
@@ -175,13 +180,16 @@ def run_closed_loop(scenario='mdss_4d', out=None, prefix=None, domain=None, time
 def main(argv=None):
     """Entry point of the ``closed_loop`` executable."""
     parser = argparse.ArgumentParser(prog='closed_loop', description=__doc__.split('\n')[1])
-    parser.add_argument('scenario', nargs='?', default='mdss_4d', choices=SCENARIOS)
+    parser.add_argument('scenario', nargs='?', default='dass', choices=SCENARIOS)
     parser.add_argument('--out', default=None)
     parser.add_argument('--prefix', default=None, help='colcon install prefix of polode_ros')
     parser.add_argument('--domain', type=int, default=None)
+    parser.add_argument('--storage', default='mcap', choices=('mcap', 'sqlite3'),
+                        help='rosbag2 storage plugin (mcap: Jazzy\'s default)')
     args = parser.parse_args(argv)
     try:
-        res = run_closed_loop(args.scenario, args.out, args.prefix, args.domain)
+        res = run_closed_loop(args.scenario, args.out, args.prefix, args.domain,
+                              storage=args.storage)
     except PolodeError as err:
         print(f'closed_loop: error: {err}', file=sys.stderr)
         return 2

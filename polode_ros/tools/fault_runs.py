@@ -41,7 +41,7 @@ from polode_ros.tools.closed_loop import node_command, process_sample, ros_envir
 
 PERIOD = 0.005              # control period of the fault runs, s (the paper's 200 Hz)
 COMMAND_TIMEOUT = 0.05      # plant: passive damping after this long without a command, s
-PARAMS = 'ros_dass.yaml'    # DASS, successive-linearization LQR
+PARAMS = 'ros_dass_realtime.yaml'    # DASS, successive-linearization LQR, realtime
 RUNS = ('controller_restart', 'plant_restart', 'loss_0', 'loss_10', 'loss_50', 'slow_step',
         'slow_step_lockstep', 'second_publisher', 'soak')
 
@@ -50,6 +50,7 @@ def plant_args(duration, period=PERIOD, subscribers=2, mode='realtime',
                timeout=COMMAND_TIMEOUT):
     """Parameter overrides of a plant run (it waits for controller and recorder)."""
     return ['-p', f'timing_mode:={mode}', '-p', f'duration:={float(duration)}',
+            '-p', f'use_sim_time:={str(mode == "lockstep").lower()}',
             '-p', f'control_period:={float(period)}', '-p', f'step:={min(0.001, period)}',
             '-p', f'command_timeout:={float(timeout)}', '-p',
             f'start_subscribers:={subscribers}', '-p', 'diagnostics_rate:=4.0']
@@ -250,7 +251,8 @@ def num(values, key):
 def roll_series(state_rows, mech):
     """(t, phi) of the recorded states."""
     k = mech.coordinates.index('phi')
-    t = np.array([s / 1e9 for _, s, _ in state_rows])
+    s0 = state_rows[0][1] if state_rows else 0      # plant time 0 (stamps are ROS time)
+    t = np.array([(s - s0) / 1e9 for _, s, _ in state_rows])
     phi = np.array([m.position[list(m.name).index(mech.coordinates[k])]
                     for _, _, m in state_rows])
     return t, phi
@@ -478,12 +480,11 @@ def run_loss(out, drop, prefix=None, domain=None, duration=6.0):
 
 def free_roll(mech, t_from, duration):
     """Roll peak and RMS (mrad) over [t_from, duration] of the plant at nominal damping."""
-    from polode_ros.mechanics.diagnostics import roll_frequency
     from polode_ros.nodes.settings import read_params_file
     from polode_ros.simulation.excitation import SineForce
     from polode_ros.simulation.simulate import ConstantDamping, simulate
     pv = read_params_file(resolve_config(PARAMS), 'plant_sim')
-    f, _ = roll_frequency(load_model(pv.get('frequency_model', 'half_car_dass')))
+    f = pv['excitation_frequency']
     traj = simulate(mech, duration, 0.001, SineForce(1, 0, pv['excitation_amplitude'], f),
                     ConstantDamping(mech.u_nominal))
     phi = traj.x[traj.t >= t_from, mech.independent.index('phi')]
@@ -516,8 +517,11 @@ def run_slow_step(out, prefix=None, domain=None, duration=6.0, delay=0.02, every
 
     from polode_ros.nodes.controller import DampingController
     mech = load_model('half_car_dass')
+    lockstep = mode == 'lockstep'
+    sim_time = ['-p', 'use_sim_time:=true', '-p', 'state_qos:=reliable'] if lockstep else []
     h = Harness(out, prefix, domain, args=['--ros-args', '--params-file',
-                                           resolve_config(PARAMS), *CONTROLLER_ARGS])
+                                           resolve_config(PARAMS), *CONTROLLER_ARGS,
+                                           *sim_time])
     ctl_node = DampingController()
     slow = SlowStep(ctl_node.ctl.step, delay, every)
     ctl_node.ctl.step = slow
@@ -526,7 +530,6 @@ def run_slow_step(out, prefix=None, domain=None, duration=6.0, delay=0.02, every
     thread = threading.Thread(target=executor.spin, daemon=True)
     thread.start()
     try:
-        lockstep = mode == 'lockstep'
         code = h.plant_run('plant', duration, mode=mode,
                            timeout=0.01 if lockstep else COMMAND_TIMEOUT)
         h.spin(0.3)

@@ -106,6 +106,8 @@ def figures(results, out):
     """Draw the analogues of the paper's Fig. 19-27 from its four cases."""
     paper = [r for r in results if r['name'] in PAPER]
     files = []
+    if len(paper) < len(PAPER):     # another study (study_paper_stiff): its table only
+        return files
     for r in paper[1:]:
         mech, traj = r['mech'], r['traj']
         curves = {d: traj.u[:, k] / 1e3 for k, d in enumerate(mech.dampers)

@@ -10,16 +10,24 @@ bag holds is exactly what was on the wire; ``ros2 bag info`` and ``ros2 bag play
 import time
 
 from polode_ros.nodes import contract
-from rosbags.rosbag2 import Writer
+from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_typestore, Stores
 
 RECORDED = ('state', 'external_force', 'applied_damping', 'damping_command', 'roll_centre',
             'diagnostics', 'clock')
 
 
+STORAGE = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
+
+
 class BagRecorder:
     """
-    An rclpy node that writes the contract topics to a rosbag2 (sqlite3, version 8).
+    Subscriptions on an rclpy node that write the contract topics to a rosbag2.
+
+    The storage is MCAP by default, as ``ros2 bag record`` writes in Jazzy (``sqlite3`` is
+    the option); topics are recorded under their resolved names (the node's namespace
+    applied), with the contract's QoS of the timing mode (best effort hears a realtime
+    state, reliable loses none of a lockstep one).
 
     Parameters
     ----------
@@ -32,14 +40,19 @@ class BagRecorder:
     depth : int
         History depth of the recorder's subscriptions (at least the contract's): a busy
         recorder queues this many messages per topic before it would lose one.
+    mode : {'realtime', 'lockstep'}
+        The plant's timing mode (the QoS of the contract).
+    storage : {'mcap', 'sqlite3'}
+        rosbag2 storage plugin.
 
     """
 
-    def __init__(self, node, path, topics=RECORDED, depth=1000):
+    def __init__(self, node, path, topics=RECORDED, depth=1000, mode='realtime',
+                 storage='mcap'):
         self.node = node
         self.path = str(path)
         self.store = get_typestore(Stores.ROS2_JAZZY)
-        self.writer = Writer(self.path, version=8)
+        self.writer = Writer(self.path, version=8, storage_plugin=STORAGE[storage])
         self.writer.open()
         self.counts = {}
         self.connections = {}
@@ -47,11 +60,12 @@ class BagRecorder:
         self.keys = list(topics)
         for key in topics:
             entry = contract.topic(key)
-            name, type_name = entry['name'], entry['type']
+            type_name = entry['type']
+            name = node.resolve_topic_name(entry['name'])
             self.connections[name] = self.writer.add_connection(name, type_name,
                                                                 typestore=self.store)
             self.counts[name] = 0
-            qos = contract.qos_profile(key)
+            qos = contract.qos_profile(key, mode)
             qos.depth = max(qos.depth, depth)
             self.subs.append(node.create_subscription(
                 contract.message_class(type_name), name, self._callback(name), qos, raw=True))

@@ -36,11 +36,11 @@ from rosbags.typesys import get_typestore, Stores
 def read_bag(path):
     """Messages of the contract topics in a bag, deserialized, grouped by contract key."""
     store = get_typestore(Stores.ROS2_JAZZY)
-    names = {contract.topic(k)['name']: k for k in contract.load_contract()['topics']}
-    out = {k: [] for k in names.values()}
+    out = {k: [] for k in contract.load_contract()['topics']}
     try:
         with Reader(path) as reader:
-            conns = [c for c in reader.connections if c.topic in names]
+            names = {c.topic: contract.key_of(c.topic) for c in reader.connections}
+            conns = [c for c in reader.connections if names[c.topic] is not None]
             for conn, stamp, raw in reader.messages(connections=conns):
                 out[names[conn.topic]].append((stamp, store.deserialize_cdr(raw,
                                                                             conn.msgtype)))
@@ -90,12 +90,16 @@ def trajectory_from_bag(msgs, model=None):
     d = mech.force_dirs[0]
     t, x, u, f, qd = [], [], [], [], []
     last_u = mech.u_nominal.copy()
+    ns0 = states[0][0]      # plant time 0: lockstep stamps are plant time, realtime ROS time
+    if 'first_divergence_s' in plant_diag:     # the run up to where it left its range
+        end = ns0 + int(round(float(plant_diag['first_divergence_s']) * 1e9))
+        states = [s for s in states if s[0] <= end]
     for ns, m in states:
         names = list(m.name)
         order = [names.index(c) for c in mech.coordinates]
         q = np.asarray(m.position, float)[order]
         qdot = np.asarray(m.velocity, float)[order]
-        t.append(ns / 1e9)
+        t.append((ns - ns0) / 1e9)
         x.append(np.concatenate([q[mech.ind], qdot[mech.ind]]))
         # the damping the plant applied from this state on; where the bag has none (the last
         # state, or a bag without /polode/applied_damping) the command, else the last one
@@ -107,8 +111,32 @@ def trajectory_from_bag(msgs, model=None):
     failure = plant_diag.get('failure')
     traj = Trajectory(mech, np.array(t), np.array(x), np.array(u), np.array(f), np.array(qd),
                       None if failure in (None, 'none') else failure)
-    cmds = [(ns / 1e9, commands[ns]) for ns, _ in states if ns in commands]
+    cmds = [((ns - ns0) / 1e9, commands[ns]) for ns, _ in states if ns in commands]
     return traj, cmds, plant_diag, ctl_diag
+
+
+def divergence_note(mech, traj):
+    """
+    Why a run left its range, as the static analysis of its model tells.
+
+    A saddle of the reduced potential at the static equilibrium (``study stability``) is
+    something no damping holds; a stable model that left its range did so dynamically.
+    """
+    from polode_ros.mechanics.stability import stability
+    res = stability(mech)
+    lam = ', '.join(f'{v:.4g}' for v in res['eigenvalues'])
+    head = (f'**Why it failed.** The plant left its range at {traj.t[-1]:.2f} s '
+            f'({traj.failure}).  ')
+    if res['stable']:
+        return head + (f'{mech.name} is statically stable (potential Hessian eigenvalues '
+                       f'{lam}): the excursion was dynamic.')
+    return head + (
+        f'At its static equilibrium the reduced potential Hessian of {mech.name} has the '
+        f'eigenvalues {lam} (in {", ".join(res["independent"])}): a saddle.  Dampers add no '
+        'stiffness, so no damping law, semi-active or passive, holds it; a spring of '
+        f'k* = {res.get("k_star", float("nan")):.4g} N/m in parallel with each tunable damper '
+        f'would (`python -m polode_ros.study stability {mech.name} --json`; the model '
+        'half_car_mdss_stiff has 1.5 k*).')
 
 
 def write_report(bag, out=None, name=None, model=None):
@@ -140,7 +168,7 @@ def write_report(bag, out=None, name=None, model=None):
         m['step_us_median'] = float(ctl_diag['solve_time_us_median'])
         m['step_us_p99'] = float(ctl_diag['solve_time_us_p99'])
     name = name or f'{mech.name} (ROS)'
-    counts = {contract.topic(k)['name']: len(v) for k, v in msgs.items()}
+    counts = {'/' + contract.topic(k)['name'].lstrip('/'): len(v) for k, v in msgs.items()}
     summary = {'bag': os.path.abspath(bag), 'model': mech.name, 'metrics': m,
                'messages_in_bag': counts, 'plant_reported': plant_diag,
                'controller_reported': ctl_diag}
@@ -152,6 +180,8 @@ def write_report(bag, out=None, name=None, model=None):
     with open(os.path.join(out, 'table.md'), 'w', encoding='utf-8') as stream:
         stream.write(f'# Report of {os.path.abspath(bag)}\n\n')
         stream.write(table([result]))
+        if traj.failure:
+            stream.write('\n' + divergence_note(mech, traj) + '\n')
         stream.write('\n## Messages in the bag\n\n| topic | messages |\n|---|---|\n')
         for topic_name, n in counts.items():
             stream.write(f'| {topic_name} | {n} |\n')

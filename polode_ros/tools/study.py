@@ -10,6 +10,7 @@ Usage::
     study paper [--out DIR]
     study elemental [--out DIR]
     study polode --sliders 4|8 [--out DIR]
+    study stability MODEL.yaml [--mount-B X Y] [--json]
 
 MODEL and SCENARIO are paths or names of files in the package's config folder
 (``half_car_dass``, ``scenario_free``, ...).  Errors are reported as one line, exit code 2.
@@ -79,6 +80,68 @@ def analyze(model, locked=()):
     }
 
 
+def model_with_mount(model, mount_b=None):
+    """
+    Load a model; with ``mount_b`` = (x, y) its spring/damper top mounts moved there.
+
+    B_L goes to (x, y) and B_R to (-x, y) (the half car stays symmetric); the spring
+    preloads are then resolved again as the file says (``auto``: the values that hold the
+    given geometry in static equilibrium with the new mounts).
+    """
+    from polode_ros import yaml_loader
+    from polode_ros.mechanics.mechanism import Mechanism, resolve_preloads
+    from polode_ros.mechanics.spec import parse_mechanism
+    from polode_ros.models import load_model, resolve_config
+    if mount_b is None:
+        return load_model(model)
+    path = resolve_config(model)
+    with open(path, encoding='utf-8') as stream:
+        data = yaml_loader.load(stream)
+    points = data.get('points', {})
+    if 'B_L' not in points or 'B_R' not in points:
+        raise PolodeError(f'--mount-B: {path} has no points B_L and B_R')
+    x, y = (float(v) for v in mount_b)
+    points['B_L'] = dict(points['B_L'], at=[x, y])
+    points['B_R'] = dict(points['B_R'], at=[-x, y])
+    return resolve_preloads(Mechanism(parse_mechanism(data, path)), source=path)
+
+
+def stability(model, mount_b=None):
+    """
+    The reduced potential Hessian at the static equilibrium, and k* (``study stability``).
+
+    Parameters
+    ----------
+    model : str
+        Mechanism file path or config name.
+    mount_b : (float, float), optional
+        B_L's position (B_R mirrored); the file's by default.
+
+    Returns
+    -------
+    dict
+        JSON-ready: see :func:`polode_ros.mechanics.stability.stability`.
+
+    """
+    from polode_ros.mechanics.stability import stability as figures
+    mech = model_with_mount(model, mount_b)
+    res = figures(mech)
+    b_l = mech.spec.points.get('B_L')
+    res['mount_B_L'] = None if b_l is None else [float(v) for v in b_l.at]
+    res['spring_preload_N'] = dict(zip(mech.springs, mech.spring_preload.tolist()))
+    return res
+
+
+def _print_stability(res):
+    lam = ', '.join(f'{v:.6g}' for v in res['eigenvalues'])
+    verdict = 'statically stable' if res['stable'] else 'a saddle: no damping holds it'
+    print(f"model {res['model']} (independent {', '.join(res['independent'])}): potential "
+          f'Hessian eigenvalues {lam} -> {verdict}')
+    if 'k_star' in res:
+        print(f"k* = {res['k_star']:.6g} N/m per spring in parallel with each of "
+              f"{', '.join(res['dampers'])}")
+
+
 def _print_analysis(res):
     print(f"model {res['model']}: {res['dof']} degree(s) of freedom"
           + (f" with {', '.join(res['locked'])} locked" if res['locked'] else ''))
@@ -141,9 +204,21 @@ def main(argv=None):
     pl = sub.add_parser('polode', help="the paper's §3: polode tracking with 4 or 8 sliders")
     pl.add_argument('--sliders', type=int, choices=(4, 8), required=True)
     pl.add_argument('--out', default=None, help='output folder (results/polode_<N>)')
+    ps = sub.add_parser('stability', help='potential Hessian at the static equilibrium, '
+                        'and k* (the parallel spring that makes it stable)')
+    ps.add_argument('model')
+    ps.add_argument('--mount-B', nargs=2, type=float, metavar=('X', 'Y'), default=None,
+                    help='move the top mounts: B_L to (X, Y), B_R to (-X, Y)')
+    ps.add_argument('--json', action='store_true', help='print JSON')
     args = parser.parse_args(argv)
     try:
-        if args.command == 'analyze':
+        if args.command == 'stability':
+            res = stability(args.model, args.mount_B)
+            if args.json:
+                print(json.dumps(res, indent=2))
+            else:
+                _print_stability(res)
+        elif args.command == 'analyze':
             res = analyze(args.model, args.lock)
             if args.json:
                 print(json.dumps(res, indent=2))

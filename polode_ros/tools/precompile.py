@@ -1,0 +1,113 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+``precompile``: compile the numerical kernels once, into numba's on-disk cache.
+
+The plant's integrator and the controller's linearization and Riccati steps are compiled
+with numba (``cache=True``).  Compiling them takes about half a minute; loading them from the
+cache a fraction of a second.  ``scripts/setup_env.sh`` and the package's install step (so
+``colcon build``) run this module, so the first ``ros2 run`` loads instead of compiling.  The
+cache sits beside the installed sources (``__pycache__``); where that folder cannot be
+written numba uses the user's cache folder instead (``NUMBA_CACHE_DIR`` or
+``~/.cache/numba``).  A node that finds the cache cold says so in one log line before it
+compiles (:func:`cached`).
+
+Usage::
+
+    python -m polode_ros.tools.precompile [--quiet]
+"""
+
+import argparse
+import sys
+import time
+
+
+def dispatchers():
+    """Every compiled (numba) function of the package, by ``module.name``."""
+    from numba.core.registry import CPUDispatcher
+    from polode_ros.control import riccati, slqr
+    from polode_ros.mechanics import kernel
+    found = {}
+    for module in (kernel, riccati, slqr):
+        for name, obj in vars(module).items():
+            if isinstance(obj, CPUDispatcher):
+                found[f'{module.__name__}.{name}'] = obj
+    return found
+
+
+def _has_cache(dispatcher):
+    """Whether numba's cache holds a compiled version of ``dispatcher`` for its source."""
+    try:
+        return bool(dispatcher._cache._cache_file._load_index())
+    except Exception:   # noqa: BLE001 - numba internals: unknown means not cached
+        return False
+
+
+def cached(names=None):
+    """
+    Whether the kernels the nodes run are in the cache (a start loads, not compiles).
+
+    Parameters
+    ----------
+    names : sequence of str, optional
+        ``module.name`` keys of :func:`dispatchers` to check; all by default.
+
+    """
+    found = dispatchers()
+    return all(_has_cache(found[n]) for n in (names or found))
+
+
+def compile_all():
+    """
+    Run every path the nodes and studies compile: plant blocks and each controller's step.
+
+    Returns
+    -------
+    list of str
+        The functions that are compiled and cached afterwards.
+
+    """
+    import numpy as np
+    from polode_ros.control.factory import build_controller
+    from polode_ros.models import load_model
+    from polode_ros.simulation.excitation import SineForce
+    from polode_ros.simulation.simulate import Plant
+    for model, hold in (('half_car_dass', []), ('half_car_mdss', ['x_G', 'y_G'])):
+        mech = load_model(model)
+        force = SineForce(1, 0, 2000.0, 0.7)
+        plant = Plant(mech, 0.02, 0.001, force, 0.005)
+        plant.advance(mech.u_nominal)
+        plant.full_state()
+        x = np.concatenate([mech.q0[mech.ind], np.full(mech.ni, 0.05)])
+        specs = [{'type': 'lqr', 'riccati': r, 'reference_hold': hold,
+                  'q_weights': {'phi': 1e4, 'phi_dot': 400.0}}
+                 for r in ('care_warm', 'care', 'finite')]
+        specs += [{'type': 'skyhook'}, {'type': 'clipped_lqr', 'q_weights': {'phi': 1.0}},
+                  {'type': 'passive'}]
+        for spec in specs:
+            ctl = build_controller(mech, spec)
+            for k in range(3):
+                ctl.step(0.005 * k, x * (1 + 0.1 * k), np.array([100.0]))
+    return sorted(n for n, d in dispatchers().items() if _has_cache(d))
+
+
+def main(argv=None):
+    """Entry point: compile into the cache, print what and how long."""
+    parser = argparse.ArgumentParser(prog='precompile', description=__doc__.split('\n')[1])
+    parser.add_argument('--quiet', action='store_true', help='print nothing on success')
+    args = parser.parse_args(argv)
+    start = time.perf_counter()
+    warm = cached()
+    try:
+        done = compile_all()
+    except Exception as err:   # noqa: BLE001 - an install step: one line, never a traceback
+        print(f'precompile: error: {type(err).__name__}: {err}', file=sys.stderr)
+        return 1
+    if not args.quiet:
+        state = 'already cached' if warm else 'compiled'
+        print(f'precompile: {len(done)} kernels {state} in {time.perf_counter() - start:.1f} s')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
