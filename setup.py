@@ -31,6 +31,7 @@ class InstallAndCompile(install):
         if code:
             print('polode_ros: kernels not precompiled; the nodes compile them at first start')
 
+
 setup(
     name=PACKAGE,
     version='0.1.0',

@@ -1,6 +1,9 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Bad state messages at the controller node: each is counted and rejected, no bad command."""
+"""Bad state messages at a realtime controller node: each counted and rejected, no bad command.
+
+The stamps are ROS time, the node clock: one 10 s ahead or 5 s behind it is refused.
+"""
 
 import json
 import os
@@ -24,14 +27,15 @@ def results():
 
 
 def test_every_bad_state_is_counted_under_its_reason(results):
-    assert len(results) == 17
+    assert len(results) == 18
     for name, r in results.items():
         assert r['ok'], (name, r)
         assert r['commands_safe'], name
 
 
 @pytest.mark.parametrize('case', ['wrong joint names', 'missing velocities', 'NaN position',
-                                  'roll of 3 rad', '1e6 m/s', 'stamp 10 s in the future'])
+                                  'roll of 3 rad', '1e6 m/s', 'stamp 10 s in the future',
+                                  'stamp 5 s in the past (stale)'])
 def test_a_rejected_state_makes_no_command_of_its_own(results, case):
     r = results[case]
     # the case sends one valid state first: exactly that one is answered
@@ -42,5 +46,6 @@ def test_a_rejected_state_makes_no_command_of_its_own(results, case):
 def test_silence_gives_the_fallback_and_a_restarted_source_is_followed(results):
     assert results['silence longer than state_timeout']['counters'] == {
         'commands_sent': 1, 'stale_timeouts': 1}
-    assert results['source restarted (time begins again)']['counters']['source_restarts'] == 1
+    resumed = results['states resume after the silence (a new run)']['counters']
+    assert resumed['source_restarts'] == 1
     assert results['valid state after the restart']['counters']['commands_sent'] >= 1

@@ -92,7 +92,7 @@ def parallel_stiffness(mech, dampers=None):
 
 
 def tunable_dampers(mech):
-    """The dampers whose bounds leave room (u_min < u_max)."""
+    """Return the dampers whose bounds leave room (u_min < u_max)."""
     return [d for k, d in enumerate(mech.dampers) if mech.u_max[k] > mech.u_min[k]]
 
 
@@ -127,7 +127,7 @@ def k_star(hessian, g_mat, rel_tol=1e-9):
 
 def stability(mech):
     """
-    The static-stability figures of a mechanism at its static equilibrium.
+    Compute the static-stability figures of a mechanism at its static equilibrium.
 
     Returns
     -------

@@ -39,6 +39,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 
 FUTURE_NS = 1_000_000_000     # a state stamped further ahead of the node's clock is rejected
+PERIOD_WINDOW = 64             # stamp intervals the state period is estimated from
 MAX_RATE = 100.0               # m/s or rad/s: a faster state is not a vehicle's, it is rejected
 
 
@@ -89,6 +90,7 @@ class DampingController(Node):
         self.step_us = deque(maxlen=2000)
         self.step_us_max = 0.0
         self.period_ns = None
+        self.intervals = deque(maxlen=PERIOD_WINDOW)
         self.counts = {'states_received': 0, 'commands_sent': 0, 'roll_centres_sent': 0,
                        'rejected_names': 0, 'rejected_sizes': 0, 'rejected_nonfinite': 0,
                        'rejected_time': 0, 'rejected_range': 0, 'rejected_future': 0,
@@ -118,7 +120,7 @@ class DampingController(Node):
         self._publish_diagnostics()
 
     def _build(self, values):
-        """The controller that parameter ``values`` describe (validates; changes nothing)."""
+        """Build the controller that ``values`` describe (validates; changes nothing)."""
         return build_controller(self.mech, controller_spec(self.mech, values),
                                 'controller parameters')
 
@@ -203,6 +205,7 @@ class DampingController(Node):
             self.get_logger().info('states resumed after a silence: a new run, controller '
                                    'reset')
             self.last_ns = self.period_ns = self.t0_ns = None
+            self.intervals.clear()
             self.ctl.reset()
         if self.last_ns is not None and ns <= self.last_ns:
             self.counts['rejected_time'] += 1
@@ -248,12 +251,22 @@ class DampingController(Node):
             self.counts['roll_centres_sent'] += 1
 
     def _count_gap(self, ns):
-        """Count the states missing before ``ns`` (the period: the shortest interval seen)."""
+        """
+        Count the states missing before ``ns``.
+
+        The period is a low percentile of the recent stamp intervals: realtime stamps are
+        the plant's clock at publication, so an interval may be short after a late tick
+        (one period late, the next one early) and long where states were lost.
+        """
         if self.last_ns is None:
             return
         delta = ns - self.last_ns
-        if self.period_ns is None or delta < self.period_ns:
-            self.period_ns = delta
+        self.intervals.append(delta)
+        n = len(self.intervals)
+        if n < 8:                   # the first intervals: the shortest one
+            self.period_ns = min(self.intervals)
+        elif n % 8 == 0:            # then re-estimated every 8 states
+            self.period_ns = float(np.percentile(self.intervals, 20))
         if delta > 1.5 * self.period_ns:
             self.counts['state_gaps'] += 1
             self.counts['states_missed'] += int(round(delta / self.period_ns)) - 1

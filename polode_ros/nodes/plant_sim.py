@@ -20,7 +20,8 @@ answering the last state has arrived (or after ``command_timeout`` of wall time,
 passive damping), stamps with simulated time and publishes it on /clock.  When the
 mechanism leaves its range the plant reports ERROR, applies the passive damping and, as
 ``on_divergence`` says, starts again from rest (``reset``) or holds its last valid
-configuration (``hold``); it never exits on its own but at the end of a finite duration.  Commands outside the bounds are clamped and counted; malformed,
+configuration (``hold``); it never exits on its own but at the end of a finite duration.
+Commands outside the bounds are clamped and counted; malformed,
 foreign (stamped with a state never published, or unstamped while a stamped controller is
 active), duplicate and stale ones are refused and counted; no command for
 ``command_timeout`` means the passive damping.  The README's "Faults and bad input" lists
@@ -35,7 +36,6 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
 import numpy as np
 from polode_ros.errors import PolodeError
-from polode_ros.mechanics.diagnostics import roll_frequency
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.ros_params import declare, guard, resident_kb, run_node
@@ -155,7 +155,7 @@ class PlantSim(Node):
             f'{self.pub_state.topic_name}, commands on {self.sub_cmd.topic_name}')
 
     def _new_plant(self, t0_ns, x0=None, qd0=None):
-        """A plant block from ``t0_ns`` (the initial state at rest unless ``x0`` is given)."""
+        """Start a plant block at ``t0_ns`` (the initial state at rest unless ``x0``)."""
         v = self.values
         left = None if self.end_ns is None else (self.end_ns - t0_ns) / 1e9
         if self.lockstep and left is not None and t0_ns == 0:

@@ -87,9 +87,10 @@ PLANT = (
     Param('excitation_amplitude', 2000.0, 'amplitude of the lateral force F = A sin(2 pi f t) '
           'at the force point, N', False, -1e6, 1e6),
     Param('frequency_model', None, 'model whose damped roll frequency at nominal damping is '
-          'the default excitation_frequency', True, derive=lambda v: v['model'],
+          'the default excitation_frequency', True, kind='string', derive=lambda v: v['model'],
           default_text='the model'),
-    Param('excitation_frequency', None, 'f, Hz', True, 1e-3, 1e3, derive=_roll_hz,
+    Param('excitation_frequency', None, 'f, Hz', True, 1e-3, 1e3, kind='double',
+          derive=_roll_hz,
           default_text="frequency_model's damped roll frequency at nominal damping"),
     Param('u_min', None, 'lowest damping the plant accepts per damper, N s/m', kind='double[]',
           derive=_model_list('u_min'), default_text="the model's lower bounds"),
@@ -184,14 +185,14 @@ def kind_of(p):
 
 
 def as_value(value):
-    """A parameter value as the tables hold it: arrays (``array.array``, tuples) as lists."""
+    """Return a value as the tables hold it: arrays (``array.array``, tuples) as lists."""
     if isinstance(value, (list, tuple, array.array, np.ndarray)):
         return list(value)
     return value
 
 
 def default_of(p, values):
-    """Default of ``p`` given the values of the parameters declared before it."""
+    """Return the default of ``p`` given the values of the parameters before it."""
     return p.derive(values) if p.derive is not None else p.default
 
 

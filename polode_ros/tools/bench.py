@@ -214,7 +214,9 @@ def ros_loop(rates=(200, 500, 1000), executors=('single_threaded',), duration=60
                 timeout=duration * 3 + 120,
                 extra_plant=['-p', 'timing_mode:=realtime', '-p', f'control_period:={period}',
                              '-p', f'duration:={float(duration)}', '-p',
-                             'command_timeout:=0.05'], diagnostics_only=True)
+                             'command_timeout:=0.05', '-p', 'use_sim_time:=false'],
+                extra_controller=['-p', 'use_sim_time:=false', '-p',
+                                  'state_qos:=sensor_data'], diagnostics_only=True)
             p = res['summary']['plant_reported']
             row = {'rate_hz': rate, 'executor': ex,
                    'achieved_hz': float(p.get('loop_rate_hz', 'nan')),
@@ -222,7 +224,12 @@ def ros_loop(rates=(200, 500, 1000), executors=('single_threaded',), duration=60
                    'latency_ms_p99': float(p.get('latency_ms_p99', 'nan')),
                    'periods': int(p['states_published']),
                    'missed_periods': int(p.get('missed_periods', 0)),
-                   'command_timeouts': int(p['timeouts'])}
+                   'command_timeouts': int(p['timeouts']),
+                   'answered_fraction': int(p['commands_applied']) / max(
+                       int(p['states_published']), 1),
+                   'answered_in_period_fraction': 1.0 - (
+                       int(p['commands_late']) + int(p['timeouts'])) / max(
+                       int(p['states_published']), 1)}
             row['on_time_fraction'] = 1.0 - row['missed_periods'] / max(row['periods'], 1)
             for name, smp in res['process_samples'].items():
                 if smp:
@@ -253,6 +260,49 @@ def ros_loop(rates=(200, 500, 1000), executors=('single_threaded',), duration=60
     return rows
 
 
+def startup_time(cold=False, prefix=None, timeout=300.0):
+    """
+    Wall time from starting ``plant_sim`` (no arguments) to its first state message, s.
+
+    ``cold`` points numba at an empty cache folder (``NUMBA_CACHE_DIR``), as a first start
+    without ``precompile`` would be; otherwise the cache that set-up and install wrote.
+    With ``prefix`` the executable of a colcon install runs, as ``ros2 run`` starts it.
+    """
+    import subprocess
+    import tempfile
+
+    import rclpy
+    from rclpy.node import Node
+    from sensor_msgs.msg import JointState
+
+    from polode_ros.nodes import contract
+    from polode_ros.tools.closed_loop import node_command, ros_environment
+    domain = 190 + int(cold)
+    env = ros_environment(domain)
+    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    tmp = tempfile.mkdtemp(prefix='numba_cold_')
+    if cold:
+        env['NUMBA_CACHE_DIR'] = tmp
+    rclpy.init()
+    node = Node('polode_startup_probe')
+    got = []
+    node.create_subscription(JointState, contract.topic('state')['name'],
+                             lambda m: got.append(time.monotonic()),
+                             contract.qos_profile('state'))
+    start = time.monotonic()
+    proc = subprocess.Popen(node_command('plant_sim', prefix), env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        while not got and time.monotonic() - start < timeout and proc.poll() is None:
+            rclpy.spin_once(node, timeout_sec=0.01)
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return got[0] - start if got else float('nan')
+
+
 def main(argv=None):
     """Entry point of the ``bench`` executable."""
     parser = argparse.ArgumentParser(prog='bench', description=__doc__.split('\n')[0])
@@ -261,32 +311,41 @@ def main(argv=None):
     parser.add_argument('--ros', action='store_true',
                         help='also the real-time ROS loop at 200, 500, 1000 Hz (minutes)')
     parser.add_argument('--ros-duration', type=float, default=60.0)
+    parser.add_argument('--rates', type=int, nargs='+', default=[200, 500, 1000],
+                        help='rates of the --ros loop, Hz')
+    parser.add_argument('--ros-only', action='store_true',
+                        help='only the start-up time and the --ros loop')
+    parser.add_argument('--prefix', default=None,
+                        help='colcon install prefix: time the installed executables')
     args = parser.parse_args(argv)
     pin_one_thread(sys.argv[1:] if argv is None else list(argv))
     if hasattr(os, 'sched_setaffinity'):
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
     rows = []
-    for name in SCENARIOS:
+    for name in ([] if args.ros_only else SCENARIOS):
         sc, walls = time_scenario(name, args.repeat)
         med, p99 = float(np.median(walls)), float(np.percentile(walls, 99))
         rows.append({'scenario': sc.name, 'model': sc.mech.name, 'duration_s': sc.duration,
                      'step_s': sc.step, 'runs': args.repeat, 'wall_median_s': med,
                      'wall_p99_s': p99, 'real_time_factor_median': sc.duration / med,
                      'step_us_median': med / (sc.duration / sc.step) * 1e6})
-    ctl_rows = time_controller_steps()
-    int_rows = time_integrator_paths()
-    loop_rows = time_closed_loops()
+    ctl_rows = [] if args.ros_only else time_controller_steps()
+    int_rows = [] if args.ros_only else time_integrator_paths()
+    loop_rows = [] if args.ros_only else time_closed_loops()
     ros_rows = []
-    if args.ros:       # two processes on this machine: give the nodes both cores back
+    startup = {}
+    if args.ros or args.ros_only:   # processes on this machine: give them both cores back
         if hasattr(os, 'sched_setaffinity'):
             os.sched_setaffinity(0, set(range(os.cpu_count())))
-        ros_rows = ros_loop(duration=args.ros_duration, out=args.out)
+        startup = {'warm_s': startup_time(False, args.prefix),
+                   'cold_s': startup_time(True, args.prefix)}
+        ros_rows = ros_loop(rates=tuple(args.rates), duration=args.ros_duration, out=args.out)
     info = machine_info()
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, 'bench.json'), 'w', encoding='utf-8') as stream:
         json.dump({'machine': info, 'offline': rows, 'controller_step': ctl_rows,
                    'integrator_step': int_rows, 'closed_loop_offline': loop_rows,
-                   'ros_loop': ros_rows}, stream, indent=2)
+                   'startup_to_first_state': startup, 'ros_loop': ros_rows}, stream, indent=2)
     lines = ['| scenario | model | step | wall median [s] | wall p99 [s] | x real time | '
              'us/step |', '|---|---|---|---|---|---|---|']
     for r in rows:
@@ -316,14 +375,20 @@ def main(argv=None):
         lines.append(f"| {r['case']} | {r['control_hz']} Hz | {r['simulated_s']:.2f}"
                      f"{'' if r['completed'] else ' (left its range)'} | {r['wall_s']:.2f} | "
                      f"{r['real_time_factor']:.1f} |")
+    if startup:
+        lines += ['', f"start to first state: warm {startup['warm_s']:.2f} s, cold (empty "
+                  f"kernel cache) {startup['cold_s']:.2f} s"]
     if ros_rows:
-        lines += ['', '| ROS loop | executor | achieved [Hz] | on time | latency median / p99 '
-                  '[ms] | timeouts | CPU plant / controller [s] | RSS peak plant / controller '
+        lines += ['', '| ROS loop | answered | answered in its period | executor | achieved [Hz] '
+                  '| on time | latency median / p99 [ms] | timeouts | CPU plant / controller [s] '
+                  '| RSS peak plant / controller '
                   '[MB] | RSS first / last 10 s of the run, plant; controller [MB] |',
-                  '|---|---|---|---|---|---|---|---|---|']
+                  '|---|---|---|---|---|---|---|---|---|---|---|']
         for r in ros_rows:
             lines.append(
-                f"| {r['rate_hz']} Hz | {r['executor']} | {r['achieved_hz']:.1f} | "
+                f"| {r['rate_hz']} Hz | {100 * r['answered_fraction']:.2f} % | "
+                f"{100 * r['answered_in_period_fraction']:.2f} % | {r['executor']} | "
+                f"{r['achieved_hz']:.1f} | "
                 f"{100 * r['on_time_fraction']:.2f} % | {r['latency_ms_median']:.3f} / "
                 f"{r['latency_ms_p99']:.3f} | {r['command_timeouts']} | "
                 f"{r.get('plant_sim_cpu_s', float('nan')):.1f} / "

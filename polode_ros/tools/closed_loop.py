@@ -15,7 +15,8 @@ Usage::
                 [--storage mcap|sqlite3]
 
 SCENARIO is free, dass (the default: the paper's controlled DASS), mdss_2d or mdss_4d (the
-paper's four-damper case, which leaves its range: the report says why).  Without ``--prefix`` the nodes
+paper's four-damper case, which leaves its range: the report says why).  Without
+``--prefix`` the nodes
 run as ``python -m polode_ros.nodes.<node>`` from this environment; with it, the executables
 of a colcon install (``<prefix>/lib/polode_ros/<node>``) run, as ``ros2 run`` would.
 Everything runs on its own ROS_DOMAIN_ID with localhost-only discovery.
@@ -185,7 +186,7 @@ def main(argv=None):
     parser.add_argument('--prefix', default=None, help='colcon install prefix of polode_ros')
     parser.add_argument('--domain', type=int, default=None)
     parser.add_argument('--storage', default='mcap', choices=('mcap', 'sqlite3'),
-                        help='rosbag2 storage plugin (mcap: Jazzy\'s default)')
+                        help="rosbag2 storage plugin (mcap: Jazzy's default)")
     args = parser.parse_args(argv)
     try:
         res = run_closed_loop(args.scenario, args.out, args.prefix, args.domain,

@@ -54,9 +54,11 @@ def _cases(mech, x0_pos, x0_vel):
         ('1e6 m/s', [(names, good[1], fast)], 'rejected_range'),
         ('time going backwards', [good + (-0.5,)], 'rejected_time'),
         ('stamp 10 s in the future', [good + (10.0,)], 'rejected_future'),
+        ('stamp 5 s in the past (stale)', [good + (-5.0,)], 'rejected_stale'),
         ('burst of 50 duplicates', [good + ('same',)] * 50, 'rejected_time'),
         ('silence longer than state_timeout', [], 'stale_timeouts'),
-        ('source restarted (time begins again)', [good + ('restart',)], 'source_restarts'),
+        ('states resume after the silence (a new run)', [good + ('restart',)],
+         'source_restarts'),
         ('valid state after the restart', [good], 'commands_sent'),
     ]
 
@@ -112,7 +114,7 @@ def run(params_file, domain=None):
             if offset == 'same':
                 return last['ns']
             if offset == 'restart':
-                return 1_000_000                       # 1 ms: a new run's time
+                return now                             # a new run, stamped with ROS time
             if isinstance(offset, float):
                 return (last['ns'] or now) + int(offset * 1e9)
             return max(now, (last['ns'] or 0) + 1_000_000)
@@ -156,7 +158,7 @@ def main(argv=None):
     """Entry point: run the cases and print the table."""
     from polode_ros.models import resolve_config
     parser = argparse.ArgumentParser(prog='fault_injection', description=__doc__.split('\n')[1])
-    parser.add_argument('--params', default='ros_dass.yaml',
+    parser.add_argument('--params', default='ros_dass_realtime.yaml',
                         help='ROS parameters file of the controller (config name or path)')
     parser.add_argument('--json', action='store_true')
     args = parser.parse_args(argv)

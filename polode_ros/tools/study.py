@@ -108,7 +108,7 @@ def model_with_mount(model, mount_b=None):
 
 def stability(model, mount_b=None):
     """
-    The reduced potential Hessian at the static equilibrium, and k* (``study stability``).
+    Compute the reduced potential Hessian at the static equilibrium and k* (``stability``).
 
     Parameters
     ----------
