@@ -24,7 +24,9 @@ class InstallAndCompile(install):
     def run(self):
         super().run()
         lib = os.path.abspath(self.install_lib)
-        env = dict(os.environ, PYTHONPATH=lib + os.pathsep + os.environ.get('PYTHONPATH', ''))
+        here = os.path.dirname(os.path.abspath(__file__))
+        env = dict(os.environ, PYTHONPATH=lib + os.pathsep + os.environ.get('PYTHONPATH', ''),
+                   POLODE_ROS_CONFIG=os.path.join(here, 'config'))   # not installed yet
         print('polode_ros: compiling the numerical kernels into the cache (once, ~1 min)')
         code = subprocess.call([sys.executable, '-m', 'polode_ros.tools.precompile'],
                                env=env, cwd=lib)
