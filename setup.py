@@ -14,7 +14,8 @@ PACKAGE = 'polode_ros'
 
 
 class InstallAndCompile(install):
-    """``install`` (what ``colcon build`` runs), then the numba kernels compiled into the cache.
+    """
+    Run ``install`` (what ``colcon build`` runs), then compile the numba kernels into the cache.
 
     The kernels are compiled from the installed copy, so its ``__pycache__`` holds them and
     the first ``ros2 run`` loads instead of compiling (about 30 s).  Where that fails (no

@@ -1,6 +1,7 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Bad state messages at a realtime controller node: each counted and rejected, no bad command.
+"""
+Bad state messages at a realtime controller node: each counted and rejected, no bad command.
 
 The stamps are ROS time, the node clock: one 10 s ahead or 5 s behind it is refused.
 """

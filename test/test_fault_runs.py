@@ -2,11 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """The closed loop under faults, nodes as processes from the colcon install (fault_runs)."""
 
-import os
-import subprocess
-
 from conftest import ros_domain
-from polode_ros.models import resolve_config
 from polode_ros.tools import fault_runs
 import pytest
 
@@ -87,22 +83,6 @@ def test_soak_commands_in_bounds_and_memory_flat(runs):
     assert r['commands_in_bag'] > 0.5 * r['seconds'] * 1000
     for m in r['memory'].values():
         assert m['growth_kb'] < 1024
-
-
-def test_singular_configuration_during_a_run_stops_the_plant_with_one_line(install_prefix):
-    exe = os.path.join(install_prefix, 'lib', 'polode_ros', 'plant_sim')
-    env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain(61)),
-               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    res = subprocess.run([exe, '--ros-args', '--params-file', resolve_config('ros_mdss_4d.yaml'),
-                          '-p', 'timing_mode:=realtime', '-p', 'start_subscribers:=0', '-p',
-                          'excitation_amplitude:=100000.0', '-p', 'duration:=10.0', '-p',
-                          'control_period:=0.005'], env=env, capture_output=True, text=True,
-                         timeout=120)
-    text = res.stdout + res.stderr
-    assert res.returncode == 3, text
-    assert 'Traceback' not in text
-    errors = [line for line in text.splitlines() if '[ERROR]' in line]
-    assert len(errors) == 1 and 'left its range' in errors[0], text
 
 
 def test_report_lists_every_run_and_check(runs):

@@ -48,6 +48,7 @@ def test_every_source_file_has_the_license_header():
             missing.append(os.path.relpath(path, ROOT))
     scripts = [os.path.join(ROOT, 'scripts', n) for n in os.listdir(os.path.join(ROOT,
                                                                                  'scripts'))]
+    scripts = [p for p in scripts if os.path.isfile(p)]     # vendor/: third-party sources
     for path in scripts:
         with open(path, encoding='utf-8') as stream:
             if 'SPDX-License-Identifier: Apache-2.0' not in stream.read(400):
