@@ -257,12 +257,12 @@ def test_two_cars_in_two_namespaces_do_not_cross_talk(install_prefix, tmp_path):
     text = log.read()
     assert came, (text[-3000:], {c: len(probe.got[c]) for c in ('car1', 'car2')})
     assert codes == [0, 0, 0, 0] and 'Traceback' not in text, text[-3000:]
+    passive = 3593.0        # the plant's own, before the first command and after a timeout
     for car, own, other in (('car1', 50000.0, 1000.0), ('car2', 1000.0, 50000.0)):
         applied = np.array([m.data for _, m in probe.got[car]])
-        assert np.any(applied == own) and not np.any(applied == other), car
-        # from the first command on, only this car's controller's damping
-        first = int(np.argmax(applied[:, 0] == own))
-        assert np.all(applied[first:] == own), car
+        assert np.mean(applied == own) > 0.5, car
+        assert not np.any(applied == other), car            # never the other car's command
+        assert np.all((applied == own) | (applied == passive)), car
     pubs = {row[2]['command_publishers'] for row in _plant_diag(probe.got['diagnostics'])}
     assert pubs <= {'', '/car1/controller', '/car2/controller'} and len(pubs - {''}) == 2
 

@@ -50,6 +50,8 @@ def ros_run(install_prefix, tmp_path_factory):
 
 
 def test_every_contract_topic_with_its_type_and_layout(ros_run):
+    with open(os.path.join(ros_run['bag'], 'metadata.yaml'), encoding='utf-8') as stream:
+        assert 'storage_identifier: mcap' in stream.read()      # Jazzy's default storage
     msgs = read_bag(ros_run['bag'])
     for key in ('state', 'external_force', 'applied_damping', 'damping_command',
                 'roll_centre', 'diagnostics', 'clock'):
@@ -142,7 +144,8 @@ def test_malformed_params_file_stops_with_one_line(install_prefix, tmp_path):
 
 
 @pytest.mark.parametrize('body, key, reason', [
-    ('u_min: [60000.0, 60000.0, 60000.0, 60000.0]', 'u_min', 'exceeds u_max'),
+    ('u_min: [60000.0, 60000.0]', 'u_min', 'exceeds u_max'),
+    ('u_min: [1000.0, 1000.0, 1000.0, 1000.0]', 'u_min', 'expected 2 values'),
     ('q_state_names: [phi, theta_dot]\n    q_weights: [1.0, 2.0]', 'q_weights.theta_dot',
      'unknown state'),
     ('model: /nowhere/car.yaml', '<file>', 'no such file'),

@@ -50,3 +50,16 @@ def test_stability_command_prints_json_for_both_mounts(capsys):
     for res in (base, moved):
         assert res['eigenvalues'][0] < 0 and res['k_star'] > 0
     assert moved['k_star'] != pytest.approx(base['k_star'], rel=1e-6)
+
+
+def test_the_report_of_a_run_that_left_its_range_says_why(mdss, dass):
+    from polode_ros.simulation.simulate import Trajectory
+    from polode_ros.tools.report import divergence_note
+
+    def traj(mech):
+        return Trajectory(mech, np.array([0.0, 7.28]), np.zeros((2, mech.nx)),
+                          np.zeros((2, len(mech.dampers))), np.zeros((2, 1)),
+                          np.zeros((2, mech.dep.size)), 'left its range')
+    note = divergence_note(mdss, traj(mdss))
+    assert 'saddle' in note and 'k* = 3.635e+04 N/m' in note and '7.28 s' in note
+    assert 'statically stable' in divergence_note(dass, traj(dass))

@@ -68,7 +68,10 @@ def _roll_hz(v):
 
 
 def _fallback(v):
-    return np.clip(_mech(v['model']).u_nominal, v['u_min'], v['u_max']).tolist()
+    nominal = _mech(v['model']).u_nominal
+    if len(v['u_min']) != nominal.size or len(v['u_max']) != nominal.size:
+        return nominal.tolist()         # the bounds' length is refused with its reason later
+    return np.clip(nominal, v['u_min'], v['u_max']).tolist()
 
 
 PLANT = (

@@ -17,6 +17,7 @@ import argparse
 import json
 import os
 import platform
+import signal
 import sys
 import time
 
@@ -277,9 +278,18 @@ def startup_time(cold=False, prefix=None, timeout=300.0):
 
     from polode_ros.nodes import contract
     from polode_ros.tools.closed_loop import node_command, ros_environment
+    import glob
     domain = 190 + int(cold)
     env = ros_environment(domain)
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    command = node_command('plant_sim', prefix)
+    ros2 = os.path.join(os.path.dirname(sys.executable), 'ros2')
+    if prefix:          # as the install's setup.bash would, then `ros2 run` where there is one
+        site = glob.glob(os.path.join(prefix, 'lib', 'python3*', 'site-packages'))
+        env['PYTHONPATH'] = os.pathsep.join(site + [env.get('PYTHONPATH', '')])
+        env['AMENT_PREFIX_PATH'] = os.pathsep.join([prefix, env.get('AMENT_PREFIX_PATH', '')])
+        if os.path.exists(ros2):
+            command = [ros2, 'run', 'polode_ros', 'plant_sim']
     tmp = tempfile.mkdtemp(prefix='numba_cold_')
     if cold:
         env['NUMBA_CACHE_DIR'] = tmp
@@ -290,17 +300,76 @@ def startup_time(cold=False, prefix=None, timeout=300.0):
                              lambda m: got.append(time.monotonic()),
                              contract.qos_profile('state'))
     start = time.monotonic()
-    proc = subprocess.Popen(node_command('plant_sim', prefix), env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
     try:
         while not got and time.monotonic() - start < timeout and proc.poll() is None:
             rclpy.spin_once(node, timeout_sec=0.01)
     finally:
-        proc.terminate()
-        proc.wait(timeout=10)
+        os.killpg(proc.pid, signal.SIGINT)      # Ctrl-C: ros2 run and its node alike
+        proc.wait(timeout=20)
         node.destroy_node()
         rclpy.try_shutdown()
     return got[0] - start if got else float('nan')
+
+
+def default_loop(seconds=60.0, prefix=None):
+    """
+    Run both nodes with no arguments for ``seconds`` of real time; the roll they give.
+
+    Returns the roll RMS and peak over the run (states recorded by a subscriber in this
+    process) and the same figures of the passive DASS at nominal damping under the same
+    force over the same span (the offline library run), for comparison.
+    """
+    import subprocess
+
+    import rclpy
+    from rclpy.node import Node
+    from sensor_msgs.msg import JointState
+
+    from polode_ros.models import load_model
+    from polode_ros.nodes import contract
+    from polode_ros.nodes.settings import PLANT, resolve
+    from polode_ros.simulation.excitation import SineForce
+    from polode_ros.simulation.simulate import ConstantDamping, simulate
+    from polode_ros.tools.closed_loop import node_command, ros_environment
+    env = ros_environment(193)
+    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    rclpy.init()
+    node = Node('polode_default_loop_probe')
+    phi = []
+    node.create_subscription(
+        JointState, contract.topic('state')['name'],
+        lambda m: phi.append((contract.stamp_to_ns(m.header.stamp),
+                              m.position[list(m.name).index('phi')])),
+        contract.qos_profile('state'))
+    procs = [subprocess.Popen(node_command(n, prefix), env=env, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL) for n in ('plant_sim', 'controller')]
+    try:
+        while not phi:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.05)
+    finally:
+        for p in procs:
+            p.terminate()
+            p.wait(timeout=20)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    arr = np.array(phi)
+    t = (arr[:, 0] - arr[0, 0]) / 1e9
+    v = resolve(PLANT, {})
+    mech = load_model(v['model'])
+    traj = simulate(mech, float(t[-1]), v['step'], SineForce(1, 0, v['excitation_amplitude'],
+                                                             v['excitation_frequency']),
+                    ConstantDamping(mech.u_nominal))
+    ref = traj.x[:, mech.independent.index('phi')]
+    return {'seconds': float(t[-1]), 'states': int(arr.shape[0]),
+            'roll_rms_mrad': float(np.sqrt(np.mean(arr[:, 1] ** 2)) * 1e3),
+            'roll_peak_mrad': float(np.max(np.abs(arr[:, 1])) * 1e3),
+            'passive_roll_rms_mrad': float(np.sqrt(np.mean(ref ** 2)) * 1e3),
+            'passive_roll_peak_mrad': float(np.max(np.abs(ref)) * 1e3)}
 
 
 def main(argv=None):
@@ -339,6 +408,7 @@ def main(argv=None):
             os.sched_setaffinity(0, set(range(os.cpu_count())))
         startup = {'warm_s': startup_time(False, args.prefix),
                    'cold_s': startup_time(True, args.prefix)}
+        startup['default_loop'] = default_loop(args.ros_duration, args.prefix)
         ros_rows = ros_loop(rates=tuple(args.rates), duration=args.ros_duration, out=args.out)
     info = machine_info()
     os.makedirs(args.out, exist_ok=True)
@@ -376,8 +446,13 @@ def main(argv=None):
                      f"{'' if r['completed'] else ' (left its range)'} | {r['wall_s']:.2f} | "
                      f"{r['real_time_factor']:.1f} |")
     if startup:
+        d = startup['default_loop']
         lines += ['', f"start to first state: warm {startup['warm_s']:.2f} s, cold (empty "
-                  f"kernel cache) {startup['cold_s']:.2f} s"]
+                  f"kernel cache) {startup['cold_s']:.2f} s",
+                  '', f"default loop (no arguments), {d['seconds']:.1f} s realtime, "
+                  f"{d['states']} states: roll RMS {d['roll_rms_mrad']:.2f} mrad, peak "
+                  f"{d['roll_peak_mrad']:.2f} mrad (passive at nominal damping: RMS "
+                  f"{d['passive_roll_rms_mrad']:.2f}, peak {d['passive_roll_peak_mrad']:.2f})"]
     if ros_rows:
         lines += ['', '| ROS loop | answered | answered in its period | executor | achieved [Hz] '
                   '| on time | latency median / p99 [ms] | timeouts | CPU plant / controller [s] '

@@ -118,9 +118,13 @@ class Harness:
         self.samples.setdefault(name, [])
         return self.procs[name]
 
+    def topic(self, key):
+        """Resolved name of a contract topic (the harness runs in the root namespace)."""
+        return self.node.resolve_topic_name(contract.topic(key)['name'])
+
     def wait_for_controller(self, timeout=300.0):
         """Spin until a controller publishes commands (its start-up loads compiled code)."""
-        topic = contract.topic('damping_command')['name']
+        topic = self.topic('damping_command')
         start = time.monotonic()
         matched = [s for s in self.recorder.subs if s.topic_name == topic]
         while not (any(i.node_name == 'controller'
@@ -132,7 +136,7 @@ class Harness:
 
     def wait_for_states(self, timeout=300.0, key='state'):
         """Spin until a new plant's run has begun (its first ``key`` message is recorded)."""
-        topic = contract.topic(key)['name']
+        topic = self.topic(key)
         seen = self.recorder.counts.get(topic, 0)
         if not self.spin(timeout, until=lambda: self.recorder.counts.get(topic, 0) > seen):
             raise PolodeError(f'no plant state within {timeout} s')
