@@ -17,7 +17,9 @@ qos:
 # or /clock where use_sim_time is true); lockstep: simulated time, which the plant also
 # publishes on /clock -- nodes that take it set use_sim_time (config/ros_*.yaml do).
 time_base:
-  realtime: ROS time of the node clock at publication
+  realtime: >-
+    ROS time of the node clock, on the plant's period grid (the run's start on the clock plus
+    plant time: intervals are whole periods); back on the clock where it lags by more than 0.1 s
   lockstep: simulated plant time (0 at the start of the run), published on /clock
 # Names: every polode topic is relative, so `--ros-args -r __ns:=/car2` moves a plant and its
 # controller to /car2/polode/...; the root namespace gives /polode/....  /diagnostics and

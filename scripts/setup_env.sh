@@ -2,7 +2,8 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
 # Create the project-local virtual environment .venv with the pinned requirements, unless it
-# is already there and up to date (a stamp records the hash of the requirement files).
+# is already there and up to date (a stamp records the hash of the requirement files and of
+# this script); then the real ros2 command line and the compiled kernels.
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 venv="$top/.venv"
@@ -13,7 +14,8 @@ if [ -z "$py" ]; then
   done
 fi
 [ -n "$py" ] || { echo "setup: error: no python3 found" >&2; exit 1; }
-want="$(cat "$top/requirements.txt" "$top/constraints.txt" | sha256sum | cut -d' ' -f1)"
+want="$(cat "$top/requirements.txt" "$top/constraints.txt" "$top/scripts/setup_env.sh" \
+  | sha256sum | cut -d' ' -f1)"
 stamp="$venv/.polode-requirements"
 if [ -x "$venv/bin/python" ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
   exit 0

@@ -127,9 +127,13 @@ def default_loop(install_prefix, tmp_path_factory):
 def test_defaults_run_a_stable_realtime_loop_until_stopped(default_loop):
     probe = default_loop['probe']
     n0 = len(probe.got['state'])
+    before = _plant_diag(probe.got['diagnostics'])[-1][2]
     probe.spin(6.0)
+    after = _plant_diag(probe.got['diagnostics'])[-1][2]
     states = probe.got['state'][n0:]
-    assert 6.0 * 200 * 0.8 < len(states) < 6.0 * 200 * 1.1        # 200 Hz, realtime
+    published = int(after['states_published']) - int(before['states_published'])
+    assert 5.0 * 200 * 0.9 < published < 7.0 * 200 * 1.05          # 200 Hz, realtime
+    assert len(states) > 0.5 * published                            # best effort: most heard
     assert all(p.poll() is None for p in default_loop['procs'])     # still running
     now = time.time_ns()
     stamp = states[-1][1].header.stamp

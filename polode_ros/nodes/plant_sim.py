@@ -53,6 +53,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 REALTIME_BLOCK = 10.0      # s of plant history kept in realtime mode
 LATENCY_WINDOW = 10000     # round trips kept for the diagnostics' median and p99
 DRAIN = 0.25               # s after the run's end: commands still in flight are counted
+RESYNC = 0.1               # s: realtime stamps follow the clock again beyond this lag
 
 
 class PlantSim(Node):
@@ -121,7 +122,9 @@ class PlantSim(Node):
                        'commands_rejected': 0, 'commands_clamped': 0, 'commands_stale': 0,
                        'commands_duplicate': 0, 'commands_foreign': 0, 'commands_late': 0,
                        'commands_after_end': 0, 'applied_published': 0, 'timeouts': 0,
-                       'missed_periods': 0, 'command_publishers_max': 0, 'divergences': 0}
+                       'missed_periods': 0, 'command_publishers_max': 0, 'divergences': 0,
+                       'clock_resyncs': 0}
+        self.anchor_ns = None
         self.latency_ns = deque(maxlen=LATENCY_WINDOW)   # memory stays flat in a long run
         self.cmd_stamp = None
         self.last_seq = None
@@ -187,9 +190,29 @@ class PlantSim(Node):
             self._set_diagnostics_rate(self.values['diagnostics_rate'])
 
     # ------------------------------------------------------------------ publishing
+    def _stamp_ns(self):
+        """
+        Stamp of the current state, ns.
+
+        Lockstep: simulated time.  Realtime: ROS time of the node clock, on the plant's
+        period grid -- the run's start on the clock plus plant time -- so the intervals
+        between stamps are whole periods and a missing state shows as a gap; where the plant
+        has fallen behind the clock (or the clock jumped) by more than ``RESYNC`` s, the
+        grid moves to the clock again (``clock_resyncs``).
+        """
+        if self.lockstep:
+            return self.plant.t_ns
+        now = self.get_clock().now().nanoseconds
+        ns = None if self.anchor_ns is None else self.anchor_ns + self.plant.t_ns
+        if ns is None or abs(now - ns) > RESYNC * 1e9:
+            if ns is not None:
+                self.counts['clock_resyncs'] += 1
+            self.anchor_ns = now - self.plant.t_ns
+            ns = now
+        return ns
+
     def _publish_current(self):
-        # lockstep: simulated time (also on /clock); realtime: the node clock (ROS time)
-        ns = self.plant.t_ns if self.lockstep else self.get_clock().now().nanoseconds
+        ns = self._stamp_ns()
         if self.pub_clock is not None:
             msg = ClockMsg()
             contract.ns_to_stamp(ns, msg.clock)
