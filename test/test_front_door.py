@@ -245,11 +245,12 @@ def test_two_cars_in_two_namespaces_do_not_cross_talk(install_prefix, tmp_path):
                      QoSProfile(depth=100))
     probe.listen('/diagnostics', DiagnosticArray, 'diagnostics')
     procs = []
-    for car, u in (('car1', 'max'), ('car2', 'min')):
+    for car, u_max in (('car1', 50000.0), ('car2', 20000.0)):
         ns = ['-r', f'__ns:=/{car}']
         procs.append(_start(['plant_sim', '--ros-args', *ns], env, log))
         procs.append(_start(['controller', '--ros-args', *ns, '-p', 'controller_type:=passive',
-                             '-p', f'passive_u:={u}'], env, log))
+                             '-p', 'passive_u:=max', '-p', f'u_max:=[{u_max}, {u_max}]'],
+                            env, log))
     try:
         came = probe.spin(120.0, until=lambda: all(
             any(m.data[0] != 3593.0 for _, m in probe.got[c]) for c in ('car1', 'car2')))
@@ -262,7 +263,7 @@ def test_two_cars_in_two_namespaces_do_not_cross_talk(install_prefix, tmp_path):
     assert came, (text[-3000:], {c: len(probe.got[c]) for c in ('car1', 'car2')})
     assert codes == [0, 0, 0, 0] and 'Traceback' not in text, text[-3000:]
     passive = 3593.0        # the plant's own, before the first command and after a timeout
-    for car, own, other in (('car1', 50000.0, 1000.0), ('car2', 1000.0, 50000.0)):
+    for car, own, other in (('car1', 50000.0, 20000.0), ('car2', 20000.0, 50000.0)):
         applied = np.array([m.data for _, m in probe.got[car]])
         assert np.mean(applied == own) > 0.5, car
         assert not np.any(applied == other), car            # never the other car's command

@@ -67,7 +67,12 @@ def run_node(name, factory, args=None):
     code = 0
     try:
         node = factory()
-        spin(node)
+        # from here a signal only asks the loop to stop: raised inside a callback (numba or
+        # rclpy's C++ code) a KeyboardInterrupt would surface as some other error
+        stop = []
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, lambda signum, frame: stop.append(signum))
+        spin(node, stop)
     except SystemExit as done:
         code = int(done.code or 0)
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -141,10 +146,11 @@ def check_params_files(argv):
     return None
 
 
-def spin(node):
+def spin(node, stop=()):
     """
-    Spin ``node`` on a SingleThreadedExecutor.
+    Spin ``node`` on a SingleThreadedExecutor until ``stop`` holds something (a signal).
 
+    Raises KeyboardInterrupt then, between callbacks, so the node stops the Ctrl-C way.
     (rclpy's experimental EventsExecutor was tried: in this Jazzy build it neither fired the
     nodes' timers nor delivered their subscriptions, so it is not offered.)
     """
@@ -152,7 +158,9 @@ def spin(node):
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
-        executor.spin()
+        while not stop:
+            executor.spin_once(timeout_sec=0.1)
+        raise KeyboardInterrupt
     finally:
         executor.shutdown()
 

@@ -426,9 +426,19 @@ class Relay:
                                             contract.qos_profile('state'), raw=True)
         self.rng = np.random.default_rng(seed)
         self.drop = float(drop)
-        self.kept = []            # True/False per state seen, in order
+        self.kept = []            # True/False per state of the plant, in order
+        self.unheard = 0          # states the relay itself never heard (best effort)
+        self.last_ns = None
+        self.msg_class = JointState
 
     def _on(self, data):
+        from rclpy.serialization import deserialize_message
+        ns = contract.stamp_to_ns(deserialize_message(data, self.msg_class).header.stamp)
+        if self.last_ns is not None:     # realtime stamps lie on the plant's period grid
+            missing = max(int(round((ns - self.last_ns) / (PERIOD * 1e9))) - 1, 0)
+            self.unheard += missing
+            self.kept.extend([False] * missing)   # the controller cannot have them either
+        self.last_ns = ns
         keep = self.rng.random() >= self.drop
         self.kept.append(bool(keep))
         if keep:
@@ -466,7 +476,7 @@ def run_loss(out, drop, prefix=None, domain=None, duration=6.0):
     oob, nonfinite = bounds_ok(rec['applied_damping'], mech)
     res = {'run': f'loss_{int(round(drop * 100))}', 'drop': drop, 'checks': [],
            'plant_code': code, 'states_seen_by_relay': len(relay.kept),
-           'dropped_inside': missed, 'drop_runs': gaps,
+           'dropped_inside': missed, 'drop_runs': gaps, 'unheard_by_relay': relay.unheard,
            'controller_states_missed': num(ctl, 'states_missed'),
            'controller_state_gaps': num(ctl, 'state_gaps'),
            'plant_commands_late': num(plant, 'commands_late'),
