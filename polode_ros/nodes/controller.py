@@ -29,7 +29,7 @@ from polode_ros.control.factory import build_controller
 from polode_ros.mechanics import diagnostics as diag
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
-from polode_ros.nodes.ros_params import declare, guard, resident_kb, run_node
+from polode_ros.nodes.ros_params import declare, guard, rate_timer, resident_kb, run_node
 from polode_ros.nodes.settings import CONTROLLER, controller_spec
 from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
@@ -101,19 +101,11 @@ class DampingController(Node):
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(min(0.05, self.values['state_timeout'] / 2), self._watch,
                           clock=self.steady)
-        self.diag_timer = None
-        self._set_diagnostics_rate(self.values['diagnostics_rate'])
+        self.diag_timer = rate_timer(self, None, self.values['diagnostics_rate'],
+                                     self._publish_diagnostics, self.steady)
         self.get_logger().info(f'{mech.name}: {self.ctl.name} on {mech.dampers}; state from '
                                f'{self.sub_state.topic_name} ({self.values["state_qos"]}), '
                                f'commands on {self.pub_cmd.topic_name}')
-
-    def _set_diagnostics_rate(self, rate):
-        if self.diag_timer is not None:
-            self.destroy_timer(self.diag_timer)
-            self.diag_timer = None
-        if rate > 0:
-            self.diag_timer = self.create_timer(1.0 / rate, self._publish_diagnostics,
-                                                clock=self.steady)
 
     def final_report(self):
         """Publish the diagnostics once more as the node stops (the counts of the whole run)."""
@@ -128,10 +120,8 @@ class DampingController(Node):
         """Swap in a validated controller, keeping the warm start (post-set callback)."""
         ctl.carry_over(self.ctl)
         self.ctl = ctl
-        rate = self.values['diagnostics_rate']
-        if self.diag_timer is None or abs(self.diag_timer.timer_period_ns - round(
-                1e9 / max(rate, 1e-9))) > 1:
-            self._set_diagnostics_rate(rate)
+        self.diag_timer = rate_timer(self, self.diag_timer, self.values['diagnostics_rate'],
+                                     self._publish_diagnostics, self.steady)
 
     # ------------------------------------------------------------------ input
     def _on_force(self, msg):

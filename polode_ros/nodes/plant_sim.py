@@ -38,7 +38,7 @@ import numpy as np
 from polode_ros.errors import PolodeError
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
-from polode_ros.nodes.ros_params import declare, guard, resident_kb, run_node
+from polode_ros.nodes.ros_params import declare, guard, rate_timer, resident_kb, run_node
 from polode_ros.nodes.settings import PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.simulate import HeldPlant, Plant
@@ -149,8 +149,8 @@ class PlantSim(Node):
             self.create_timer(0.002, self._poll_lockstep, clock=self.steady)
         else:
             self.create_timer(v['control_period'], self._tick_realtime, clock=self.steady)
-        self.diag_timer = None
-        self._set_diagnostics_rate(v['diagnostics_rate'])
+        self.diag_timer = rate_timer(self, None, v['diagnostics_rate'],
+                                     self._publish_diagnostics, self.steady)
         runs = 'until shutdown' if self.end_ns is None else f'for {v["duration"]} s'
         self.get_logger().info(
             f"{self.mech.name}, {v['timing_mode']}, period {v['control_period']} s, "
@@ -168,14 +168,6 @@ class PlantSim(Node):
         return Plant(self.mech, length, v['step'], self.force_law, v['control_period'],
                      x0=x0, t0_ns=t0_ns, qd0=qd0)
 
-    def _set_diagnostics_rate(self, rate):
-        if self.diag_timer is not None:
-            self.destroy_timer(self.diag_timer)
-            self.diag_timer = None
-        if rate > 0:
-            self.diag_timer = self.create_timer(1.0 / rate, self._publish_diagnostics,
-                                                clock=self.steady)
-
     def final_report(self):
         """Publish the diagnostics once more as the node stops (the counts of the whole run)."""
         self._publish_diagnostics()
@@ -185,9 +177,8 @@ class PlantSim(Node):
         """Swap in a validated change (the post-set callback; see ``ros_params.guard``)."""
         self.cfg = cfg
         self.force_law.amplitude = float(self.values['excitation_amplitude'])
-        if self.diag_timer is None or abs(self.diag_timer.timer_period_ns - round(
-                1e9 / max(self.values['diagnostics_rate'], 1e-9))) > 1:
-            self._set_diagnostics_rate(self.values['diagnostics_rate'])
+        self.diag_timer = rate_timer(self, self.diag_timer, self.values['diagnostics_rate'],
+                                     self._publish_diagnostics, self.steady)
 
     # ------------------------------------------------------------------ publishing
     def _stamp_ns(self):

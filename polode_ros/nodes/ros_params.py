@@ -100,6 +100,21 @@ def run_node(name, factory, args=None):
     return code
 
 
+def rate_timer(node, timer, rate, callback, clock):
+    """
+    Return a timer calling ``callback`` ``rate`` times a second on ``clock`` (None at 0).
+
+    ``timer`` is the one in place: kept if its period is right, else destroyed and replaced
+    (a rate parameter changed at run time takes effect at once).
+    """
+    period_ns = round(1e9 / rate) if rate > 0 else None
+    if timer is not None and timer.timer_period_ns == period_ns:
+        return timer
+    if timer is not None:
+        node.destroy_timer(timer)
+    return node.create_timer(1.0 / rate, callback, clock=clock) if rate > 0 else None
+
+
 def params_files(argv):
     """Return the ``--params-file`` paths of a command line."""
     argv = list(argv or [])

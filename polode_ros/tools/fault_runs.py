@@ -120,7 +120,7 @@ class Harness:
         return self.procs[name]
 
     def topic(self, key):
-        """Resolved name of a contract topic (the harness runs in the root namespace)."""
+        """Return the resolved name of the contract topic ``key`` (root namespace)."""
         return self.node.resolve_topic_name(contract.topic(key)['name'])
 
     def wait_for_controller(self, timeout=300.0):
