@@ -261,6 +261,27 @@ def ros_loop(rates=(200, 500, 1000), executors=('single_threaded',), duration=60
     return rows
 
 
+def installed_command(name, prefix, env):
+    """
+    Command line of node ``name``: ``ros2 run`` of a colcon install where there is one.
+
+    With ``prefix``, ``env`` gets what the install's ``setup.bash`` would set (PYTHONPATH,
+    AMENT_PREFIX_PATH); without, the node runs from this environment.
+    """
+    import glob
+
+    from polode_ros.tools.closed_loop import node_command
+    if not prefix:
+        return node_command(name)
+    site = glob.glob(os.path.join(prefix, 'lib', 'python3*', 'site-packages'))
+    env['PYTHONPATH'] = os.pathsep.join(site + [env.get('PYTHONPATH', '')])
+    env['AMENT_PREFIX_PATH'] = os.pathsep.join([prefix, env.get('AMENT_PREFIX_PATH', '')])
+    ros2 = os.path.join(os.path.dirname(sys.executable), 'ros2')
+    if os.path.exists(ros2):
+        return [ros2, 'run', 'polode_ros', name]
+    return node_command(name, prefix)
+
+
 def startup_time(cold=False, prefix=None, timeout=300.0):
     """
     Wall time from starting ``plant_sim`` (no arguments) to its first state message, s.
@@ -277,19 +298,11 @@ def startup_time(cold=False, prefix=None, timeout=300.0):
     from sensor_msgs.msg import JointState
 
     from polode_ros.nodes import contract
-    from polode_ros.tools.closed_loop import node_command, ros_environment
-    import glob
+    from polode_ros.tools.closed_loop import ros_environment
     domain = 190 + int(cold)
     env = ros_environment(domain)
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
-    command = node_command('plant_sim', prefix)
-    ros2 = os.path.join(os.path.dirname(sys.executable), 'ros2')
-    if prefix:          # as the install's setup.bash would, then `ros2 run` where there is one
-        site = glob.glob(os.path.join(prefix, 'lib', 'python3*', 'site-packages'))
-        env['PYTHONPATH'] = os.pathsep.join(site + [env.get('PYTHONPATH', '')])
-        env['AMENT_PREFIX_PATH'] = os.pathsep.join([prefix, env.get('AMENT_PREFIX_PATH', '')])
-        if os.path.exists(ros2):
-            command = [ros2, 'run', 'polode_ros', 'plant_sim']
+    command = installed_command('plant_sim', prefix, env)
     tmp = tempfile.mkdtemp(prefix='numba_cold_')
     if cold:
         env['NUMBA_CACHE_DIR'] = tmp
@@ -332,7 +345,7 @@ def default_loop(seconds=60.0, prefix=None):
     from polode_ros.nodes.settings import PLANT, resolve
     from polode_ros.simulation.excitation import SineForce
     from polode_ros.simulation.simulate import ConstantDamping, simulate
-    from polode_ros.tools.closed_loop import node_command, ros_environment
+    from polode_ros.tools.closed_loop import ros_environment
     env = ros_environment(193)
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
     rclpy.init()
@@ -343,17 +356,21 @@ def default_loop(seconds=60.0, prefix=None):
         lambda m: phi.append((contract.stamp_to_ns(m.header.stamp),
                               m.position[list(m.name).index('phi')])),
         contract.qos_profile('state'))
-    procs = [subprocess.Popen(node_command(n, prefix), env=env, stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL) for n in ('plant_sim', 'controller')]
+    procs = [subprocess.Popen(installed_command(n, prefix, env), env=env,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              start_new_session=True) for n in ('plant_sim', 'controller')]
     try:
-        while not phi:
+        start = time.monotonic()
+        while not phi and time.monotonic() - start < 300.0:
             rclpy.spin_once(node, timeout_sec=0.05)
+        if not phi:
+            raise RuntimeError('default loop: no state within 300 s')
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             rclpy.spin_once(node, timeout_sec=0.05)
     finally:
         for p in procs:
-            p.terminate()
+            os.killpg(p.pid, signal.SIGINT)
             p.wait(timeout=20)
         node.destroy_node()
         rclpy.try_shutdown()
