@@ -157,8 +157,8 @@ class PlantSim(Node):
             f'F = {self.force_law.amplitude:g} N at {freq:.4f} Hz, {runs}; state on '
             f'{self.pub_state.topic_name}, commands on {self.sub_cmd.topic_name}')
 
-    def _new_plant(self, t0_ns, x0=None, qd0=None):
-        """Start a plant block at ``t0_ns`` (the initial state at rest unless ``x0``)."""
+    def _new_plant(self, t0_ns):
+        """Start a plant block at ``t0_ns`` from the initial state at rest."""
         v = self.values
         left = None if self.end_ns is None else (self.end_ns - t0_ns) / 1e9
         if self.lockstep and left is not None and t0_ns == 0:
@@ -166,7 +166,7 @@ class PlantSim(Node):
         else:
             length = REALTIME_BLOCK if left is None else min(left, REALTIME_BLOCK)
         return Plant(self.mech, length, v['step'], self.force_law, v['control_period'],
-                     x0=x0, t0_ns=t0_ns, qd0=qd0)
+                     t0_ns=t0_ns)
 
     def final_report(self):
         """Publish the diagnostics once more as the node stops (the counts of the whole run)."""

@@ -184,7 +184,7 @@ _TYPES = {'bool': 'BOOL', 'integer': 'INTEGER', 'double': 'DOUBLE', 'string': 'S
           'double[]': 'DOUBLE_ARRAY', 'string[]': 'STRING_ARRAY'}
 
 
-def _descriptor(p, default):
+def _descriptor(p):
     text = p.description
     if p.derive is not None:
         text += f' (default: {p.default_text})'
@@ -214,11 +214,9 @@ def declare(node, table):
     for p in table:
         try:
             default = default_of(p, values)
-        except PolodeError:
-            raise
         except (KeyError, ValueError, TypeError) as err:
             raise PolodeError(f'parameter {p.name}: no default: {err}') from None
-        desc = _descriptor(p, default)
+        desc = _descriptor(p)
         kind = getattr(Parameter.Type, _TYPES[kind_of(p)])
         if isinstance(default, list) and not default:
             node.declare_parameter(p.name, kind, desc)

@@ -318,8 +318,6 @@ def resolve(table, given, source='parameters', prefix=''):
         else:
             try:
                 values[p.name] = default_of(p, values)
-            except ConfigError:
-                raise
             except (KeyError, ValueError, TypeError) as err:
                 raise ConfigError(source, prefix + p.name, f'no default: {err}') from None
         reason = check_value(p, values[p.name])
