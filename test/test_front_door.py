@@ -86,8 +86,15 @@ def _stop(procs):
 
 
 def _cli(env, *args):
-    res = subprocess.run([ROS2, *args], env=env, capture_output=True, text=True, timeout=60)
-    return res.returncode, res.stdout + res.stderr
+    """Run a ros2 command; again (as a user would) while its discovery misses the node."""
+    for _ in range(5):
+        res = subprocess.run([ROS2, *args], env=env, capture_output=True, text=True,
+                             timeout=60)
+        out = res.stdout + res.stderr
+        if 'Node not found' not in out:
+            break
+        time.sleep(1.0)
+    return res.returncode, out
 
 
 def _plant_diag(msgs, name='polode plant_sim'):
@@ -113,7 +120,8 @@ def default_loop(install_prefix, tmp_path_factory):
     probe.listen('/polode/damping_command', Float64MultiArray, 'command')
     probe.listen('/diagnostics', DiagnosticArray, 'diagnostics')
     procs = [_start(['plant_sim'], env, log), _start(['controller'], env, log)]
-    assert probe.spin(120.0, until=lambda: len(probe.got['command']) > 10), 'no command'
+    assert probe.spin(120.0, until=lambda: len(probe.got['command']) > 10 and _plant_diag(
+        probe.got['diagnostics'])), 'no command or no plant diagnostics'
     yield {'probe': probe, 'env': env, 'procs': procs, 'log': log}
     codes = _stop(procs)
     probe.close()
@@ -268,7 +276,9 @@ def test_two_cars_in_two_namespaces_do_not_cross_talk(install_prefix, tmp_path):
         assert np.mean(applied == own) > 0.5, car
         assert not np.any(applied == other), car            # never the other car's command
         assert np.all((applied == own) | (applied == passive)), car
-    pubs = {row[2]['command_publishers'] for row in _plant_diag(probe.got['diagnostics'])}
+    # (a writer seen before its node's name is discovered shows as _NODE_NAME_UNKNOWN_)
+    pubs = {row[2]['command_publishers'] for row in _plant_diag(probe.got['diagnostics'])
+            if 'UNKNOWN' not in row[2]['command_publishers']}
     assert pubs <= {'', '/car1/controller', '/car2/controller'} and len(pubs - {''}) == 2
 
 
