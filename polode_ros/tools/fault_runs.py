@@ -41,7 +41,7 @@ from polode_ros.tools.closed_loop import node_command, process_sample, ros_envir
 
 PERIOD = 0.005              # control period of the fault runs, s (the paper's 200 Hz)
 COMMAND_TIMEOUT = 0.05      # plant: passive damping after this long without a command, s
-UNSEEN_LOSSES = 5           # lost commands that sequence numbers cannot show (see sent_received)
+UNSEEN_LOSSES = 5           # one writer: lost commands sequence numbers cannot show (the last)
 PARAMS = 'ros_dass_realtime.yaml'    # DASS, successive-linearization LQR, realtime
 RUNS = ('controller_restart', 'plant_restart', 'loss_0', 'loss_10', 'loss_50', 'slow_step',
         'slow_step_lockstep', 'second_publisher', 'soak')
@@ -359,11 +359,13 @@ def sent_received(msgs, rec, plant, ctl_last, commands_last):
     ]
     table = [{'topic': t, 'sent': int(s), 'in_bag': int(b)} for t, s, b in rows]
     # the plant's queue keeps the last command only: one superseded before the plant read
-    # it is lost by design and counted from the writer's sequence numbers -- except at the
-    # very end and while a killed writer lingers in the graph (UNSEEN_LOSSES)
-    match = [r['sent'] <= r['in_bag'] <= r['sent'] + UNSEEN_LOSSES if 'received' in r['topic']
+    # it is lost by design, counted from the writer's sequence numbers only while one writer
+    # publishes -- not while a killed controller lingers in the graph beside its successor --
+    # so the plant can account for no more than the bag holds, and the rest is reported
+    match = [r['sent'] <= r['in_bag'] if 'received' in r['topic']
              else r['sent'] == r['in_bag'] for r in table]
-    return {'rows': table, 'all_match': all(match),
+    unseen = sum(r['in_bag'] - r['sent'] for r in table if 'received' in r['topic'])
+    return {'rows': table, 'all_match': all(match), 'commands_lost_unseen': unseen,
             'commands_after_the_plant_ended': len(msgs['damping_command']) - until_report}
 
 
