@@ -76,7 +76,7 @@ class Ros2Integrator:
         Raises
         ------
         ConstraintError
-            If the rigid links cannot be closed during the step.
+            If the rigid links cannot be closed during the step or at its end.
 
         """
         return self.advance(np.asarray(x, float), np.asarray(u, float),
@@ -97,6 +97,11 @@ class Ros2Integrator:
             raise ConstraintError(f'the rigid links cannot be closed at t = {t:.6g} s '
                                   '(singular or unreachable configuration)')
         dyn.qd_last = qd
+        try:        # the end state too: a step may carry the linkage past its toggle
+            dyn.evaluate(x_new, f1)
+        except ConstraintError:
+            raise ConstraintError(f'the rigid links cannot be closed at the end of the step '
+                                  f'from t = {t:.6g} s (past a toggle)') from None
         return x_new
 
     def step_reference(self, x, t, u):

@@ -579,8 +579,10 @@ def run_slow_step(out, prefix=None, domain=None, duration=6.0, delay=0.02, every
            'applied_out_of_bounds': oob, 'applied_nonfinite': nonfinite, 'recorded': recorded}
     check(res, 'plant ran to its end', code == 0, f'exit code {code}')
     check(res, 'controller counted each injected delay as a late step',
-          slow.injected <= counts['late_steps'] <= slow.injected + max(5, slow.injected // 2),
-          f"{counts['late_steps']} late steps, {slow.injected} delays injected")
+          # others (the controller shares the harness's process): under 5 % of the steps
+          slow.injected <= counts['late_steps'] <= slow.injected + max(5, slow.calls // 20),
+          f"{counts['late_steps']} late steps, {slow.injected} delays injected, "
+          f'{slow.calls} steps')
     if lockstep:
         check(res, 'plant stepped with the passive damping and refused each late answer',
               res['plant_timeouts'] >= slow.injected
