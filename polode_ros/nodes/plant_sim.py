@@ -157,14 +157,17 @@ class PlantSim(Node):
             f'F = {self.force_law.amplitude:g} N at {freq:.4f} Hz, {runs}; state on '
             f'{self.pub_state.topic_name}, commands on {self.sub_cmd.topic_name}')
 
+    def _block(self, t0_ns):
+        """Length of the plant block from ``t0_ns``: REALTIME_BLOCK or what is left, s."""
+        if self.end_ns is None:
+            return REALTIME_BLOCK
+        return min((self.end_ns - t0_ns) / 1e9, REALTIME_BLOCK)
+
     def _new_plant(self, t0_ns):
         """Start a plant block at ``t0_ns`` from the initial state at rest."""
         v = self.values
-        left = None if self.end_ns is None else (self.end_ns - t0_ns) / 1e9
-        if self.lockstep and left is not None and t0_ns == 0:
-            length = left
-        else:
-            length = REALTIME_BLOCK if left is None else min(left, REALTIME_BLOCK)
+        whole = self.lockstep and self.end_ns is not None and t0_ns == 0
+        length = self.end_ns / 1e9 if whole else self._block(t0_ns)
         return Plant(self.mech, length, v['step'], self.force_law, v['control_period'],
                      t0_ns=t0_ns)
 
@@ -241,9 +244,7 @@ class PlantSim(Node):
         if not self.plant.advance(u):
             self._diverged(t_last)
         elif self.plant.done and (self.end_ns is None or self.plant.t_ns < self.end_ns):
-            left = (REALTIME_BLOCK if self.end_ns is None
-                    else (self.end_ns - self.plant.t_ns) / 1e9)
-            self.plant = self.plant.continued(min(left, REALTIME_BLOCK))
+            self.plant = self.plant.continued(self._block(self.plant.t_ns))
         self._publish_current()
         if self.end_ns is not None and self.plant.t_ns >= self.end_ns:
             self._finish()
@@ -267,9 +268,8 @@ class PlantSim(Node):
             self.plant = self._new_plant(t0)
         else:
             q, _ = self.plant.full_state()
-            left = REALTIME_BLOCK if self.end_ns is None else (self.end_ns - t0) / 1e9
-            self.plant = HeldPlant(self.mech, q, min(left, REALTIME_BLOCK),
-                                   self.values['step'], self.values['control_period'], t0)
+            self.plant = HeldPlant(self.mech, q, self._block(t0), self.values['step'],
+                                   self.values['control_period'], t0)
         self.u_cmd = self.cfg['passive'].copy()
         self.t_cmd = time.monotonic()
         self._publish_diagnostics()
