@@ -92,8 +92,30 @@ def qos_profile(key, mode='realtime'):
         depth=int(spec['depth']))
 
 
-def command_label(stamp_ns=None):
-    """Label of the command's first layout dimension, carrying the answered state's stamp."""
+FALLBACK_LABEL = 'damper;fallback'
+
+
+def max_message_bytes(key, size):
+    """
+    Largest serialized message a node takes on topic ``key`` with ``size`` entries, bytes.
+
+    A state of ``size`` coordinates or a command of ``size`` dampers in CDR is far below
+    this (names of up to 128 characters, the stamp label, alignment); a larger message
+    cannot be one of the contract's and is dropped before it is deserialized.
+    """
+    per_entry = {'state': 3 * 8 + 136, 'damping_command': 8}.get(key, 0)
+    return 1024 + per_entry * int(size)
+
+
+def command_label(stamp_ns=None, fallback=False):
+    """
+    Label of the command's first layout dimension, carrying the answered state's stamp.
+
+    ``fallback``: the controller's fail-safe command (on stop, or with a stale state),
+    which answers no particular state.
+    """
+    if fallback:
+        return FALLBACK_LABEL
     if stamp_ns is None:
         return 'damper'
     sec, nsec = divmod(int(stamp_ns), 1_000_000_000)

@@ -26,9 +26,13 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, WrenchStamped
 import numpy as np
 from polode_ros.control.factory import build_controller
+from polode_ros.inputs.binding import SourceBinding
+from polode_ros.inputs.plausibility import jump
+from polode_ros.inputs.rate import WindowedRate
 from polode_ros.mechanics import diagnostics as diag
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
+from polode_ros.nodes.bound_input import BoundInput
 from polode_ros.nodes.ros_params import declare, guard, rate_timer, resident_kb, run_node
 from polode_ros.nodes.settings import CONTROLLER, controller_spec
 from polode_ros.tools import precompile
@@ -36,9 +40,10 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_srvs.srv import Trigger
 
 
-FUTURE_NS = 1_000_000_000     # a state stamped further ahead of the node's clock is rejected
+FUTURE_NS = 250_000_000       # a state stamped further ahead of the node's clock is rejected
 PERIOD_WINDOW = 64             # stamp intervals the state period is estimated from
 MAX_RATE = 100.0               # m/s or rad/s: a faster state is not a vehicle's, it is rejected
 
@@ -68,12 +73,20 @@ class DampingController(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray,
                                               contract.topic('diagnostics')['name'],
                                               contract.qos_profile('diagnostics'))
-        self.sub_state = self.create_subscription(
-            JointState, contract.topic('state')['name'], self._on_state,
-            contract.qos_profile('state', mode))
-        self.sub_force = self.create_subscription(
-            WrenchStamped, contract.topic('external_force')['name'], self._on_force,
-            contract.qos_profile('external_force', mode))
+        timeout = self.values['state_timeout']
+        self.state_in = BoundInput(self, JointState, contract.topic('state')['name'],
+                                   contract.qos_profile('state', mode), self._on_state,
+                                   SourceBinding(timeout),
+                                   contract.max_message_bytes('state', mech.n))
+        self.force_in = BoundInput(self, WrenchStamped,
+                                   contract.topic('external_force')['name'],
+                                   contract.qos_profile('external_force', mode), self._on_force,
+                                   SourceBinding(timeout),
+                                   contract.max_message_bytes('external_force', 0))
+        self.sub_state, self.sub_force = self.state_in.sub, self.force_in.sub
+        self.create_service(Trigger, '~/release_source', self._release_source)
+        self.state_rate = WindowedRate()
+        self.prev = None          # (ns, q, qdot) of the last well-formed state of the source
         self.cmd_msg = Float64MultiArray()
         self.cmd_msg.layout.dim = [MultiArrayDimension(label='damper', size=len(mech.dampers),
                                                        stride=len(mech.dampers))]
@@ -96,7 +109,9 @@ class DampingController(Node):
                        'rejected_time': 0, 'rejected_range': 0, 'rejected_future': 0,
                        'fallbacks': 0, 'stale_timeouts': 0, 'source_restarts': 0,
                        'no_force_yet': 0, 'state_gaps': 0, 'states_missed': 0,
-                       'late_steps': 0, 'states_unanswered': 0, 'rejected_stale': 0}
+                       'late_steps': 0, 'states_unanswered': 0, 'rejected_stale': 0,
+                       'rejected_jump': 0, 'source_releases': 0}
+        self.reported_counts = {}
         self.ready = self.values['start_subscribers'] == 0
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(min(0.05, self.values['state_timeout'] / 2), self._watch,
@@ -108,7 +123,8 @@ class DampingController(Node):
                                f'commands on {self.pub_cmd.topic_name}')
 
     def final_report(self):
-        """Publish the diagnostics once more as the node stops (the counts of the whole run)."""
+        """Send the fail-safe command and the diagnostics of the whole run as the node stops."""
+        self._publish_fallback()
         self._publish_diagnostics()
 
     def _build(self, values):
@@ -120,20 +136,47 @@ class DampingController(Node):
         """Swap in a validated controller, keeping the warm start (post-set callback)."""
         ctl.carry_over(self.ctl)
         self.ctl = ctl
+        for bound in (self.state_in, self.force_in):
+            bound.binding.timeout_s = self.values['state_timeout']
         self.diag_timer = rate_timer(self, self.diag_timer, self.values['diagnostics_rate'],
                                      self._publish_diagnostics, self.steady)
 
     # ------------------------------------------------------------------ input
-    def _on_force(self, msg):
+    def _release_source(self, request, response):
+        """Service ``~/release_source``: forget the bound plant; the next valid state binds."""
+        was = self._source_name(self.state_in)
+        for bound in (self.state_in, self.force_in):
+            bound.binding.release()
+            bound.rebound()
+        self.prev = None
+        self.counts['source_releases'] += 1
+        response.success = True
+        response.message = f'released {was}; the next valid state binds'
+        self.get_logger().info(response.message)
+        return response
+
+    def _source_name(self, bound):
+        """Node name of the bound publisher of ``bound``, or 'none'."""
+        gid = bound.binding.bound
+        if gid is None:
+            return 'none'
+        for info in self.get_publishers_info_by_topic(bound.sub.topic_name):
+            if bytes(info.endpoint_gid[:len(gid)]) == gid:
+                return f'{info.node_namespace.rstrip("/")}/{info.node_name}'
+        return 'unknown'
+
+    def _on_force(self, env):
+        msg = env.message()
         f = msg.wrench.force
         value = f.x * float(self.dir[0]) + f.y * float(self.dir[1])
         if not np.isfinite(value):
             return
+        self.force_in.binding.accept(env.source, time.monotonic())
         self.force = np.array([value])
         self.force_ns = contract.stamp_to_ns(msg.header.stamp)
         pending, self.pending = self.pending, None
         if pending is not None:
-            self._on_state(pending)
+            self._route(*pending)
 
     def _state_vector(self, msg):
         """(x, q, qdot) from a JointState, or a rejection reason."""
@@ -155,7 +198,10 @@ class DampingController(Node):
         ind = self.mech.ind
         return np.concatenate([q[ind], qdot[ind]]), q, qdot
 
-    def _on_state(self, msg):
+    def _on_state(self, env):
+        self._route(env.message(), env.source)
+
+    def _route(self, msg, source):
         ns = contract.stamp_to_ns(msg.header.stamp)
         # The force of the same stamp is the paper's known y at this instant; topics may
         # arrive in either order, so a state waits for its force while a publisher of the
@@ -163,24 +209,24 @@ class DampingController(Node):
         # handled in stamp order: an older one still waiting goes first.
         older = self.pending
         if self.sub_force.get_publisher_count() > 0 and self.force_ns != ns:
-            self.pending = msg
+            self.pending = (msg, source)
             if older is not None:
-                self._handle(older)
+                self._handle(*older)
             return
-        if older is not None and contract.stamp_to_ns(older.header.stamp) <= ns:
+        if older is not None and contract.stamp_to_ns(older[0].header.stamp) <= ns:
             self.pending = None
-            self._handle(older)
-        self._handle(msg)
+            self._handle(*older)
+        self._handle(msg, source)
 
-    def _handle(self, msg):
+    def _handle(self, msg, source=None):
         t_in = time.monotonic_ns()
         ns = contract.stamp_to_ns(msg.header.stamp)
         self.counts['states_received'] += 1
         now_ns = self.get_clock().now().nanoseconds
         if now_ns > 0 and ns > now_ns + FUTURE_NS:
             self.counts['rejected_future'] += 1
-            self.get_logger().warn('state rejected: stamped more than 1 s ahead of the clock',
-                                   throttle_duration_sec=2.0)
+            self.get_logger().warn(f'state rejected: stamped more than {FUTURE_NS / 1e9:g} s '
+                                   'ahead of the node clock', throttle_duration_sec=2.0)
             return
         if now_ns > 0 and ns < now_ns - self.values['state_timeout'] * 1e9:
             self.counts['rejected_stale'] += 1
@@ -194,7 +240,7 @@ class DampingController(Node):
             self.counts['source_restarts'] += 1
             self.get_logger().info('states resumed after a silence: a new run, controller '
                                    'reset')
-            self.last_ns = self.period_ns = self.t0_ns = None
+            self.last_ns = self.period_ns = self.t0_ns = self.prev = None
             self.intervals.clear()
             self.ctl.reset()
         if self.last_ns is not None and ns <= self.last_ns:
@@ -208,6 +254,16 @@ class DampingController(Node):
             self.get_logger().warn(f'state rejected: {res[9:]}', throttle_duration_sec=2.0)
             return
         x, q, qdot = res
+        prev, self.prev = self.prev, (ns, q, qdot)
+        if prev is not None and jump(prev[1], prev[2], q, qdot, (ns - prev[0]) / 1e9) is not None:
+            # against the last well-formed state: a glitch costs the next state too, a new
+            # trajectory (the plant started again) is followed from its second state
+            self.counts['rejected_jump'] += 1
+            self.get_logger().warn('state rejected: its coordinates jumped further than its '
+                                   'velocities allow', throttle_duration_sec=2.0)
+            return
+        self.state_in.binding.accept(source, time.monotonic())
+        self.state_rate.add(time.monotonic())
         if not self.ready:
             self.ready = (self.pub_cmd.get_subscription_count()
                           >= self.values['start_subscribers'])
@@ -258,8 +314,10 @@ class DampingController(Node):
         elif n % 8 == 0:            # then re-estimated every 8 states
             self.period_ns = float(np.percentile(self.intervals, 20))
         if delta > 1.5 * self.period_ns:
+            # at most what fits into state_timeout: a longer silence is a stale state
+            most = max(int(self.values['state_timeout'] * 1e9 / self.period_ns), 1)
             self.counts['state_gaps'] += 1
-            self.counts['states_missed'] += int(round(delta / self.period_ns)) - 1
+            self.counts['states_missed'] += min(int(round(delta / self.period_ns)) - 1, most)
 
     def _time_step(self, t_in):
         """Time from the state's arrival to its command; count it late past the deadline."""
@@ -275,8 +333,8 @@ class DampingController(Node):
                                    f'(deadline {deadline * 1e3:.2f} ms)',
                                    throttle_duration_sec=2.0)
 
-    def _publish_command(self, u, ns=None):
-        self.cmd_msg.layout.dim[0].label = contract.command_label(ns)
+    def _publish_command(self, u, ns=None, fallback=False):
+        self.cmd_msg.layout.dim[0].label = contract.command_label(ns, fallback)
         self.cmd_msg.data = [float(v) for v in u]
         self.pub_cmd.publish(self.cmd_msg)
         self.counts['commands_sent'] += 1
@@ -289,23 +347,47 @@ class DampingController(Node):
             self.counts['stale_timeouts'] += 1
             self.get_logger().warn('state is stale: publishing the fallback damping',
                                    throttle_duration_sec=2.0)
-            self._publish_command(np.clip(self.ctl.fallback, self.ctl.u_min, self.ctl.u_max),
-                                  self.last_ns)
+            self._publish_fallback()
             self._publish_diagnostics()
+
+    def _publish_fallback(self):
+        """Publish the fail-safe command (the fallback damping, labelled as such)."""
+        self._publish_command(np.clip(self.ctl.fallback, self.ctl.u_min, self.ctl.u_max),
+                              fallback=True)
 
     # ------------------------------------------------------------------ diagnostics
     def _publish_diagnostics(self):
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         st = DiagnosticStatus(name='polode controller: loop', hardware_id=self.mech.name)
+        now = time.monotonic()
+        self.counts['states_other_publisher'] = self.state_in.binding.dropped
+        self.counts['states_oversize'] = self.state_in.oversize + self.force_in.oversize
+        self.counts['states_superseded'] = self.state_in.superseded
+        since = {k: v - self.reported_counts.get(k, 0) for k, v in self.counts.items()}
+        self.reported_counts = dict(self.counts)
         values = dict(self.counts)
+        publishers = self.sub_state.get_publisher_count()
+        values['state_publishers'] = publishers
+        values['state_source'] = self._source_name(self.state_in)
+        values['source_identified'] = self.state_in.identified
+        values['state_rate_hz'] = f'{self.state_rate.rate(now):.2f}'
+        warnings = []
+        if publishers > 1 or since['states_other_publisher']:
+            warnings.append(f'{max(publishers, 2)} state publishers: '
+                            f"{since['states_other_publisher']} states of another dropped")
+        bad = sum(since[k] for k in since if k.startswith('rejected_')) + since['states_oversize']
+        if bad:
+            warnings.append(f'{bad} states rejected')
         level, message = DiagnosticStatus.OK, 'controlling'
+        if self.last_cmd is not None and self.last_cmd.fallback:
+            warnings.insert(0, f'fallback: {self.last_cmd.fallback}')
+        elif self.last_cmd is None:
+            warnings.insert(0, 'no state yet')
+        if warnings:
+            level, message = DiagnosticStatus.WARN, '; '.join(warnings)
         if self.stale:
             level, message = DiagnosticStatus.ERROR, 'state stale: fallback damping'
-        elif self.last_cmd is not None and self.last_cmd.fallback:
-            level, message = DiagnosticStatus.WARN, f'fallback: {self.last_cmd.fallback}'
-        elif self.last_cmd is None:
-            level, message = DiagnosticStatus.WARN, 'no state yet'
         if self.last_state is not None:
             q, qdot = self.last_state
             x_g, v_g, angle, omega = diag.body_motion(self.mech, q, qdot)

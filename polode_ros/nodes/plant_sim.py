@@ -36,8 +36,11 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
 import numpy as np
 from polode_ros.errors import PolodeError
+from polode_ros.inputs.binding import SourceBinding
+from polode_ros.inputs.rate import WindowedRate
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
+from polode_ros.nodes.bound_input import BoundInput
 from polode_ros.nodes.ros_params import declare, guard, rate_timer, resident_kb, run_node
 from polode_ros.nodes.settings import PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
@@ -48,6 +51,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_srvs.srv import Trigger
 
 
 REALTIME_BLOCK = 10.0      # s of plant history kept in realtime mode
@@ -114,16 +118,22 @@ class PlantSim(Node):
         self.pub_clock = (self.create_publisher(ClockMsg, contract.topic('clock')['name'],
                                                 contract.qos_profile('clock', mode))
                           if self.lockstep else None)
-        self.sub_cmd = self.create_subscription(
-            Float64MultiArray, contract.topic('damping_command')['name'], self._on_command,
-            contract.qos_profile('damping_command', mode))
+        self.cmd_in = BoundInput(self, Float64MultiArray,
+                                 contract.topic('damping_command')['name'],
+                                 contract.qos_profile('damping_command', mode),
+                                 self._on_command, SourceBinding(v['command_timeout']),
+                                 contract.max_message_bytes('damping_command',
+                                                            len(self.mech.dampers)))
+        self.sub_cmd = self.cmd_in.sub
+        self.create_service(Trigger, '~/release_source', self._release_source)
+        self.state_rate = WindowedRate()
         self.counts = {'states_published': 0, 'commands_received': 0, 'commands_lost': 0,
                        'commands_applied': 0,
                        'commands_rejected': 0, 'commands_clamped': 0, 'commands_stale': 0,
                        'commands_duplicate': 0, 'commands_foreign': 0, 'commands_late': 0,
                        'commands_after_end': 0, 'applied_published': 0, 'timeouts': 0,
                        'missed_periods': 0, 'command_publishers_max': 0, 'divergences': 0,
-                       'clock_resyncs': 0}
+                       'clock_resyncs': 0, 'commands_fallback': 0, 'source_releases': 0}
         self.anchor_ns = None
         self.latency_ns = deque(maxlen=LATENCY_WINDOW)   # memory stays flat in a long run
         self.cmd_stamp = None
@@ -179,6 +189,7 @@ class PlantSim(Node):
     def _apply(self, cfg):
         """Swap in a validated change (the post-set callback; see ``ros_params.guard``)."""
         self.cfg = cfg
+        self.cmd_in.binding.timeout_s = self.values['command_timeout']
         self.force_law.amplitude = float(self.values['excitation_amplitude'])
         self.diag_timer = rate_timer(self, self.diag_timer, self.values['diagnostics_rate'],
                                      self._publish_diagnostics, self.steady)
@@ -222,6 +233,7 @@ class PlantSim(Node):
         self.state_msg.velocity = qdot.tolist()
         self.pub_state.publish(self.state_msg)
         self.counts['states_published'] += 1
+        self.state_rate.add(time.monotonic())
         self.published_ns = ns
         self.sent_wall[ns] = time.monotonic_ns()
         if len(self.sent_wall) > 64:            # the last few periods are enough
@@ -281,23 +293,30 @@ class PlantSim(Node):
         self.t_finished = time.monotonic()
 
     # ------------------------------------------------------------------ commands
-    def _count_lost(self, info):
-        """
-        Count commands lost before this reader (its queue overflowed in a stall).
+    def _release_source(self, request, response):
+        """Service ``~/release_source``: forget the bound controller; the next command binds."""
+        was = self._source_name()
+        self.cmd_in.binding.release()
+        self.cmd_in.rebound()
+        self.counts['source_releases'] += 1
+        response.success = True
+        response.message = f'released {was}; the next valid command binds'
+        self.get_logger().info(response.message)
+        return response
 
-        From the writer's sequence numbers, while the topic has one publisher (several
-        writers' numbers interleave, and a new writer starts again at 1).
-        """
-        seq = info.get('publication_sequence_number')
-        if seq is None:
-            return
-        last, self.last_seq = self.last_seq, seq
-        if last is not None and seq > last + 1 and self.sub_cmd.get_publisher_count() == 1:
-            self.counts['commands_lost'] += seq - last - 1
+    def _source_name(self):
+        """Node name of the bound command publisher, or 'none'."""
+        gid = self.cmd_in.binding.bound
+        if gid is None:
+            return 'none'
+        for info in self.get_publishers_info_by_topic(self.sub_cmd.topic_name):
+            if bytes(info.endpoint_gid[:len(gid)]) == gid:
+                return f'{info.node_namespace.rstrip("/")}/{info.node_name}'
+        return 'unknown'
 
-    def _on_command(self, msg, info):
+    def _on_command(self, env):
         self.counts['commands_received'] += 1
-        self._count_lost(info)
+        msg = env.message()
         u = np.asarray(msg.data, float)
         if u.size != len(self.mech.dampers) or not np.all(np.isfinite(u)):
             self.counts['commands_rejected'] += 1
@@ -306,17 +325,21 @@ class PlantSim(Node):
                                    f'{bool(np.all(np.isfinite(u)))}', throttle_duration_sec=2.0)
             return
         label = msg.layout.dim[0].label if msg.layout.dim else ''
-        stamp = contract.parse_command_label(label)
         now = time.monotonic()
+        clipped = np.clip(u, self.cfg['u_min'], self.cfg['u_max'])
+        if label == contract.FALLBACK_LABEL:
+            self._on_fallback(env.source, clipped, now)
+            return
+        stamp = contract.parse_command_label(label)
         if self._foreign(stamp, now):
             self.counts['commands_foreign'] += 1
             self.get_logger().warn('command ignored: it answers no state this plant published '
                                    '(a second command publisher?)', throttle_duration_sec=2.0)
             return
+        self.cmd_in.binding.accept(env.source, now)
         if self.finished:
             self.counts['commands_after_end'] += 1
             return
-        clipped = np.clip(u, self.cfg['u_min'], self.cfg['u_max'])
         if np.any(clipped != u):
             self.counts['commands_clamped'] += 1
         sent = self.sent_wall.get(stamp) if stamp is not None else None
@@ -335,8 +358,8 @@ class PlantSim(Node):
             self._step_lockstep(clipped)
         else:
             if stamp is not None and self.cmd_stamp is not None and stamp <= self.cmd_stamp:
-                # a second answer to a state already answered (a second publisher, or a
-                # replay), or an older one overtaken: the first, newest command stands
+                # a second answer to a state already answered (a replay), or an older one
+                # overtaken: the first, newest command stands
                 key = 'commands_duplicate' if stamp == self.cmd_stamp else 'commands_stale'
                 self.counts[key] += 1
                 return
@@ -344,6 +367,27 @@ class PlantSim(Node):
             self.u_cmd = clipped
             self.cmd_stamp = stamp
             self.t_cmd = now
+
+    def _on_fallback(self, source, u, now):
+        """
+        The bound controller's fail-safe command: applied from the next period on.
+
+        Only a bound controller's counts (an unbound plant runs its own passive damping);
+        lockstep applies it to the period awaiting an answer.
+        """
+        if self.cmd_in.binding.bound is None or source != self.cmd_in.binding.bound:
+            if source is not None:
+                self.counts['commands_foreign'] += 1
+                return
+        self.counts['commands_fallback'] += 1
+        if self.finished:
+            return
+        if self.lockstep:
+            if self.awaiting:
+                self._step_lockstep(u)
+            return
+        self.u_cmd = u
+        self.t_cmd = now
 
     def _foreign(self, stamp, now):
         """
@@ -454,15 +498,20 @@ class PlantSim(Node):
         publishers = self.get_publishers_info_by_topic(self.sub_cmd.topic_name)
         self.counts['command_publishers_max'] = max(self.counts['command_publishers_max'],
                                                     len(publishers))
+        self.counts['commands_lost'] = self.cmd_in.lost
+        self.counts['commands_superseded'] = self.cmd_in.superseded
+        self.counts['commands_other_publisher'] = self.cmd_in.binding.dropped
+        self.counts['commands_oversize'] = self.cmd_in.oversize
         # WARN for what happened since the last report (or holds now), ERROR for a failure
         since = {k: v - self.reported_counts.get(k, 0) for k, v in self.counts.items()}
         self.reported_counts = dict(self.counts)
         warnings = []
-        if len(publishers) > 1:
-            warnings.append(f'{len(publishers)} command publishers')
+        if len(publishers) > 1 or since['commands_other_publisher']:
+            warnings.append(f'{max(len(publishers), 2)} command publishers: '
+                            f"{since['commands_other_publisher']} commands of another dropped")
         if since['timeouts']:
             warnings.append('command timeouts')
-        bad = since['commands_rejected'] + since['commands_foreign']
+        bad = since['commands_rejected'] + since['commands_foreign'] + since['commands_oversize']
         if bad:
             warnings.append(f'{bad} commands refused')
         st.level, st.message = DiagnosticStatus.OK, 'running'
@@ -474,10 +523,12 @@ class PlantSim(Node):
         values['command_publishers'] = ','.join(sorted(
             f'{p.node_namespace.rstrip("/")}/{p.node_name}' for p in publishers))
         values['sim_time_s'] = f'{self.plant.t:.6f}'
-        wall = time.monotonic() - self.t_start_wall
-        if self.started and wall > 0:
-            rate = self.counts['states_published'] / wall
-            values['loop_rate_hz'] = f'{rate:.2f}'
+        now = time.monotonic()
+        if self.started:
+            values['loop_rate_hz'] = f'{self.state_rate.rate(now):.2f}'
+            values['loop_gap_ms_max'] = f'{self.state_rate.longest_gap(now) * 1e3:.1f}'
+        values['command_source'] = self._source_name()
+        values['source_identified'] = self.cmd_in.identified
         values['failure'] = self.divergence or 'none'
         if self.first_divergence_s is not None:
             values['first_divergence_s'] = f'{self.first_divergence_s:.6f}'

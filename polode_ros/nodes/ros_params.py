@@ -163,14 +163,14 @@ def check_params_files(argv):
 
 def spin(node, stop=()):
     """
-    Spin ``node`` on a SingleThreadedExecutor until ``stop`` holds something (a signal).
+    Spin ``node`` on a :class:`BoundExecutor` until ``stop`` holds something (a signal).
 
     Raises KeyboardInterrupt then, between callbacks, so the node stops the Ctrl-C way.
     (rclpy's experimental EventsExecutor was tried: in this Jazzy build it neither fired the
     nodes' timers nor delivered their subscriptions, so it is not offered.)
     """
-    from rclpy.executors import SingleThreadedExecutor
-    executor = SingleThreadedExecutor()
+    from polode_ros.nodes.bound_input import BoundExecutor
+    executor = BoundExecutor()
     executor.add_node(node)
     try:
         while not stop:

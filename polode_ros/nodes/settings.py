@@ -258,6 +258,13 @@ def _bounds(mech, v):
     hi = _per_damper(v['u_max'], mech, 'u_max')
     if np.any(lo > hi):
         raise ConfigError('parameters', 'u_min', f'{lo.tolist()} exceeds u_max {hi.tolist()}')
+    for name, arr in (('u_min', lo), ('u_max', hi)):
+        out = (arr < mech.u_min) | (arr > mech.u_max)
+        if np.any(out):
+            k = int(np.flatnonzero(out)[0])
+            raise ConfigError('parameters', name, f'{arr[k]:g} N s/m for {mech.dampers[k]} is '
+                              f"outside the model's damper bounds [{mech.u_min[k]:g}, "
+                              f'{mech.u_max[k]:g}]')
     return lo, hi
 
 

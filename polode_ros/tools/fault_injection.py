@@ -66,7 +66,7 @@ def _cases(mech, x0_pos, x0_vel):
 def run(params_file, domain=None):
     """Run every case; return a list of result dicts (one per case)."""
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
+    from polode_ros.nodes.bound_input import BoundExecutor
     from rclpy.node import Node
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
@@ -89,7 +89,7 @@ def run(params_file, domain=None):
         probe.create_subscription(Float64MultiArray, contract.topic('damping_command')['name'],
                                   lambda m: got.append(np.array(m.data)),
                                   contract.qos_profile('damping_command'))
-        ex = SingleThreadedExecutor()
+        ex = BoundExecutor()
         ex.add_node(ctl)
         ex.add_node(probe)
 

@@ -353,7 +353,9 @@ def sent_received(msgs, rec, plant, ctl_last, commands_last):
         ('/polode/applied_damping', num(plant, 'applied_published'),
          len(msgs['applied_damping'])),
         ('/polode/damping_command (received by the plant)',
-         num(plant, 'commands_received') + num(plant, 'commands_lost'), until_report),
+         num(plant, 'commands_received') + num(plant, 'commands_lost')
+         + num(plant, 'commands_superseded') + num(plant, 'commands_other_publisher'),
+         until_report),
         ('/polode/damping_command (the last controller)', num(ctl_last, 'commands_sent'),
          commands_last),
     ]
@@ -750,7 +752,8 @@ def run_soak(out, prefix=None, domain=None, seconds=120.0):
           f"{oob} / {nonfinite} of {len(rec['damping_command'])}")
     until_report = commands_until_report(rec)
     res['commands_after_the_plant_ended'] = len(rec['damping_command']) - until_report
-    seen = num(plant, 'commands_received') + num(plant, 'commands_lost')
+    seen = (num(plant, 'commands_received') + num(plant, 'commands_lost')
+            + num(plant, 'commands_superseded'))
     check(res, 'every command in the bag; the plant received or counted each as lost',
           seen <= until_report <= seen + UNSEEN_LOSSES
           and len(rec['damping_command']) == num(ctl, 'commands_sent'),
