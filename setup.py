@@ -43,7 +43,8 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml', 'README.md']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml') + glob('config/*.md')),
-        ('share/' + PACKAGE + '/msg_defs', glob('msg_defs/*.yaml') + glob('msg_defs/*.md')),
+        ('share/' + PACKAGE + '/msg_defs', glob('msg_defs/*.yaml') + glob('msg_defs/*.md')
+         + glob('msg_defs/*.xml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

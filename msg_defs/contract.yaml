@@ -13,6 +13,11 @@ qos:
   command:     {reliability: reliable, durability: volatile, history: keep_last, depth: 1}
   diagnostics: {reliability: reliable, durability: volatile, history: keep_last, depth: 10}
   clock:       {reliability: reliable, durability: volatile, history: keep_last, depth: 10}
+# The bound inputs (states at the controller, commands and force at the plant and controller)
+# drain their reader's queue each turn and act on the bound publisher's newest message only,
+# so a late message is never acted on; the queue is deeper than the publisher's so that a
+# flood from another publisher must overwrite this many messages before a real one is lost.
+bound_reader_depth: 50
 # Time base of every stamp.  realtime: the publishing node's clock (ROS time: wall clock,
 # or /clock where use_sim_time is true); lockstep: simulated time, which the plant also
 # publishes on /clock -- nodes that take it set use_sim_time (config/ros_*.yaml do).

@@ -14,20 +14,20 @@ PACKAGE = 'polode_ros'
 STAMP_TAG = ';stamp='
 
 
-def contract_path():
-    """Path of contract.yaml: the source checkout's or the installed share directory's."""
+def contract_path(name='contract.yaml'):
+    """Path of a msg_defs file: the source checkout's or the installed share directory's."""
     here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    candidates = [os.path.join(here, 'msg_defs', 'contract.yaml')]
+    candidates = [os.path.join(here, 'msg_defs', name)]
     try:
         from ament_index_python.packages import get_package_share_directory
         candidates.append(os.path.join(get_package_share_directory(PACKAGE), 'msg_defs',
-                                       'contract.yaml'))
+                                       name))
     except Exception:   # noqa: BLE001 - not installed with colcon
         pass
     for path in candidates:
         if os.path.isfile(path):
             return path
-    raise ConfigError('msg_defs/contract.yaml', '<file>', 'not found in ' + ', '.join(candidates))
+    raise ConfigError(f'msg_defs/{name}', '<file>', 'not found in ' + ', '.join(candidates))
 
 
 @functools.lru_cache(maxsize=1)
@@ -78,10 +78,18 @@ def qos_name(key, mode='realtime'):
     return entry[mode] if isinstance(entry, dict) else entry
 
 
-def qos_profile(key, mode='realtime'):
-    """Build the rclpy QoSProfile of a topic's contract entry in a timing mode."""
+def qos_profile(key, mode='realtime', bound_reader=False):
+    """
+    Build the rclpy QoSProfile of a topic's contract entry in a timing mode.
+
+    ``bound_reader``: the profile of a node's bound input (states at the controller,
+    commands at the plant), whose queue is ``bound_reader_depth`` deep.
+    """
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-    spec = load_contract()['qos'][qos_name(key, mode)]
+    data = load_contract()
+    spec = dict(data['qos'][qos_name(key, mode)])
+    if bound_reader:
+        spec['depth'] = int(data['bound_reader_depth'])
     return QoSProfile(
         reliability={'reliable': ReliabilityPolicy.RELIABLE,
                      'best_effort': ReliabilityPolicy.BEST_EFFORT}[spec['reliability']],

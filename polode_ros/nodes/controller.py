@@ -75,12 +75,12 @@ class DampingController(Node):
                                               contract.qos_profile('diagnostics'))
         timeout = self.values['state_timeout']
         self.state_in = BoundInput(self, JointState, contract.topic('state')['name'],
-                                   contract.qos_profile('state', mode), self._on_state,
+                                   contract.qos_profile('state', mode, True), self._on_state,
                                    SourceBinding(timeout),
                                    contract.max_message_bytes('state', mech.n))
         self.force_in = BoundInput(self, WrenchStamped,
                                    contract.topic('external_force')['name'],
-                                   contract.qos_profile('external_force', mode), self._on_force,
+                                   contract.qos_profile('external_force', mode, True), self._on_force,
                                    SourceBinding(timeout),
                                    contract.max_message_bytes('external_force', 0))
         self.sub_state, self.sub_force = self.state_in.sub, self.force_in.sub

@@ -120,7 +120,7 @@ class PlantSim(Node):
                           if self.lockstep else None)
         self.cmd_in = BoundInput(self, Float64MultiArray,
                                  contract.topic('damping_command')['name'],
-                                 contract.qos_profile('damping_command', mode),
+                                 contract.qos_profile('damping_command', mode, True),
                                  self._on_command, SourceBinding(v['command_timeout']),
                                  contract.max_message_bytes('damping_command',
                                                             len(self.mech.dampers)))
@@ -298,6 +298,7 @@ class PlantSim(Node):
         was = self._source_name()
         self.cmd_in.binding.release()
         self.cmd_in.rebound()
+        self.t_stamped = None           # a source without stamps may bind again
         self.counts['source_releases'] += 1
         response.success = True
         response.message = f'released {was}; the next valid command binds'
@@ -336,17 +337,14 @@ class PlantSim(Node):
             self.get_logger().warn('command ignored: it answers no state this plant published '
                                    '(a second command publisher?)', throttle_duration_sec=2.0)
             return
-        self.cmd_in.binding.accept(env.source, now)
         if self.finished:
             self.counts['commands_after_end'] += 1
             return
-        if np.any(clipped != u):
+        if np.any(clipped != u) and self.cmd_in.binding.bound in (None, env.source):
             self.counts['commands_clamped'] += 1
         sent = self.sent_wall.get(stamp) if stamp is not None else None
         if sent is not None:
             self.latency_ns.append(time.monotonic_ns() - sent)
-        if stamp is not None:
-            self.t_stamped = now
         if self.lockstep:
             if not self.awaiting:
                 self.counts['commands_stale'] += 1
@@ -354,7 +352,7 @@ class PlantSim(Node):
             if stamp is not None and stamp != self.plant.t_ns:
                 self.counts['commands_stale'] += 1
                 return
-            self.counts['commands_applied'] += 1
+            self._applied(env.source, stamp, now)
             self._step_lockstep(clipped)
         else:
             if stamp is not None and self.cmd_stamp is not None and stamp <= self.cmd_stamp:
@@ -363,10 +361,17 @@ class PlantSim(Node):
                 key = 'commands_duplicate' if stamp == self.cmd_stamp else 'commands_stale'
                 self.counts[key] += 1
                 return
-            self.counts['commands_applied'] += 1
+            self._applied(env.source, stamp, now)
             self.u_cmd = clipped
             self.cmd_stamp = stamp
             self.t_cmd = now
+
+    def _applied(self, source, stamp, now):
+        """Count an applied command; it binds its source (and a stamped one the loop)."""
+        self.counts['commands_applied'] += 1
+        self.cmd_in.binding.accept(source, now)
+        if stamp is not None:
+            self.t_stamped = now
 
     def _on_fallback(self, source, u, now):
         """
@@ -393,14 +398,15 @@ class PlantSim(Node):
         """
         Whether a command cannot come from the controller of this loop.
 
-        A stamp ahead of the newest published state answers nothing this plant sent; an
-        unstamped command is taken (a plain driver-style source) only while no stamped
-        command has come within ``command_timeout``.
+        A stamp ahead of the newest published state answers nothing this plant sent.  An
+        unstamped command (a plain driver-style source) is taken only while the loop has
+        never had a stamped controller: once one has been bound, a source without stamps
+        binds only after ``~/release_source`` -- not merely after a silence, in which an
+        unstamped flood would otherwise take the dampers over.
         """
         if stamp is not None:
             return self.published_ns is None or stamp > self.published_ns
-        return (self.t_stamped is not None
-                and now - self.t_stamped <= self.values['command_timeout'])
+        return self.t_stamped is not None
 
     # ------------------------------------------------------------------ loops
     def _poll_lockstep(self):

@@ -52,6 +52,7 @@ def run_node(name, factory, args=None):
     import time
 
     from rclpy.signals import SignalHandlerOptions
+    dds_profiles()
 
     def interrupt(signum, frame):
         raise KeyboardInterrupt
@@ -98,6 +99,29 @@ def run_node(name, factory, args=None):
             node.destroy_node()
         rclpy.try_shutdown()
     return code
+
+
+def dds_profiles(environ=None):
+    """
+    Point Fast DDS at the package's profiles unless the user has chosen their own.
+
+    ``msg_defs/fastdds_profiles.xml`` makes readers free each sample once taken, so a huge
+    message does not keep its memory in the node (README: "Bounded memory").  Set before
+    ``rclpy.init``; other RMW implementations ignore it.  Returns the file set, or None.
+    """
+    import os
+
+    from polode_ros.nodes import contract
+    env = os.environ if environ is None else environ
+    if 'FASTRTPS_DEFAULT_PROFILES_FILE' in env or 'RMW_FASTRTPS_USE_QOS_FROM_XML' in env:
+        return None
+    try:
+        path = contract.contract_path('fastdds_profiles.xml')
+    except ConfigError:
+        return None
+    env['FASTRTPS_DEFAULT_PROFILES_FILE'] = path
+    env['RMW_FASTRTPS_USE_QOS_FROM_XML'] = '1'
+    return path
 
 
 def rate_timer(node, timer, rate, callback, clock):
