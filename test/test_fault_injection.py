@@ -28,7 +28,7 @@ def results():
 
 
 def test_every_bad_state_is_counted_under_its_reason(results):
-    assert len(results) == 18
+    assert len(results) == 21
     for name, r in results.items():
         assert r['ok'], (name, r)
         assert r['commands_safe'], name

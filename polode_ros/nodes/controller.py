@@ -26,6 +26,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, WrenchStamped
 import numpy as np
 from polode_ros.control.factory import build_controller
+from polode_ros.errors import PolodeError
 from polode_ros.inputs.binding import SourceBinding
 from polode_ros.inputs.plausibility import jump
 from polode_ros.inputs.rate import WindowedRate
@@ -34,7 +35,7 @@ from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.bound_input import BoundInput
 from polode_ros.nodes.ros_params import declare, guard, rate_timer, resident_kb, run_node
-from polode_ros.nodes.settings import CONTROLLER, controller_spec
+from polode_ros.nodes.settings import CONTROLLER, controller_spec, inapplicable
 from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -129,6 +130,11 @@ class DampingController(Node):
 
     def _build(self, values):
         """Build the controller that ``values`` describe (validates; changes nothing)."""
+        if getattr(self, 'ctl', None) is not None:       # a change at run time
+            changed = [k for k in values if values[k] != self.values.get(k)]
+            reason = inapplicable(changed, values)
+            if reason:
+                raise PolodeError(reason)
         return build_controller(self.mech, controller_spec(self.mech, values),
                                 'controller parameters')
 
@@ -356,14 +362,19 @@ class DampingController(Node):
                               fallback=True)
 
     # ------------------------------------------------------------------ diagnostics
+    def counts_now(self):
+        """The counters, with those the bound inputs keep (what they dropped unseen)."""
+        self.counts['states_other_publisher'] = self.state_in.binding.dropped
+        self.counts['states_oversize'] = self.state_in.oversize + self.force_in.oversize
+        self.counts['states_superseded'] = self.state_in.superseded
+        return dict(self.counts)
+
     def _publish_diagnostics(self):
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         st = DiagnosticStatus(name='polode controller: loop', hardware_id=self.mech.name)
         now = time.monotonic()
-        self.counts['states_other_publisher'] = self.state_in.binding.dropped
-        self.counts['states_oversize'] = self.state_in.oversize + self.force_in.oversize
-        self.counts['states_superseded'] = self.state_in.superseded
+        self.counts_now()
         since = {k: v - self.reported_counts.get(k, 0) for k, v in self.counts.items()}
         self.reported_counts = dict(self.counts)
         values = dict(self.counts)

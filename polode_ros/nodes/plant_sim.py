@@ -35,7 +35,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
 import numpy as np
-from polode_ros.errors import PolodeError
+from polode_ros.errors import ConstraintError, PolodeError
 from polode_ros.inputs.binding import SourceBinding
 from polode_ros.inputs.rate import WindowedRate
 from polode_ros.models import load_model
@@ -190,7 +190,9 @@ class PlantSim(Node):
         """Swap in a validated change (the post-set callback; see ``ros_params.guard``)."""
         self.cfg = cfg
         self.cmd_in.binding.timeout_s = self.values['command_timeout']
-        self.force_law.amplitude = float(self.values['excitation_amplitude'])
+        if self.force_law.amplitude != float(self.values['excitation_amplitude']):
+            self.force_law.amplitude = float(self.values['excitation_amplitude'])
+            self.plant.force_changed()        # from the next step on, not the next block
         self.diag_timer = rate_timer(self, self.diag_timer, self.values['diagnostics_rate'],
                                      self._publish_diagnostics, self.steady)
 
@@ -257,7 +259,12 @@ class PlantSim(Node):
             self._diverged(t_last)
         elif self.plant.done and (self.end_ns is None or self.plant.t_ns < self.end_ns):
             self.plant = self.plant.continued(self._block(self.plant.t_ns))
-        self._publish_current()
+        try:
+            self._publish_current()
+        except ConstraintError as err:      # the kernel closed the links, the state cannot
+            self.plant.failure = f'{err} (t = {self.plant.t:.6g} s)'
+            self._diverged(t_last)
+            self._publish_current()
         if self.end_ns is not None and self.plant.t_ns >= self.end_ns:
             self._finish()
 
@@ -279,7 +286,10 @@ class PlantSim(Node):
         if action == 'reset':
             self.plant = self._new_plant(t0)
         else:
-            q, _ = self.plant.full_state()
+            try:
+                q, _ = self.plant.full_state()
+            except ConstraintError:             # the last configuration published
+                q = np.array(self.state_msg.position, float)
             self.plant = HeldPlant(self.mech, q, self._block(t0), self.values['step'],
                                    self.values['control_period'], t0)
         self.u_cmd = self.cfg['passive'].copy()

@@ -289,6 +289,31 @@ def plant_settings(mech, v):
             'hold_until': float(v['hold_until'])}
 
 
+# the controller types each type-specific parameter acts on (the others ignore it)
+APPLIES = {'q_state_names': ('lqr', 'clipped_lqr'), 'q_weights': ('lqr', 'clipped_lqr'),
+           'r_weight': ('lqr',), 'riccati': ('lqr',), 'horizon': ('lqr',),
+           'reference_hold': ('lqr',), 'stroke_velocity_min': ('lqr',),
+           'passive_u': ('passive',), 'skyhook_mode': ('skyhook',), 'c_sky': ('skyhook',)}
+
+
+def inapplicable(names, values):
+    """
+    Reason why changing parameters ``names`` would do nothing under ``values``, or None.
+
+    A parameter of another controller type, or ``horizon`` while ``riccati`` is not
+    ``finite``: accepting it would report a change that does not happen.
+    """
+    kind = values['controller_type']
+    for name in names:
+        types = APPLIES.get(name)
+        if types is not None and kind not in types:
+            return (f'{name} acts on controller_type {" or ".join(types)} only (this '
+                    f'controller runs {kind})')
+        if name == 'horizon' and values['riccati'] != 'finite':
+            return f"horizon acts with riccati finite only (riccati is {values['riccati']})"
+    return None
+
+
 def controller_spec(mech, v):
     """Translate values into a :func:`polode_ros.control.factory.build_controller` spec."""
     check_dampers(mech, v['damper_names'])

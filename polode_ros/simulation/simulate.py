@@ -84,13 +84,7 @@ class Plant:
         self.t0_ns = int(t0_ns)
         self.times = (self.t0_ns + np.arange(self.n_steps + 1, dtype=np.int64)
                       * self.step_ns) / 1e9
-        if hasattr(force, 'sample'):
-            self.forces, self.rates = force.sample(self.times)
-        else:
-            self.forces = np.array([force(t) for t in self.times], float).reshape(
-                self.times.size, -1)
-            self.rates = np.array([self.integ.force_rate(t) for t in self.times],
-                                  float).reshape(self.times.size, -1)
+        self.forces, self.rates = self._tabulate(self.times)
         self.xs = np.empty((self.n_steps + 1, mech.nx))
         self.qds = np.empty((self.n_steps + 1, mech.dep.size))
         self.us = np.empty((self.n_steps + 1, len(mech.dampers)))
@@ -128,6 +122,20 @@ class Plant:
     def done(self):
         """Tell whether the duration is reached or the mechanism left its range."""
         return self.k >= self.n_steps or self.failure is not None
+
+    def _tabulate(self, times):
+        """The force law's magnitudes and rates at ``times`` (one row per time)."""
+        force = self.integ.force
+        if hasattr(force, 'sample'):
+            return force.sample(times)
+        return (np.array([force(t) for t in times], float).reshape(times.size, -1),
+                np.array([self.integ.force_rate(t) for t in times], float).reshape(
+                    times.size, -1))
+
+    def force_changed(self):
+        """Tabulate the force law again from now on (its parameters were changed)."""
+        forces, rates = self._tabulate(self.times[self.k:])
+        self.forces[self.k:], self.rates[self.k:] = forces, rates
 
     def continued(self, duration):
         """
@@ -232,6 +240,9 @@ class HeldPlant:
     def done(self):
         """Tell whether the duration is reached."""
         return self.k >= self.n_steps
+
+    def force_changed(self):
+        """No force acts on a held configuration: nothing to tabulate."""
 
     def continued(self, duration):
         """Return the same hold going on for ``duration`` s."""

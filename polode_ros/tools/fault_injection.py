@@ -56,6 +56,12 @@ def _cases(mech, x0_pos, x0_vel):
         ('stamp 10 s in the future', [good + (10.0,)], 'rejected_future'),
         ('stamp 5 s in the past (stale)', [good + (-5.0,)], 'rejected_stale'),
         ('burst of 50 duplicates', [good + ('same',)] * 50, 'rejected_time'),
+        ('a second publisher (valid state)', [good + ('other',)], 'states_other_publisher'),
+        ('1000 entries (over the size limit)',
+         [(names, [0.0] * 1000, [0.0] * 1000)], 'states_oversize'),
+        ('position jump of 0.1 m in one period',
+         [(names, [v + (0.1 if k == 0 else 0.0) for k, v in enumerate(x0_pos)], good[2])],
+         'rejected_jump'),
         ('silence longer than state_timeout', [], 'stale_timeouts'),
         ('states resume after the silence (a new run)', [good + ('restart',)],
          'source_restarts'),
@@ -85,6 +91,9 @@ def run(params_file, domain=None):
         probe = Node('fault_probe')
         pub = probe.create_publisher(JointState, contract.topic('state')['name'],
                                      contract.qos_profile('state'))
+        other = Node('second_state_publisher')
+        pub_other = other.create_publisher(JointState, contract.topic('state')['name'],
+                                           contract.qos_profile('state'))
         got = []
         probe.create_subscription(Float64MultiArray, contract.topic('damping_command')['name'],
                                   lambda m: got.append(np.array(m.data)),
@@ -92,6 +101,7 @@ def run(params_file, domain=None):
         ex = BoundExecutor()
         ex.add_node(ctl)
         ex.add_node(probe)
+        ex.add_node(other)
 
         def spin(seconds):
             end = time.monotonic() + seconds
@@ -99,7 +109,8 @@ def run(params_file, domain=None):
                 ex.spin_once(timeout_sec=0.01)
 
         deadline = time.monotonic() + 5.0
-        while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+        while ((pub.get_subscription_count() == 0 or pub_other.get_subscription_count() == 0)
+               and time.monotonic() < deadline):
             spin(0.05)
         mech = ctl.mech
         q0 = mech.q0
@@ -113,6 +124,8 @@ def run(params_file, domain=None):
             now = clock.now().nanoseconds
             if offset == 'same':
                 return last['ns']
+            if offset == 'other':
+                return max(now, (last['ns'] or 0) + 1_000_000)
             if offset == 'restart':
                 return now                             # a new run, stamped with ROS time
             if isinstance(offset, float):
@@ -123,7 +136,7 @@ def run(params_file, domain=None):
         for name, msgs, counter in _cases(mech, q0, qdot0):
             if msgs and counter != 'source_restarts':
                 msgs = [good] + msgs        # a fresh valid state first: not stale
-            before = dict(ctl.counts)
+            before = ctl.counts_now()
             n_got = len(got)
             if not msgs:
                 spin(2.5 * STATE_TIMEOUT)
@@ -133,13 +146,14 @@ def run(params_file, domain=None):
                 msg = JointState()
                 contract.ns_to_stamp(ns, msg.header.stamp)
                 msg.name, msg.position, msg.velocity = names, pos, vel
-                pub.publish(msg)
+                (pub_other if item[3:] == ('other',) else pub).publish(msg)
                 if len(item) <= 3 or item[3] == 'restart':
                     last['ns'] = ns
                 spin(0.002)
             spin(0.15)
-            moved = {k: ctl.counts[k] - before.get(k, 0) for k in ctl.counts
-                     if ctl.counts[k] != before.get(k, 0)}
+            after = ctl.counts_now()
+            moved = {k: after[k] - before.get(k, 0) for k in after
+                     if after[k] != before.get(k, 0)}
             cmds = got[n_got:]
             safe = all(c.size == len(mech.dampers) and np.all(np.isfinite(c))
                        and np.all(c >= u_lo) and np.all(c <= u_hi) for c in cmds)
@@ -148,6 +162,7 @@ def run(params_file, domain=None):
                             'ok': bool(safe and moved.get(counter, 0) > 0)})
         ex.shutdown()
         probe.destroy_node()
+        other.destroy_node()
         ctl.destroy_node()
     finally:
         rclpy.try_shutdown()

@@ -825,12 +825,27 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None):
               and res['plant_warned'] >= 1,
               f"{p['commands_other_publisher']:g} of {cmds_sent} dropped; "
               f"{res['plant_warned']} WARN reports")
+    res['rss_mb'] = {n: rss_around(h.samples.get(n, []), h.events['rogue_start'],
+                                   h.events['plant_exit']) for n in ('plant', 'controller')}
     if huge:
-        check(res, 'the huge messages dropped for their size',
-              c['states_oversize'] >= 1 and p['commands_oversize'] >= 1,
-              f"states {c['states_oversize']:g} of {sent.get('huge_states')}, commands "
-              f"{p['commands_oversize']:g} of {sent.get('huge_commands')}")
+        grown = {n: m['after'] - m['before'] for n, m in res['rss_mb'].items()}
+        check(res, 'each node back within 50 MB of its memory before the huge messages',
+              all(g < 50.0 for g in grown.values()),
+              ', '.join(f"{n} {m['before']:.0f} -> max {m['max']:.0f} -> {m['after']:.0f} MB"
+                        for n, m in res['rss_mb'].items()))
     return res
+
+
+def rss_around(samples, start_ns, end_ns, span=3.0):
+    """RSS (MB) before ``start_ns`` (median of ``span`` s), its maximum, and at the end."""
+    rows = np.array(samples, float).reshape(-1, 3)
+    t = rows[:, 0]
+    before = rows[(t >= start_ns - span * 1e9) & (t < start_ns), 1]
+    after = rows[(t >= end_ns - span * 1e9) & (t <= end_ns), 1]
+    def med(a):
+        return float(np.median(a)) / 1024 if a.size else float('nan')
+    return {'before': med(before), 'max': float(rows[:, 1].max()) / 1024 if rows.size else 0,
+            'after': med(after)}
 
 
 def run_soak(out, prefix=None, domain=None, seconds=120.0):
