@@ -1,5 +1,5 @@
 # ROS 2 parameters of the paper's free case: DASS at c0 (both nodes; --ros-args --params-file)
-plant_sim:
+/**/plant_sim:
   ros__parameters:
     model: half_car_dass
     timing_mode: lockstep
@@ -8,7 +8,7 @@ plant_sim:
     control_period: 0.005
     duration: 15.0
     excitation_amplitude: 2000.0
-controller:
+/**/controller:
   ros__parameters:
     use_sim_time: true
     state_qos: reliable

@@ -1,5 +1,5 @@
 # ROS 2 parameters of MDSS_2D: lower dampers (LTDs) held at 1e8 N s/m, upper ones controlled
-plant_sim:
+/**/plant_sim:
   ros__parameters:
     model: half_car_mdss
     timing_mode: lockstep
@@ -11,7 +11,7 @@ plant_sim:
     excitation_amplitude: 2000.0
     u_min: [1.0e+8, 1.0e+8, 1000.0, 1000.0]
     u_max: [1.0e+8, 1.0e+8, 50000.0, 50000.0]
-controller:
+/**/controller:
   ros__parameters:
     use_sim_time: true
     state_qos: reliable

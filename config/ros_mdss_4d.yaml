@@ -2,7 +2,7 @@
 # that the plant holds the lower dampers at 1e8 N s/m (the paper's DASS emulation), as the
 # offline study does.  (With exact constraints the MDSS_4D leaves its range after ~3 s of
 # control: README, "Physics worth knowing".)
-plant_sim:
+/**/plant_sim:
   ros__parameters:
     model: half_car_mdss
     timing_mode: lockstep
@@ -15,7 +15,7 @@ plant_sim:
     hold_damping: [1.0e+8, 1.0e+8, 0.0, 0.0]
     hold_until: 5.0
     on_divergence: hold                # where it leaves its range, it stays there
-controller:
+/**/controller:
   ros__parameters:
     use_sim_time: true
     state_qos: reliable

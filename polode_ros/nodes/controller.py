@@ -34,7 +34,8 @@ from polode_ros.mechanics import diagnostics as diag
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.bound_input import BoundInput
-from polode_ros.nodes.ros_params import declare, guard, rate_timer, resident_kb, run_node
+from polode_ros.nodes.ros_params import (declare, guard, rate_timer, report_params_files,
+                                         resident_kb, run_node)
 from polode_ros.nodes.settings import CONTROLLER, controller_spec, inapplicable
 from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
@@ -52,9 +53,11 @@ MAX_RATE = 100.0               # m/s or rad/s: a faster state is not a vehicle's
 class DampingController(Node):
     """The controller node."""
 
-    def __init__(self):
+    def __init__(self, argv=None):
         super().__init__('controller')
         self.values = declare(self, CONTROLLER)
+        self.params_report = report_params_files(self, CONTROLLER, self.values['strict_params'],
+                                                 argv)
         self.mech = load_model(self.values['model'])
         mode = 'realtime' if self.values['state_qos'] == 'sensor_data' else 'lockstep'
         if not precompile.cached():
@@ -434,6 +437,7 @@ class DampingController(Node):
             values['state_period_s'] = f'{self.period_ns / 1e9:.6f}'
         st.level, st.message = level, message
         values['rss_kb'] = resident_kb()
+        values['node'] = self.get_fully_qualified_name()
         st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         arr.status = [st]
         self.pub_diag.publish(arr)

@@ -41,7 +41,8 @@ from polode_ros.inputs.rate import WindowedRate
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.bound_input import BoundInput
-from polode_ros.nodes.ros_params import declare, guard, rate_timer, resident_kb, run_node
+from polode_ros.nodes.ros_params import (declare, guard, rate_timer, report_params_files,
+                                         resident_kb, run_node)
 from polode_ros.nodes.settings import PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.simulate import HeldPlant, Plant
@@ -63,9 +64,11 @@ RESYNC = 0.1               # s: realtime stamps follow the clock again beyond th
 class PlantSim(Node):
     """The plant simulator node."""
 
-    def __init__(self):
+    def __init__(self, argv=None):
         super().__init__('plant_sim')
         self.values = declare(self, PLANT)
+        self.params_report = report_params_files(self, PLANT, self.values['strict_params'],
+                                                 argv)
         v = self.values
         self.lockstep = v['timing_mode'] == 'lockstep'
         mode = v['timing_mode']
@@ -552,6 +555,7 @@ class PlantSim(Node):
             values['latency_ms_median'] = f'{np.median(lat):.4f}'
             values['latency_ms_p99'] = f'{np.percentile(lat, 99):.4f}'
         values['rss_kb'] = resident_kb()
+        values['node'] = self.get_fully_qualified_name()
         st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         arr.status = [st]
         self.pub_diag.publish(arr)

@@ -54,13 +54,23 @@ def run_node(name, factory, args=None):
     from rclpy.signals import SignalHandlerOptions
     dds_profiles()
 
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt
+    # A signal (SIGINT or SIGTERM alike) only asks the node to stop: the spin loop stops
+    # between callbacks.  Raised where it lands -- inside numba's or rclpy's compiled code --
+    # a KeyboardInterrupt surfaces as SystemError or RuntimeError, and the node would exit
+    # without its last diagnostics.  Python's handlers rather than rclpy's, which would shut
+    # the context down first.  While the node is still being built (compiling, loading) a
+    # second signal stops at once.
+    stop = []
+    building = [True]
+
+    def ask_stop(signum, frame):
+        if stop and building[0]:
+            raise KeyboardInterrupt
+        stop.append(signum)
     try:
-        # Python's own SIGINT (and SIGTERM, alike) rather than rclpy's, which would shut the
-        # context down first: the node still publishes its last diagnostics as it stops
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, ask_stop)
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-        signal.signal(signal.SIGTERM, interrupt)
     except Exception as err:   # noqa: BLE001 - a bad --params-file, reported as one line
         print(f'{name}: error: {str(err).splitlines()[0]}', file=sys.stderr)
         return 2
@@ -68,11 +78,7 @@ def run_node(name, factory, args=None):
     code = 0
     try:
         node = factory()
-        # from here a signal only asks the loop to stop: raised inside a callback (numba or
-        # rclpy's C++ code) a KeyboardInterrupt would surface as some other error
-        stop = []
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(sig, lambda signum, frame: stop.append(signum))
+        building[0] = False
         spin(node, stop)
     except SystemExit as done:
         code = int(done.code or 0)
@@ -137,6 +143,36 @@ def rate_timer(node, timer, rate, callback, clock):
     if timer is not None:
         node.destroy_timer(timer)
     return node.create_timer(1.0 / rate, callback, clock=clock) if rate > 0 else None
+
+
+def report_params_files(node, table, strict, argv=None):
+    """
+    Say in one WARN line what the node's params files set that no polode node takes.
+
+    Unknown parameter names in the sections that apply to this node, and sections that
+    match neither polode node in its namespace (a typo such as ``controler:``, or a plain
+    ``plant_sim:`` section seen by a namespaced node).  With ``strict`` the node refuses to
+    start instead.  Returns the line, or None.
+    """
+    import sys
+
+    from polode_ros.nodes.settings import params_file_problems
+    problems = []
+    for path in params_files(sys.argv if argv is None else argv):
+        try:
+            with open(path, encoding='utf-8') as stream:
+                data = yaml_loader.load(stream)
+        except (OSError, yaml.YAMLError):
+            continue                  # refused before, by check_params_files
+        problems += [f'{path}: {p}' for p in params_file_problems(
+            data, node.get_fully_qualified_name(), table)]
+    if not problems:
+        return None
+    line = '; '.join(problems)
+    if strict:
+        raise PolodeError(line + ' (strict_params is true)')
+    node.get_logger().warn(line + ' (ignored; strict_params:=true refuses to start)')
+    return line
 
 
 def params_files(argv):

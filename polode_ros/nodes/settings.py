@@ -120,6 +120,8 @@ PLANT = (
     Param('exit_when_done', True, 'shut the node down at the end of a finite duration', True),
     Param('diagnostics_rate', 2.0, 'diagnostics per second of wall time (0: none)', False, 0.0,
           100.0),
+    Param('strict_params', False, 'refuse to start when a params file sets an unknown '
+          'parameter or has a section that matches no polode node (else one WARN line)', True),
 )
 
 CONTROLLER = (
@@ -168,6 +170,8 @@ CONTROLLER = (
           1e3),
     Param('diagnostics_rate', 2.0, 'diagnostics per second of wall time (0: none)', False, 0.0,
           100.0),
+    Param('strict_params', False, 'refuse to start when a params file sets an unknown '
+          'parameter or has a section that matches no polode node (else one WARN line)', True),
 )
 
 
@@ -358,17 +362,69 @@ def resolve(table, given, source='parameters', prefix=''):
     return values
 
 
-def read_params_file(path, node):
+NODES = {'plant_sim': PLANT, 'controller': CONTROLLER}
+# parameters every rclpy node has, or that rclpy reads itself
+STANDARD = ('use_sim_time', 'start_type_description_service')
+
+
+def section_matches(key, fqn):
+    """
+    Whether a params-file section ``key`` applies to the node named ``fqn`` (rcl's rules).
+
+    ``/**`` matches any namespace (or none), ``*`` one name token; a key without a leading
+    slash is taken from the root namespace.
+    """
+    import re
+    key = key if key.startswith('/') else '/' + key
+    parts = []
+    for token in key.strip('/').split('/'):
+        parts.append('(/[^/]+)*' if token == '**' else
+                     '/[^/]+' if token == '*' else '/' + re.escape(token))
+    return re.fullmatch(''.join(parts), fqn) is not None
+
+
+def sections_for(data, fqn):
+    """The ``ros__parameters`` of every section of ``data`` that applies to ``fqn``, merged."""
+    merged = {}
+    for key, section in (data or {}).items():
+        if isinstance(key, str) and section_matches(key, fqn):
+            merged.update((section or {}).get('ros__parameters', {}) or {})
+    return merged
+
+
+def params_file_problems(data, fqn, table):
+    """
+    What a params file sets that no polode node takes: unknown names, unmatched sections.
+
+    ``fqn`` is this node's fully qualified name; a section matching either polode node in
+    the same namespace is a matched one.  Returns a list of short phrases.
+    """
+    problems = []
+    namespace = fqn.rsplit('/', 1)[0]
+    names = {p.name for p in table} | set(STANDARD)
+    for key in (data or {}):
+        if not isinstance(key, str):
+            continue
+        if not any(section_matches(key, f'{namespace}/{n}') for n in NODES):
+            problems.append(f'section {key!r} matches no polode node in '
+                            f"{namespace or '/'}")
+    unknown = sorted(set(sections_for(data, fqn)) - names)
+    if unknown:
+        problems.append(f'unknown parameter(s) for {fqn}: ' + ', '.join(unknown))
+    return problems
+
+
+def read_params_file(path, node, namespace=''):
     """Parameter values of ``node`` from a ``--params-file`` YAML, defaults filled in."""
-    table = {'plant_sim': PLANT, 'controller': CONTROLLER}[node]
+    table = NODES[node]
     try:
         with open(path, encoding='utf-8') as stream:
             data = yaml_loader.load(stream)
     except (OSError, yaml.YAMLError) as exc:
         raise ConfigError(path, '<file>', str(exc).splitlines()[0]) from None
-    section = (data or {}).get(node, {}) or {}
-    return resolve(table, section.get('ros__parameters', {}) or {}, path,
-                   f'{node}.ros__parameters.')
+    given = {k: v for k, v in sections_for(data, f'{namespace}/{node}').items()
+             if k not in STANDARD}
+    return resolve(table, given, path, f'{node}.ros__parameters.')
 
 
 def markdown_table(table):
