@@ -58,8 +58,8 @@ setup(
         'console_scripts': [
             'study = polode_ros.tools.study:main',
             'bench = polode_ros.tools.bench:main',
-            'plant_sim = polode_ros.nodes.plant_sim:main',
-            'controller = polode_ros.nodes.controller:main',
+            'plant_sim = polode_ros.nodes.entry:plant_sim',
+            'controller = polode_ros.nodes.entry:controller',
             'report = polode_ros.tools.report:main',
             'closed_loop = polode_ros.tools.closed_loop:main',
             'fault_injection = polode_ros.tools.fault_injection:main',

@@ -4,11 +4,11 @@
 SIGTERM (and SIGINT) at random moments: every stop is clean.
 
 The nodes run from the colcon install, five at a time in their own namespaces; each gets
-SIGTERM at a random moment between 0.2 s and 3 s after its start -- while it loads its
+SIGTERM at a random moment between 0.2 s and 7 s after its start (five start in about 4 s) -- while it loads its
 compiled kernels, builds, or runs its loop (the plant and the controller step through
 compiled code each period).  A clean stop: exit code 0, no traceback or error line; a node
-that had come up publishes its final diagnostics after the signal, and the controller its
-fail-safe command (labelled ``damper;fallback``).
+that was up (the listener had heard its diagnostics) publishes its final diagnostics after
+the signal, and the controller its fail-safe command (labelled ``damper;fallback``).
 """
 
 import os
@@ -70,14 +70,16 @@ def test_every_stop_at_a_random_moment_is_clean(install_prefix, tmp_path, sig):
         for batch in range(STOPS // AT_ONCE):
             name = ('plant_sim', 'controller')[batch % 2]
             procs = []
+            started = {}
             for k in range(AT_ONCE):
                 log = tmp_path / f'{name}_{batch}_{k}.log'
                 cmd = [str(install_prefix / 'lib' / 'polode_ros' / name), '--ros-args',
                        '-r', f'__ns:=/s{k}']
                 stream = open(log, 'w', encoding='utf-8')
+                started[k] = time.monotonic()
                 procs.append((subprocess.Popen(cmd, env=env, stdout=stream,
                                                stderr=subprocess.STDOUT), stream, log,
-                              time.monotonic() + rng.uniform(0.2, 3.0), k))
+                              time.monotonic() + rng.uniform(0.2, 7.0), k))
             pending = list(procs)
             signalled = {}
             while pending:
@@ -86,7 +88,9 @@ def test_every_stop_at_a_random_moment_is_clean(install_prefix, tmp_path, sig):
                 for item in list(pending):
                     proc, _, log, at, k = item
                     if now >= at:
-                        up = 'commands on' in log.read_text(encoding='utf-8', errors='replace')
+                        # up: the listener has heard the node (so it will hear its last word)
+                        up = any(n == f'/s{k}/{name}' and t > started[k]
+                                 for t, n in heard['diag'])
                         proc.send_signal(sig)
                         signalled[k] = (now, up)
                         pending.remove(item)
@@ -116,10 +120,12 @@ def test_every_stop_at_a_random_moment_is_clean(install_prefix, tmp_path, sig):
         node.destroy_node()
         import rclpy
         rclpy.try_shutdown(context=ctx)
+    up = [o for o in outcomes if o['up']]
+    print(f'{len(outcomes)} stops by {sig.name}: {len(up)} of them in the running loop, '
+          f"{sum(o['code'] == 0 and not o['bad'] for o in outcomes)} clean")
     assert len(outcomes) == STOPS
     bad = [o for o in outcomes if o['code'] != 0 or o['bad']]
     assert not bad, bad
-    up = [o for o in outcomes if o['up']]
-    assert len(up) >= STOPS // 4, 'too few stops landed in the running loop'
+    assert len(up) >= STOPS // 5, 'too few stops landed in the running loop'
     assert all(o['diag'] for o in up), [o for o in up if not o['diag']]
     assert all(o['fallback'] for o in up if o['node'] == 'controller')

@@ -34,8 +34,8 @@ from polode_ros.mechanics import diagnostics as diag
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.bound_input import BoundInput
-from polode_ros.nodes.ros_params import (declare, guard, rate_timer, report_params_files,
-                                         resident_kb, run_node)
+from polode_ros.nodes.ros_params import (declare, flush, guard, rate_timer,
+                                         report_params_files, resident_kb, run_node)
 from polode_ros.nodes.settings import CONTROLLER, controller_spec, inapplicable
 from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
@@ -130,6 +130,7 @@ class DampingController(Node):
         """Send the fail-safe command and the diagnostics of the whole run as the node stops."""
         self._publish_fallback()
         self._publish_diagnostics()
+        flush(self.pub_cmd, self.pub_diag)
 
     def _build(self, values):
         """Build the controller that ``values`` describe (validates; changes nothing)."""
@@ -457,9 +458,9 @@ def warm_up(ctl):
         ctl.commands = ctl.fallback_count = 0
 
 
-def main(args=None):
-    """Run the controller node (``ros2 run polode_ros controller``)."""
-    return run_node('controller', DampingController, args)
+def main(args=None, stop=None):
+    """Run the controller node (``ros2 run polode_ros controller``; ``stop``: see run_node)."""
+    return run_node('controller', DampingController, args, stop)
 
 
 if __name__ == '__main__':

@@ -41,8 +41,8 @@ from polode_ros.inputs.rate import WindowedRate
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.bound_input import BoundInput
-from polode_ros.nodes.ros_params import (declare, guard, rate_timer, report_params_files,
-                                         resident_kb, run_node)
+from polode_ros.nodes.ros_params import (declare, flush, guard, rate_timer,
+                                         report_params_files, resident_kb, run_node)
 from polode_ros.nodes.settings import PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.simulate import HeldPlant, Plant
@@ -187,6 +187,7 @@ class PlantSim(Node):
     def final_report(self):
         """Publish the diagnostics once more as the node stops (the counts of the whole run)."""
         self._publish_diagnostics()
+        flush(self.pub_diag)
 
     # ------------------------------------------------------------------ parameters
     def _apply(self, cfg):
@@ -561,9 +562,9 @@ class PlantSim(Node):
         self.pub_diag.publish(arr)
 
 
-def main(args=None):
-    """Run the plant_sim node (``ros2 run polode_ros plant_sim``)."""
-    return run_node('plant_sim', PlantSim, args)
+def main(args=None, stop=None):
+    """Run the plant_sim node (``ros2 run polode_ros plant_sim``; ``stop``: see run_node)."""
+    return run_node('plant_sim', PlantSim, args, stop)
 
 
 if __name__ == '__main__':

@@ -21,7 +21,7 @@ def resident_kb():
         return 0
 
 
-def run_node(name, factory, args=None):
+def run_node(name, factory, args=None, stop=None):
     """
     Run a node as its ``main``: start-up errors as one line (exit 2), Jazzy shutdown.
 
@@ -33,6 +33,9 @@ def run_node(name, factory, args=None):
         Builds the node (after ``rclpy.init``).
     args : list, optional
         Command-line arguments (``sys.argv`` by default).
+    stop : list, optional
+        Signals received so far (the entry point's early handler fills it); a stop asked
+        for before the node is built ends the process cleanly, with code 0.
 
     Returns
     -------
@@ -60,7 +63,7 @@ def run_node(name, factory, args=None):
     # without its last diagnostics.  Python's handlers rather than rclpy's, which would shut
     # the context down first.  While the node is still being built (compiling, loading) a
     # second signal stops at once.
-    stop = []
+    stop = [] if stop is None else stop
     building = [True]
 
     def ask_stop(signum, frame):
@@ -77,6 +80,8 @@ def run_node(name, factory, args=None):
     node = None
     code = 0
     try:
+        if stop:
+            raise KeyboardInterrupt
         node = factory()
         building[0] = False
         spin(node, stop)
@@ -105,6 +110,16 @@ def run_node(name, factory, args=None):
             node.destroy_node()
         rclpy.try_shutdown()
     return code
+
+
+def flush(*publishers, timeout=1.0):
+    """Wait until every reliable subscriber has the publishers' messages (at most ``timeout`` s)."""
+    from rclpy.duration import Duration
+    for pub in publishers:
+        try:
+            pub.wait_for_all_acked(Duration(seconds=timeout))
+        except Exception:   # noqa: BLE001 - best effort as the node stops
+            pass
 
 
 def dds_profiles(environ=None):
