@@ -77,6 +77,38 @@ def test_second_publisher_never_reaches_the_dampers(runs):
     r = runs['second_publisher']
     assert r['applied_from_rogue'] == 0 and r['applied_not_a_controller_command'] == 0
     assert r['plant']['command_publishers_max'] == 2
+    assert r['plant']['commands_other_publisher'] > 400
+
+
+def test_a_rogue_state_publisher_takes_nothing_over(runs):
+    r = runs['rogue_state']
+    sent = r['rogue_sent']
+    c = r['controller']
+    states = sent['states'] + sent['states_between'] + sent['states_ahead']
+    assert states > 3000 and sent['states_ahead'] >= 3
+    assert c['states_other_publisher'] >= 0.9 * states and r['controller_warned'] >= 1
+    # the rogue's states never reached the checks: none counted future or out of order
+    assert c['rejected_future'] == 0 and c['rejected_time'] == 0
+    assert r['applied_from_rogue'] == 0
+    # the plant ran on the controller's commands, not on its passive fallback
+    assert r['passive_periods'] < 0.05 * r['states_published']
+
+
+def test_a_flood_reaches_no_damper_and_the_loop_goes_on(runs):
+    r = runs['flood']
+    assert r['applied_from_rogue'] == 0
+    assert r['plant']['commands_other_publisher'] > 1000
+    assert r['controller']['states_other_publisher'] > 1000
+    assert r['passive_periods'] < 0.2 * r['states_published']
+    assert r['loop_rate_hz_min'] > 100.0
+
+
+def test_huge_messages_leave_memory_where_it_was(runs):
+    r = runs['huge']
+    assert r['rogue_sent']['huge_states'] == 100 and r['rogue_sent']['huge_commands'] == 100
+    for node, mem in r['rss_mb'].items():
+        assert mem['after'] - mem['before'] < 50.0, (node, mem)
+    assert r['applied_from_rogue'] == 0
 
 
 def test_soak_commands_in_bounds_and_memory_flat(runs):
