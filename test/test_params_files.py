@@ -6,11 +6,10 @@ import glob
 import os
 
 from conftest import ROOT, ros_domain
-import pytest
-import yaml
-
 from polode_ros.errors import PolodeError
 from polode_ros.nodes.settings import CONTROLLER, params_file_problems, PLANT, section_matches
+import pytest
+import yaml
 
 
 @pytest.mark.parametrize('key, fqn, hit', [

@@ -16,10 +16,9 @@ import time
 
 from conftest import ros_domain
 import numpy as np
-import pytest
-
 from polode_ros.nodes import contract
 from polode_ros.nodes.settings import CONTROLLER, PLANT
+import pytest
 
 
 @pytest.fixture(scope='module')

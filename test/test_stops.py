@@ -4,8 +4,8 @@
 SIGTERM (and SIGINT) at random moments: every stop is clean.
 
 The nodes run from the colcon install, five at a time in their own namespaces; each gets
-SIGTERM at a random moment between 0.2 s and 7 s after its start (five start in about 4 s) -- while it loads its
-compiled kernels, builds, or runs its loop (the plant and the controller step through
+SIGTERM at a random moment between 0.2 s and 7 s after its start (five start in about
+4 s) -- while it loads its compiled kernels, builds, or runs its loop (the plant and the controller step through
 compiled code each period).  A clean stop: exit code 0, no traceback or error line; a node
 that was up (the listener had heard its diagnostics) publishes its final diagnostics after
 the signal, and the controller its fail-safe command (labelled ``damper;fallback``).
@@ -18,9 +18,8 @@ import subprocess
 import time
 
 from conftest import ros_domain
-import pytest
-
 from polode_ros.nodes import contract
+import pytest
 
 STOPS = 50          # in all, half of them each node
 AT_ONCE = 5
@@ -61,8 +60,8 @@ def _listen(domain):
 @pytest.mark.parametrize('sig', [signal.SIGTERM])
 def test_every_stop_at_a_random_moment_is_clean(install_prefix, tmp_path, sig):
     domain = ros_domain(97)
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               OPENBLAS_NUM_THREADS='1')
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', OPENBLAS_NUM_THREADS='1')
     ctx, node, ex, heard = _listen(domain)
     rng = random.Random(13)
     outcomes = []

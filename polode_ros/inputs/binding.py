@@ -1,7 +1,7 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
 """
-One bound source per input: the plant takes commands from one controller, the controller states from one plant.
+One bound source per input: commands from one controller, states from one plant.
 
 A source is an opaque identity (the DDS writer's GID, 16 bytes).  The binding is made by the
 first valid message; messages of any other source are dropped and counted; the binding is
@@ -87,5 +87,5 @@ class SourceBinding:
         self.release_reason = reason
 
     def others_active(self, now_s):
-        """Number of other sources heard within the timeout."""
+        """Count the other sources heard within the timeout."""
         return sum(1 for t in self.others.values() if now_s - t <= self.timeout_s)

@@ -1,6 +1,6 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Whether a measured state can follow the previous one: no jump beyond what its velocities allow."""
+"""Whether a measured state can follow the last: no jump beyond what its velocities allow."""
 
 import numpy as np
 

@@ -18,8 +18,8 @@ rcl cannot be reached this way it falls back to rclpy's take, and identities are
 import ctypes
 import time
 
-from rclpy.executors import await_or_execute, SingleThreadedExecutor
 from rclpy.exceptions import InvalidHandle
+from rclpy.executors import await_or_execute, SingleThreadedExecutor
 from rclpy.serialization import deserialize_message
 
 
@@ -53,7 +53,7 @@ class _Info(ctypes.Structure):      # rmw_message_info_t (Jazzy)
 
 
 def _loaded(name):
-    """Path of the shared library ``name`` this process has loaded (rclpy loads rcl)."""
+    """Return the path of the shared library ``name`` this process has loaded (rcl)."""
     try:
         with open('/proc/self/maps', encoding='ascii', errors='replace') as stream:
             for line in stream:
@@ -84,7 +84,7 @@ class _Rcl:
                               ctypes.c_void_p]
 
     def buffer(self):
-        """A fresh take buffer of ``SMALL`` bytes."""
+        """Return a fresh take buffer of ``SMALL`` bytes."""
         buf = _Bytes()
         if self.init(ctypes.byref(buf), SMALL, ctypes.byref(self.allocator)) != 0:
             raise MemoryError('rcutils_uint8_array_init failed')
@@ -95,7 +95,7 @@ _RCL = []
 
 
 def rcl_take():
-    """The ctypes view of rcl, or None where it cannot be had (then rclpy's take is used)."""
+    """Return the ctypes view of rcl, or None where there is none (rclpy's take then)."""
     if not _RCL:
         try:
             _RCL.append(_Rcl())
@@ -114,7 +114,7 @@ class Envelope:
         self._data, self._msg, self._type = data, msg, msg_type
 
     def message(self):
-        """The message (deserialized on first use)."""
+        """Return the ROS message, deserialized on first use."""
         if self._msg is None:
             self._msg = deserialize_message(self._data, self._type)
             self._data = None
@@ -167,7 +167,7 @@ class BoundInput:
         return self.rcl is not None
 
     def _rclpy_take(self, msg, info=None):
-        """rclpy's take (no publisher identity): the size is that of the message's arrays."""
+        """Take the rclpy way (no publisher identity, no size before deserializing)."""
         env = Envelope(None, 0, info or {}, msg=msg)
         self.callback(env)
 

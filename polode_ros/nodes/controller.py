@@ -84,7 +84,8 @@ class DampingController(Node):
                                    contract.max_message_bytes('state', mech.n))
         self.force_in = BoundInput(self, WrenchStamped,
                                    contract.topic('external_force')['name'],
-                                   contract.qos_profile('external_force', mode, True), self._on_force,
+                                   contract.qos_profile('external_force', mode, True),
+                                   self._on_force,
                                    SourceBinding(timeout),
                                    contract.max_message_bytes('external_force', 0))
         self.sub_state, self.sub_force = self.state_in.sub, self.force_in.sub
@@ -367,7 +368,7 @@ class DampingController(Node):
 
     # ------------------------------------------------------------------ diagnostics
     def counts_now(self):
-        """The counters, with those the bound inputs keep (what they dropped unseen)."""
+        """Return the counters, with those the bound inputs keep (what they dropped unseen)."""
         self.counts['states_other_publisher'] = self.state_in.binding.dropped
         self.counts['states_oversize'] = self.state_in.oversize + self.force_in.oversize
         self.counts['states_superseded'] = self.state_in.superseded

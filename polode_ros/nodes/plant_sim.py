@@ -389,7 +389,7 @@ class PlantSim(Node):
 
     def _on_fallback(self, source, u, now):
         """
-        The bound controller's fail-safe command: applied from the next period on.
+        Apply the bound controller's fail-safe command from the next period on.
 
         Only a bound controller's counts (an unbound plant runs its own passive damping);
         lockstep applies it to the period awaiting an answer.

@@ -113,7 +113,7 @@ def run_node(name, factory, args=None, stop=None):
 
 
 def flush(*publishers, timeout=1.0):
-    """Wait until every reliable subscriber has the publishers' messages (at most ``timeout`` s)."""
+    """Wait until every reliable subscriber has the publishers' messages (``timeout`` s)."""
     from rclpy.duration import Duration
     for pub in publishers:
         try:

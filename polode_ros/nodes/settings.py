@@ -384,7 +384,7 @@ def section_matches(key, fqn):
 
 
 def sections_for(data, fqn):
-    """The ``ros__parameters`` of every section of ``data`` that applies to ``fqn``, merged."""
+    """Merge the ``ros__parameters`` of every section of ``data`` that applies to ``fqn``."""
     merged = {}
     for key, section in (data or {}).items():
         if isinstance(key, str) and section_matches(key, fqn):
@@ -394,7 +394,7 @@ def sections_for(data, fqn):
 
 def params_file_problems(data, fqn, table):
     """
-    What a params file sets that no polode node takes: unknown names, unmatched sections.
+    List what a params file sets that no polode node takes: unknown names, lost sections.
 
     ``fqn`` is this node's fully qualified name; a section matching either polode node in
     the same namespace is a matched one.  Returns a list of short phrases.

@@ -124,7 +124,7 @@ class Plant:
         return self.k >= self.n_steps or self.failure is not None
 
     def _tabulate(self, times):
-        """The force law's magnitudes and rates at ``times`` (one row per time)."""
+        """Return the force law's magnitudes and rates at ``times`` (one row per time)."""
         force = self.integ.force
         if hasattr(force, 'sample'):
             return force.sample(times)

@@ -720,6 +720,135 @@ def run_second_publisher(out, prefix=None, domain=None, duration=6.0):
     return res
 
 
+ROGUES = {
+    # run: rogue arguments (a third process: polode_ros.tools.rogue);
+    # 'quiet': the same processes, the rogue sending nothing (the flood's baseline)
+    'quiet': [],
+    'rogue_state': ['--state-rate', '1000', '--between', '--ahead'],
+    'flood': ['--state-rate', '10000', '--command-rate', '10000'],
+    'huge': ['--huge-states', '100', '--huge-commands', '100', '--entries', '1000000',
+             '--huge-rate', '20'],
+}
+
+
+def rogue_command(args, duration):
+    """Command line of the rogue process."""
+    return [sys.executable, '-m', 'polode_ros.tools.rogue', '--duration', f'{duration:g}',
+            *args]
+
+
+def run_rogue(name, out, prefix=None, domain=None, duration=None):
+    """
+    Run the loop with a third process attacking it (``ROGUES[name]``) in the middle.
+
+    The plant runs ``duration`` s (realtime DASS, 200 Hz); the rogue starts once it has heard
+    the controller's commands and stops 2 s before the plant ends, so the loop's last
+    seconds show it back at its quiet rate.  Returns the loop's figures: the share of
+    periods answered by the controller, round-trip latency, the windowed loop rate, what
+    each node dropped, memory of both nodes, and whether any rogue value reached a damper.
+    """
+    args = ROGUES[name]
+    huge = name == 'huge'
+    duration = duration or (14.0 if huge else 8.0)
+    attack = duration - 4.0
+    with Harness(out, prefix, domain, topics=('applied_damping', 'diagnostics',
+                                              'damping_command')) as h:
+        h.start('controller', 'controller', *CONTROLLER_ARGS)
+        h.wait_for_controller()
+        h.start('plant', 'plant_sim', *plant_args(duration, subscribers=2))
+        h.wait_for_states(key='applied_damping')
+        log = open(os.path.join(h.out, 'rogue.log'), 'w', encoding='utf-8')
+        h.logs.append(log)
+        rogue = subprocess.Popen(rogue_command(args, attack), env=h.env,
+                                 stdout=subprocess.PIPE, stderr=log, text=True)
+        h.events['rogue_start'] = time.time_ns()
+        code = h.wait_exit('plant', duration + 120.0)
+        out_text, _ = rogue.communicate(timeout=60)
+        recorded = h.close()
+    sent = json.loads(out_text.strip().splitlines()[-1]) if out_text.strip() else {}
+    rec = bag_records(h.bag)
+    msgs = rec['messages']
+    plant_rows = diagnostics(msgs, 'polode plant_sim')
+    ctl_rows = diagnostics(msgs, 'polode controller')
+    plant, ctl = last_values(plant_rows), last_values(ctl_rows)
+    applied = [u for _, _, u in rec['applied_damping']]
+    from polode_ros.tools.rogue import ODD
+    during = [r[3] for r in plant_rows
+              if 2.5 <= float(r[3].get('sim_time_s', 0)) <= duration - 0.5]
+    rates = [float(v['loop_rate_hz']) for v in during if 'loop_rate_hz' in v]
+    gaps = [float(v.get('loop_gap_ms_max', 0)) for v in during]
+    memory = {n: memory_figures(h.samples.get(n, [])) for n in ('plant', 'controller')}
+    states = num(plant, 'states_published')
+    res = {'run': name, 'checks': [], 'plant_code': code, 'rogue_sent': sent,
+           'states_published': states,
+           'answered_fraction': num(plant, 'commands_applied') / max(states, 1),
+           'passive_periods': num(plant, 'timeouts'),
+           'late_periods': num(plant, 'commands_late'),
+           'latency_ms_median': num(plant, 'latency_ms_median'),
+           'latency_ms_p99': num(plant, 'latency_ms_p99'),
+           'loop_rate_hz_min': min(rates) if rates else 0.0,
+           'loop_gap_ms_max': max(gaps) if gaps else 0.0,
+           'applied_from_rogue': sum(1 for u in applied if ODD in u),
+           'controller': {k: num(ctl, k) for k in (
+               'states_received', 'commands_sent', 'states_other_publisher',
+               'states_oversize', 'rejected_future', 'rejected_time', 'rejected_jump',
+               'states_missed', 'stale_timeouts')},
+           'plant': {k: num(plant, k) for k in (
+               'commands_received', 'commands_applied', 'commands_other_publisher',
+               'commands_oversize', 'commands_foreign', 'commands_rejected')},
+           'controller_warned': sum(1 for r in ctl_rows
+                                    if r[1] == 1 and 'state publishers' in r[2]),
+           'plant_warned': sum(1 for r in plant_rows
+                               if r[1] == 1 and 'command publishers' in r[2]),
+           'memory': {n: {k: v for k, v in m.items() if k != 'series_s_kb'}
+                      for n, m in memory.items()},
+           'memory_series': {n: m.get('series_s_kb') for n, m in memory.items()},
+           'recorded': recorded}
+    check(res, 'plant ran to its end', code == 0, f'exit code {code}')
+    check(res, 'the rogue ran', bool(sent.get('started')), str(sent))
+    check(res, 'no rogue value reached a damper', res['applied_from_rogue'] == 0,
+          f"{res['applied_from_rogue']} applied dampings carry the rogue's value")
+    states_sent = sum(sent.get(k, 0) for k in ('states', 'states_between', 'states_ahead'))
+    cmds_sent = sent.get('commands_stamped', 0) + sent.get('commands_unstamped', 0)
+    c, p = res['controller'], res['plant']
+    if states_sent and not huge:
+        # a flood overruns the reader's queue: what it never took it cannot count
+        low = 0.5 if name == 'flood' else 0.9
+        check(res, "the rogue's states dropped as another publisher's",
+              low * states_sent <= c['states_other_publisher'] <= states_sent
+              and res['controller_warned'] >= 1,
+              f"{c['states_other_publisher']:g} of {states_sent} dropped; "
+              f"{res['controller_warned']} WARN reports")
+    if cmds_sent:
+        check(res, "the rogue's commands dropped as another publisher's",
+              0.5 * cmds_sent <= p['commands_other_publisher'] <= cmds_sent
+              and res['plant_warned'] >= 1,
+              f"{p['commands_other_publisher']:g} of {cmds_sent} dropped; "
+              f"{res['plant_warned']} WARN reports")
+    res['rss_mb'] = {n: rss_around(h.samples.get(n, []), h.events['rogue_start'],
+                                   h.events['plant_exit']) for n in ('plant', 'controller')}
+    if huge:
+        grown = {n: m['after'] - m['before'] for n, m in res['rss_mb'].items()}
+        check(res, 'each node back within 50 MB of its memory before the huge messages',
+              all(g < 50.0 for g in grown.values()),
+              ', '.join(f"{n} {m['before']:.0f} -> max {m['max']:.0f} -> {m['after']:.0f} MB"
+                        for n, m in res['rss_mb'].items()))
+    return res
+
+
+def rss_around(samples, start_ns, end_ns, span=3.0):
+    """RSS (MB) before ``start_ns`` (median of ``span`` s), its maximum, and at the end."""
+    rows = np.array(samples, float).reshape(-1, 3)
+    t = rows[:, 0]
+    before = rows[(t >= start_ns - span * 1e9) & (t < start_ns), 1]
+    after = rows[(t >= end_ns - span * 1e9) & (t <= end_ns), 1]
+
+    def med(a):
+        return float(np.median(a)) / 1024 if a.size else float('nan')
+    return {'before': med(before), 'max': float(rows[:, 1].max()) / 1024 if rows.size else 0,
+            'after': med(after)}
+
+
 def run_soak(out, prefix=None, domain=None, seconds=120.0):
     """Run the loop long at 1 kHz real time: commands finite and in bounds, memory flat."""
     mech = load_model('half_car_dass')
