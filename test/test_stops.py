@@ -5,10 +5,11 @@ SIGTERM (and SIGINT) at random moments: every stop is clean.
 
 The nodes run from the colcon install, five at a time in their own namespaces; each gets
 SIGTERM at a random moment between 0.2 s and 7 s after its start (five start in about
-4 s) -- while it loads its compiled kernels, builds, or runs its loop (the plant and the
-controller step through compiled code each period).  A clean stop: exit code 0, no traceback or error line; a node
-that was up (the listener had heard its diagnostics) publishes its final diagnostics after
-the signal, and the controller its fail-safe command (labelled ``damper;fallback``).
+4 s): while it loads its compiled kernels, builds, or runs its loop (the plant and the
+controller step through compiled code each period).  A clean stop: exit code 0, no
+traceback or error line; a node that was up (the listener had heard its diagnostics)
+publishes its final diagnostics after the signal, and the controller its fail-safe
+command (labelled ``damper;fallback``).
 """
 
 import os
