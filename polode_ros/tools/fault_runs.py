@@ -299,7 +299,7 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
     rec = bag_records(h.bag)
     msgs = rec['messages']
     ev = h.events
-    cmds = rec['damping_command']
+    cmds = [r for r in rec['damping_command'] if r[1] is not None]   # not the fail-safe ones
     c1 = [r for r in cmds if r[0] < ev['controller_2_start']]
     c2 = [r for r in cmds if r[0] >= ev['controller_2_start']]
     passive = mech.u_nominal
