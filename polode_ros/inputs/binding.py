@@ -69,6 +69,7 @@ class SourceBinding:
         if self.bound is None:
             self.bound = source
             self.binds += 1
+            self.release_reason = ''
             self.others.pop(source, None)
         self.last_s = now_s
 

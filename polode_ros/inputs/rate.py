@@ -21,10 +21,12 @@ class WindowedRate:
     def __init__(self, window_s=2.0, max_events=20000):
         self.window_s = float(window_s)
         self.times = deque(maxlen=max_events)
+        self.last = None
 
     def add(self, t_s):
         """Record one event at ``t_s``."""
         self.times.append(t_s)
+        self.last = t_s
 
     def rate(self, now_s):
         """Events per second in ``(now_s - window_s, now_s]``; 0 with fewer than two."""
@@ -38,7 +40,7 @@ class WindowedRate:
     def longest_gap(self, now_s):
         """Longest interval between events in the window (or since the last one), s."""
         self.rate(now_s)
-        if not self.times:
+        if self.last is None:
             return 0.0
         gaps = [b - a for a, b in zip(self.times, list(self.times)[1:])]
-        return max(gaps + [now_s - self.times[-1]])
+        return max(gaps + [now_s - self.last])

@@ -537,6 +537,12 @@ class PlantSim(Node):
         st.level, st.message = DiagnosticStatus.OK, 'running'
         if warnings:
             st.level, st.message = DiagnosticStatus.WARN, '; '.join(warnings)
+        binding = self.cmd_in.binding
+        binding.expire(time.monotonic())
+        if (binding.bound is None and binding.binds and binding.release_reason == 'silent'
+                and not self.finished):
+            st.level = DiagnosticStatus.ERROR
+            st.message = 'command source lost (silent for command_timeout): passive damping'
         if since['divergences'] or isinstance(self.plant, HeldPlant):
             st.level, st.message = DiagnosticStatus.ERROR, self.divergence
         values = dict(self.counts)
