@@ -5,14 +5,17 @@
   Readers allocate each sample's memory as it comes and free it once taken (DYNAMIC): with
   rmw_fastrtps' default (PREALLOCATED_WITH_REALLOC) a reader's buffers grow to the largest
   sample ever received and stay that size, so one 16 MB message from anyone on the topic
-  cost a node that memory for good.  Writers keep rmw_fastrtps' defaults.
+  cost a node that memory for good.  Writers keep rmw_fastrtps' defaults (synchronous
+  publication since Humble, PREALLOCATED_WITH_REALLOC): with RMW_FASTRTPS_USE_QOS_FROM_XML
+  both come from this file, so both are written out.  (Asynchronous publication with a
+  keep-last-1 writer loses commands a slow reader had not yet been sent.)
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <publisher profile_name="polode default publisher" is_default_profile="true">
       <qos>
         <publishMode>
-          <kind>ASYNCHRONOUS</kind>
+          <kind>SYNCHRONOUS</kind>
         </publishMode>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>

@@ -41,7 +41,8 @@ def test_killed_controller_gives_passive_damping_then_the_loop_resumes(runs):
 def test_restarted_plant_is_reported_stale_then_followed(runs):
     r = runs['plant_restart']
     assert r['stale_reports_between_runs'] >= 1 and r['source_restarts'] == 1
-    assert r['answered_second_run'] >= r['states_second_run'] - 1
+    assert (r['answered_second_run'] + r['states_superseded']
+            >= r['states_second_run'] - 1)
 
 
 def test_message_loss_is_counted_and_the_roll_stays_bounded(runs):

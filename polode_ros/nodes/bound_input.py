@@ -200,7 +200,8 @@ class BoundInput:
                 self.superseded += 1
             info = {'source_timestamp': self.info.source_timestamp,
                     'received_timestamp': self.info.received_timestamp,
-                    'publication_sequence_number': seq}
+                    'publication_sequence_number': seq,
+                    'superseded': 0 if newest is None else newest.info['superseded'] + 1}
             newest = Envelope(source, nbytes, info, ctypes.string_at(self.buf.buffer, nbytes),
                               msg_type=self.msg_type)
         return None if newest is None else (newest,)

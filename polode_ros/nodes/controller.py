@@ -92,6 +92,7 @@ class DampingController(Node):
         self.create_service(Trigger, '~/release_source', self._release_source)
         self.state_rate = WindowedRate()
         self.prev = None          # (ns, q, qdot) of the last well-formed state of the source
+        self.skipped = 0          # superseded states since the last one handled
         self.cmd_msg = Float64MultiArray()
         self.cmd_msg.layout.dim = [MultiArrayDimension(label='damper', size=len(mech.dampers),
                                                        stride=len(mech.dampers))]
@@ -210,6 +211,8 @@ class DampingController(Node):
         return np.concatenate([q[ind], qdot[ind]]), q, qdot
 
     def _on_state(self, env):
+        # states a newer one overtook in the reader's queue: received, not missing
+        self.skipped += env.info.get('superseded', 0)
         self._route(env.message(), env.source)
 
     def _route(self, msg, source):
@@ -324,11 +327,15 @@ class DampingController(Node):
             self.period_ns = min(self.intervals)
         elif n % 8 == 0:            # then re-estimated every 8 states
             self.period_ns = float(np.percentile(self.intervals, 20))
+        skipped, self.skipped = self.skipped, 0
         if delta > 1.5 * self.period_ns:
-            # at most what fits into state_timeout: a longer silence is a stale state
+            # at most what fits into state_timeout: a longer silence is a stale state; the
+            # states superseded in the queue came, and are counted as such
             most = max(int(self.values['state_timeout'] * 1e9 / self.period_ns), 1)
-            self.counts['state_gaps'] += 1
-            self.counts['states_missed'] += min(int(round(delta / self.period_ns)) - 1, most)
+            missed = min(int(round(delta / self.period_ns)) - 1, most) - skipped
+            if missed > 0:
+                self.counts['state_gaps'] += 1
+                self.counts['states_missed'] += missed
 
     def _time_step(self, t_in):
         """Time from the state's arrival to its command; count it late past the deadline."""

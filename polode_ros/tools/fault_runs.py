@@ -410,9 +410,12 @@ def run_plant_restart(out, prefix=None, domain=None, first=3.0, pause=1.5, secon
           f'{len(stale_seen)} reports')
     check(res, 'controller followed the restarted source', ctl.get('source_restarts') == '1',
           f"source_restarts {ctl.get('source_restarts')}")
-    check(res, 'every state of the second run answered',
-          answered2 >= len(states2) - 1 and len(states2) > 100,
-          f'{answered2} of {len(states2)}')
+    # a state a newer one overtook in the controller's queue is superseded, not answered
+    skipped = num(ctl, 'states_superseded')
+    res['states_superseded'] = skipped
+    check(res, 'every state of the second run answered (or superseded by a newer one)',
+          answered2 + skipped >= len(states2) - 1 and len(states2) > 100,
+          f'{answered2} answered + at most {skipped:g} superseded of {len(states2)}')
     return res
 
 
