@@ -323,7 +323,9 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
            'gap_periods_not_passive': sum(1 for s, u in gap if s >= (passive_from or 0)
                                           and not np.allclose(u, passive)),
            'plant_timeouts': num(plant, 'timeouts'), 'recorded': recorded,
-           'sent_received': sent_received(msgs, rec, plant, ctl2, len(c2))}
+           'sent_received': sent_received(
+               msgs, rec, plant, ctl2,
+               sum(1 for r in rec['damping_command'] if r[0] >= ev['controller_2_start']))}
     check(res, 'plant ran to its end', code == 0, f'exit code {code}')
     check(res, 'passive damping within command_timeout of the last command',
           fallback_s is not None and fallback_s <= COMMAND_TIMEOUT + 2 * PERIOD,
