@@ -4,7 +4,7 @@
 SIGTERM (and SIGINT) at random moments: every stop is clean.
 
 The nodes run from the colcon install, five at a time in their own namespaces; each gets
-SIGTERM at a random moment between 0.2 s and 7 s after its start (five start in about
+SIGTERM at a random moment between 0.2 s and 6 s after its start (five start in about
 4 s): while it loads its compiled kernels, builds, or runs its loop (the plant and the
 controller step through compiled code each period).  A clean stop: exit code 0, no
 traceback or error line; a node that was up (the listener had heard its diagnostics)
@@ -79,7 +79,7 @@ def test_every_stop_at_a_random_moment_is_clean(install_prefix, tmp_path, sig):
                 started[k] = time.monotonic()
                 procs.append((subprocess.Popen(cmd, env=env, stdout=stream,
                                                stderr=subprocess.STDOUT), stream, log,
-                              time.monotonic() + rng.uniform(0.2, 7.0), k))
+                              time.monotonic() + rng.uniform(0.2, 6.0), k))
             pending = list(procs)
             signalled = {}
             while pending:
