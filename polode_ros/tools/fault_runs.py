@@ -754,7 +754,7 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None):
     """
     args = ROGUES[name]
     huge = name == 'huge'
-    duration = duration or (10.0 if huge else 8.0)
+    duration = duration or (16.0 if huge else 8.0)
     attack = duration - 4.0
     with Harness(out, prefix, domain, topics=('applied_damping', 'diagnostics',
                                               'damping_command')) as h:
