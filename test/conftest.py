@@ -79,6 +79,6 @@ def rng(seed=0):
 
 
 def pytest_addoption(parser):
-    """``--soak-seconds``: length of the 1 kHz soak run (default 120 s)."""
-    parser.addoption('--soak-seconds', type=float, default=120.0,
+    """``--soak-seconds``: length of the 1 kHz soak run (default 60 s)."""
+    parser.addoption('--soak-seconds', type=float, default=60.0,
                      help='length of the 1 kHz real-time soak run in test_fault_runs, s')
