@@ -145,7 +145,8 @@ class BoundInput:
     """
 
     def __init__(self, node, msg_type, topic, qos, callback, binding, max_bytes):
-        self.msg_type, self.callback, self.binding = msg_type, callback, binding
+        self.node, self.msg_type, self.callback = node, msg_type, callback
+        self.binding = binding
         self.max_bytes = int(max_bytes)
         self.oversize = 0          # dropped for their size
         self.superseded = 0        # admitted, but a newer one came in the same turn
@@ -212,9 +213,20 @@ class BoundInput:
             self.rcl.fini(ctypes.byref(self.buf))
             self.buf = self.rcl.buffer()
 
-    def rebound(self):
-        """Forget the writers' sequence numbers (a new source is bound next)."""
+    def release(self):
+        """Forget the bound publisher (and the writers' sequence numbers): the next binds."""
+        self.binding.release()
         self.last_seq.clear()
+
+    def source_name(self):
+        """Return the node name of the bound publisher, 'none' or 'unknown'."""
+        gid = self.binding.bound
+        if gid is None:
+            return 'none'
+        for info in self.node.get_publishers_info_by_topic(self.sub.topic_name):
+            if bytes(info.endpoint_gid[:len(gid)]) == gid:
+                return f'{info.node_namespace.rstrip("/")}/{info.node_name}'
+        return 'unknown'
 
     def destroy(self):
         """Release the take buffer."""

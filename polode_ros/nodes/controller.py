@@ -156,26 +156,15 @@ class DampingController(Node):
     # ------------------------------------------------------------------ input
     def _release_source(self, request, response):
         """Service ``~/release_source``: forget the bound plant; the next valid state binds."""
-        was = self._source_name(self.state_in)
+        was = self.state_in.source_name()
         for bound in (self.state_in, self.force_in):
-            bound.binding.release()
-            bound.rebound()
+            bound.release()
         self.prev = None
         self.counts['source_releases'] += 1
         response.success = True
         response.message = f'released {was}; the next valid state binds'
         self.get_logger().info(response.message)
         return response
-
-    def _source_name(self, bound):
-        """Node name of the bound publisher of ``bound``, or 'none'."""
-        gid = bound.binding.bound
-        if gid is None:
-            return 'none'
-        for info in self.get_publishers_info_by_topic(bound.sub.topic_name):
-            if bytes(info.endpoint_gid[:len(gid)]) == gid:
-                return f'{info.node_namespace.rstrip("/")}/{info.node_name}'
-        return 'unknown'
 
     def _on_force(self, env):
         msg = env.message()
@@ -276,8 +265,9 @@ class DampingController(Node):
             self.get_logger().warn('state rejected: its coordinates jumped further than its '
                                    'velocities allow', throttle_duration_sec=2.0)
             return
-        self.state_in.binding.accept(source, time.monotonic())
-        self.state_rate.add(time.monotonic())
+        now = time.monotonic()
+        self.state_in.binding.accept(source, now)
+        self.state_rate.add(now)
         if not self.ready:
             self.ready = (self.pub_cmd.get_subscription_count()
                           >= self.values['start_subscribers'])
@@ -392,7 +382,7 @@ class DampingController(Node):
         values = dict(self.counts)
         publishers = self.sub_state.get_publisher_count()
         values['state_publishers'] = publishers
-        values['state_source'] = self._source_name(self.state_in)
+        values['state_source'] = self.state_in.source_name()
         values['source_identified'] = self.state_in.identified
         values['state_rate_hz'] = f'{self.state_rate.rate(now):.2f}'
         warnings = []

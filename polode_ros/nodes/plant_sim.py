@@ -309,25 +309,14 @@ class PlantSim(Node):
     # ------------------------------------------------------------------ commands
     def _release_source(self, request, response):
         """Service ``~/release_source``: forget the bound controller; the next command binds."""
-        was = self._source_name()
-        self.cmd_in.binding.release()
-        self.cmd_in.rebound()
+        was = self.cmd_in.source_name()
+        self.cmd_in.release()
         self.t_stamped = None           # a source without stamps may bind again
         self.counts['source_releases'] += 1
         response.success = True
         response.message = f'released {was}; the next valid command binds'
         self.get_logger().info(response.message)
         return response
-
-    def _source_name(self):
-        """Node name of the bound command publisher, or 'none'."""
-        gid = self.cmd_in.binding.bound
-        if gid is None:
-            return 'none'
-        for info in self.get_publishers_info_by_topic(self.sub_cmd.topic_name):
-            if bytes(info.endpoint_gid[:len(gid)]) == gid:
-                return f'{info.node_namespace.rstrip("/")}/{info.node_name}'
-        return 'unknown'
 
     def _on_command(self, env):
         self.counts['commands_received'] += 1
@@ -354,7 +343,7 @@ class PlantSim(Node):
         if self.finished:
             self.counts['commands_after_end'] += 1
             return
-        if np.any(clipped != u) and self.cmd_in.binding.bound in (None, env.source):
+        if np.any(clipped != u):
             self.counts['commands_clamped'] += 1
         sent = self.sent_wall.get(stamp) if stamp is not None else None
         if sent is not None:
@@ -391,13 +380,12 @@ class PlantSim(Node):
         """
         Apply the bound controller's fail-safe command from the next period on.
 
-        Only a bound controller's counts (an unbound plant runs its own passive damping);
-        lockstep applies it to the period awaiting an answer.
+        Only the bound controller's counts (from an unbound plant's view, any identified
+        source is another's); lockstep applies it to the period awaiting an answer.
         """
-        if self.cmd_in.binding.bound is None or source != self.cmd_in.binding.bound:
-            if source is not None:
-                self.counts['commands_foreign'] += 1
-                return
+        if source is not None and source != self.cmd_in.binding.bound:
+            self.counts['commands_foreign'] += 1
+            return
         self.counts['commands_fallback'] += 1
         if self.finished:
             return
@@ -553,7 +541,7 @@ class PlantSim(Node):
         if self.started:
             values['loop_rate_hz'] = f'{self.state_rate.rate(now):.2f}'
             values['loop_gap_ms_max'] = f'{self.state_rate.longest_gap(now) * 1e3:.1f}'
-        values['command_source'] = self._source_name()
+        values['command_source'] = self.cmd_in.source_name()
         values['source_identified'] = self.cmd_in.identified
         values['failure'] = self.divergence or 'none'
         if self.first_divergence_s is not None:
