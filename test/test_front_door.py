@@ -122,6 +122,10 @@ def default_loop(install_prefix, tmp_path_factory):
     procs = [_start(['plant_sim'], env, log), _start(['controller'], env, log)]
     assert probe.spin(120.0, until=lambda: len(probe.got['command']) > 10 and _plant_diag(
         probe.got['diagnostics'])), 'no command or no plant diagnostics'
+    # the plant runs passive until the controller's first command: where the controller came
+    # up late (a busy machine), the roll has grown toward the passive level; 3 s of control
+    # (600 commands) let that transient decay before the tests look at the loop
+    probe.spin(30.0, until=lambda: len(probe.got['command']) > 600)
     yield {'probe': probe, 'env': env, 'procs': procs, 'log': log}
     codes = _stop(procs)
     probe.close()
