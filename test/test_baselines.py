@@ -4,7 +4,7 @@
 
 import numpy as np
 from polode_ros.control.baselines import ClippedLQR, Passive, Skyhook
-from polode_ros.mechanics.dynamics import Dynamics
+from polode_ros.mechanics.dynamics import damper_powers, Dynamics
 
 
 def test_passive_is_constant_and_clipped(dass):
@@ -33,7 +33,6 @@ def test_clipped_lqr_only_dissipates(mdss):
         x = np.concatenate([mdss.q0[mdss.ind] + g.uniform(-0.01, 0.01, 3),
                             g.uniform(-0.3, 0.3, 3)])
         cmd = ctl.step(0.0, x, np.zeros(1))
-        ldot = dyn.evaluate(x, np.zeros(1)).ldot[0]
-        force = -cmd.u * ldot
-        assert np.all(force * ldot <= 0.0)
+        power = damper_powers(mdss, x, cmd.u, np.zeros(1), dyn.qd_last)[0]
+        assert np.all(power <= 1e-12)
         assert np.all((cmd.u >= 1e3) & (cmd.u <= 5e4))

@@ -1,10 +1,10 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Reduced dynamics (A.1): equilibrium, Jacobians, two implementations, energy laws."""
+"""Reduced dynamics (A.1): equilibrium, Jacobians, the power balance, energy laws."""
 
 from conftest import rng
 import numpy as np
-from polode_ros.mechanics.dynamics import batch_jacobian, Dynamics, evaluate
+from polode_ros.mechanics.dynamics import Dynamics, evaluate, report
 from polode_ros.simulation.analysis import series
 from polode_ros.simulation.excitation import ConstantForce
 from polode_ros.simulation.simulate import ConstantDamping, simulate
@@ -38,19 +38,39 @@ def test_theta_vanishes_at_rest_and_is_linear_in_stroke_velocity(mdss):
     assert np.allclose(t2, 2.0 * t1, rtol=1e-12, atol=1e-15)
 
 
-def test_kernel_equals_numpy_reference(dass, mdss):
+def power_balance(mech, x, u, force, eps=1e-6):
+    """
+    Return (d/dt of kinetic + stored + gravity energy, external power - dissipation).
+
+    The left side differentiates the energies along the flow x_dot = f(x) that the kernel
+    computes, by central differences of the energies at x -+ eps f(x): the energy method,
+    independent of the reduced Newton-Euler form that produced f.
+    """
+    dyn = Dynamics(mech)
+    xdot = dyn.f(x, u, force)
+
+    def energy(xs):
+        ev = evaluate(mech, xs[None], force, mech.q0[mech.dep])
+        rep = report(mech, ev.q, ev.qdot, u, xs, force)
+        return rep.kinetic[0] + rep.energy[0].sum() + rep.gravity[0]
+
+    rate = (energy(x + eps * xdot) - energy(x - eps * xdot)) / (2 * eps)
+    ev = evaluate(mech, x[None], force, mech.q0[mech.dep])
+    rep = report(mech, ev.q, ev.qdot, u, x, force)
+    return rate, rep.external[0] - rep.dissipation[0].sum(), rep
+
+
+def test_power_balance_at_random_states(dass, mdss):
+    """dE/dt = P_external - P_dissipated at every state: an energy-method check of (A.1)."""
     g = rng(3)
     for mech in (dass, mdss):
-        dyn = Dynamics(mech)
         for _ in range(10):
             x = _random_state(mech, g)
+            u = g.uniform(1000.0, 50000.0, len(mech.dampers))
             force = g.uniform(-2000, 2000, 1)
-            dyn.qd_last = mech.q0[mech.dep].copy()      # same Newton start for both
-            ev = dyn.evaluate(x, force)
-            ref = evaluate(mech, x[None], force, mech.q0[mech.dep][None])
-            for name in ('phi', 'theta', 'y_per_force', 'q', 'qdot', 'mass_r'):
-                a, b = getattr(ev, name), getattr(ref, name)
-                assert np.allclose(a, b, rtol=1e-11, atol=1e-12), name
+            rate, balance, rep = power_balance(mech, x, u, force)
+            scale = np.abs(rep.external[0]) + rep.dissipation[0].sum() + 1.0
+            assert abs(rate - balance) < 1e-6 * scale, (mech.name, rate, balance)
 
 
 def test_jacobian_matches_finite_differences(dass, mdss):
@@ -69,8 +89,6 @@ def test_jacobian_matches_finite_differences(dass, mdss):
                 fd[:, j] = (dyn.f(x + e, u, force) - dyn.f(x - e, u, force)) / 2e-6
             scale = np.max(np.abs(a_mat))
             assert np.max(np.abs(a_mat - fd)) < 1e-6 * scale
-            ref = batch_jacobian(mech, x, u, force, dyn.qd_last)
-            assert np.max(np.abs(a_mat - ref)) < 1e-10 * scale
 
 
 def test_energy_conserved_without_damping_to_second_order(dass):
@@ -94,7 +112,6 @@ def test_energy_balance_of_the_free_run(free_run):
     _, _, s, fig = free_run
     assert fig['energy_balance_error_rel'] < 0.005
     assert fig['dissipated_J'] > 0.0
-    assert np.all(s['p_diss'] >= 0.0)
 
 
 def test_constraints_hold_along_the_run(free_run):

@@ -12,7 +12,6 @@ from polode_ros.mechanics.mechanism import Mechanism, resolve_preloads
 from polode_ros.mechanics.spec import parse_mechanism
 from polode_ros.simulation.analysis import series
 from polode_ros.simulation.excitation import SineForce
-from polode_ros.simulation.integrator import Ros2Integrator
 from polode_ros.simulation.simulate import ConstantDamping, simulate
 from scipy.integrate import solve_ivp
 import yaml
@@ -48,19 +47,6 @@ def test_second_order_convergence(dass):
                         record_every=every)
         errs.append(np.max(np.abs(traj.x[:, 0] - ref[:, 0])))
     assert 3.0 < errs[0] / errs[1] < 5.0
-
-
-def test_reference_step_equals_kernel_step(mdss):
-    dyn = Dynamics(mdss)
-    force = SineForce(1, 0, 1500.0, 0.8)
-    integ = Ros2Integrator(dyn, 0.002, force, force.rate)
-    x = dyn.initial_state()
-    x[mdss.ni:] = [0.05, -0.02, 0.1]
-    u = np.array([1e8, 1e8, 3593.0, 20000.0])
-    a = integ.step(x, 0.3, u)
-    dyn2 = Dynamics(mdss)
-    b = Ros2Integrator(dyn2, 0.002, force, force.rate).step_reference(x, 0.3, u)
-    assert np.allclose(a, b, rtol=1e-10, atol=1e-13)
 
 
 def _dass_with_dampers_at_q_n():

@@ -26,9 +26,13 @@ def test_package_xml_is_format_3_with_a_valid_maintainer():
 
 
 def test_colcon_build_is_ament_python(workspace):
-    log = (workspace / 'log' / 'latest_build' / 'events.log').read_text()
-    assert 'ament_python' in log or (workspace / 'install' / 'polode_ros' / 'share'
-                                     / 'colcon-core' / 'packages' / 'polode_ros').exists()
+    colcon = os.path.join(os.path.dirname(sys.executable), 'colcon')
+    res = subprocess.run([colcon, 'list', '--base-paths', 'src'], cwd=workspace,
+                         capture_output=True, text=True, timeout=60)
+    line = next(ln for ln in res.stdout.splitlines() if ln.startswith('polode_ros'))
+    assert line.split()[-1] == '(ros.ament_python)', line
+    # and what ament_python installs: the console scripts where ros2 run looks for them
+    assert (workspace / 'install' / 'polode_ros' / 'lib' / 'polode_ros' / 'controller').exists()
 
 
 def test_ament_index_resolves_the_package(workspace):

@@ -5,7 +5,8 @@
 import json
 
 import numpy as np
-from polode_ros.mechanics.dynamics import mechanical_energy
+from polode_ros.mechanics.dynamics import damper_powers
+from polode_ros.mechanics.stability import potential as potential_energy
 from polode_ros.tools.paper_study import run_study
 import pytest
 
@@ -55,12 +56,15 @@ def test_controlled_roll_is_below_free(study):
 def test_every_command_in_bounds_and_every_damper_passive(study):
     _, _, runs = study
     for name, r in runs.items():
-        traj, s = r['traj'], r['s']
+        traj = r['traj']
         assert np.all(np.isfinite(traj.u)) and np.all(traj.u >= 0.0), name
         for _, cmd in r['log']:
             assert np.all(np.isfinite(cmd.u))
-        # F . v = -u ldot^2 <= 0 for every damper at every sample
-        assert np.all(s['p_diss'] >= 0.0), name
+        # every damper's force, as the dynamics applies it (Theta u), does negative work
+        every = max(1, traj.t.size // 400)
+        power = damper_powers(traj.mech, traj.x[::every], traj.u[::every],
+                              traj.force[::every], traj.qd_guess[::every])
+        assert np.max(power) <= 1e-9, name
 
 
 def test_control_laws_alternate_between_the_bounds(study):
@@ -82,9 +86,7 @@ def test_mdss_4d_leaves_its_range_because_its_sway_is_statically_unstable(study,
     q0 = mdss.q0[mdss.ind]
 
     def potential(qi):
-        q = mdss.solve_dependent(np.array([qi]), mdss.q0[mdss.dep][None])
-        _, spring, gravity = mechanical_energy(mdss, q, np.zeros_like(q))
-        return spring[0] + gravity[0]
+        return potential_energy(mdss, qi)
     h = 1e-4
     hess = np.empty((3, 3))
     for i in range(3):

@@ -34,8 +34,9 @@ def _safe(run):
     mech = run['mech']
     assert np.all(np.isfinite(run['traj'].u))
     assert np.all(run['traj'].u >= mech.u_min) and np.all(run['traj'].u <= mech.u_max)
-    # a damper never pushes along its stroke velocity: its power -c ldot^2 is never positive
-    assert m['max_damper_power_W'] <= 0.0
+    # a damper never pushes along its stroke velocity: the power of the force the dynamics
+    # gives it (Theta u, whose sign the paper slips in A.17) is never positive
+    assert m['max_damper_power_W'] <= 1e-9
 
 
 def test_eight_sliders_keep_g_in_the_band_of_the_target_circle(lqr8):

@@ -27,7 +27,6 @@ import math
 
 import numba as nb
 import numpy as np
-from polode_ros.mechanics.kernel import _solve
 import scipy.linalg
 
 
@@ -80,7 +79,7 @@ def _lyapunov(ac, c):
     for i in range(n):
         for j in range(n):
             rhs[i * n + j, 0] = -c[i, j]
-    sol = _solve(big, rhs)
+    sol = np.linalg.solve(big, rhs)        # LAPACK getrf/getrs through numba
     x = np.empty((n, n))
     for i in range(n):
         for j in range(n):
@@ -148,7 +147,8 @@ def sign_function_care(a, b, q, r_inv, tol, max_iter):
 
     sign(H) of H = [[A, -G], [-Q, -A^T]] (G = B R^-1 B^T) by the scaled Newton iteration
     Z <- (c Z + (c Z)^-1) / 2, c = sqrt(|Z^-1| / |Z|) (Roberts 1971; Byers 1987); then S
-    solves [W12; W22 + I] S = -[W11 + I; W21] in the least-squares sense.  It needs no
+    solves [W12; W22 + I] S = -[W11 + I; W21] in the least-squares sense (LAPACK gelsd,
+    not the normal equations, which would square the condition number).  It needs no
     stabilizing start, which is what Newton-Kleinman lacks when the last S no longer
     stabilizes the new linearization.  Returns (S, converged).
     """
@@ -160,10 +160,9 @@ def sign_function_care(a, b, q, r_inv, tol, max_iter):
     z[:n, n:] = -g
     z[n:, :n] = -q
     z[n:, n:] = -a.T
-    eye = np.eye(m)
     done = False
     for _ in range(max_iter):
-        zi = _solve(z, eye)
+        zi = np.linalg.inv(z)
         nz = np.sqrt(np.sum(z * z))
         ni = np.sqrt(np.sum(zi * zi))
         if not (np.isfinite(nz) and np.isfinite(ni)) or nz == 0.0:
@@ -183,7 +182,7 @@ def sign_function_care(a, b, q, r_inv, tol, max_iter):
     lhs[n:] = z[n:, n:] + np.eye(n)
     rhs[:n] = -(z[:n, :n] + np.eye(n))
     rhs[n:] = -z[n:, :n]
-    sol = _solve(lhs.T @ lhs, lhs.T @ rhs)
+    sol = np.linalg.lstsq(lhs, rhs)[0]
     return 0.5 * (sol + sol.T), True
 
 
@@ -209,12 +208,28 @@ def warm_solve(a, b, q, r_inv, s_prev, shrink, tol, max_iter):
     return start, 2
 
 
-@nb.njit(cache=True, nogil=True)
 def feedback(a, b, r_inv, s, ybar, x_err, v_r):
-    """Return (v, p): v = v_r - R^-1 B^T (S x~ + p), p the steady costate (A.14, A.17)."""
+    """
+    Return (v, p): v = v_r - R^-1 B^T (S x~ + p), p the steady costate (A.14, A.17).
+
+    Raises
+    ------
+    RiccatiError
+        If the closed loop A - B K is singular (S does not stabilize).
+
+    """
+    try:
+        return _feedback(a, b, r_inv, s, ybar, x_err, v_r)
+    except np.linalg.LinAlgError:
+        raise RiccatiError('the closed loop A - B K is singular') from None
+
+
+@nb.njit(cache=True, nogil=True)
+def _feedback(a, b, r_inv, s, ybar, x_err, v_r):
+    """Compiled :func:`feedback`."""
     k = r_inv @ (b.T @ s)
     ac = a - b @ k
-    p = _solve(ac.T.copy(), (-(s @ ybar)).reshape(ybar.size, 1)).reshape(ybar.size)
+    p = np.linalg.solve(ac.T.copy(), -(s @ ybar))
     return v_r - r_inv @ (b.T @ (s @ x_err + p)), p
 
 
@@ -257,7 +272,10 @@ def care_warm(a, b, q, r, s_prev, tol=1e-11, max_iter=15, b_prev=None, r_inv=Non
         bp, bn = b_prev.ravel(), b.ravel()
         shrink = float(bp @ bp) / max(float(bn @ bn), 1e-300)
     prev = np.full_like(a, np.nan) if s_prev is None else np.asarray(s_prev, float)
-    s, code = warm_solve(a, b, q, r_inv, prev, shrink, tol, max_iter)
+    try:
+        s, code = warm_solve(a, b, q, r_inv, prev, shrink, tol, max_iter)
+    except np.linalg.LinAlgError:       # a singular Lyapunov or sign-function step
+        code = 2
     if code < 2:
         return s, ('warm', 'sign')[code]
     return care(a, b, q, r), 'scipy'

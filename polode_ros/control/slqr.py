@@ -28,6 +28,7 @@ from polode_ros.control.riccati import care, care_warm, feedback, finite_horizon
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics import kernel
 from polode_ros.mechanics.dynamics import COMPLEX_STEP, Dynamics
+from polode_ros.mechanics.jit import follow_laws, JIT
 from scipy.optimize import lsq_linear
 
 RICCATI_MODES = ('care', 'care_warm', 'finite')
@@ -35,18 +36,18 @@ REFERENCE_CONTROLS = ('pinv', 'bounded')
 REFERENCE_AT = ('target', 'measured')
 
 
-@nb.njit(cache=True, nogil=True)
-def _linearized_problem(x, u_last, force, qd, tol, h, ctrl, fixed, scale, x_r, xdot_r,
-                        arrays):
+@follow_laws
+@nb.njit(**JIT)
+def linearized_problem(m, x, u_last, force, qd, tol, h, ctrl, fixed, scale, x_r, xdot_r):
     """
     Run steps 1-3 in compiled code: A, scaled B, ybar (A.16) but B u_r, x~, stroke speeds.
 
     ``drift`` = Phi(x) + Theta_fixed u_fixed + y at the measured state, for u_r (A.4) there.
     Returns (a, b, ybar_without_b_ur, drift, x_err, max_stroke_speed, q, ok).
     """
-    phi, theta, ypf, grad_r, q, _, a, ok = kernel.linearize_one(
-        x, u_last, force, qd, tol, h, *arrays)
-    ni = arrays[1].size
+    phi, theta, ypf, grad_e, q, _, a, ok = kernel.linearize_one(
+        m, x, u_last, force, qd, tol, h)
+    ni = m.ind.size
     nx = x.size
     b = np.empty((nx, ctrl.size))
     for j in range(ctrl.size):
@@ -56,7 +57,7 @@ def _linearized_problem(x, u_last, force, qd, tol, h, ctrl, fixed, scale, x_r, x
     for j in range(ctrl.size):
         ld = 0.0
         for i in range(ni):
-            ld += grad_r[ctrl[j], i] * x[ni + i]
+            ld += grad_e[m.uel[ctrl[j]], i] * x[ni + i]
         speed = max(speed, abs(ld))
     drift = phi + ypf @ force
     for j in range(fixed.size):
@@ -65,8 +66,9 @@ def _linearized_problem(x, u_last, force, qd, tol, h, ctrl, fixed, scale, x_r, x
 
 
 def state_names(mech):
-    """Names of the state entries: the independent coordinates, then their rates."""
-    return list(mech.independent) + [c + '_dot' for c in mech.independent]
+    """Names of the state entries: the independent coordinates, their rates, z."""
+    return (list(mech.independent) + [c + '_dot' for c in mech.independent]
+            + list(mech.state_labels))
 
 
 def weight_matrix(mech, weights, source='controller', key='q_weights'):
@@ -87,8 +89,10 @@ class HoldReference:
     Regulation reference: named coordinates held at their measured values.
 
     x_r has the held coordinates equal to the measurement, the other coordinates at the
-    model's given geometry (phi = 0 for the half car) and all rates zero, held constant over
-    the horizon (xdot_r = 0).  DASS: hold nothing, x_r = [0, 0] (eq. 84); MDSS: hold x_G,
+    model's given geometry (phi = 0 for the half car), all rates zero and the internal
+    states at their measured values (the controller does not regulate an actuator's own
+    state), held constant over the horizon (xdot_r = 0).  DASS: hold nothing, x_r = [0, 0]
+    (eq. 84); MDSS: hold x_G,
     y_G, x_r = [x_G, y_G, 0, 0, 0, 0] (eq. 88).
     """
 
@@ -100,8 +104,10 @@ class HoldReference:
                 raise ConfigError('controller', 'reference.hold',
                                   f'{name!r} is not an independent coordinate '
                                   f'{mech.independent}')
-        self.base = np.concatenate([mech.q0[mech.ind], np.zeros(mech.ni)])
-        self.held = np.array([mech.independent.index(n) for n in hold], int)
+        self.base = mech.state_at(mech.q0[mech.ind])
+        self.held = np.concatenate([
+            np.array([mech.independent.index(n) for n in hold], int),
+            np.arange(2 * mech.ni, mech.nx)]).astype(int)
 
     def __call__(self, t, x):
         """Return (x_r, xdot_r) for measured ``x`` at ``t``."""
@@ -204,9 +210,9 @@ class SuccessiveLQR(Controller):
         ctrl, fixed = self.ctrl, self.fixed
         t0 = time.perf_counter()
         x_r, xdot_r = self.reference(t, x)
-        a_mat, b_mat, ybar, drift, x_err, speed, q, ok = _linearized_problem(
-            x, self.u_last, force, dyn.qd_last, dyn.tol, COMPLEX_STEP, ctrl, fixed,
-            self.scale, x_r, xdot_r, dyn.arrays)
+        a_mat, b_mat, ybar, drift, x_err, speed, q, ok = linearized_problem(
+            dyn.model, x, self.u_last, force, dyn.qd_last, dyn.tol, COMPLEX_STEP, ctrl,
+            fixed, self.scale, x_r, xdot_r)
         if not ok:
             raise FallbackRequest('the model links cannot be closed at the measured state')
         dyn.qd_last = q[self.mech.dep]

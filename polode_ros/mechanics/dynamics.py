@@ -3,16 +3,20 @@
 """
 Reduced dynamics in the paper's control-affine form (A.1).
 
-With the state x = (q_i, qdot_i) of the independent coordinates, the velocity transform
-``qdot = T(q) qdot_i`` with ``T = [I; -Gamma_d^-1 Gamma_i]`` and ``qddot = T qddot_i + g``::
+With the state x = (q_i, qdot_i, z) -- the independent coordinates, their rates and the
+force elements' internal states -- the velocity transform ``qdot = T(q) qdot_i`` with
+``T = [I; -Gamma_d^-1 Gamma_i]`` and ``qddot = T qddot_i + g``::
 
-    T^T M T qddot_i = T^T (Q_gravity + Q_springs - M g) - sum_j u_j T^T grad(l_j)^T ldot_j
-                      + T^T Q_external
+    T^T M T qddot_i = T^T (Q_gravity - M g) - sum_e T^T grad(l_e)^T T_e + T^T Q_external
+    z_dot = Z(x, u)
 
-which is ``xdot = Phi(x) + Theta(x) u + y`` (A.1): column j of Theta is proportional to damper
-j's stroke velocity ``ldot_j``, so Theta vanishes at rest.  The mass matrix M is constant and
-diagonal in the engine's coordinates.  All functions are batched over a leading axis and
-complex-step safe.
+with T_e each element's tension, affine in its damping command.  That is ``xdot = Phi(x) +
+Theta(x) u + y`` (A.1): for an ideal damper, column j of Theta is proportional to its stroke
+velocity, so Theta vanishes at rest.  The mass matrix M is constant and diagonal in the
+engine's coordinates.
+
+Everything is computed by the compiled kernel (:mod:`.kernel`) from the element laws; the
+batched functions here run it row by row for post-processing.
 """
 
 from dataclasses import dataclass
@@ -21,7 +25,7 @@ import numpy as np
 
 from polode_ros.errors import ConstraintError
 from polode_ros.mechanics import kernel
-from polode_ros.mechanics.mechanism import NEWTON_TOL
+from polode_ros.mechanics.kernel import NEWTON_TOL
 
 COMPLEX_STEP = 1e-30
 
@@ -41,6 +45,7 @@ class Evaluation:
     theta : (B, nx, nd) control matrix Theta(x) of (A.1).
     y_per_force : (B, nx, nf) external term y of (A.1) per newton of each external force.
     force : (B, nf) the external force magnitudes of this evaluation.
+    element_grad_r : (B, E, ni) reduced length gradients of every force element.
 
     """
 
@@ -53,6 +58,7 @@ class Evaluation:
     theta: np.ndarray
     y_per_force: np.ndarray
     force: np.ndarray
+    element_grad_r: np.ndarray = None
 
     @property
     def y(self):
@@ -65,94 +71,58 @@ class Evaluation:
         return self.phi + np.einsum('bxj,...j->bx', self.theta, u) + self.y
 
 
-def _velocity_transform(mech, q, pos, jp):
-    """T (B, n, ni), link differences and the constraint Jacobian's dependent block."""
-    la, lb = mech.link_a, mech.link_b
-    batch = q.shape[0]
-    t_mat = np.zeros((batch, mech.n, mech.ni), dtype=q.dtype)
-    t_mat[:, mech.ind, np.arange(mech.ni)] = 1.0
-    if not mech.dep.size:
-        return t_mat, None, None
-    d = pos[:, la] - pos[:, lb]
-    gq = 2.0 * np.einsum('bei,bein->ben', d, jp[:, la] - jp[:, lb])
-    gd = gq[:, :, mech.dep]
-    t_mat[:, mech.dep, :] = -np.linalg.solve(gd, gq[:, :, mech.ind])
-    return t_mat, d, gd
+def _forces(mech, force, batch):
+    nf = len(mech.forces)
+    force = np.asarray(force, float).reshape(-1, nf) if nf else np.zeros((1, 0))
+    return np.broadcast_to(force, (batch, nf))
 
 
-def evaluate(mech, x, force, qd_guess, iterations=None):
+def evaluate(mech, x, force, qd_guess):
     """
-    Evaluate Phi, Theta and y of (A.1) at states ``x``.
+    Evaluate Phi, Theta and y of (A.1) at states ``x``, one kernel call per row.
 
     Parameters
     ----------
     mech : Mechanism
         The compiled mechanism.
     x : ndarray, shape (B, nx)
-        States (q_i, qdot_i).
+        States (q_i, qdot_i, z).
     force : ndarray, shape (nf,) or (B, nf)
         Magnitudes of the mechanism's external forces along their directions, N.
     qd_guess : ndarray, shape (B, n - ni)
         Start of the Newton solve for the dependent coordinates.
-    iterations : int, optional
-        Fixed Newton iteration count (complex step); see ``Mechanism.solve_dependent``.
 
     Returns
     -------
     Evaluation
 
+    Raises
+    ------
+    ConstraintError
+        If the rigid links cannot be closed at some row.
+
     """
+    x = np.atleast_2d(np.asarray(x, float))
+    forces = _forces(mech, force, x.shape[0])
+    guess = np.broadcast_to(np.asarray(qd_guess, float), (x.shape[0], mech.dep.size))
+    rows = []
+    for k in range(x.shape[0]):
+        res = kernel.evaluate_one(mech.model, np.ascontiguousarray(x[k]),
+                                  np.ascontiguousarray(forces[k]),
+                                  np.ascontiguousarray(guess[k]), 0, NEWTON_TOL)
+        if not res[-1]:
+            raise ConstraintError('the rigid links cannot be closed at this state')
+        rows.append(res)
+    return _evaluation(mech, x, forces, rows)
+
+
+def _evaluation(mech, x, forces, rows):
+    phi, theta, ypf, mass_r, grad_e, _, _, q, qdot, _ = (np.array(v) for v in zip(*rows))
+    uel = mech.model.uel
     ni = mech.ni
-    qi, vi = x[:, :ni], x[:, ni:]
-    q = mech.solve_dependent(qi, qd_guess, iterations)
-    pos, rot = mech.point_positions(q)
-    jp = mech.point_jacobians(rot)
-    t_mat, d, gd = _velocity_transform(mech, q, pos, jp)
-    qdot = np.einsum('bnk,bk->bn', t_mat, vi)
-
-    # Quadratic velocity term of the constraints: Gamma_q qddot + gamma = 0.
-    acc = np.zeros_like(q)
-    if mech.dep.size:
-        la, lb = mech.link_a, mech.link_b
-        vp = np.einsum('bpin,bn->bpi', jp[:, np.concatenate([la, lb])], qdot)
-        nl = la.size
-        qde = np.concatenate([qdot, np.zeros_like(qdot[:, :1])], axis=1)
-        w2 = qde[:, mech.p_th] ** 2
-        centripetal = -w2[..., None] * rot
-        dv = vp[:, :nl] - vp[:, nl:]
-        dc = centripetal[:, la] - centripetal[:, lb]
-        gamma = 2.0 * (np.sum(dv * dv, axis=-1) + np.sum(d * dc, axis=-1))
-        acc[:, mech.dep] = -np.linalg.solve(gd, gamma[..., None])[..., 0]
-
-    # Generalized forces: gravity at each body's centre of mass, springs along their axes.
-    gen = np.einsum('bpin,pi->bn', jp[:, mech.com_points], mech.com_weights)
-    if mech.springs:
-        _, ls, gs = mech.distance_terms(pos, jp, mech.spring_a, mech.spring_b)
-        tension = mech.spring_k * ls - mech.spring_offset
-        gen = gen - np.einsum('be,ben->bn', tension, gs)
-    gen = gen - mech.mass_diag * acc
-
-    _, _, gdamp = mech.distance_terms(pos, jp, mech.damper_a, mech.damper_b)
-    grad_r = np.einsum('ben,bnk->bek', gdamp, t_mat)
-    ldot = np.einsum('bek,bk->be', grad_r, vi)
-
-    # Generalized force of each external force per newton along its direction (B, n, nf).
-    ext = np.einsum('bfin,fi->bnf', jp[:, mech.force_points], mech.force_dirs)
-    nf = ext.shape[2]
-
-    mass_r = np.einsum('bnk,n,bnl->bkl', t_mat, mech.mass_diag, t_mat)
-    cols = np.concatenate([
-        np.einsum('bnk,bn->bk', t_mat, gen)[..., None],
-        np.einsum('bnk,bnf->bkf', t_mat, ext),
-        -np.swapaxes(grad_r, 1, 2) * ldot[:, None, :],
-    ], axis=2)
-    sol = np.linalg.solve(mass_r, cols)
-    phi = np.concatenate([vi, sol[:, :, 0]], axis=1)
-    rest = np.concatenate([np.zeros_like(sol[:, :, 1:]), sol[:, :, 1:]], axis=1)
-    force = np.broadcast_to(np.asarray(force, float).reshape(-1, nf) if nf else
-                            np.zeros((1, 0)), (x.shape[0], nf))
-    return Evaluation(q, qdot, mass_r, grad_r, ldot, phi, rest[:, :, nf:],
-                      rest[:, :, :nf], force)
+    grad_r = grad_e[:, uel]
+    ldot = np.einsum('bek,bk->be', grad_r, x[:, ni:2 * ni])
+    return Evaluation(q, qdot, mass_r, grad_r, ldot, phi, theta, ypf, forces, grad_e)
 
 
 class Dynamics:
@@ -171,13 +141,14 @@ class Dynamics:
 
     def __init__(self, mech):
         self.mech = mech
-        self.arrays = kernel.mechanism_arrays(mech)
+        self.model = mech.model
         self.qd_last = mech.q0[mech.dep].copy()
         self.tol = NEWTON_TOL
 
     def initial_state(self):
-        """Return the state of the given geometry at rest."""
-        return np.concatenate([self.mech.q0[self.mech.ind], np.zeros(self.mech.ni)])
+        """Return the state of the given geometry at rest, internal states at their start."""
+        mech = self.mech
+        return np.concatenate([mech.q0[mech.ind], np.zeros(mech.ni), mech.z0])
 
     def evaluate(self, x, force):
         """
@@ -191,14 +162,11 @@ class Dynamics:
         """
         x = np.asarray(x, float)
         force = np.asarray(force, float)
-        phi, theta, ypf, mass_r, grad_r, q, qdot, ok = kernel.evaluate_one(
-            x, force, self.qd_last, 0, self.tol, *self.arrays)
-        if not ok:
+        res = kernel.evaluate_one(self.model, x, force, self.qd_last, 0, self.tol)
+        if not res[-1]:
             raise ConstraintError('the rigid links cannot be closed at this state')
-        self.qd_last = q[self.mech.dep]
-        ldot = grad_r @ x[self.mech.ni:]
-        return Evaluation(q[None], qdot[None], mass_r[None], grad_r[None], ldot[None],
-                          phi[None], theta[None], ypf[None], force[None])
+        self.qd_last = res[7][self.mech.dep]
+        return _evaluation(self.mech, x[None], force[None], [res])
 
     def f(self, x, u, force):
         """Return xdot = Phi(x) + Theta(x) u + y (A.1) at one state."""
@@ -219,70 +187,85 @@ class Dynamics:
 
         """
         ev = self.evaluate(x, force)
-        a_mat = kernel.jacobian_one(np.asarray(x, float), np.asarray(u, float),
-                                    np.asarray(force, float), self.qd_last, COMPLEX_STEP,
-                                    *self.arrays)
+        a_mat = kernel.jacobian_one(self.model, np.asarray(x, float), np.asarray(u, float),
+                                    np.asarray(force, float), self.qd_last, COMPLEX_STEP)
         return a_mat, ev
 
 
-def batch_jacobian(mech, x, u, force, qd):
-    """Compute the complex-step Jacobian with the batched numpy :func:`evaluate` (tests)."""
-    nx = mech.nx
-    xc = np.asarray(x, complex)[None] + 1j * COMPLEX_STEP * np.eye(nx)
-    qdc = np.repeat(np.asarray(qd, complex)[None], nx, axis=0)
-    evc = evaluate(mech, xc, force, qdc, iterations=2)
-    return evc.f(np.asarray(u, float)).imag.T / COMPLEX_STEP
+@dataclass
+class Report:
+    """
+    Every force element's state and the energy terms along a trajectory (B rows).
+
+    Attributes
+    ----------
+    lengths, rates, tension, energy, dissipation : (B, E)
+        Length (m), elongation rate (m/s), tension (N, positive pulls), stored energy (J)
+        and dissipated power (W) of each element.
+    kinetic, gravity : (B,)
+        Kinetic energy and gravity potential, J.
+    external : (B,)
+        Power of the external forces, W.
+
+    """
+
+    lengths: np.ndarray
+    rates: np.ndarray
+    tension: np.ndarray
+    energy: np.ndarray
+    dissipation: np.ndarray
+    kinetic: np.ndarray
+    gravity: np.ndarray
+    external: np.ndarray
+
+    def power(self):
+        """Power each element delivers to the mechanism, -T l_dot (B, E), W."""
+        return -self.tension * self.rates
 
 
-def mechanical_energy(mech, q, qdot):
-    """Kinetic, spring and gravity energy at full coordinates (B, n); each (B,)."""
-    pos, _ = mech.point_positions(q)
+def report(mech, q, qdot, u, x, force):
+    """
+    Evaluate the element laws' :class:`Report` at full coordinates (B, n).
+
+    ``u`` (B, nd) or (nd,) are the applied commands, ``x`` (B, nx) the states (for their
+    internal states), ``force`` (B, nf) or (nf,) the external force magnitudes.
+    """
+    q = np.atleast_2d(np.asarray(q, float))
+    qdot = np.atleast_2d(np.asarray(qdot, float))
+    batch = q.shape[0]
+    u = np.broadcast_to(np.asarray(u, float), (batch, len(mech.dampers)))
+    x = np.broadcast_to(np.asarray(x, float), (batch, mech.nx))
+    forces = _forces(mech, force, batch)
+    rows = [kernel.report_one(mech.model, np.ascontiguousarray(q[k]),
+                              np.ascontiguousarray(qdot[k]), np.ascontiguousarray(u[k]),
+                              np.ascontiguousarray(x[k])) for k in range(batch)]
+    lens, rates, tension, energy, diss, gravity, speed = (np.array(v) for v in zip(*rows))
     kinetic = 0.5 * np.sum(mech.mass_diag * qdot * qdot, axis=1)
-    spring = np.zeros(q.shape[0])
-    if mech.springs:
-        d = pos[:, mech.spring_a] - pos[:, mech.spring_b]
-        stretch = np.sqrt(np.sum(d * d, axis=-1)) - mech.spring_len0
-        spring = np.sum(0.5 * mech.spring_k * stretch ** 2 - mech.spring_preload * stretch,
-                        axis=1)
-    gravity = -np.einsum('bpi,pi->b', pos[:, mech.com_points], mech.com_weights)
-    return kinetic, spring, gravity
+    external = np.sum(speed.reshape(batch, -1) * forces, axis=1)
+    return Report(lens, rates, tension, energy, diss, kinetic, gravity, external)
 
 
 def stroke_velocities(mech, q, qdot):
     """Stroke velocity of every damper at full coordinates (B, n): (B, nd), m/s."""
-    pos, rot = mech.point_positions(q)
-    jp = mech.point_jacobians(rot)
-    _, _, gd = mech.distance_terms(pos, jp, mech.damper_a, mech.damper_b)
-    return np.einsum('ben,bn->be', gd, qdot)
+    x = np.zeros(mech.nx)
+    x[2 * mech.ni:] = mech.z0
+    rep = report(mech, q, qdot, mech.u_nominal, x, np.zeros(len(mech.forces)))
+    return rep.rates[:, mech.model.uel]
 
 
-def powers(mech, q, qdot, u, force):
-    """Power of the external forces and power dissipated by the dampers (B,) each (W)."""
-    external = np.zeros(q.shape[0])
-    if mech.forces:
-        _, rot = mech.point_positions(q)
-        jp = mech.point_jacobians(rot)
-        vp = np.einsum('bfin,bn->bfi', jp[:, mech.force_points], qdot)
-        external = np.einsum('bfi,fi,bf->b', vp, mech.force_dirs, np.atleast_2d(force))
-    ldot = stroke_velocities(mech, q, qdot)
-    dissipated = np.sum(np.atleast_2d(u) * ldot * ldot, axis=1)
-    return external, dissipated
-
-
-def static_generalized_forces(mech, preload, auto):
+def damper_powers(mech, x, u, force, qd_guess):
     """
-    Reduced static forces at the given geometry, for preload resolution.
+    Power of each damper's generalized force as the dynamics applies it (B, nd), W.
 
-    Returns the reduced generalized force of gravity and the fixed preloads, and the
-    reduced force per newton of compression of each spring in ``auto``.
+    u_j q_dot_i^T M_r Theta_j: column j of Theta (A.1) is the acceleration per unit damping
+    of damper j, so this is the power of the force the reduced dynamics gives the damper --
+    negative when the damper dissipates, whatever sign slip (A.17) the form might carry.  A
+    damper whose command acts through an internal state (an actuator lag) has a zero
+    column; its power is :meth:`Report.power`.
     """
-    q = mech.q0[None]
-    pos, rot = mech.point_positions(q)
-    jp = mech.point_jacobians(rot)
-    t_mat, _, _ = _velocity_transform(mech, q, pos, jp)
-    gen = np.einsum('bpin,pi->bn', jp[:, mech.com_points], mech.com_weights)[0]
-    _, _, gs = mech.distance_terms(pos, jp, mech.spring_a, mech.spring_b)
-    gen = gen + np.einsum('e,en->n', np.asarray(preload) * (1 - np.isin(
-        np.arange(len(preload)), auto)), gs[0])
-    per_unit = gs[0, auto].T
-    return t_mat[0].T @ gen, t_mat[0].T @ per_unit
+    x = np.atleast_2d(np.asarray(x, float))
+    ev = evaluate(mech, x, force, qd_guess)
+    ni = mech.ni
+    u = np.broadcast_to(np.asarray(u, float), (x.shape[0], len(mech.dampers)))
+    acc = np.einsum('bij,bjd->bid', ev.mass_r, ev.theta[:, ni:2 * ni, :])
+    return u * np.einsum('bi,bid->bd', x[:, ni:2 * ni], acc)

@@ -1,36 +1,83 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
 """
-Compiled single-state kernel of the reduced dynamics (A.1) and of the ROS2 step.
+Compiled kernel of the reduced dynamics (A.1), its linearization and the ROS2 step.
 
-The batched numpy implementation in :mod:`polode_ros.mechanics.dynamics` is the reference:
-clear, vectorized over many states, used for post-processing.  For one state at a time --
-the integrator and the controller's linearization, run thousands of times per simulated
-second -- numpy's per-call overhead (~1-5 us for each of ~100 small-array operations) costs
-more than the arithmetic, so this module computes the same quantities with numba, element by
-element, exploiting that each point depends on at most three coordinates.  The tests check
-both implementations against each other to rounding error.
+Every function takes the mechanism as one :class:`~polode_ros.mechanics.model.Model` and
+one state at a time: the integrator and the controller's linearization call it thousands
+of times per simulated second, where numpy's per-call overhead would cost more than the
+arithmetic.  The physics is not written here: rigid links, point loads and the force
+elements are the laws of :mod:`polode_ros.mechanics.elements`, which this kernel
+dispatches on each element's kind.  The batched functions of
+:mod:`polode_ros.mechanics.dynamics` run this same code row by row.
 
 The functions are dtype-generic (float64 and complex128), so complex-step derivatives run
 through the same code.
 """
 
 import numba as nb
+from numba import literal_unroll
 import numpy as np
 
-_JIT = {'cache': True, 'nogil': True}
+from polode_ros.mechanics.elements import DISSIPATIONS, ENERGIES, LAWS, MAX_STATES, OUT_SIZE
+from polode_ros.mechanics.elements import point_load, rigid_link
+from polode_ros.mechanics.jit import follow_laws, JIT
+
 MAX_BRANCH_JUMP = 0.05     # rad or m of a dependent coordinate in one step
+NEWTON_TOL = 1e-12         # constraint residual in metres
+NEWTON_MAX_ITER = 25       # then a residual below 1e3 NEWTON_TOL is accepted (near a toggle)
 
 
-@nb.njit(**_JIT)
-def _solve(a, b):
+def _compiled(fn):
+    return follow_laws(nb.njit(**JIT)(fn))
+
+
+# ------------------------------------------------------------------------ dispatch
+@_compiled
+def _law(kind, p, length, ldot, u, z, out, zout, rates):
+    """Element law of ``kind`` into ``out``; with ``rates``, its state rates into zout."""
+    k = 0
+    for pair in literal_unroll(LAWS):
+        if k == kind:
+            pair[0](p, length, ldot, u, z, out)
+            if rates:
+                pair[1](p, length, ldot, u, z, zout)
+        k += 1
+
+
+@_compiled
+def _energy(kind, p, length, z):
+    k = 0
+    e = 0.0 * length
+    for energy in literal_unroll(ENERGIES):
+        if k == kind:
+            e = energy(p, length, z)
+        k += 1
+    return e
+
+
+@_compiled
+def _dissipation(kind, p, length, ldot, u, z):
+    k = 0
+    d = 0.0 * length
+    for dissipation in literal_unroll(DISSIPATIONS):
+        if k == kind:
+            d = dissipation(p, length, ldot, u, z)
+        k += 1
+    return d
+
+
+# ---------------------------------------------------------------- small linear algebra
+@_compiled
+def solve(a, b):
     """
     Solve a x = b for a small dense ``a`` (m, m) and ``b`` (m, k).
 
-    Gaussian elimination with partial pivoting, without LAPACK's call overhead (the
-    matrices here are at most 8 x 8).
-
-    A zero pivot leaves inf/nan in the result, which the callers detect.
+    Gaussian elimination with partial pivoting in compiled code: LAPACK is not callable
+    for complex matrices from here without an object-mode round trip, and numba's
+    ``np.linalg.solve`` costs 1.2 us per call on a 4 x 4 against 0.15 us for this loop
+    (``bench`` measures both).  A zero pivot leaves inf/nan in the result, which the
+    callers detect.
     """
     m = a.shape[0]
     lu = a.copy()
@@ -64,7 +111,7 @@ def _solve(a, b):
     return x
 
 
-@nb.njit(**_JIT)
+@_compiled
 def _mv(a, v):
     """Return a @ v for a small matrix (explicit loops: no BLAS call overhead)."""
     out = np.zeros(a.shape[0], dtype=a.dtype)
@@ -76,7 +123,7 @@ def _mv(a, v):
     return out
 
 
-@nb.njit(**_JIT)
+@_compiled
 def _vm(v, a):
     """Return v @ a for a small matrix."""
     out = np.zeros(a.shape[1], dtype=a.dtype)
@@ -88,159 +135,212 @@ def _vm(v, a):
     return out
 
 
-@nb.njit(**_JIT)
+@_compiled
 def _rhs(phi, theta, u, ypf, force):
     """Phi + Theta u + y (A.1)."""
     return phi + _mv(theta, u) + _mv(ypf, force)
 
 
-@nb.njit(**_JIT)
+@_compiled
 def _solve1(a, b):
-    """:func:`_solve` for a vector right-hand side."""
-    return _solve(a, b.reshape(b.size, 1)).reshape(b.size)
+    """:func:`solve` for a vector right-hand side."""
+    return solve(a, b.reshape(b.size, 1)).reshape(b.size)
 
 
-@nb.njit(**_JIT)
-def _point(q, k, base, r, tx, ty, th, n):
+# ------------------------------------------------------------------------ kinematics
+@_compiled
+def _point(m, q, k):
     """Position and rotated offset R r of point k."""
-    px = base[k, 0] + 0.0 * q[0]
-    py = base[k, 1] + 0.0 * q[0]
-    if tx[k] < n:
-        px = px + q[tx[k]]
-    if ty[k] < n:
-        py = py + q[ty[k]]
-    rx, ry = r[k, 0] + 0.0 * q[0], r[k, 1] + 0.0 * q[0]
-    if th[k] < n:
-        c, s = np.cos(q[th[k]]), np.sin(q[th[k]])
-        rx, ry = c * r[k, 0] - s * r[k, 1], s * r[k, 0] + c * r[k, 1]
+    n = m.n
+    px = m.base[k, 0] + 0.0 * q[0]
+    py = m.base[k, 1] + 0.0 * q[0]
+    if m.tx[k] < n:
+        px = px + q[m.tx[k]]
+    if m.ty[k] < n:
+        py = py + q[m.ty[k]]
+    rx, ry = m.r[k, 0] + 0.0 * q[0], m.r[k, 1] + 0.0 * q[0]
+    if m.th[k] < n:
+        c, s = np.cos(q[m.th[k]]), np.sin(q[m.th[k]])
+        rx, ry = c * m.r[k, 0] - s * m.r[k, 1], s * m.r[k, 0] + c * m.r[k, 1]
     return px + rx, py + ry, rx, ry
 
 
-@nb.njit(**_JIT)
-def _point_motion(q, qdot, k, base, r, tx, ty, th, n):
-    """Position, velocity (q-dependent part) and centripetal acceleration of point k."""
-    px, py, rx, ry = _point(q, k, base, r, tx, ty, th, n)
+@_compiled
+def _point_motion(m, q, qdot, k):
+    """Position, velocity and centripetal acceleration of point k."""
+    n = m.n
+    px, py, rx, ry = _point(m, q, k)
     vx = 0.0 * q[0]
     vy = 0.0 * q[0]
     w = 0.0 * q[0]
-    if tx[k] < n:
-        vx = vx + qdot[tx[k]]
-    if ty[k] < n:
-        vy = vy + qdot[ty[k]]
-    if th[k] < n:
-        w = w + qdot[th[k]]
+    if m.tx[k] < n:
+        vx = vx + qdot[m.tx[k]]
+    if m.ty[k] < n:
+        vy = vy + qdot[m.ty[k]]
+    if m.th[k] < n:
+        w = w + qdot[m.th[k]]
     return px, py, vx - w * ry, vy + w * rx, -w * w * rx, -w * w * ry
 
 
-@nb.njit(**_JIT)
-def _scatter(g, k, sign, wx, wy, rx, ry, tx, ty, th, n):
-    """Add sign * (wx, wy) . d(point k)/dq to the gradient row g."""
-    if tx[k] < n:
-        g[tx[k]] += sign * wx
-    if ty[k] < n:
-        g[ty[k]] += sign * wy
-    if th[k] < n:
-        g[th[k]] += sign * (-ry * wx + rx * wy)
+@_compiled
+def _scatter(m, g, k, sign, wx, wy, rx, ry):
+    """Add sign * (wx, wy) . d(point k)/dq to the gradient row g (a point load's law)."""
+    qx, qy, qa = point_load.generalized(wx, wy, rx, ry)
+    if m.tx[k] < m.n:
+        g[m.tx[k]] += sign * qx
+    if m.ty[k] < m.n:
+        g[m.ty[k]] += sign * qy
+    if m.th[k] < m.n:
+        g[m.th[k]] += sign * qa
 
 
-@nb.njit(**_JIT)
-def _grad_length(q, a, b, base, r, tx, ty, th, n, g):
-    """Length of element (a, b) and its gradient with respect to q (written into g)."""
-    ax, ay, arx, ary = _point(q, a, base, r, tx, ty, th, n)
-    bx, by, brx, bry = _point(q, b, base, r, tx, ty, th, n)
+@_compiled
+def _grad_length(m, q, a, b, g):
+    """Length of the segment (a, b) and its gradient with respect to q (written into g)."""
+    ax, ay, arx, ary = _point(m, q, a)
+    bx, by, brx, bry = _point(m, q, b)
     dx, dy = ax - bx, ay - by
     length = np.sqrt(dx * dx + dy * dy)
     ux, uy = dx / length, dy / length
     g[:] = 0.0
-    _scatter(g, a, 1.0, ux, uy, arx, ary, tx, ty, th, n)
-    _scatter(g, b, -1.0, ux, uy, brx, bry, tx, ty, th, n)
+    _scatter(m, g, a, 1.0, ux, uy, arx, ary)
+    _scatter(m, g, b, -1.0, ux, uy, brx, bry)
     return length
 
 
-@nb.njit(**_JIT)
-def _constraints(q, la, lb, llen, base, r, tx, ty, th, n, gam, jac):
-    """Gamma (eq. 42) and dGamma/dq for all links."""
-    g = np.zeros(n, dtype=q.dtype)
-    for k in range(la.size):
-        length = _grad_length(q, la[k], lb[k], base, r, tx, ty, th, n, g)
-        gam[k] = length * length - llen[k] * llen[k]
-        for j in range(n):
+@_compiled
+def constraints(m, q, gam, jac):
+    """Gamma (eq. 42) and dGamma/dq of every rigid link, written into gam and jac."""
+    g = np.zeros(m.n, dtype=q.dtype)
+    for k in range(m.la.size):
+        length = _grad_length(m, q, m.la[k], m.lb[k], g)
+        ax, ay, _, _ = _point(m, q, m.la[k])
+        bx, by, _, _ = _point(m, q, m.lb[k])
+        gam[k] = rigid_link.residual(ax - bx, ay - by, m.llen[k])
+        for j in range(m.n):
             jac[k, j] = 2.0 * length * g[j]
 
 
-@nb.njit(**_JIT)
-def evaluate_one(x, force, qd0, iterations, tol,
-                 n, ind, dep, mass, base, r, tx, ty, th,
-                 la, lb, llen, sa, sb, sk, soff, da, db,
-                 com, comw, fp, fdir):
+@_compiled
+def _close_links(m, q, iterations, tol, gam, jac):
     """
-    Evaluate (A.1) at one state; see ``dynamics.evaluate`` for the meaning.
+    Newton on Gamma(q_i, q_d) = 0 for the dependent coordinates of q, in place.
+
+    ``iterations`` > 0: that many steps (complex step from a converged start), then gam
+    and jac at the result; 0: iterate to ``tol`` (gam and jac at the last iterate).
+    Returns False when the iteration did not converge.
+    """
+    nc = m.dep.size
+    limit = iterations if iterations > 0 else NEWTON_MAX_ITER
+    ok = iterations > 0
+    for it in range(limit):
+        constraints(m, q, gam, jac)
+        if iterations <= 0:
+            err = 0.0
+            for k in range(nc):
+                e = abs(rigid_link.residual_metres(gam[k].real, m.llen[k]))
+                if e != e:
+                    err = np.inf
+                elif e > err:
+                    err = e
+            if err < tol or (it == limit - 1 and err < 1e3 * tol):
+                ok = True
+                break
+        jd = np.empty((nc, nc), dtype=q.dtype)
+        for k in range(nc):
+            for j in range(nc):
+                jd[k, j] = jac[k, m.dep[j]]
+        step = _solve1(jd, gam)
+        for j in range(nc):
+            q[m.dep[j]] -= step[j]
+    if iterations > 0:
+        constraints(m, q, gam, jac)
+    return ok
+
+
+@_compiled
+def close_links(m, qi, qd0, tol):
+    """Full coordinates q with the links closed from (q_i, start q_d0); returns (q, ok)."""
+    q = np.zeros(m.n, dtype=qi.dtype)
+    for i in range(m.ind.size):
+        q[m.ind[i]] = qi[i]
+    for i in range(m.dep.size):
+        q[m.dep[i]] = qd0[i]
+    ok = True
+    if m.dep.size:
+        gam = np.zeros(m.dep.size, dtype=qi.dtype)
+        jac = np.zeros((m.dep.size, m.n), dtype=qi.dtype)
+        ok = _close_links(m, q, 0, tol, gam, jac)
+    return q, ok
+
+
+@_compiled
+def _states(m, x, e):
+    """Return the internal states of element e in x (a view, possibly empty)."""
+    start = 2 * m.ind.size + m.ez[e]
+    return x[start:start + m.enz[e]]
+
+
+@_compiled
+def _command(m, u, e):
+    """Return the damping command element e takes (0 when it takes none)."""
+    if m.eu[e] >= 0:
+        return u[m.eu[e]]
+    return 0.0
+
+
+# --------------------------------------------------------------------------- dynamics
+@_compiled
+def evaluate_one(m, x, force, qd0, iterations, tol):
+    """
+    Evaluate (A.1) at one state x = (q_i, q_dot_i, z).
 
     ``iterations`` > 0: that many Newton iterations (complex step from a converged start);
     0: iterate to ``tol``; < 0: take ``qd0`` as the solution (velocity-only perturbations).
 
     Returns
     -------
-    phi (nx,), theta (nx, nd), ypf (nx, nf), mass_r (ni, ni), grad_r (nd, ni), q (n,),
-    qdot (n,), ok (bool: Newton converged)
+    phi (nx,), theta (nx, nu), ypf (nx, nf), mass_r (ni, ni), grad_e (E, ni) the reduced
+    length gradients of the force elements, lengths (E,), ldots (E,), q (n,), qdot (n,),
+    ok (bool: Newton converged)
 
     """
-    ni = ind.size
-    nc = dep.size
+    n = m.n
+    ni = m.ind.size
+    nc = m.dep.size
+    nx = x.size
+    nu = m.uel.size
     dt = x.dtype
     q = np.zeros(n, dtype=dt)
     for i in range(ni):
-        q[ind[i]] = x[i]
+        q[m.ind[i]] = x[i]
     for i in range(nc):
-        q[dep[i]] = qd0[i]
+        q[m.dep[i]] = qd0[i]
     gam = np.zeros(nc, dtype=dt)
     jac = np.zeros((nc, n), dtype=dt)
     ok = True
     if nc > 0 and iterations < 0:
-        _constraints(q, la, lb, llen, base, r, tx, ty, th, n, gam, jac)
+        constraints(m, q, gam, jac)
     elif nc > 0:
-        limit = iterations if iterations > 0 else 25
-        ok = iterations > 0
-        for it in range(limit):
-            _constraints(q, la, lb, llen, base, r, tx, ty, th, n, gam, jac)
-            if iterations <= 0:
-                err = 0.0
-                for k in range(nc):
-                    e = abs(gam[k].real) / (2.0 * llen[k])
-                    if e != e:
-                        err = np.inf
-                    elif e > err:
-                        err = e
-                if err < tol or (it == limit - 1 and err < 1e3 * tol):
-                    ok = True
-                    break
-            jd = np.empty((nc, nc), dtype=dt)
-            for k in range(nc):
-                for j in range(nc):
-                    jd[k, j] = jac[k, dep[j]]
-            step = _solve1(jd, gam)
-            for j in range(nc):
-                q[dep[j]] -= step[j]
-        if iterations > 0:
-            _constraints(q, la, lb, llen, base, r, tx, ty, th, n, gam, jac)
+        ok = _close_links(m, q, iterations, tol, gam, jac)
 
     # Velocity transform T (n, ni) and qdot.
     tm = np.zeros((n, ni), dtype=dt)
     for i in range(ni):
-        tm[ind[i], i] = 1.0
+        tm[m.ind[i], i] = 1.0
     gd = np.empty((nc, nc), dtype=dt)
     if nc > 0:
         gi = np.empty((nc, ni), dtype=dt)
         for k in range(nc):
             for j in range(nc):
-                gd[k, j] = jac[k, dep[j]]
+                gd[k, j] = jac[k, m.dep[j]]
             for j in range(ni):
-                gi[k, j] = jac[k, ind[j]]
-        td = _solve(gd, gi)
+                gi[k, j] = jac[k, m.ind[j]]
+        td = solve(gd, gi)
         for k in range(nc):
             for j in range(ni):
-                tm[dep[k], j] = -td[k, j]
-    vi = x[ni:]
+                tm[m.dep[k], j] = -td[k, j]
+    vi = x[ni:2 * ni]
     qdot = _mv(tm, vi)
 
     # Constraint quadratic velocity term gamma and the dependent accelerations g.
@@ -248,71 +348,83 @@ def evaluate_one(x, force, qd0, iterations, tol,
     if nc > 0:
         gv = np.zeros(nc, dtype=dt)
         for k in range(nc):
-            ax, ay, avx, avy, acx, acy = _point_motion(q, qdot, la[k], base, r, tx, ty, th, n)
-            bx, by, bvx, bvy, bcx, bcy = _point_motion(q, qdot, lb[k], base, r, tx, ty, th, n)
-            dx, dy, dvx, dvy = ax - bx, ay - by, avx - bvx, avy - bvy
-            gv[k] = 2.0 * (dvx * dvx + dvy * dvy + dx * (acx - bcx) + dy * (acy - bcy))
+            ax, ay, avx, avy, acx, acy = _point_motion(m, q, qdot, m.la[k])
+            bx, by, bvx, bvy, bcx, bcy = _point_motion(m, q, qdot, m.lb[k])
+            gv[k] = rigid_link.velocity_term(ax - bx, ay - by, avx - bvx, avy - bvy,
+                                             acx - bcx, acy - bcy)
         sol = _solve1(gd, gv)
         for k in range(nc):
-            acc[dep[k]] = -sol[k]
+            acc[m.dep[k]] = -sol[k]
 
-    # Generalized forces: gravity, springs, minus M g.
+    # Generalized forces: gravity, minus M g, then the force elements at u = 0.
     gen = np.zeros(n, dtype=dt)
-    for b in range(com.size):
-        p = com[b]
-        px, py, rx, ry = _point(q, p, base, r, tx, ty, th, n)
-        _scatter(gen, p, 1.0, comw[b, 0], comw[b, 1], rx, ry, tx, ty, th, n)
-    g = np.zeros(n, dtype=dt)
-    for k in range(sa.size):
-        length = _grad_length(q, sa[k], sb[k], base, r, tx, ty, th, n, g)
-        tension = sk[k] * length - soff[k]
-        for j in range(n):
-            gen[j] -= tension * g[j]
+    for b in range(m.com.size):
+        p = m.com[b]
+        px, py, rx, ry = _point(m, q, p)
+        _scatter(m, gen, p, 1.0, m.comw[b, 0], m.comw[b, 1], rx, ry)
     for j in range(n):
-        gen[j] -= mass[j] * acc[j]
+        gen[j] -= m.mass[j] * acc[j]
 
-    nd = da.size
-    nf = fp.size
-    grad_r = np.zeros((nd, ni), dtype=dt)
-    ldot = np.zeros(nd, dtype=dt)
-    for k in range(nd):
-        _grad_length(q, da[k], db[k], base, r, tx, ty, th, n, g)
-        grad_r[k] = _vm(g, tm)
-        ldot[k] = np.sum(grad_r[k] * vi)
-
-    ncol = 1 + nf + nd
+    ne = m.ea.size
+    nf = m.fp.size
+    ncol = 1 + nf + nu
     rhs = np.zeros((ni, ncol), dtype=dt)
+    phi = np.zeros(nx, dtype=dt)
+    theta = np.zeros((nx, nu), dtype=dt)
+    grad_e = np.zeros((ne, ni), dtype=dt)
+    lens = np.zeros(ne, dtype=dt)
+    ldots = np.zeros(ne, dtype=dt)
+    g = np.zeros(n, dtype=dt)
+    out = np.zeros(OUT_SIZE, dtype=dt)
+    zout = np.zeros((MAX_STATES, OUT_SIZE), dtype=dt)
+    zero = 0.0 * x[0]
+    for e in range(ne):
+        length = _grad_length(m, q, m.ea[e], m.eb[e], g)
+        grad_e[e] = _vm(g, tm)
+        ld = zero
+        for i in range(ni):
+            ld += grad_e[e, i] * vi[i]
+        lens[e] = length
+        ldots[e] = ld
+        z = _states(m, x, e)
+        _law(m.ekind[e], m.eparam[e], length, ld, zero, z, out, zout, m.enz[e] > 0)
+        for j in range(n):
+            gen[j] -= out[0] * g[j]
+        if m.eu[e] >= 0:
+            for i in range(ni):
+                rhs[i, 1 + nf + m.eu[e]] -= out[3] * grad_e[e, i]
+        if m.enz[e] > 0:
+            for k in range(m.enz[e]):
+                row = 2 * ni + m.ez[e] + k
+                phi[row] = zout[k, 0]
+                if m.eu[e] >= 0:
+                    theta[row, m.eu[e]] = zout[k, 3]
+
     rhs[:, 0] = _vm(gen, tm)
     for f in range(nf):
-        p = fp[f]
-        px, py, rx, ry = _point(q, p, base, r, tx, ty, th, n)
+        p = m.fp[f]
+        px, py, rx, ry = _point(m, q, p)
         g[:] = 0.0
-        _scatter(g, p, 1.0, fdir[f, 0], fdir[f, 1], rx, ry, tx, ty, th, n)
+        _scatter(m, g, p, 1.0, m.fdir[f, 0], m.fdir[f, 1], rx, ry)
         rhs[:, 1 + f] = _vm(g, tm)
-    for k in range(nd):
-        for i in range(ni):
-            rhs[i, 1 + nf + k] = -grad_r[k, i] * ldot[k]
     mass_r = np.zeros((ni, ni), dtype=dt)
     for i in range(ni):
         for j in range(ni):
-            s = 0.0 * q[0]
-            for m in range(n):
-                s += tm[m, i] * mass[m] * tm[m, j]
+            s = zero
+            for k in range(n):
+                s += tm[k, i] * m.mass[k] * tm[k, j]
             mass_r[i, j] = s
-    sol = _solve(mass_r, rhs)
-    phi = np.zeros(2 * ni, dtype=dt)
+    sol = solve(mass_r, rhs)
     phi[:ni] = vi
-    phi[ni:] = sol[:, 0]
-    ypf = np.zeros((2 * ni, nf), dtype=dt)
-    ypf[ni:, :] = sol[:, 1:1 + nf]
-    theta = np.zeros((2 * ni, nd), dtype=dt)
-    theta[ni:, :] = sol[:, 1 + nf:]
-    return phi, theta, ypf, mass_r, grad_r, q, qdot, ok
+    phi[ni:2 * ni] = sol[:, 0]
+    ypf = np.zeros((nx, nf), dtype=dt)
+    ypf[ni:2 * ni, :] = sol[:, 1:1 + nf]
+    theta[ni:2 * ni, :] = sol[:, 1 + nf:]
+    return phi, theta, ypf, mass_r, grad_e, lens, ldots, q, qdot, ok
 
 
-@nb.njit(**_JIT)
-def jacobian_one(x, u, force, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
-                 la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir):
+@_compiled
+def jacobian_one(m, x, u, force, qd, h):
     """Complex-step A = d(Phi + Theta u + y)/dx at x (nx, nx), from a converged ``qd``."""
     nx = x.size
     a = np.empty((nx, nx))
@@ -320,13 +432,13 @@ def jacobian_one(x, u, force, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
     qc = qd.astype(np.complex128)
     uc = u.astype(np.complex128)
     fc = force.astype(np.complex128)
-    ni = ind.size
+    ni = m.ind.size
     for k in range(nx):
         xc[k] += 1j * h
-        # a velocity perturbation leaves the (converged) dependent coordinates as they are
-        phi, theta, ypf, _, _, _, _, _ = evaluate_one(
-            xc, fc, qc, 2 if k < ni else -1, 0.0, n, ind, dep, mass, base, r, tx, ty, th,
-            la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir)
+        # a velocity or internal-state perturbation leaves the (converged) dependent
+        # coordinates as they are
+        phi, theta, ypf, _, _, _, _, _, _, _ = evaluate_one(m, xc, fc, qc,
+                                                            2 if k < ni else -1, 0.0)
         fx = _rhs(phi, theta, uc, ypf, fc)
         for i in range(nx):
             a[i, k] = fx[i].imag / h
@@ -334,130 +446,135 @@ def jacobian_one(x, u, force, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
     return a
 
 
-@nb.njit(**_JIT)
-def stroke_hessian_along(x, qd, h, n, ind, dep, mass, base, r, tx, ty, th,
-                         la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir):
+@_compiled
+def stroke_hessian_along(m, x, qd, h):
     """
-    H_j = (d^2 l_j / dq_i^2) qdot_i for every damper j (nd, ni), by one complex step.
+    H_e = (d^2 l_e / dq_i^2) qdot_i for every force element (E, ni), by one complex step.
 
-    G_r = dl/dq_i is the gradient of the damper lengths as functions of the independent
-    coordinates, so its derivative along qdot_i is the Hessian times qdot_i: one complex
-    evaluation at q_i + i h qdot_i gives it for all dampers.
+    G_e = dl_e/dq_i is the gradient of the element lengths as functions of the
+    independent coordinates, so its derivative along qdot_i is the Hessian times qdot_i:
+    one complex evaluation at q_i + i h qdot_i gives it for all elements.
     """
-    ni = ind.size
+    ni = m.ind.size
     xc = x.astype(np.complex128)
     for i in range(ni):
         xc[i] += 1j * h * x[ni + i]
-    _, _, _, _, grad_c, _, _, _ = evaluate_one(
-        xc, np.zeros(fp.size, dtype=np.complex128), qd.astype(np.complex128), 2, 0.0,
-        n, ind, dep, mass, base, r, tx, ty, th, la, lb, llen, sa, sb, sk, soff, da, db,
-        com, comw, fp, fdir)
+    _, _, _, _, grad_c, _, _, _, _, _ = evaluate_one(
+        m, xc, np.zeros(m.fp.size, dtype=np.complex128), qd.astype(np.complex128), 2, 0.0)
     return grad_c.imag / h
 
 
-@nb.njit(**_JIT)
-def ros2_step(x, u, f0, f1, ft, h, gamma, qd, tol, stiff, n, ind, dep, mass, base, r, tx, ty,
-              th, la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir):
+@_compiled
+def stiff_jacobian(m, x, u, qd1, mass_r, grad_e, lens, ldots, gh, stiff):
     """
-    One ROS2 step (see ``simulation.integrator``); returns (x_new, qd_new, ok).
+    Return the part of d(x_dot)/dx that the ROS2 step's W carries (``simulation.integrator``).
 
-    W carries the stiff part of the Jacobian: the damping block d(qddot)/d(qdot) =
-    -M_r^-1 G_r^T U G_r always, and, when gamma h u_j G_j M_r^-1 G_j^T exceeds ``stiff``
-    for some damper, also the coupling -M_r^-1 G_r^T U H of the stroke velocity to the
-    position (H from :func:`stroke_hessian_along`), which a nearly rigid damper makes stiff.
+    From each element's law at the applied command: the damping block -M_r^-1 G^T C G
+    (C = dT/dl_dot), the internal states' own block dz_dot/dz with their couplings to
+    l and l_dot and through dT/dz to the accelerations, and, when gamma h C_e G_e M_r^-1
+    G_e^T exceeds ``stiff`` for some element, the coupling -M_r^-1 G^T C H of the stroke
+    velocity to the position (H from :func:`stroke_hessian_along`), which a nearly rigid
+    damper makes stiff.
     """
-    ni = ind.size
+    ni = m.ind.size
     nx = x.size
-    phi, theta, ypf, mass_r, grad_r, q, _, ok1 = evaluate_one(
-        x, f0, qd, 0, tol, n, ind, dep, mass, base, r, tx, ty, th,
-        la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir)
-    gh = gamma * h
-    qd1 = np.empty(dep.size)
-    for i in range(dep.size):
-        qd1[i] = q[dep[i]]
-    minv_g = _solve(mass_r, grad_r.T.copy())                   # M_r^-1 G_r^T (ni, nd)
-    worst = 0.0
-    for j in range(u.size):
-        s = 0.0
-        for i in range(ni):
-            s += grad_r[j, i] * minv_g[i, j]
-        worst = max(worst, gh * u[j] * s)
+    ne = m.ea.size
+    minv_g = solve(mass_r, grad_e.T.copy())                   # M_r^-1 G^T (ni, E)
     jw = np.zeros((nx, nx))
     for i in range(ni):
         jw[i, ni + i] = 1.0
-    for i in range(ni):
-        for k in range(ni):
-            acc = 0.0
-            for j in range(u.size):
-                acc += minv_g[i, j] * u[j] * grad_r[j, k]
-            jw[ni + i, ni + k] = -acc
-    if worst > stiff:
-        hv = stroke_hessian_along(x, qd1, 1e-30, n, ind, dep, mass, base, r, tx, ty, th,
-                                  la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp,
-                                  fdir)
+    out = np.zeros(OUT_SIZE)
+    zout = np.zeros((MAX_STATES, OUT_SIZE))
+    damp = np.zeros(ne)
+    worst = 0.0
+    for e in range(ne):
+        z = _states(m, x, e)
+        ue = _command(m, u, e)
+        _law(m.ekind[e], m.eparam[e], lens[e], ldots[e], ue, z, out, zout, m.enz[e] > 0)
+        c = out[2]
+        damp[e] = c
+        s = 0.0
+        for i in range(ni):
+            s += grad_e[e, i] * minv_g[i, e]
+        worst = max(worst, gh * c * s)
         for i in range(ni):
             for k in range(ni):
-                acc = 0.0
-                for j in range(u.size):
-                    acc += minv_g[i, j] * u[j] * hv[j, k]
-                jw[ni + i, k] = -acc
+                jw[ni + i, ni + k] -= minv_g[i, e] * c * grad_e[e, k]
+        zo = 2 * ni + m.ez[e]
+        for kz in range(m.enz[e]):
+            for i in range(ni):
+                jw[ni + i, zo + kz] -= minv_g[i, e] * out[4 + kz]
+        if m.enz[e] > 0:
+            for kz in range(m.enz[e]):
+                for kk in range(m.enz[e]):
+                    jw[zo + kz, zo + kk] = zout[kz, 4 + kk]
+                for i in range(ni):
+                    jw[zo + kz, i] += zout[kz, 1] * grad_e[e, i]
+                    jw[zo + kz, ni + i] += zout[kz, 2] * grad_e[e, i]
+    if worst > stiff:
+        hv = stroke_hessian_along(m, x, qd1, 1e-30)
+        for e in range(ne):
+            if damp[e] != 0.0:
+                for i in range(ni):
+                    for k in range(ni):
+                        jw[ni + i, k] -= minv_g[i, e] * damp[e] * hv[e, k]
+    return jw
+
+
+@_compiled
+def ros2_step(m, x, u, f0, f1, ft, h, gamma, qd, tol, stiff):
+    """One ROS2 step (see ``simulation.integrator``); returns (x_new, qd_new, ok)."""
+    nx = x.size
+    phi, theta, ypf, mass_r, grad_e, lens, ldots, q, _, ok1 = evaluate_one(
+        m, x, f0, qd, 0, tol)
+    gh = gamma * h
+    qd1 = np.empty(m.dep.size)
+    for i in range(m.dep.size):
+        qd1[i] = q[m.dep[i]]
+    jw = stiff_jacobian(m, x, u, qd1, mass_r, grad_e, lens, ldots, gh, stiff)
     w = np.eye(nx) - gh * jw
     yt = _mv(ypf, ft)
     k1 = _solve1(w, _rhs(phi, theta, u, ypf, f0) + gh * yt)
-    phi2, theta2, ypf2, _, _, q2, _, ok2 = evaluate_one(
-        x + h * k1, f1, qd1, 0, tol, n, ind, dep, mass, base, r, tx, ty, th,
-        la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir)
+    phi2, theta2, ypf2, _, _, _, _, q2, _, ok2 = evaluate_one(m, x + h * k1, f1, qd1, 0, tol)
     k2 = _solve1(w, _rhs(phi2, theta2, u, ypf2, f1) - 2.0 * k1 - gh * yt)
-    for i in range(dep.size):
-        qd1[i] = q2[dep[i]]
+    for i in range(m.dep.size):
+        qd1[i] = q2[m.dep[i]]
     return x + 1.5 * h * k1 + 0.5 * h * k2, qd1, ok1 and ok2
 
 
-def mechanism_arrays(mech):
-    """Return the mechanism's arrays in the order the kernel functions take them."""
-    return (mech.n, mech.ind, mech.dep, mech.mass_diag, mech.p_base, mech.p_r,
-            mech.p_tx, mech.p_ty, mech.p_th, mech.link_a, mech.link_b, mech.link_len,
-            mech.spring_a, mech.spring_b, mech.spring_k, mech.spring_offset,
-            mech.damper_a, mech.damper_b, mech.com_points, mech.com_weights.copy(),
-            mech.force_points, mech.force_dirs.copy())
-
-
-@nb.njit(**_JIT)
-def ros2_run(x, u, forces, rates, h, gamma, qd, tol, stiff, q_lo, q_hi, n, ind, dep, mass,
-             base, r, tx, ty, th, la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp,
-             fdir):
+@_compiled
+def ros2_run(m, x, u, forces, rates, h, gamma, qd, tol, stiff, q_lo, q_hi):
     """
     ``forces.shape[0] - 1`` ROS2 steps with damping ``u`` held, in compiled code.
 
-    ``forces`` (m + 1, nf) are the force magnitudes at the step times, ``rates`` (m, nf)
+    ``forces`` (k + 1, nf) are the force magnitudes at the step times, ``rates`` (k, nf)
     their time derivatives, ``q_lo``, ``q_hi`` (n,) the physical range of the coordinates
     (leaving it ends the run); the other arguments are those of :func:`ros2_step`.
 
     Returns
     -------
-    xs (m + 1, nx) states, qds (m + 1, n - ni) dependent coordinates (row 0: the start),
+    xs (k + 1, nx) states, qds (k + 1, nc) dependent coordinates (row 0: the start),
     failed: the index of the first step that could not close the links, or -1.
 
     """
-    m = forces.shape[0] - 1
-    xs = np.empty((m + 1, x.size))
-    qds = np.empty((m + 1, dep.size))
+    steps = forces.shape[0] - 1
+    xs = np.empty((steps + 1, x.size))
+    qds = np.empty((steps + 1, m.dep.size))
     xs[0] = x
     qds[0] = qd
-    for k in range(m):
-        xn, qn, ok = ros2_step(xs[k], u, forces[k], forces[k + 1], rates[k], h, gamma,
-                               qds[k], tol, stiff, n, ind, dep, mass, base, r, tx, ty, th,
-                               la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir)
+    for k in range(steps):
+        xn, qn, ok = ros2_step(m, xs[k], u, forces[k], forces[k + 1], rates[k], h, gamma,
+                               qds[k], tol, stiff)
         ok = ok and np.isfinite(xn).all()
         # a jump of the dependent coordinates in one step means Newton left the assembly
         # branch (the linkage went through a toggle): the mechanism has left its range
-        for i in range(dep.size):
+        for i in range(m.dep.size):
             if not abs(qn[i] - qds[k, i]) < MAX_BRANCH_JUMP:
                 ok = False
-            if not q_lo[dep[i]] <= qn[i] <= q_hi[dep[i]]:
+            if not q_lo[m.dep[i]] <= qn[i] <= q_hi[m.dep[i]]:
                 ok = False
-        for i in range(ind.size):
-            if not q_lo[ind[i]] <= xn[i] <= q_hi[ind[i]]:
+        for i in range(m.ind.size):
+            if not q_lo[m.ind[i]] <= xn[i] <= q_hi[m.ind[i]]:
                 ok = False
         if not ok:
             return xs[:k + 1], qds[:k + 1], k
@@ -466,26 +583,68 @@ def ros2_run(x, u, forces, rates, h, gamma, qd, tol, stiff, q_lo, q_hi, n, ind, 
     return xs, qds, -1
 
 
-@nb.njit(**_JIT)
-def linearize_one(x, u, force, qd, tol, h, n, ind, dep, mass, base, r, tx, ty, th,
-                  la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir):
+@_compiled
+def linearize_one(m, x, u, force, qd, tol, h):
     """
     Evaluate (A.1) at x and linearize it at (x, u): what one controller step needs.
 
     Returns
     -------
-    phi (nx,), theta (nx, nd) = B (A.10), ypf (nx, nf), grad_r (nd, ni), q (n,), qdot (n,),
+    phi (nx,), theta (nx, nu) = B (A.10), ypf (nx, nf), grad_e (E, ni), q (n,), qdot (n,),
     a (nx, nx) = A (A.9) by complex step, ok (bool: the links closed).
 
     """
-    phi, theta, ypf, _, grad_r, q, qdot, ok = evaluate_one(
-        x, force, qd, 0, tol, n, ind, dep, mass, base, r, tx, ty, th,
-        la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir)
-    qd1 = np.empty(dep.size)
-    for i in range(dep.size):
-        qd1[i] = q[dep[i]]
+    phi, theta, ypf, _, grad_e, _, _, q, qdot, ok = evaluate_one(m, x, force, qd, 0, tol)
+    qd1 = np.empty(m.dep.size)
+    for i in range(m.dep.size):
+        qd1[i] = q[m.dep[i]]
     if not ok:
-        return phi, theta, ypf, grad_r, q, qdot, np.zeros((x.size, x.size)), False
-    a = jacobian_one(x, u, force, qd1, h, n, ind, dep, mass, base, r, tx, ty, th,
-                     la, lb, llen, sa, sb, sk, soff, da, db, com, comw, fp, fdir)
-    return phi, theta, ypf, grad_r, q, qdot, a, True
+        return phi, theta, ypf, grad_e, q, qdot, np.zeros((x.size, x.size)), False
+    a = jacobian_one(m, x, u, force, qd1, h)
+    return phi, theta, ypf, grad_e, q, qdot, a, True
+
+
+# ------------------------------------------------------------------ energy and power
+@_compiled
+def report_one(m, q, qdot, u, x):
+    """
+    Every element's length, rate, tension, energy and dissipation at full (q, q_dot).
+
+    ``u`` are the applied damping commands, ``x`` the state (for its internal states z).
+
+    Returns
+    -------
+    lens, ldots, tension, energy, dissipation (E,) each; the gravity potential (J); the
+    velocity of each external force's point along its direction (F,), m/s.
+
+    """
+    ne = m.ea.size
+    g = np.zeros(m.n)
+    out = np.zeros(OUT_SIZE)
+    lens = np.zeros(ne)
+    ldots = np.zeros(ne)
+    tension = np.zeros(ne)
+    energy = np.zeros(ne)
+    dissipation = np.zeros(ne)
+    for e in range(ne):
+        length = _grad_length(m, q, m.ea[e], m.eb[e], g)
+        ld = 0.0
+        for j in range(m.n):
+            ld += g[j] * qdot[j]
+        z = _states(m, x, e)
+        ue = _command(m, u, e)
+        _law(m.ekind[e], m.eparam[e], length, ld, ue, z, out, out.reshape(1, -1), False)
+        lens[e] = length
+        ldots[e] = ld
+        tension[e] = out[0]
+        energy[e] = _energy(m.ekind[e], m.eparam[e], length, z)
+        dissipation[e] = _dissipation(m.ekind[e], m.eparam[e], length, ld, ue, z)
+    gravity = 0.0
+    for b in range(m.com.size):
+        px, py, _, _ = _point(m, q, m.com[b])
+        gravity += point_load.potential(m.comw[b, 0], m.comw[b, 1], px, py)
+    speed = np.zeros(m.fp.size)
+    for f in range(m.fp.size):
+        _, _, vx, vy, _, _ = _point_motion(m, q, qdot, m.fp[f])
+        speed[f] = point_load.power(m.fdir[f, 0], m.fdir[f, 1], vx, vy)
+    return lens, ldots, tension, energy, dissipation, gravity, speed

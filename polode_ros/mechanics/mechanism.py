@@ -22,11 +22,11 @@ import os
 import numpy as np
 
 from polode_ros.errors import ConfigError, ConstraintError
+from polode_ros.mechanics import kernel
+from polode_ros.mechanics.elements import KIND, MAX_PARAMS, spring
+from polode_ros.mechanics.kernel import NEWTON_MAX_ITER, NEWTON_TOL
+from polode_ros.mechanics.model import Model
 from polode_ros.mechanics.spec import GROUND, load_mechanism_spec
-
-NEWTON_TOL = 1e-12      # constraint residual in metres
-NEWTON_ACCEPT = 1e-9    # accepted after the iteration limit (near a toggle Newton slows)
-NEWTON_MAX_ITER = 25
 
 
 class Mechanism:
@@ -51,7 +51,6 @@ class Mechanism:
         self.dep = np.array([i for i in range(self.n) if i not in set(self.ind)], dtype=int)
         self.dependent = [self.coordinates[i] for i in self.dep]
         self.ni = len(self.ind)
-        self.nx = 2 * self.ni
 
         # Mass matrix: constant and diagonal in these coordinates (free bodies use G, hinged
         # bodies rotate about the hinge: J = J_C + m |C - hinge|^2, the paper's eq. 63).
@@ -100,7 +99,7 @@ class Mechanism:
         self.p_eth = np.zeros((npts, self.n + 1))
         self.p_eth[np.arange(npts), self.p_th] = 1.0
         self.p_eth = self.p_eth[:, :self.n]
-        self.com_points = np.array([self.point_index[h] for h in hidden])
+        self.com_points = np.array([self.point_index[h] for h in hidden], dtype=int)
         self.com_weights = np.array([[b.mass * g for g in spec.gravity] for b in spec.bodies])
 
         self.q0 = np.zeros(self.n)
@@ -109,26 +108,51 @@ class Mechanism:
                 _, idx = self.bodies[b.name]
                 self.q0[idx[0]], self.q0[idx[1]] = b.centre_of_mass
 
-        def pairs(elements):
-            a = np.array([self.point_index[e.a] for e in elements], dtype=int)
-            b = np.array([self.point_index[e.b] for e in elements], dtype=int)
+        def pairs(items):
+            a = np.array([self.point_index[e.a] for e in items], dtype=int)
+            b = np.array([self.point_index[e.b] for e in items], dtype=int)
             return a, b
 
         self.links = [e.name for e in spec.links]
         self.link_a, self.link_b = pairs(spec.links)
         self.link_len = self.lengths(self.q0[None], self.link_a, self.link_b)[0]
-        self.springs = [e.name for e in spec.springs]
-        self.spring_a, self.spring_b = pairs(spec.springs)
-        self.spring_k = np.array([e.stiffness for e in spec.springs])
-        self.spring_len0 = self.lengths(self.q0[None], self.spring_a, self.spring_b)[0]
+
+        # Force elements: one table, the laws in polode_ros.mechanics.elements.
+        self.element_specs = list(spec.elements)
+        self.elements = [e.name for e in spec.elements]
+        self.element_kinds = [e.kind for e in spec.elements]
+        ea, eb = pairs(spec.elements)
+        self.element_len0 = self.lengths(self.q0[None], ea, eb)[0]
+        ne = len(spec.elements)
+        eparam = np.zeros((ne, MAX_PARAMS))
+        eu = np.full(ne, -1, dtype=int)
+        ez = np.zeros(ne, dtype=int)
+        enz = np.zeros(ne, dtype=int)
+        z0, self.state_labels = [], []
+        for k, e in enumerate(spec.elements):
+            row = e.law.parameters(e.fields, float(self.element_len0[k]))
+            eparam[k, :len(row)] = row
+            ez[k], enz[k] = len(z0), len(e.law.STATES)
+            z0.extend(e.law.initial_states(e.fields))
+            self.state_labels.extend(f'{e.name}.{s}' for s in e.law.STATES)
         self.dampers = [e.name for e in spec.dampers]
-        self.damper_a, self.damper_b = pairs(spec.dampers)
+        uel = np.array([self.elements.index(d) for d in self.dampers], dtype=int)
+        eu[uel] = np.arange(uel.size)
+        self.springs = [e.name for e in spec.springs]
+        self.spring_index = np.array([self.elements.index(s) for s in self.springs], int)
+        self.spring_k = np.array([e.stiffness for e in spec.springs])
+        self.spring_len0 = self.element_len0[self.spring_index]
+        self.spring_preload = np.zeros(len(self.springs))
+        self.damper_a, self.damper_b = ea[uel], eb[uel]
         self.u_nominal = np.array([e.nominal for e in spec.dampers])
         self.u_min = np.array([e.bounds[0] for e in spec.dampers])
         self.u_max = np.array([e.bounds[1] for e in spec.dampers])
+        self.z0 = np.array(z0, float)
+        self.nz = self.z0.size
+        self.nx = 2 * self.ni + self.nz
         self.forces = [f.name for f in spec.forces]
         self.force_points = np.array([self.point_index[f.point] for f in spec.forces], int)
-        self.force_dirs = np.array([f.direction for f in spec.forces]).reshape(-1, 2)
+        self.force_dirs = np.array([f.direction for f in spec.forces], float).reshape(-1, 2)
         self.diagnostics_body = spec.diagnostics_body
         # physical range of each coordinate: a run that leaves it is stopped
         self.q_lo = np.full(self.n, -np.inf)
@@ -138,16 +162,25 @@ class Mechanism:
         _, self.diag_idx = self.bodies[spec.diagnostics_body]
         self.diag_com = self.point_index[f'__com_{spec.diagnostics_body}']
 
-        # Spring tension k l - spring_offset, with spring_offset = k l0 + preload (compression
-        # positive) set by resolve_preloads: k = 0 with preload -F is a constant pull F.
-        self.spring_offset = self.spring_k * self.spring_len0
-        self.spring_preload = np.zeros(len(self.springs))
+        self.model = Model(
+            self.n, self.ind, self.dep, self.mass_diag, self.p_base, self.p_r, self.p_tx,
+            self.p_ty, self.p_th, self.link_a, self.link_b, self.link_len, self.com_points,
+            self.com_weights, self.force_points, self.force_dirs, ea, eb,
+            np.array([KIND[k] for k in self.element_kinds], dtype=int), eparam, eu, ez, enz,
+            uel, self.nz)
         jac = self.constraint_jacobian(self.q0[None])[0]
         if self.dep.size:
             if np.linalg.matrix_rank(jac[:, self.dep]) < self.dep.size:
                 raise ConfigError(spec.source, 'independent',
                                   'the dependent coordinates are not determined by the links '
                                   'at the given geometry (singular constraint Jacobian)')
+
+    def state_at(self, qi, vi=None, z=None):
+        """Return x = (q_i, q_dot_i, z): rates 0 and internal states at start by default."""
+        qi = np.asarray(qi, float)
+        vi = np.zeros(self.ni) if vi is None else np.asarray(vi, float)
+        z = self.z0 if z is None else np.asarray(z, float)
+        return np.concatenate([qi, vi, z])
 
     # ----------------------------------------------------------------------------- points
     def point_positions(self, q):
@@ -182,41 +215,34 @@ class Mechanism:
     # ------------------------------------------------------------------------ constraints
     def constraint_values(self, q):
         """Gamma (eq. 42) for every rigid link, shape (B, m)."""
-        pos, _ = self.point_positions(q)
-        d = pos[:, self.link_a] - pos[:, self.link_b]
-        return np.sum(d * d, axis=-1) - self.link_len ** 2
+        return self._constraints(q)[0]
 
     def constraint_jacobian(self, q):
         """dGamma/dq, shape (B, m, n)."""
-        pos, rot = self.point_positions(q)
-        jp = self.point_jacobians(rot)
-        d = pos[:, self.link_a] - pos[:, self.link_b]
-        return 2.0 * np.einsum('bei,bein->ben', d, jp[:, self.link_a] - jp[:, self.link_b])
+        return self._constraints(q)[1]
+
+    def _constraints(self, q):
+        q = np.atleast_2d(q)
+        gam = np.zeros((q.shape[0], self.link_a.size), dtype=q.dtype)
+        jac = np.zeros((q.shape[0], self.link_a.size, self.n), dtype=q.dtype)
+        for k in range(q.shape[0]):
+            kernel.constraints(self.model, np.ascontiguousarray(q[k]), gam[k], jac[k])
+        return gam, jac
 
     def length_residual(self, q):
         """Rigid-link length errors |x_a - x_b| - l in metres, shape (B, m)."""
         return self.lengths(q, self.link_a, self.link_b) - self.link_len
 
-    def assemble(self, qi, qd):
-        """Full coordinates from independent and dependent parts (batched)."""
-        q = np.empty(qi.shape[:1] + (self.n,), dtype=np.result_type(qi, qd))
-        q[:, self.ind] = qi
-        q[:, self.dep] = qd
-        return q
-
-    def solve_dependent(self, qi, qd_guess, iterations=None):
+    def solve_dependent(self, qi, qd_guess):
         """
-        Solve Gamma(q_i, q_d) = 0 for q_d by Newton's method from ``qd_guess``.
+        Solve Gamma(q_i, q_d) = 0 for q_d by Newton's method from ``qd_guess`` (batched).
 
         Parameters
         ----------
         qi : ndarray, shape (B, ni)
             Independent coordinates.
-        qd_guess : ndarray, shape (B, n - ni)
+        qd_guess : ndarray, shape (B, n - ni) or (n - ni,)
             Start of the iteration (the last solution along a trajectory).
-        iterations : int, optional
-            A fixed number of iterations (used for complex-step derivatives, starting from a
-            converged real solution).  By default iterate to ``NEWTON_TOL``.
 
         Returns
         -------
@@ -229,30 +255,18 @@ class Mechanism:
             If Newton's method does not converge (the links cannot be closed).
 
         """
-        qd = np.array(qd_guess, dtype=np.result_type(qi, qd_guess), copy=True)
-        if not self.dep.size:
-            return self.assemble(qi, qd)
-        limit = NEWTON_MAX_ITER if iterations is None else iterations
-        err = np.inf
-        for it in range(limit):
-            q = self.assemble(qi, qd)
-            gamma = self.constraint_values(q)
-            if iterations is None:
-                err = np.max(np.abs(gamma.real) / (2.0 * self.link_len))
-                if err < NEWTON_TOL or (it == limit - 1 and err < NEWTON_ACCEPT):
-                    return q
-                if not np.isfinite(err):
-                    break
-            jac = self.constraint_jacobian(q)[:, :, self.dep]
-            try:
-                qd = qd - np.linalg.solve(jac, gamma[..., None])[..., 0]
-            except np.linalg.LinAlgError:
-                raise ConstraintError('singular constraint Jacobian: the mechanism reached '
-                                      'a singular configuration') from None
-        if iterations is not None:
-            return self.assemble(qi, qd)
-        raise ConstraintError('the rigid links cannot be closed at this state '
-                              f'(Newton did not converge in {limit} iterations)')
+        qi = np.atleast_2d(np.asarray(qi, float))
+        guess = np.broadcast_to(np.asarray(qd_guess, float),
+                                (qi.shape[0], self.dep.size))
+        out = np.empty((qi.shape[0], self.n))
+        for k in range(qi.shape[0]):
+            out[k], ok = kernel.close_links(self.model, np.ascontiguousarray(qi[k]),
+                                            np.ascontiguousarray(guess[k]), NEWTON_TOL)
+            if not ok:
+                raise ConstraintError('the rigid links cannot be closed at this state '
+                                      f'(Newton did not converge in {NEWTON_MAX_ITER} '
+                                      'iterations)')
+        return out
 
     def dof(self, q, locked=()):
         """Degrees of freedom at ``q`` with the named dampers treated as rigid links."""
@@ -306,9 +320,9 @@ def resolve_preloads(mech, source=None, _seen=None):
             pre[k] = other.spring_preload[other.springs.index(s.name)]
         else:
             pre[k] = s.preload
+    set_preloads(mech, pre)
     if auto:
-        from polode_ros.mechanics.dynamics import static_generalized_forces
-        q_gen, per_unit = static_generalized_forces(mech, pre, auto)
+        q_gen, per_unit = _static_forces(mech, auto)
         sol, *_ = np.linalg.lstsq(per_unit, -q_gen, rcond=None)
         rank = np.linalg.matrix_rank(per_unit, tol=1e-9 * max(1.0, np.abs(per_unit).max()))
         if rank < len(auto):
@@ -320,9 +334,32 @@ def resolve_preloads(mech, source=None, _seen=None):
         if np.max(np.abs(resid)) > 1e-6 * max(1.0, np.max(np.abs(q_gen))):
             raise ConfigError(source, 'springs', 'no spring preload holds the given geometry '
                               f'in static equilibrium (residual {np.max(np.abs(resid)):.3g})')
-    mech.spring_preload = pre
-    mech.spring_offset = mech.spring_k * mech.spring_len0 + pre
+        set_preloads(mech, pre)
     return mech
+
+
+def set_preloads(mech, preload):
+    """Give the springs these preloads (N, compression positive): their law parameters."""
+    mech.spring_preload = np.asarray(preload, float).copy()
+    for k, e in enumerate(mech.spring_index):
+        row = spring.parameters(mech.element_specs[e].fields, mech.element_len0[e],
+                                mech.spring_preload[k])
+        mech.model.eparam[e, :len(row)] = row
+
+
+def _static_forces(mech, auto):
+    """
+    Return the reduced static forces at the file's geometry, at rest.
+
+    Those of gravity and every element as it stands, and per newton of preload of each
+    spring in ``auto``.
+    """
+    x = np.concatenate([mech.q0[mech.ind], np.zeros(mech.ni), mech.z0])
+    phi, _, _, mass_r, grad_e, *_ = kernel.evaluate_one(
+        mech.model, x, np.zeros(len(mech.forces)), mech.q0[mech.dep], 0, NEWTON_TOL)
+    q_gen = mass_r @ phi[mech.ni:2 * mech.ni]
+    # one newton more preload lowers the tension by 1: the force +grad(l)
+    return q_gen, grad_e[mech.spring_index[auto]].T
 
 
 def load_mechanism(path, _seen=None):

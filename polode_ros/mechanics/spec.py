@@ -16,6 +16,8 @@ import os
 
 from polode_ros import yaml_loader
 from polode_ros.errors import ConfigError
+from polode_ros.mechanics import elements
+from polode_ros.mechanics.elements.schema import number
 import yaml
 
 GROUND = 'ground'
@@ -46,15 +48,48 @@ class PointSpec:
 
 @dataclass(frozen=True)
 class ElementSpec:
-    """A two-point element: a rigid link, a spring or a tunable damper."""
+    """
+    A two-point element: a rigid link (kind ``rigid_link``) or a force element.
+
+    ``kind`` names its module in :mod:`polode_ros.mechanics.elements`; ``fields`` holds what
+    that module's ``parse`` returned.
+    """
 
     name: str
     a: str
     b: str
-    stiffness: float = 0.0
-    preload: object = 0.0
-    nominal: float = 0.0
-    bounds: tuple = (0.0, math.inf)
+    kind: str = 'rigid_link'
+    fields: dict = field(default_factory=dict)
+
+    @property
+    def law(self):
+        """Return the element module (None for a rigid link)."""
+        return elements.TYPES.get(self.kind)
+
+    @property
+    def controlled(self):
+        """Whether it takes a damping command."""
+        return self.law is not None and self.law.CONTROLLED
+
+    @property
+    def stiffness(self):
+        """Spring rate, N/m (0 for elements without one)."""
+        return self.fields.get('stiffness', 0.0)
+
+    @property
+    def preload(self):
+        """Spring preload: N, ``auto`` or ``{from: file}``."""
+        return self.fields.get('preload', 0.0)
+
+    @property
+    def nominal(self):
+        """Nominal damping command, N s/m."""
+        return self.fields.get('nominal', 0.0)
+
+    @property
+    def bounds(self):
+        """Damping command bounds [u_min, u_max], N s/m."""
+        return self.fields.get('bounds', (0.0, math.inf))
 
 
 @dataclass(frozen=True)
@@ -75,14 +110,23 @@ class MechanismSpec:
     bodies: list
     points: dict
     links: list
-    springs: list
-    dampers: list
+    elements: list
     forces: list
     independent: tuple
     gravity: tuple = (0.0, -9.81)
     diagnostics_body: str = None
     notes: dict = field(default_factory=dict)
     limits: dict = field(default_factory=dict)
+
+    @property
+    def springs(self):
+        """Return the force elements of kind ``spring``."""
+        return [e for e in self.elements if e.kind == 'spring']
+
+    @property
+    def dampers(self):
+        """Return the controlled force elements in file order (the commands' order)."""
+        return [e for e in self.elements if e.controlled]
 
 
 def _need(d, key, where, source):
@@ -91,23 +135,10 @@ def _need(d, key, where, source):
     return d[key]
 
 
-def _number(value, key, source, positive=False, nonneg=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(source, key, f'expected a number, got {value!r}')
-    value = float(value)
-    if not math.isfinite(value):
-        raise ConfigError(source, key, f'must be finite, got {value!r}')
-    if positive and value <= 0.0:
-        raise ConfigError(source, key, f'must be positive, got {value!r}')
-    if nonneg and value < 0.0:
-        raise ConfigError(source, key, f'must not be negative, got {value!r}')
-    return value
-
-
 def _vector(value, key, source, size=2):
     if not isinstance(value, (list, tuple)) or len(value) != size:
         raise ConfigError(source, key, f'expected a list of {size} numbers, got {value!r}')
-    return tuple(_number(v, f'{key}[{i}]', source) for i, v in enumerate(value))
+    return tuple(number(v, f'{key}[{i}]', source) for i, v in enumerate(value))
 
 
 def _name(value, key, source):
@@ -116,13 +147,11 @@ def _name(value, key, source):
     return value
 
 
-TOP_KEYS = ('name', 'gravity', 'bodies', 'points', 'links', 'springs', 'dampers', 'forces',
-            'independent', 'limits', 'diagnostics_body', 'notes')
+ELEMENT_SECTIONS = tuple(elements.SECTIONS)
+TOP_KEYS = ('name', 'gravity', 'bodies', 'points', 'links') + ELEMENT_SECTIONS + (
+    'forces', 'independent', 'limits', 'diagnostics_body', 'notes')
 BODY_KEYS = ('joint', 'coordinates', 'mass', 'inertia', 'centre_of_mass', 'hinge',
              'inertia_in_plane')
-ELEMENT_KEYS = {'link': ('name', 'between'),
-                'spring': ('name', 'between', 'stiffness', 'preload'),
-                'damper': ('name', 'between', 'bounds', 'nominal')}
 
 
 def _known(d, allowed, where, source):
@@ -178,10 +207,10 @@ def parse_mechanism(data, source='<mechanism>'):
                               f'a {joint} body needs {want} coordinate names')
         for c in names:
             _name(c, key + '.coordinates', source)
-        mass = _number(_need(b, 'mass', key + '.', source), key + '.mass', source,
-                       positive=True)
-        inertia = _number(_need(b, 'inertia', key + '.', source), key + '.inertia', source,
-                          positive=True)
+        mass = number(_need(b, 'mass', key + '.', source), key + '.mass', source,
+                      positive=True)
+        inertia = number(_need(b, 'inertia', key + '.', source), key + '.inertia', source,
+                         positive=True)
         com = _vector(_need(b, 'centre_of_mass', key + '.', source),
                       key + '.centre_of_mass', source)
         hinge = None
@@ -214,16 +243,22 @@ def parse_mechanism(data, source='<mechanism>'):
         points[pname] = PointSpec(pname, body, _vector(_need(p, 'at', key + '.', source),
                                                        key + '.at', source))
 
-    def elements(section, kind):
-        items = data.get(section, []) or []
+    def section(name):
+        items = data.get(name, []) or []
         if not isinstance(items, list):
-            raise ConfigError(source, section, 'expected a list')
+            raise ConfigError(source, name, 'expected a list')
         out = []
         for i, e in enumerate(items):
-            key = f'{section}[{i}]'
+            key = f'{name}[{i}]'
             ename = _name(_need(e, 'name', key + '.', source), key + '.name', source)
-            key = f'{section}.{ename}'
-            _known(e, ELEMENT_KEYS[kind], key + '.', source)
+            key = f'{name}.{ename}'
+            kind = 'rigid_link' if name == 'links' else e.get('type', elements.SECTIONS[name])
+            law = elements.TYPES.get(kind)
+            if name != 'links' and law is None:
+                raise ConfigError(source, key + '.type', f'unknown element type {kind!r} '
+                                  '(expected one of: ' + ', '.join(elements.TYPES) + ')')
+            keys = ('name', 'between') + (() if law is None else ('type',) + law.KEYS)
+            _known(e, keys, key + '.', source)
             between = _need(e, 'between', key + '.', source)
             if not isinstance(between, list) or len(between) != 2:
                 raise ConfigError(source, key + '.between', 'expected two point names')
@@ -238,36 +273,16 @@ def parse_mechanism(data, source='<mechanism>'):
             length = math.dist(pa.at, pb.at)
             if length < 1e-6:
                 raise ConfigError(source, key + '.between', 'the points coincide')
-            kw = {}
-            if kind == 'spring':
-                kw['stiffness'] = _number(_need(e, 'stiffness', key + '.', source),
-                                          key + '.stiffness', source, nonneg=True)
-                pre = e.get('preload', 0.0)
-                if pre == 'auto' or (isinstance(pre, dict) and set(pre) == {'from'}):
-                    kw['preload'] = pre
-                else:
-                    kw['preload'] = _number(pre, key + '.preload', source)
-            elif kind == 'damper':
-                lo, hi = _vector(_need(e, 'bounds', key + '.', source), key + '.bounds',
-                                 source)
-                if lo < 0.0:
-                    raise ConfigError(source, key + '.bounds', f'u_min must be >= 0, got {lo}')
-                if lo > hi:
-                    raise ConfigError(source, key + '.bounds',
-                                      f'u_min {lo} is greater than u_max {hi}')
-                nominal = _number(_need(e, 'nominal', key + '.', source), key + '.nominal',
-                                  source, nonneg=True)
-                kw['nominal'] = nominal
-                kw['bounds'] = (lo, hi)
-            out.append(ElementSpec(ename, between[0], between[1], **kw))
+            fields = {} if law is None else law.parse(e, key, source)
+            out.append(ElementSpec(ename, between[0], between[1], kind, fields))
         return out
 
-    links = elements('links', 'link')
-    springs = elements('springs', 'spring')
-    dampers = elements('dampers', 'damper')
-    names = [e.name for e in links + springs + dampers]
+    links = section('links')
+    force_elements = [e for name in ELEMENT_SECTIONS for e in section(name)]
+    names = [e.name for e in links + force_elements]
     if len(set(names)) != len(names):
-        raise ConfigError(source, 'links/springs/dampers', 'element names repeat')
+        raise ConfigError(source, '/'.join(('links',) + ELEMENT_SECTIONS),
+                          'element names repeat')
 
     forces = []
     for i, f in enumerate(data.get('forces', []) or []):
@@ -310,7 +325,7 @@ def parse_mechanism(data, source='<mechanism>'):
     diag_body = data.get('diagnostics_body', bodies[0].name)
     if diag_body not in {b.name for b in bodies if b.joint == 'free'}:
         raise ConfigError(source, 'diagnostics_body', f'{diag_body!r} is not a free body')
-    return MechanismSpec(name, str(source), bodies, points, links, springs, dampers, forces,
+    return MechanismSpec(name, str(source), bodies, points, links, force_elements, forces,
                          tuple(independent), gravity, diag_body, data.get('notes', {}) or {},
                          limits)
 

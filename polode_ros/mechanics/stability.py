@@ -19,7 +19,7 @@ semi-definite), so it is found by bisection.
 
 import numpy as np
 
-from polode_ros.mechanics.dynamics import mechanical_energy
+from polode_ros.mechanics.dynamics import report
 
 STEP = 1e-4       # finite-difference step in the independent coordinates (m or rad)
 
@@ -31,8 +31,10 @@ def _full(mech, qi):
 def potential(mech, qi):
     """Reduced potential V(q_i) = springs + gravity, J (the links closed at ``qi``)."""
     q = _full(mech, qi)
-    _, spring, gravity = mechanical_energy(mech, q, np.zeros_like(q))
-    return float(spring[0] + gravity[0])
+    rep = report(mech, q, np.zeros_like(q), mech.u_nominal,
+                 np.concatenate([q[0, mech.ind], np.zeros(mech.ni), mech.z0]),
+                 np.zeros(len(mech.forces)))
+    return float(rep.energy[0].sum() + rep.gravity[0])
 
 
 def potential_gradient(mech, h=STEP):

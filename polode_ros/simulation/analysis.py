@@ -4,30 +4,14 @@
 
 import numpy as np
 
-from polode_ros.errors import ConstraintError
 from polode_ros.mechanics import diagnostics as diag
-from polode_ros.mechanics.dynamics import Dynamics, evaluate, mechanical_energy, powers
+from polode_ros.mechanics.dynamics import evaluate, report
 
 
 def full_state(traj):
-    """
-    Full coordinates and velocities (N, n) of every sample, rebuilt in one batch.
-
-    Where the batch cannot close the links (a run that ended at a toggle), the samples are
-    rebuilt one by one by the compiled kernel that produced them.
-    """
-    try:
-        ev = evaluate(traj.mech, traj.x, traj.force, traj.qd_guess)
-        return ev.q, ev.qdot
-    except ConstraintError:
-        dyn = Dynamics(traj.mech)
-        q = np.empty((traj.t.size, traj.mech.n))
-        qdot = np.empty_like(q)
-        for k in range(traj.t.size):
-            dyn.qd_last = traj.qd_guess[k]
-            ev = dyn.evaluate(traj.x[k], traj.force[k])
-            q[k], qdot[k] = ev.q[0], ev.qdot[0]
-        return q, qdot
+    """Full coordinates and velocities (N, n) of every sample, rebuilt by the kernel."""
+    ev = evaluate(traj.mech, traj.x, traj.force, traj.qd_guess)
+    return ev.q, ev.qdot
 
 
 def series(traj, omega_min=diag.OMEGA_MIN):
@@ -36,8 +20,9 @@ def series(traj, omega_min=diag.OMEGA_MIN):
 
     Keys: q, qdot (N, n); ic (N, 2) and ic_valid (N,): dynamic instant centre (eq. 1) of
     the diagnostics body; j33_eq (N,) its polar inertia about it (eq. 2), NaN where the
-    centre is undefined; kinetic, spring, gravity (N,) energies; p_ext, p_diss (N,) power
-    of the external forces and dissipated by the dampers; work_ext, dissipated (N,) their
+    centre is undefined; kinetic, spring (stored in the force elements), gravity (N,)
+    energies; p_ext, p_diss (N,) power of the external forces and dissipated by the force
+    elements; work_ext, dissipated (N,) their
     running integrals (trapezoid).
     """
     mech = traj.mech
@@ -46,8 +31,9 @@ def series(traj, omega_min=diag.OMEGA_MIN):
     ic, valid = diag.dynamic_instant_centre(x_g, v_g, omega, omega_min)
     body, _ = mech.bodies[mech.diagnostics_body]
     j_eq = diag.equivalent_inertia(body.mass, diag.body_inertia_tensor(body), angle, ic, x_g)
-    kinetic, spring, gravity = mechanical_energy(mech, q, qdot)
-    p_ext, p_diss = powers(mech, q, qdot, traj.u, traj.force)
+    rep = report(mech, q, qdot, traj.u, traj.x, traj.force)
+    kinetic, spring, gravity = rep.kinetic, rep.energy.sum(axis=1), rep.gravity
+    p_ext, p_diss = rep.external, rep.dissipation.sum(axis=1)
     dt = np.diff(traj.t)
     work = np.concatenate([[0.0], np.cumsum(0.5 * dt * (p_ext[1:] + p_ext[:-1]))])
     lost = np.concatenate([[0.0], np.cumsum(0.5 * dt * (p_diss[1:] + p_diss[:-1]))])
@@ -61,7 +47,7 @@ def series(traj, omega_min=diag.OMEGA_MIN):
 
 def roll_frequency_response(mech, u, frequency_hz, force_index=0):
     """|phi| / |F| (rad/N) of the linearization at rest, at ``frequency_hz``."""
-    x0 = np.concatenate([mech.q0[mech.ind], np.zeros(mech.ni)])
+    x0 = np.concatenate([mech.q0[mech.ind], np.zeros(mech.ni), mech.z0])
     a_mat, _, y_pf = diag.linearize(mech, x0, u)
     s = 2j * np.pi * np.asarray(frequency_hz, float)
     k = mech.independent.index('phi')

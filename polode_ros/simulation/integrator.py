@@ -5,13 +5,16 @@ A linearly implicit integrator that stays stable from 0 to 1e8 N s/m of damping.
 
 ROS2, the two-stage Rosenbrock-W method of Verwer, Spee, Blom and Hundsdorfer (SIAM J. Sci.
 Comput. 20, 1999), with gamma = 1 + 1/sqrt(2).  It is L-stable and second order for *any*
-matrix W, so W need only carry the stiff part of the Jacobian: the damping term.  With the
-reduced damper gradients G_r = dl/dq_i that part is
+matrix W, so W need only carry the stiff part of the Jacobian.  With the reduced element
+gradients G = dl/dq_i and each element's C = dT/dl_dot from its law (u for a damper), that
+part is (``kernel.stiff_jacobian``)
 
-- ``d(qddot_i)/d(qdot_i) = -M_r^-1 G_r^T U G_r`` (U = diag(u)), always, and
-- ``d(qddot_i)/d(q_i) = -M_r^-1 G_r^T U H`` with H = (d^2 l / dq_i^2) qdot_i, the change of
-  the stroke velocities with position, added when some damper is stiff on this step
-  (gamma h u_j G_j M_r^-1 G_j^T > STIFF).  Without it a damper at 1e8 N s/m loses accuracy
+- ``d(qddot_i)/d(qdot_i) = -M_r^-1 G^T C G``, always;
+- the internal states' block dz_dot/dz with their couplings (an actuator lag of a few
+  milliseconds is stiff at a millisecond step), always; and
+- ``d(qddot_i)/d(q_i) = -M_r^-1 G^T C H`` with H = (d^2 l / dq_i^2) qdot_i, the change of
+  the stroke velocities with position, added when some element is stiff on this step
+  (gamma h C_e G_e M_r^-1 G_e^T > STIFF).  Without it a damper at 1e8 N s/m loses accuracy
   (1.3 % of the roll amplitude over 6 s at 1 ms, against 0.03 % with it).
 
 A damper at 1e8 N s/m then behaves as a rigid link (its stroke velocity is annihilated each
@@ -91,8 +94,8 @@ class Ros2Integrator:
         ``t`` only names the time in an error message.
         """
         dyn = self.dyn
-        x_new, qd, ok = kernel.ros2_step(x, u, f0, f1, rate0, self.h, GAMMA, dyn.qd_last,
-                                         dyn.tol, self.stiff, *dyn.arrays)
+        x_new, qd, ok = kernel.ros2_step(dyn.model, x, u, f0, f1, rate0, self.h, GAMMA,
+                                         dyn.qd_last, dyn.tol, self.stiff)
         if not ok:
             raise ConstraintError(f'the rigid links cannot be closed at t = {t:.6g} s '
                                   '(singular or unreachable configuration)')
@@ -103,30 +106,3 @@ class Ros2Integrator:
             raise ConstraintError(f'the rigid links cannot be closed at the end of the step '
                                   f'from t = {t:.6g} s (past a toggle)') from None
         return x_new
-
-    def step_reference(self, x, t, u):
-        """Take the same step through the numpy reference :func:`evaluate` (tests)."""
-        from polode_ros.mechanics.dynamics import COMPLEX_STEP, evaluate
-        h, g, ni = self.h, GAMMA, self._ni
-        mech = self.dyn.mech
-        u = np.asarray(u, float)
-        ev = self.dyn.evaluate(x, self.force(t))
-        mass_r = ev.mass_r[0]
-        grad_r = ev.damper_grad_r[0]
-        minv_g = np.linalg.solve(mass_r, grad_r.T)
-        jw = np.zeros((mech.nx, mech.nx))
-        jw[:ni, ni:] = np.eye(ni)
-        jw[ni:, ni:] = -(minv_g * u) @ grad_r
-        if np.max(g * h * u * np.einsum('ji,ij->j', grad_r, minv_g)) > self.stiff:
-            xc = np.asarray(x, complex).copy()
-            xc[:ni] += 1j * COMPLEX_STEP * xc[ni:]
-            evc = evaluate(mech, xc[None], np.zeros(len(mech.forces)),
-                           ev.q[:, mech.dep].astype(complex), iterations=2)
-            hv = evc.damper_grad_r[0].imag / COMPLEX_STEP
-            jw[ni:, :ni] = -(minv_g * u) @ hv
-        w_mat = np.eye(mech.nx) - (g * h) * jw
-        y_t = ev.y_per_force[0] @ np.asarray(self.force_rate(t), float)
-        k1 = np.linalg.solve(w_mat, ev.f(u)[0] + (g * h) * y_t)
-        ev2 = self.dyn.evaluate(x + h * k1, self.force(t + h))
-        k2 = np.linalg.solve(w_mat, ev2.f(u)[0] - 2.0 * k1 - (g * h) * y_t)
-        return x + (1.5 * h) * k1 + (0.5 * h) * k2

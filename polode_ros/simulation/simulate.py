@@ -110,7 +110,7 @@ class Plant:
 
     @property
     def x(self):
-        """Return the current state (q_i, qdot_i)."""
+        """Return the current state (q_i, qdot_i, z)."""
         return self.xs[self.k]
 
     @property
@@ -164,9 +164,9 @@ class Plant:
         u = np.asarray(u, float)
         m = min(self.sub if steps is None else steps, self.n_steps - k)
         part, qpart, failed = kernel.ros2_run(
-            self.xs[k], u, self.forces[k:k + m + 1], self.rates[k:k + m], self.step, GAMMA,
-            self.qds[k], self.dyn.tol, self.integ.stiff, self.mech.q_lo, self.mech.q_hi,
-            *self.dyn.arrays)
+            self.dyn.model, self.xs[k], u, self.forces[k:k + m + 1], self.rates[k:k + m],
+            self.step, GAMMA, self.qds[k], self.dyn.tol, self.integ.stiff, self.mech.q_lo,
+            self.mech.q_hi)
         if failed >= 0:
             self.failure = (f'the mechanism left its range at t = '
                             f'{self.times[k + failed + 1]:.6g} s (links that cannot close, '

@@ -20,7 +20,7 @@ from polode_ros import yaml_loader
 from polode_ros.control.slqr import SuccessiveLQR
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics import diagnostics as diag
-from polode_ros.mechanics.dynamics import stroke_velocities
+from polode_ros.mechanics.dynamics import damper_powers
 from polode_ros.models import load_model, resolve_config
 from polode_ros.models.pendulum import PendulumParams, PendulumReference
 from polode_ros.simulation.analysis import series
@@ -81,8 +81,8 @@ def metrics(traj, s, target, ref, u_bounds):
     rms = lambda v: float(np.sqrt(np.mean(np.square(v)))) if np.size(v) else float('nan')  # noqa
     jerr = s['j_eq'] - target['j_eq']
     tv = np.sum(np.abs(np.diff(traj.u, axis=0)), axis=0) / (t[-1] - t[0])
-    ldot = stroke_velocities(traj.mech, s['q'], s['qdot'])
-    power = -traj.u * ldot ** 2                   # each damper's power, <= 0 if c >= 0
+    # each damper's power as the dynamics applies its force (Theta u), not -c ldot^2
+    power = damper_powers(traj.mech, traj.x, traj.u, traj.force, traj.qd_guess)
     lo, hi = u_bounds
     energy = s['kinetic'] + s['spring'] + s['gravity']      # the pull is the zero-k spring
     return {

@@ -69,6 +69,7 @@ def compile_all():
     """
     import numpy as np
     from polode_ros.control.factory import build_controller
+    from polode_ros.mechanics.dynamics import report
     from polode_ros.models import load_model
     from polode_ros.simulation.excitation import SineForce
     from polode_ros.simulation.simulate import Plant
@@ -77,8 +78,9 @@ def compile_all():
         force = SineForce(1, 0, 2000.0, 0.7)
         plant = Plant(mech, 0.02, 0.001, force, 0.005)
         plant.advance(mech.u_nominal)
-        plant.full_state()
-        x = np.concatenate([mech.q0[mech.ind], np.full(mech.ni, 0.05)])
+        q, qdot = plant.full_state()
+        report(mech, q, qdot, mech.u_nominal, plant.x, force(0.0))
+        x = mech.state_at(mech.q0[mech.ind], np.full(mech.ni, 0.05))
         specs = [{'type': 'lqr', 'riccati': r, 'reference_hold': hold,
                   'q_weights': {'phi': 1e4, 'phi_dot': 400.0}}
                  for r in ('care_warm', 'care', 'finite')]
