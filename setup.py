@@ -63,7 +63,6 @@ setup(
             'report = polode_ros.tools.report:main',
             'closed_loop = polode_ros.tools.closed_loop:main',
             'fault_injection = polode_ros.tools.fault_injection:main',
-            'fault_runs = polode_ros.tools.fault_runs:main',
             'precompile = polode_ros.tools.precompile:main',
         ],
     },

@@ -3,7 +3,7 @@
 """The closed loop under faults, nodes as processes from the colcon install (fault_runs)."""
 
 from conftest import ros_domain
-from polode_ros.tools import fault_runs
+from harness import fault_runs
 import pytest
 
 

@@ -11,7 +11,7 @@ from conftest import ROOT
 import pytest
 
 EXECUTABLES = ['study', 'bench', 'plant_sim', 'controller', 'report', 'closed_loop',
-               'fault_injection', 'fault_runs']
+               'fault_injection']
 
 
 def test_package_xml_is_format_3_with_a_valid_maintainer():

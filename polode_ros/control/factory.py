@@ -23,30 +23,9 @@ import numpy as np
 from polode_ros.control.baselines import ClippedLQR, Passive, Skyhook
 from polode_ros.control.slqr import HoldReference, SuccessiveLQR
 from polode_ros.errors import ConfigError
+from polode_ros.mechanics.mechanism import damping_values
 
 TYPES = ('lqr', 'passive', 'skyhook', 'clipped_lqr')
-
-
-def damping_values(mech, spec, source, key, base=None):
-    """Damping vector from nominal / max / min or a mapping over ``base`` (nominal)."""
-    u = (mech.u_nominal if base is None else np.asarray(base, float)).copy()
-    if spec is None or spec == 'nominal':
-        return mech.u_nominal.copy() if base is None else u
-    if spec == 'max':
-        return mech.u_max.copy()
-    if spec == 'min':
-        return mech.u_min.copy()
-    if not isinstance(spec, dict):
-        raise ConfigError(source, key, f'expected nominal, max, min or a mapping, got {spec!r}')
-    for name, value in spec.items():
-        if name not in mech.dampers:
-            raise ConfigError(source, f'{key}.{name}', f'unknown damper; the model has '
-                              f'{mech.dampers}')
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(
-                value) or value < 0:
-            raise ConfigError(source, f'{key}.{name}', f'expected a damping >= 0, got {value!r}')
-        u[mech.dampers.index(name)] = float(value)
-    return u
 
 
 def build_controller(mech, spec, source='controller'):

@@ -65,15 +65,9 @@ def linearized_problem(m, x, u_last, force, qd, tol, h, ctrl, fixed, scale, x_r,
     return a, b, drift - xdot_r + a @ (x_r - x), drift, x - x_r, speed, q, ok
 
 
-def state_names(mech):
-    """Names of the state entries: the independent coordinates, their rates, z."""
-    return (list(mech.independent) + [c + '_dot' for c in mech.independent]
-            + list(mech.state_labels))
-
-
 def weight_matrix(mech, weights, source='controller', key='q_weights'):
     """Diagonal Q from ``{state name: weight}``; unnamed states weigh 0."""
-    names = state_names(mech)
+    names = mech.state_names()
     q = np.zeros(len(names))
     for name, value in (weights or {}).items():
         if name not in names:
@@ -114,6 +108,17 @@ class HoldReference:
         x_r = self.base.copy()
         x_r[self.held] = x[self.held]
         return x_r, np.zeros_like(x_r)
+
+
+def yardstick_reference(mech):
+    """
+    Return the reference of the study's common LQR yardstick (the §4.2 table's cost).
+
+    The body centre held where it is when it is free (x_G, y_G independent: the MDSS),
+    nothing held otherwise.
+    """
+    hold = [c for c in ('x_G', 'y_G') if c in mech.independent and mech.ni > 1]
+    return HoldReference(mech, hold)
 
 
 class SuccessiveLQR(Controller):

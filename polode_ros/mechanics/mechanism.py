@@ -182,6 +182,11 @@ class Mechanism:
         z = self.z0 if z is None else np.asarray(z, float)
         return np.concatenate([qi, vi, z])
 
+    def state_names(self):
+        """Return the state entries' names: independent coordinates, their rates, then z."""
+        return (list(self.independent) + [c + '_dot' for c in self.independent]
+                + list(self.state_labels))
+
     # ----------------------------------------------------------------------------- points
     def point_positions(self, q):
         """Global positions of all points, shape (B, P, 2), and their rotated offsets R r."""
@@ -360,6 +365,28 @@ def _static_forces(mech, auto):
     q_gen = mass_r @ phi[mech.ni:2 * mech.ni]
     # one newton more preload lowers the tension by 1: the force +grad(l)
     return q_gen, grad_e[mech.spring_index[auto]].T
+
+
+def damping_values(mech, spec, source, key, base=None):
+    """Damping vector from nominal / max / min or a mapping over ``base`` (nominal)."""
+    u = (mech.u_nominal if base is None else np.asarray(base, float)).copy()
+    if spec is None or spec == 'nominal':
+        return mech.u_nominal.copy() if base is None else u
+    if spec == 'max':
+        return mech.u_max.copy()
+    if spec == 'min':
+        return mech.u_min.copy()
+    if not isinstance(spec, dict):
+        raise ConfigError(source, key, f'expected nominal, max, min or a mapping, got {spec!r}')
+    for name, value in spec.items():
+        if name not in mech.dampers:
+            raise ConfigError(source, f'{key}.{name}', f'unknown damper; the model has '
+                              f'{mech.dampers}')
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(
+                value) or value < 0:
+            raise ConfigError(source, f'{key}.{name}', f'expected a damping >= 0, got {value!r}')
+        u[mech.dampers.index(name)] = float(value)
+    return u
 
 
 def load_mechanism(path, _seen=None):

@@ -11,7 +11,7 @@ controller in front of an MR damper driver takes), ``polode/roll_centre``
 ``/diagnostics``.  Topic names are relative to the node's namespace.  It computes on each
 state message (no timer in the loop); a steady-clock timer only watches for a stale state.
 Stamps are checked against the node clock (ROS time, or /clock with ``use_sim_time``): one
-more than 1 s ahead, or older than ``state_timeout``, is refused.  The control window counts
+more than 0.25 s ahead, or older than ``state_timeout``, is refused.  The control window counts
 plant time from the first state of a run; states that resume after a stale silence start a
 new run (``source_restarts``).  Bad states are rejected and counted, missing ones
 counted from the stamps, late steps counted (README: "Faults and bad input").  Contract:
@@ -28,8 +28,8 @@ import numpy as np
 from polode_ros.control.factory import build_controller
 from polode_ros.errors import PolodeError
 from polode_ros.inputs.binding import SourceBinding
-from polode_ros.inputs.plausibility import jump
 from polode_ros.inputs.rate import WindowedRate
+from polode_ros.inputs.state_gate import FUTURE_NS, StateGate
 from polode_ros.mechanics import diagnostics as diag
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
@@ -45,9 +45,14 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from std_srvs.srv import Trigger
 
 
-FUTURE_NS = 250_000_000       # a state stamped further ahead of the node's clock is rejected
 PERIOD_WINDOW = 64             # stamp intervals the state period is estimated from
-MAX_RATE = 100.0               # m/s or rad/s: a faster state is not a vehicle's, it is rejected
+REJECTED = {       # the log line of each rejection (the rules: polode_ros.inputs.state_gate)
+    'rejected_future': f'stamped more than {FUTURE_NS / 1e9:g} s ahead of the node clock',
+    'rejected_stale': 'stamped {age:.3g} s before the node clock (older than state_timeout; '
+                      'from a lockstep plant, set use_sim_time)',
+    'rejected_time': 'time not increasing',
+    'rejected_jump': 'its coordinates jumped further than its velocities allow',
+}
 
 
 class DampingController(Node):
@@ -91,7 +96,7 @@ class DampingController(Node):
         self.sub_state, self.sub_force = self.state_in.sub, self.force_in.sub
         self.create_service(Trigger, '~/release_source', self._release_source)
         self.state_rate = WindowedRate()
-        self.prev = None          # (ns, q, qdot) of the last well-formed state of the source
+        self.gate = StateGate(mech, self.values['state_timeout'])
         self.skipped = 0          # superseded states since the last one handled
         self.cmd_msg = Float64MultiArray()
         self.cmd_msg.layout.dim = [MultiArrayDimension(label='damper', size=len(mech.dampers),
@@ -99,10 +104,8 @@ class DampingController(Node):
         self.force = np.zeros(1)
         self.force_ns = None
         self.pending = None
-        self.last_ns = None
         self.t0_ns = None
         self.last_wall = None
-        self.stale = False
         self.last_cmd = None
         self.last_state = None
         self.solve_us = deque(maxlen=2000)      # fixed memory in a long run
@@ -150,6 +153,7 @@ class DampingController(Node):
         self.ctl = ctl
         for bound in (self.state_in, self.force_in):
             bound.binding.timeout_s = self.values['state_timeout']
+        self.gate.state_timeout = self.values['state_timeout']
         self.diag_timer = rate_timer(self, self.diag_timer, self.values['diagnostics_rate'],
                                      self._publish_diagnostics, self.steady)
 
@@ -159,7 +163,7 @@ class DampingController(Node):
         was = self.state_in.source_name()
         for bound in (self.state_in, self.force_in):
             bound.release()
-        self.prev = None
+        self.gate.release()
         self.counts['source_releases'] += 1
         response.success = True
         response.message = f'released {was}; the next valid state binds'
@@ -178,26 +182,6 @@ class DampingController(Node):
         pending, self.pending = self.pending, None
         if pending is not None:
             self._route(*pending)
-
-    def _state_vector(self, msg):
-        """(x, q, qdot) from a JointState, or a rejection reason."""
-        names = list(msg.name)
-        if len(set(names)) != len(names) or set(names) != set(self.mech.coordinates):
-            return 'rejected_names'
-        n = len(names)
-        if len(msg.position) != n or len(msg.velocity) != n:
-            return 'rejected_sizes'
-        pos = np.asarray(msg.position, float)
-        vel = np.asarray(msg.velocity, float)
-        if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel))):
-            return 'rejected_nonfinite'
-        order = [names.index(c) for c in self.mech.coordinates]
-        q, qdot = pos[order], vel[order]
-        if (np.any(q < self.mech.q_lo) or np.any(q > self.mech.q_hi)
-                or np.any(np.abs(qdot) > MAX_RATE)):
-            return 'rejected_range'
-        ind = self.mech.ind
-        return np.concatenate([q[ind], qdot[ind]]), q, qdot
 
     def _on_state(self, env):
         # states a newer one overtook in the reader's queue: received, not missing
@@ -226,45 +210,23 @@ class DampingController(Node):
         ns = contract.stamp_to_ns(msg.header.stamp)
         self.counts['states_received'] += 1
         now_ns = self.get_clock().now().nanoseconds
-        if now_ns > 0 and ns > now_ns + FUTURE_NS:
-            self.counts['rejected_future'] += 1
-            self.get_logger().warn(f'state rejected: stamped more than {FUTURE_NS / 1e9:g} s '
-                                   'ahead of the node clock', throttle_duration_sec=2.0)
-            return
-        if now_ns > 0 and ns < now_ns - self.values['state_timeout'] * 1e9:
-            self.counts['rejected_stale'] += 1
-            self.get_logger().warn(
-                f'state rejected: stamped {(now_ns - ns) / 1e9:.3g} s before the node clock '
-                '(older than state_timeout; from a lockstep plant, set use_sim_time)',
-                throttle_duration_sec=2.0)
-            return
-        if self.last_ns is not None and self.stale:
+        adm = self.gate.admit(ns, now_ns, msg.name, msg.position, msg.velocity)
+        if adm.restarted:
             # states resume after a silence (the source restarted, or was paused): a new run
             self.counts['source_restarts'] += 1
             self.get_logger().info('states resumed after a silence: a new run, controller '
                                    'reset')
-            self.last_ns = self.period_ns = self.t0_ns = self.prev = None
+            self.period_ns = self.t0_ns = None
             self.intervals.clear()
             self.ctl.reset()
-        if self.last_ns is not None and ns <= self.last_ns:
-            self.counts['rejected_time'] += 1
-            self.get_logger().warn('state rejected: time not increasing',
-                                   throttle_duration_sec=2.0)
+        if adm.verdict != 'ok':
+            self.counts[adm.verdict] += 1
+            why = REJECTED.get(adm.verdict, adm.verdict[9:])
+            if adm.verdict == 'rejected_stale':
+                why = why.format(age=(now_ns - ns) / 1e9)
+            self.get_logger().warn(f'state rejected: {why}', throttle_duration_sec=2.0)
             return
-        res = self._state_vector(msg)
-        if isinstance(res, str):
-            self.counts[res] += 1
-            self.get_logger().warn(f'state rejected: {res[9:]}', throttle_duration_sec=2.0)
-            return
-        x, q, qdot = res
-        prev, self.prev = self.prev, (ns, q, qdot)
-        if prev is not None and jump(prev[1], prev[2], q, qdot, (ns - prev[0]) / 1e9) is not None:
-            # against the last well-formed state: a glitch costs the next state too, a new
-            # trajectory (the plant started again) is followed from its second state
-            self.counts['rejected_jump'] += 1
-            self.get_logger().warn('state rejected: its coordinates jumped further than its '
-                                   'velocities allow', throttle_duration_sec=2.0)
-            return
+        x, q, qdot = adm.x, adm.q, adm.qdot
         now = time.monotonic()
         self.state_in.binding.accept(source, now)
         self.state_rate.add(now)
@@ -279,9 +241,8 @@ class DampingController(Node):
         self._count_gap(ns)
         if self.t0_ns is None:
             self.t0_ns = ns           # plant time 0 of the run: the control window counts from it
-        self.last_ns = ns
+        self.gate.acted(ns)
         self.last_wall = time.monotonic()
-        self.stale = False
         cmd = self.ctl.step((ns - self.t0_ns) / 1e9, x, self.force)
         if cmd.fallback:
             self.counts['fallbacks'] += 1
@@ -308,9 +269,9 @@ class DampingController(Node):
         the plant's clock at publication, so an interval may be short after a late tick
         (one period late, the next one early) and long where states were lost.
         """
-        if self.last_ns is None:
+        if self.gate.last_ns is None:
             return
-        delta = ns - self.last_ns
+        delta = ns - self.gate.last_ns
         self.intervals.append(delta)
         n = len(self.intervals)
         if n < 8:                   # the first intervals: the shortest one
@@ -348,10 +309,10 @@ class DampingController(Node):
         self.counts['commands_sent'] += 1
 
     def _watch(self):
-        if self.last_wall is None or self.stale:
+        if self.last_wall is None or self.gate.stale:
             return
         if time.monotonic() - self.last_wall > self.values['state_timeout']:
-            self.stale = True
+            self.gate.mark_stale()
             self.counts['stale_timeouts'] += 1
             self.get_logger().warn('state is stale: publishing the fallback damping',
                                    throttle_duration_sec=2.0)
@@ -399,7 +360,7 @@ class DampingController(Node):
             warnings.insert(0, 'no state yet')
         if warnings:
             level, message = DiagnosticStatus.WARN, '; '.join(warnings)
-        if self.stale:
+        if self.gate.stale:
             level, message = DiagnosticStatus.ERROR, 'state stale: fallback damping'
         if self.last_state is not None:
             q, qdot = self.last_state

@@ -37,7 +37,9 @@ from geometry_msgs.msg import WrenchStamped
 import numpy as np
 from polode_ros.errors import ConstraintError, PolodeError
 from polode_ros.inputs.binding import SourceBinding
+from polode_ros.inputs.command_gate import CommandGate
 from polode_ros.inputs.rate import WindowedRate
+from polode_ros.inputs.state_gate import joint_state_entries
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.bound_input import BoundInput
@@ -98,7 +100,7 @@ class PlantSim(Node):
         guard(self, PLANT, self.values, lambda new: plant_settings(self.mech, new),
               self._apply)
         frame = contract.load_contract()['frame_id']
-        self.names = list(self.mech.coordinates)
+        self.names = list(self.mech.coordinates) + list(self.mech.state_labels)
         self.state_msg = JointState(name=self.names)
         self.state_msg.header.frame_id = frame
         self.force_msg = WrenchStamped()
@@ -139,23 +141,17 @@ class PlantSim(Node):
                        'clock_resyncs': 0, 'commands_fallback': 0, 'source_releases': 0}
         self.anchor_ns = None
         self.latency_ns = deque(maxlen=LATENCY_WINDOW)   # memory stays flat in a long run
-        self.cmd_stamp = None
         self.last_seq = None
-        self.t_stamped = None
         self.sent_wall = {}
-        self.published_ns = None
-        self.u_cmd = self.cfg['passive'].copy()
-        self.t_cmd = None
+        self.gate = CommandGate(self.cfg['u_min'], self.cfg['u_max'], self.cfg['passive'],
+                                v['command_timeout'], self.lockstep, self.counts)
         self.started = False
-        self.awaiting = False
-        self.finished = False
         self.reported = False
         self.reported_counts = {}
         self.divergence = None
         self.first_divergence_s = None
         self.said_waiting = False
         self.t_finished = None
-        self.t_wait = 0.0
         self.t_start_wall = time.monotonic()
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         if self.lockstep:
@@ -194,6 +190,8 @@ class PlantSim(Node):
         """Swap in a validated change (the post-set callback; see ``ros_params.guard``)."""
         self.cfg = cfg
         self.cmd_in.binding.timeout_s = self.values['command_timeout']
+        self.gate.configure(cfg['u_min'], cfg['u_max'], cfg['passive'],
+                            self.values['command_timeout'])
         if self.force_law.amplitude != float(self.values['excitation_amplitude']):
             self.force_law.amplitude = float(self.values['excitation_amplitude'])
             self.plant.force_changed()        # from the next step on, not the next block
@@ -235,12 +233,12 @@ class PlantSim(Node):
         self.pub_force.publish(self.force_msg)
         q, qdot = self.plant.full_state()
         contract.ns_to_stamp(ns, self.state_msg.header.stamp)
-        self.state_msg.position = q.tolist()
-        self.state_msg.velocity = qdot.tolist()
+        _, self.state_msg.position, self.state_msg.velocity = joint_state_entries(
+            self.mech, q, qdot, self.plant.x)
         self.pub_state.publish(self.state_msg)
         self.counts['states_published'] += 1
         self.state_rate.add(time.monotonic())
-        self.published_ns = ns
+        self.gate.published(ns, time.monotonic())
         self.sent_wall[ns] = time.monotonic_ns()
         if len(self.sent_wall) > 64:            # the last few periods are enough
             self.sent_wall.pop(next(iter(self.sent_wall)))
@@ -254,7 +252,7 @@ class PlantSim(Node):
 
     def _advance(self, u):
         u = self._applied_damping(u)
-        self.applied_msg.layout.dim[0].label = contract.command_label(self.published_ns)
+        self.applied_msg.layout.dim[0].label = contract.command_label(self.gate.published_ns)
         self.applied_msg.data = [float(v) for v in u]
         self.pub_applied.publish(self.applied_msg)
         self.counts['applied_published'] += 1
@@ -293,17 +291,15 @@ class PlantSim(Node):
             try:
                 q, _ = self.plant.full_state()
             except ConstraintError:             # the last configuration published
-                q = np.array(self.state_msg.position, float)
+                q = np.array(self.state_msg.position, float)[:self.mech.n]
             self.plant = HeldPlant(self.mech, q, self._block(t0), self.values['step'],
                                    self.values['control_period'], t0)
-        self.u_cmd = self.cfg['passive'].copy()
-        self.t_cmd = time.monotonic()
+        self.gate.hold(self.cfg['passive'], time.monotonic())
         self._publish_diagnostics()
 
     def _finish(self):
         """End the run; the final report follows after DRAIN s, once commands in flight are in."""
-        self.finished = True
-        self.awaiting = False
+        self.gate.finish()
         self.t_finished = time.monotonic()
 
     # ------------------------------------------------------------------ commands
@@ -311,7 +307,7 @@ class PlantSim(Node):
         """Service ``~/release_source``: forget the bound controller; the next command binds."""
         was = self.cmd_in.source_name()
         self.cmd_in.release()
-        self.t_stamped = None           # a source without stamps may bind again
+        self.gate.release()             # a source without stamps may bind again
         self.counts['source_releases'] += 1
         response.success = True
         response.message = f'released {was}; the next valid command binds'
@@ -319,96 +315,30 @@ class PlantSim(Node):
         return response
 
     def _on_command(self, env):
-        self.counts['commands_received'] += 1
+        """Hand a command to the gate; apply, step or count what it decides."""
         msg = env.message()
-        u = np.asarray(msg.data, float)
-        if u.size != len(self.mech.dampers) or not np.all(np.isfinite(u)):
-            self.counts['commands_rejected'] += 1
+        label = msg.layout.dim[0].label if msg.layout.dim else ''
+        fallback = label == contract.FALLBACK_LABEL
+        stamp = None if fallback else contract.parse_command_label(label)
+        bound = self.cmd_in.binding.bound
+        now = time.monotonic()
+        d = self.gate.offer(msg.data, stamp, fallback,
+                            env.source is None or bound is None or env.source == bound, now)
+        if d.verdict == 'commands_rejected':
+            u = np.asarray(msg.data, float)
             self.get_logger().warn(f'command rejected: {u.size} values (want '
                                    f'{len(self.mech.dampers)}), finite: '
                                    f'{bool(np.all(np.isfinite(u)))}', throttle_duration_sec=2.0)
-            return
-        label = msg.layout.dim[0].label if msg.layout.dim else ''
-        now = time.monotonic()
-        clipped = np.clip(u, self.cfg['u_min'], self.cfg['u_max'])
-        if label == contract.FALLBACK_LABEL:
-            self._on_fallback(env.source, clipped, now)
-            return
-        stamp = contract.parse_command_label(label)
-        if self._foreign(stamp, now):
-            self.counts['commands_foreign'] += 1
+        elif d.verdict == 'commands_foreign' and not fallback:
             self.get_logger().warn('command ignored: it answers no state this plant published '
                                    '(a second command publisher?)', throttle_duration_sec=2.0)
-            return
-        if self.finished:
-            self.counts['commands_after_end'] += 1
-            return
-        if np.any(clipped != u):
-            self.counts['commands_clamped'] += 1
-        sent = self.sent_wall.get(stamp) if stamp is not None else None
-        if sent is not None:
-            self.latency_ns.append(time.monotonic_ns() - sent)
-        if self.lockstep:
-            if not self.awaiting:
-                self.counts['commands_stale'] += 1
-                return
-            if stamp is not None and stamp != self.plant.t_ns:
-                self.counts['commands_stale'] += 1
-                return
-            self._applied(env.source, stamp, now)
-            self._step_lockstep(clipped)
-        else:
-            if stamp is not None and self.cmd_stamp is not None and stamp <= self.cmd_stamp:
-                # a second answer to a state already answered (a replay), or an older one
-                # overtaken: the first, newest command stands
-                key = 'commands_duplicate' if stamp == self.cmd_stamp else 'commands_stale'
-                self.counts[key] += 1
-                return
-            self._applied(env.source, stamp, now)
-            self.u_cmd = clipped
-            self.cmd_stamp = stamp
-            self.t_cmd = now
-
-    def _applied(self, source, stamp, now):
-        """Count an applied command; it binds its source (and a stamped one the loop)."""
-        self.counts['commands_applied'] += 1
-        self.cmd_in.binding.accept(source, now)
-        if stamp is not None:
-            self.t_stamped = now
-
-    def _on_fallback(self, source, u, now):
-        """
-        Apply the bound controller's fail-safe command from the next period on.
-
-        Only the bound controller's counts (from an unbound plant's view, any identified
-        source is another's); lockstep applies it to the period awaiting an answer.
-        """
-        if source is not None and source != self.cmd_in.binding.bound:
-            self.counts['commands_foreign'] += 1
-            return
-        self.counts['commands_fallback'] += 1
-        if self.finished:
-            return
-        if self.lockstep:
-            if self.awaiting:
-                self._step_lockstep(u)
-            return
-        self.u_cmd = u
-        self.t_cmd = now
-
-    def _foreign(self, stamp, now):
-        """
-        Whether a command cannot come from the controller of this loop.
-
-        A stamp ahead of the newest published state answers nothing this plant sent.  An
-        unstamped command (a plain driver-style source) is taken only while the loop has
-        never had a stamped controller: once one has been bound, a source without stamps
-        binds only after ``~/release_source`` -- not merely after a silence, in which an
-        unstamped flood would otherwise take the dampers over.
-        """
-        if stamp is not None:
-            return self.published_ns is None or stamp > self.published_ns
-        return self.t_stamped is not None
+        if d.binds:
+            self.cmd_in.binding.accept(env.source, now)
+            sent = self.sent_wall.get(d.stamp) if d.stamp is not None else None
+            if sent is not None:
+                self.latency_ns.append(time.monotonic_ns() - sent)
+        if d.verdict == 'step':
+            self._step_lockstep(d.u)
 
     # ------------------------------------------------------------------ loops
     def _poll_lockstep(self):
@@ -421,10 +351,8 @@ class PlantSim(Node):
             self.started = True
             self.t_start_wall = now
             self._publish_current()
-            self.awaiting = True
-            self.t_wait = now
             return
-        if self.awaiting and now - self.t_wait > self.values['command_timeout']:
+        if self.gate.lockstep_timed_out(now):
             self._lockstep_timeout()
 
     def _ready(self, now):
@@ -447,23 +375,19 @@ class PlantSim(Node):
         return ready
 
     def _lockstep_timeout(self):
-        self.counts['timeouts'] += 1
         self.get_logger().warn('no command within command_timeout: passive damping',
                                throttle_duration_sec=2.0)
         self._step_lockstep(self.cfg['passive'])
 
     def _step_lockstep(self, u):
-        """Advance one period with ``u``, then wait for the answer to the new state."""
-        self.awaiting = False
+        """Advance one period with ``u``; publishing the new state awaits its answer."""
+        self.gate.stepped()
         self._advance(u)
-        if not self.finished:
-            self.awaiting = True
-            self.t_wait = time.monotonic()
 
     def _exit_if_finished(self):
         """Report, then end the node's spin once the run is over (exit 3: the plant failed)."""
-        if not self.finished or time.monotonic() - self.t_finished < DRAIN:
-            return self.finished
+        if not self.gate.finished or time.monotonic() - self.t_finished < DRAIN:
+            return self.gate.finished
         if not self.reported:
             self.reported = True
             self._publish_diagnostics()
@@ -488,15 +412,7 @@ class PlantSim(Node):
         if now - self.t_tick > 1.5 * self.values['control_period']:
             self.counts['missed_periods'] += 1
         self.t_tick = now
-        u = self.u_cmd
-        if self.t_cmd is None or now - self.t_cmd > self.values['command_timeout']:
-            self.counts['timeouts'] += 1
-            u = self.cfg['passive']
-        elif self.cmd_stamp is not None and self.cmd_stamp != self.published_ns:
-            # the answer to the state of the last tick missed its period: the previous
-            # command goes on (until command_timeout, then the passive damping)
-            self.counts['commands_late'] += 1
-        self._advance(u)
+        self._advance(self.gate.realtime_damping(now))
 
     def _publish_diagnostics(self):
         arr = DiagnosticArray()
@@ -528,7 +444,7 @@ class PlantSim(Node):
         binding = self.cmd_in.binding
         binding.expire(time.monotonic())
         if (binding.bound is None and binding.binds and binding.release_reason == 'silent'
-                and not self.finished):
+                and not self.gate.finished):
             st.level = DiagnosticStatus.ERROR
             st.message = 'command source lost (silent for command_timeout): passive damping'
         if since['divergences'] or isinstance(self.plant, HeldPlant):

@@ -4,14 +4,13 @@
 
 import numpy as np
 
-from polode_ros.control.slqr import HoldReference, state_names
-
 
 def _trapz(y, t):
     return float(np.sum(0.5 * np.diff(t) * (y[1:] + y[:-1]))) if t.size > 1 else 0.0
 
 
-def window_metrics(traj, s, log, window, q_weights, r_weight, controllable, bounds):
+def window_metrics(traj, s, log, window, q_weights, r_weight, controllable, bounds,
+                   reference=None):
     """
     Roll, acceleration, energy, LQR cost, saturation and compute time over ``window``.
 
@@ -33,6 +32,9 @@ def window_metrics(traj, s, log, window, q_weights, r_weight, controllable, boun
         Which dampers the controller could change.
     bounds : (ndarray, ndarray)
         The controller's u_min and u_max per damper.
+    reference : callable, optional
+        ``reference(t, x) -> (x_r, xdot_r)``, the yardstick's reference (a controller's,
+        passed in); by default the model's geometry at rest, internal states as measured.
 
     Returns
     -------
@@ -62,12 +64,15 @@ def window_metrics(traj, s, log, window, q_weights, r_weight, controllable, boun
     if np.any(np.isfinite(j33)):
         out['J33_eq_mean'] = float(np.nanmean(j33))
         out['J33_eq_median'] = float(np.nanmedian(j33))
-    names = state_names(mech)
+    names = mech.state_names()
     weights = {k: v for k, v in q_weights.items() if k in names}
     q = np.array([weights.get(n, 0.0) for n in names])
-    hold = [c for c in ('x_G', 'y_G') if c in mech.independent and mech.ni > 1]
-    ref = HoldReference(mech, hold)
-    x_err = traj.x[sel] - np.array([ref(0.0, x)[0] for x in traj.x[sel]])
+    if reference is None:
+        x_r = np.array([mech.state_at(mech.q0[mech.ind], z=x[2 * mech.ni:])
+                        for x in traj.x[sel]])
+    else:
+        x_r = np.array([reference(tk, x)[0] for tk, x in zip(tw, traj.x[sel])])
+    x_err = traj.x[sel] - x_r
     scaled = traj.u[sel][:, controllable] / bounds[1][controllable]
     running = np.sum(q * x_err ** 2, axis=1) + r_weight * np.sum(scaled ** 2, axis=1)
     out['lqr_cost'] = _trapz(running, tw)

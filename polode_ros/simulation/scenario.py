@@ -27,6 +27,7 @@ import numpy as np
 from polode_ros import yaml_loader
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics.diagnostics import roll_frequency
+from polode_ros.mechanics.mechanism import damping_values
 from polode_ros.models import load_model, resolve_config
 from polode_ros.simulation.excitation import SineForce
 import yaml
@@ -62,7 +63,6 @@ def _num(d, key, source, default=None, positive=True, where=''):
 
 def damping_vector(mech, spec, source, key='damping'):
     """Damping coefficients from ``nominal`` or a mapping of damper names (N s/m)."""
-    from polode_ros.control.factory import damping_values
     return damping_values(mech, spec, source, key)
 
 

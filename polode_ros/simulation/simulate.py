@@ -253,6 +253,11 @@ class HeldPlant:
         """Full coordinates and (zero) velocities (n,)."""
         return self.q.copy(), np.zeros_like(self.q)
 
+    @property
+    def x(self):
+        """Return the held state: at rest, internal states at their start."""
+        return self.mech.state_at(self.q[self.mech.ind])
+
     def advance(self, u, steps=None):
         """Let one control period (or ``steps`` steps) pass; the damping does nothing."""
         self.k = min(self.k + (self.sub if steps is None else steps), self.n_steps)

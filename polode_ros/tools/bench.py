@@ -99,7 +99,7 @@ def time_closed_loops(rates=(200, 1000)):
     from polode_ros.models import load_model
     from polode_ros.simulation.excitation import SineForce
     from polode_ros.simulation.simulate import simulate
-    from polode_ros.tools.paper_study import _Windowed, load_study
+    from polode_ros.tools.paper_study import WindowedPolicy, load_study
     _, study = load_study()
     freq, _ = roll_frequency(load_model('half_car_dass'))
     force = SineForce(1, 0, 2000.0, freq)
@@ -118,7 +118,7 @@ def time_closed_loops(rates=(200, 1000)):
                     pre[mech.dampers.index(d)] = float(v)
             start = time.perf_counter()
             traj = simulate(mech, study['duration'], study['step'], force,
-                            _Windowed(ctl, pre, study['window'][0], []),
+                            WindowedPolicy(ctl, pre, study['window'][0], []),
                             control_period=1.0 / rate, stop_on_failure=True)
             wall = time.perf_counter() - start
             rows.append({'case': case['name'], 'control_hz': rate,
@@ -389,45 +389,6 @@ def default_loop(seconds=60.0, prefix=None):
             'passive_roll_peak_mrad': float(np.max(np.abs(ref)) * 1e3)}
 
 
-def flood_cases(out, prefix=None, duration=20.0):
-    """
-    Run the loop (realtime DASS, 200 Hz) quiet and under a rogue flood, side by side.
-
-    Both runs have the same processes (``fault_runs`` rogue runs ``quiet`` and ``flood``: a
-    third process publishing 10 kHz of plausible states and of stamped and unstamped
-    commands, or nothing); the table gives the share of periods the controller answered,
-    the plant's round-trip latency, its windowed loop rate and the nodes' CPU.
-    """
-    from polode_ros.tools import fault_runs
-    rows = []
-    for k, name in enumerate(('quiet', 'flood')):
-        r = fault_runs.run_rogue(name, os.path.join(out, 'flood', name), prefix,
-                                 1 + (os.getpid() * 7 + 150 + k) % 200, duration)
-        r.pop('memory_series', None)
-        rows.append(r)
-    os.makedirs(out, exist_ok=True)
-    with open(os.path.join(out, 'flood.json'), 'w', encoding='utf-8') as stream:
-        json.dump(rows, stream, indent=2, default=str)
-    lines = ['| loop | rogue sent (states / commands) | answered | passive periods | '
-             'latency median / p99 [ms] | loop rate min [Hz] | longest gap [ms] | '
-             'rogue values applied | CPU plant / controller [s] |',
-             '|---|---|---|---|---|---|---|---|---|']
-    for r in rows:
-        sent = r['rogue_sent']
-        cmds = sent.get('commands_stamped', 0) + sent.get('commands_unstamped', 0)
-        mem = r['memory']
-        lines.append(f"| {r['run']} | {sent.get('states', 0)} / {cmds} | "
-                     f"{r['answered_fraction']:.3f} | {r['passive_periods']:g} | "
-                     f"{r['latency_ms_median']:.2f} / {r['latency_ms_p99']:.2f} | "
-                     f"{r['loop_rate_hz_min']:.1f} | {r['loop_gap_ms_max']:.1f} | "
-                     f"{r['applied_from_rogue']} | {mem['plant'].get('cpu_s', 0):.1f} / "
-                     f"{mem['controller'].get('cpu_s', 0):.1f} |")
-    with open(os.path.join(out, 'flood.md'), 'w', encoding='utf-8') as stream:
-        stream.write('\n'.join(lines) + '\n')
-    print('\n'.join(lines))
-    return 0
-
-
 def main(argv=None):
     """Entry point of the ``bench`` executable."""
     parser = argparse.ArgumentParser(prog='bench', description=__doc__.split('\n')[0])
@@ -442,13 +403,7 @@ def main(argv=None):
                         help='only the start-up time and the --ros loop')
     parser.add_argument('--prefix', default=None,
                         help='colcon install prefix: time the installed executables')
-    parser.add_argument('--flood', action='store_true',
-                        help='only the loop under a 10 kHz rogue flood against the quiet loop')
-    parser.add_argument('--flood-duration', type=float, default=20.0,
-                        help='plant run of each flood case, s (the rogue: 4 s less)')
     args = parser.parse_args(argv)
-    if args.flood:
-        return flood_cases(args.out, args.prefix, args.flood_duration)
     pin_one_thread(sys.argv[1:] if argv is None else list(argv))
     if hasattr(os, 'sched_setaffinity'):
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})

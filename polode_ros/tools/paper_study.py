@@ -15,6 +15,7 @@ import time
 import numpy as np
 from polode_ros import yaml_loader
 from polode_ros.control.factory import build_controller
+from polode_ros.control.slqr import yardstick_reference
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics.diagnostics import kinematic_instant_centre, roll_frequency
 from polode_ros.models import load_model, resolve_config
@@ -43,7 +44,7 @@ def load_study(name='study_paper'):
     return path, data
 
 
-class _Windowed:
+class WindowedPolicy:
     """Policy: scenario pre-damping before the window, then the controller."""
 
     wants_force = True
@@ -77,14 +78,14 @@ def run_case(case, study, force, source, models):
     log = []
     start = time.perf_counter()
     traj = simulate(mech, study['duration'], study['step'], force,
-                    _Windowed(ctl, pre, study['window'][0], log),
+                    WindowedPolicy(ctl, pre, study['window'][0], log),
                     control_period=study['control_period'], stop_on_failure=True)
     wall = time.perf_counter() - start
     s = series(traj)
     controllable = ctl.u_max > ctl.u_min
     m = window_metrics(traj, s, log, study['window'], study['cost']['q_weights'],
                        float(study['cost']['r_weight']), controllable,
-                       (ctl.u_min, ctl.u_max))
+                       (ctl.u_min, ctl.u_max), yardstick_reference(ctl.mech))
     m['wall_s'] = wall
     m['controller'] = dict(case['controller'])
     return {'name': name, 'mech': mech, 'traj': traj, 's': s, 'log': log, 'metrics': m,

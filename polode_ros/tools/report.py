@@ -21,6 +21,7 @@ import sys
 
 import numpy as np
 from polode_ros.control.base import Command
+from polode_ros.control.slqr import yardstick_reference
 from polode_ros.errors import PolodeError
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
@@ -161,7 +162,7 @@ def write_report(bag, out=None, name=None, model=None):
     s = series(traj)
     m = window_metrics(traj, s, log, window, study['cost']['q_weights'],
                        float(study['cost']['r_weight']), controllable,
-                       (mech.u_min, mech.u_max))
+                       (mech.u_min, mech.u_max), yardstick_reference(mech))
     for key in ('step_us_median', 'step_us_p99'):
         m.pop(key, None)
     if 'solve_time_us_median' in ctl_diag:

@@ -1,7 +1,10 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
 """
-``fault_runs``: the closed loop under faults, as processes, recorded and checked.
+The fault harness: the closed loop under faults, as processes, recorded and checked.
+
+A development tool, not installed: it lives in the test tree and drives the installed
+nodes (``--prefix``).
 
 Each run starts ``plant_sim`` (realtime timing) and ``controller`` as separate processes on
 their own ROS_DOMAIN_ID with localhost discovery, records the contract topics into a rosbag2
@@ -16,9 +19,14 @@ file from a harness node, injects one fault and measures from the bag what happe
 - ``second_publisher``: a second node publishes bad, unstamped and replayed commands;
 - ``soak``: a long 1 kHz run, commands and memory watched.
 
-Usage::
+Usage (from the repository)::
 
-    fault_runs [RUN ...] [--out DIR] [--prefix INSTALL_PREFIX] [--soak-seconds S] [--json]
+    python test/harness/fault_runs.py [RUN ...] [--out DIR] [--prefix INSTALL_PREFIX]
+        [--soak-seconds S] [--json]
+    python test/harness/fault_runs.py --flood-bench [--flood-duration S] [--prefix ...]
+
+``--flood-bench`` runs the loop quiet and under a 10 kHz rogue flood side by side and
+writes ``flood.md`` and ``flood.json``.
 
 The exit code is 1 when a run's checks fail.
 """
@@ -39,6 +47,8 @@ from polode_ros.models import load_model, resolve_config
 from polode_ros.nodes import contract
 from polode_ros.tools.closed_loop import node_command, process_sample, ros_environment
 
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)             # its sibling, the rogue process's module
 PERIOD = 0.005              # control period of the fault runs, s (the paper's 200 Hz)
 COMMAND_TIMEOUT = 0.05      # plant: passive damping after this long without a command, s
 UNSEEN_LOSSES = 5           # one writer: lost commands sequence numbers cannot show (the last)
@@ -738,7 +748,7 @@ ROGUES = {
 
 def rogue_command(args, duration):
     """Command line of the rogue process."""
-    return [sys.executable, '-m', 'polode_ros.tools.rogue', '--duration', f'{duration:g}',
+    return [sys.executable, os.path.join(HERE, 'rogue.py'), '--duration', f'{duration:g}',
             *args]
 
 
@@ -777,7 +787,7 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None):
     ctl_rows = diagnostics(msgs, 'polode controller')
     plant, ctl = last_values(plant_rows), last_values(ctl_rows)
     applied = [u for _, _, u in rec['applied_damping']]
-    from polode_ros.tools.rogue import ODD
+    from rogue import ODD
     during = [r[3] for r in plant_rows
               if 2.5 <= float(r[3].get('sim_time_s', 0)) <= duration - 0.5]
     rates = [float(v['loop_rate_hz']) for v in during if 'loop_rate_hz' in v]
@@ -964,8 +974,46 @@ def markdown(results):
     return '\n'.join(out)
 
 
+def flood_cases(out, prefix=None, duration=20.0):
+    """
+    Run the loop (realtime DASS, 200 Hz) quiet and under a rogue flood, side by side.
+
+    Both runs have the same processes (``fault_runs`` rogue runs ``quiet`` and ``flood``: a
+    third process publishing 10 kHz of plausible states and of stamped and unstamped
+    commands, or nothing); the table gives the share of periods the controller answered,
+    the plant's round-trip latency, its windowed loop rate and the nodes' CPU.
+    """
+    rows = []
+    for k, name in enumerate(('quiet', 'flood')):
+        r = run_rogue(name, os.path.join(out, 'flood', name), prefix,
+                      1 + (os.getpid() * 7 + 150 + k) % 200, duration)
+        r.pop('memory_series', None)
+        rows.append(r)
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(out, 'flood.json'), 'w', encoding='utf-8') as stream:
+        json.dump(rows, stream, indent=2, default=str)
+    lines = ['| loop | rogue sent (states / commands) | answered | passive periods | '
+             'latency median / p99 [ms] | loop rate min [Hz] | longest gap [ms] | '
+             'rogue values applied | CPU plant / controller [s] |',
+             '|---|---|---|---|---|---|---|---|---|']
+    for r in rows:
+        sent = r['rogue_sent']
+        cmds = sent.get('commands_stamped', 0) + sent.get('commands_unstamped', 0)
+        mem = r['memory']
+        lines.append(f"| {r['run']} | {sent.get('states', 0)} / {cmds} | "
+                     f"{r['answered_fraction']:.3f} | {r['passive_periods']:g} | "
+                     f"{r['latency_ms_median']:.2f} / {r['latency_ms_p99']:.2f} | "
+                     f"{r['loop_rate_hz_min']:.1f} | {r['loop_gap_ms_max']:.1f} | "
+                     f"{r['applied_from_rogue']} | {mem['plant'].get('cpu_s', 0):.1f} / "
+                     f"{mem['controller'].get('cpu_s', 0):.1f} |")
+    with open(os.path.join(out, 'flood.md'), 'w', encoding='utf-8') as stream:
+        stream.write('\n'.join(lines) + '\n')
+    print('\n'.join(lines))
+    return 0
+
+
 def main(argv=None):
-    """Entry point of the ``fault_runs`` executable."""
+    """Entry point: ``python test/harness/fault_runs.py [RUN ...]``."""
     parser = argparse.ArgumentParser(prog='fault_runs', description=__doc__.split('\n')[1])
     parser.add_argument('runs', nargs='*', metavar='RUN',
                         help='any of ' + ', '.join(RUNS) + ' (default: all)')
@@ -974,7 +1022,13 @@ def main(argv=None):
     parser.add_argument('--domain', type=int, default=None)
     parser.add_argument('--soak-seconds', type=float, default=120.0)
     parser.add_argument('--json', action='store_true', help='print the results as JSON')
+    parser.add_argument('--flood-bench', action='store_true',
+                        help='only the loop under a 10 kHz rogue flood against the quiet loop')
+    parser.add_argument('--flood-duration', type=float, default=20.0,
+                        help='plant run of each flood case, s (the rogue: 4 s less)')
     args = parser.parse_args(argv)
+    if args.flood_bench:
+        return flood_cases(args.out, args.prefix, args.flood_duration)
     results = []
     try:
         for name in args.runs or RUNS:
