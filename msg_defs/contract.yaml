@@ -42,9 +42,9 @@ topics:
     layout:
       header.stamp: see time_base (ROS time in realtime, simulated time in lockstep)
       header.frame_id: world
-      name: every generalized coordinate of the model, in model order (half car x_G, y_G, phi, chi, psi)
-      position: coordinate values [m for x_G, y_G; rad for angles]
-      velocity: their rates [m/s; rad/s]
+      name: every generalized coordinate of the model, in model order (half car x_G, y_G, phi, chi, psi), then each internal state of its force elements as <element>.<state> (a lagged damper u_L's applied coefficient u_L.c; none in the shipped models)
+      position: coordinate values [m for x_G, y_G; rad for angles], then the internal states' values [their units, N s/m for a coefficient]
+      velocity: the coordinates' rates [m/s; rad/s], then 0 for each internal state
       effort: empty
   external_force:
     name: polode/external_force

@@ -12,7 +12,6 @@ from polode_ros.mechanics.mechanism import Mechanism, resolve_preloads
 from polode_ros.mechanics.spec import parse_mechanism
 from polode_ros.simulation.excitation import ConstantForce, SineForce
 from polode_ros.simulation.simulate import ConstantDamping, simulate
-from polode_ros.tools.paper_study import WindowedPolicy
 import pytest
 from test_dynamics import power_balance
 import yaml
@@ -110,8 +109,7 @@ def test_the_paper_controller_runs_on_it(lagged):
     ctl = SuccessiveLQR(lagged, {'phi': 1e4, 'phi_dot': 400.0}, window=[-1e9, 1e9])
     force = SineForce(1, 0, 2000.0, 0.7)
     log = []
-    traj = simulate(lagged, 3.0, 1e-3, force, WindowedPolicy(ctl, None, 0.0, log),
-                    control_period=0.005)
+    traj = simulate(lagged, 3.0, 1e-3, force, ctl.policy(log), control_period=0.005)
     assert sum(1 for _, c in log if c.fallback) < 0.02 * len(log)     # it commands
     assert traj.failure is None
     assert np.all((traj.u >= lagged.u_min) & (traj.u <= lagged.u_max))

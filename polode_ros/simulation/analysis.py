@@ -93,5 +93,5 @@ def summary_figures(traj, s, window=None):
         'dissipated_J': float(s['dissipated'][-1]),
         'energy_change_J': float(change[-1]),
         'energy_balance_error_rel': float(np.max(np.abs(change - balance)) / scale),
-        'max_link_error_m': float(np.max(np.abs(mech.length_residual(s['q'])))),
+        'max_link_error_m': float(np.max(np.abs(mech.length_residual(s['q'])), initial=0.0)),
     }

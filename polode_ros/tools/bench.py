@@ -65,7 +65,12 @@ def time_scenario(name, repeat):
 
 
 def time_integrator_paths(n=300):
-    """One ROS2 step: numpy reference path against the compiled kernel (us per step)."""
+    """
+    One ROS2 step through the compiled kernel (us per step), and its dense solves.
+
+    ``solve`` is the kernel's hand-written small solve against numba's LAPACK
+    ``np.linalg.solve`` on the same 4 x 4 system (us per call): why the kernel keeps it.
+    """
     from polode_ros.mechanics.dynamics import Dynamics
     from polode_ros.models import load_model
     from polode_ros.simulation.excitation import SineForce
@@ -76,7 +81,7 @@ def time_integrator_paths(n=300):
         u = mech.u_nominal if u is None else np.array(u)
         force = SineForce(1, 0, 2000.0, 0.7)
         row = {'model': model}
-        for path in ('step_reference', 'step'):
+        for path in ('step',):
             dyn = Dynamics(mech)
             integ = Ros2Integrator(dyn, 1e-3, force, force.rate)
             x = dyn.initial_state()
@@ -89,7 +94,39 @@ def time_integrator_paths(n=300):
                 times.append(time.perf_counter() - start)
             row[f'{path}_us_median'], row[f'{path}_us_p99'] = _stats(times)
         rows.append(row)
+    rows.append(_solve_costs())
     return rows
+
+
+def _solve_costs(n=20000):
+    """Kernel ``solve`` against numba's LAPACK solve on a 4 x 4 system, us per call."""
+    import numba as nb
+    from polode_ros.mechanics import kernel
+
+    @nb.njit(cache=True)
+    def lapack(a, b, n):
+        acc = 0.0
+        for _ in range(n):
+            acc += np.linalg.solve(a, b)[0, 0]
+        return acc
+
+    @nb.njit(cache=True)
+    def loops(a, b, n):
+        acc = 0.0
+        for _ in range(n):
+            acc += kernel.solve(a, b)[0, 0]
+        return acc
+
+    g = np.random.default_rng(0)
+    a = g.normal(size=(4, 4)) + 4 * np.eye(4)
+    b = g.normal(size=(4, 3))
+    row = {'model': 'solve 4x4 (3 right-hand sides)'}
+    for name, fn in (('lapack', lapack), ('kernel', loops)):
+        fn(a, b, 10)
+        start = time.perf_counter()
+        fn(a, b, n)
+        row[f'{name}_us'] = (time.perf_counter() - start) / n * 1e6
+    return row
 
 
 def time_closed_loops(rates=(200, 1000)):
@@ -450,12 +487,14 @@ def main(argv=None):
                      f"{r['step_us_p99']:.0f} | {r['linearize_us_median']:.0f} / "
                      f"{r['linearize_us_p99']:.0f} | {r['riccati_us_median']:.0f} / "
                      f"{r['riccati_us_p99']:.0f} | {r['rest_us_median']:.0f} | {plain} |")
-    lines += ['', '| integrator step | numpy reference median / p99 [us] | compiled kernel '
-              'median / p99 [us] |', '|---|---|---|']
+    lines += ['', '| integrator step | compiled kernel median / p99 [us] |', '|---|---|']
     for r in int_rows:
-        lines.append(f"| {r['model']} | {r['step_reference_us_median']:.0f} / "
-                     f"{r['step_reference_us_p99']:.0f} | {r['step_us_median']:.1f} / "
-                     f"{r['step_us_p99']:.1f} |")
+        if 'step_us_median' in r:
+            lines.append(f"| {r['model']} | {r['step_us_median']:.1f} / "
+                         f"{r['step_us_p99']:.1f} |")
+        else:
+            lines.append(f"| {r['model']}: numba LAPACK / kernel loop [us] | "
+                         f"{r['lapack_us']:.2f} / {r['kernel_us']:.2f} |")
     lines += ['', '| offline closed loop | control rate | simulated [s] | wall [s] | '
               'x real time |', '|---|---|---|---|---|']
     for r in loop_rows:

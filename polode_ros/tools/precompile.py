@@ -80,6 +80,7 @@ def compile_all():
         plant.advance(mech.u_nominal)
         q, qdot = plant.full_state()
         report(mech, q, qdot, mech.u_nominal, plant.x, force(0.0))
+        mech.solve_dependent(mech.q0[mech.ind][None], mech.q0[mech.dep])
         x = mech.state_at(mech.q0[mech.ind], np.full(mech.ni, 0.05))
         specs = [{'type': 'lqr', 'riccati': r, 'reference_hold': hold,
                   'q_weights': {'phi': 1e4, 'phi_dot': 400.0}}

@@ -184,6 +184,18 @@ def run(scenario, out=None, progress=True):
     return write_run(sc, traj, out, wall)
 
 
+def element_types():
+    """Every force-element type the engine has: its section, keys, states and law."""
+    from polode_ros.mechanics import elements
+    out = []
+    for name, module in elements.TYPES.items():
+        doc = (module.__doc__ or '').strip().split('\n\n')[0].replace('\n', ' ')
+        out.append({'type': name, 'section': module.SECTION, 'keys': list(module.KEYS),
+                    'controlled': bool(module.CONTROLLED), 'states': list(module.STATES),
+                    'law': doc})
+    return out
+
+
 def main(argv=None):
     """Entry point of the ``study`` executable."""
     parser = argparse.ArgumentParser(prog='study', description=__doc__.split('\n')[0])
@@ -210,9 +222,21 @@ def main(argv=None):
     ps.add_argument('--mount-B', nargs=2, type=float, metavar=('X', 'Y'), default=None,
                     help='move the top mounts: B_L to (X, Y), B_R to (-X, Y)')
     ps.add_argument('--json', action='store_true', help='print JSON')
+    pt = sub.add_parser('elements', help='the force-element types a model file can use')
+    pt.add_argument('--json', action='store_true', help='print JSON')
     args = parser.parse_args(argv)
     try:
-        if args.command == 'stability':
+        if args.command == 'elements':
+            res = element_types()
+            if args.json:
+                print(json.dumps(res, indent=2))
+            for e in [] if args.json else res:
+                default = f"section {e['section']}"
+                extra = ' (takes a damping command)' if e['controlled'] else ''
+                states = f"; internal states {e['states']}" if e['states'] else ''
+                print(f"{e['type']}: {default}, keys {e['keys']}{extra}{states}\n  "
+                      f"{e['law']}")
+        elif args.command == 'stability':
             res = stability(args.model, args.mount_B)
             if args.json:
                 print(json.dumps(res, indent=2))

@@ -1,0 +1,22 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The wire contract: topic keys under any namespace, command labels carrying stamps."""
+
+from polode_ros.nodes import contract
+
+
+def test_labels_carry_the_answered_stamp_and_malformed_ones_carry_none():
+    for ns in (0, 5, 1_000_000_000, 1_765_000_000_123_456_789):
+        assert contract.parse_command_label(contract.command_label(ns)) == ns
+    assert contract.parse_command_label(contract.command_label()) is None
+    assert contract.command_label(fallback=True) == contract.FALLBACK_LABEL
+    for bad in ('damper', 'damper;stamp=x.1', 'damper;stamp=1.5', ''):
+        assert contract.parse_command_label(bad) is None
+
+
+def test_topic_keys_resolve_under_any_namespace():
+    assert contract.key_of('/polode/state') == 'state'
+    assert contract.key_of('/car2/polode/state') == 'state'
+    assert contract.key_of('/diagnostics') == 'diagnostics'
+    assert contract.key_of('/car2/diagnostics') is None
+    assert contract.key_of('/polode/nothing') is None
