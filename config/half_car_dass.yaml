@@ -61,12 +61,15 @@ springs:                         # k_S; the preload is the MDSS one (DESIGN §4)
 dampers:                         # coaxial with the springs; c0 nominal, [1, 50] kN s/m
   - {name: u_L, between: [B_L, P_L], nominal: 3593.0, bounds: [1000.0, 50000.0]}
   - {name: u_R, between: [B_R, P_R], nominal: 3593.0, bounds: [1000.0, 50000.0]}
+bump_stops:                      # jounce bumpers on the struts, 9 cm of compression free
+  - {name: bump_L, between: [B_L, P_L], travel: 0.09, stiffness: 5.0e+4, progression: 5.0e+8}
+  - {name: bump_R, between: [B_R, P_R], travel: 0.09, stiffness: 5.0e+4, progression: 5.0e+8}
 forces:
   - {name: F, point: G, direction: [1.0, 0.0]}    # lateral force F(t) at G (eq. 62)
 independent: [phi]               # eq. 82: x = [phi, phi_dot]
 # Physical range: a wheel tilted beyond 0.6 rad or a body rolled beyond 0.5 rad has left
-# the suspension's working range (the model has no tire or bump-stop contact); a run that
-# gets there stops and says so.
+# the suspension's working range (the model has no tire contact); a run that gets there
+# stops and says so.
 limits:
   phi: [-0.5, 0.5]
   chi: [-0.6, 0.6]
