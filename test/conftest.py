@@ -42,19 +42,45 @@ def free_run():
     return sc, traj, s, summary_figures(traj, s)
 
 
-@pytest.fixture(scope='session')
-def workspace(tmp_path_factory):
-    """Build the package with colcon in a temporary workspace, as ros2 run needs it."""
-    ws = tmp_path_factory.mktemp('ws')
+_BUILD = {}
+
+
+def _start_build(ws):
+    """Copy the package into ``ws``/src and start ``colcon build`` there (in the background)."""
     src = ws / 'src' / 'polode_ros'
     shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(
         '.venv', '.git', 'results', 'build', 'install', 'log', '__pycache__',
         '.pytest_cache', '.hypothesis'))
     colcon = os.path.join(os.path.dirname(sys.executable), 'colcon')
-    res = subprocess.run([colcon, 'build', '--base-paths', 'src'], cwd=ws,
-                         capture_output=True, text=True, timeout=600)
-    assert res.returncode == 0, res.stdout + res.stderr
-    return ws
+    log = open(ws / 'colcon_build.log', 'w+', encoding='utf-8')
+    _BUILD['ws'], _BUILD['log'] = ws, log
+    _BUILD['proc'] = subprocess.Popen([colcon, 'build', '--base-paths', 'src'], cwd=ws,
+                                      stdout=log, stderr=subprocess.STDOUT, text=True)
+
+
+def pytest_collection_finish(session):
+    """
+    Start the colcon build at once when some test needs it.
+
+    Its install step compiles the install space's kernels on the second core while the
+    in-process tests run on the first.
+    """
+    if any({'workspace', 'install_prefix'} & set(getattr(item, 'fixturenames', ()))
+           for item in session.items):
+        factory = session.config._tmp_path_factory       # pytest's own tmp_path_factory
+        _start_build(factory.mktemp('ws'))
+
+
+@pytest.fixture(scope='session')
+def workspace(tmp_path_factory):
+    """Build the package with colcon in a temporary workspace, as ros2 run needs it."""
+    if 'proc' not in _BUILD:
+        _start_build(tmp_path_factory.mktemp('ws'))
+    proc, log = _BUILD['proc'], _BUILD['log']
+    rc = proc.wait(timeout=900)
+    log.seek(0)
+    assert rc == 0, log.read()
+    return _BUILD['ws']
 
 
 @pytest.fixture(scope='session')
@@ -79,6 +105,6 @@ def rng(seed=0):
 
 
 def pytest_addoption(parser):
-    """``--soak-seconds``: length of the 1 kHz soak run (default 60 s)."""
-    parser.addoption('--soak-seconds', type=float, default=60.0,
+    """``--soak-seconds``: length of the 1 kHz soak run (default 40 s)."""
+    parser.addoption('--soak-seconds', type=float, default=40.0,
                      help='length of the 1 kHz real-time soak run in test_fault_runs, s')

@@ -29,9 +29,10 @@ def test_a_new_element_module_changes_the_hash(tmp_path):
     env = dict(os.environ, PYTHONPATH=str(tmp_path))
 
     def hash_of():
-        return subprocess.run([sys.executable, '-c', code], env=env, capture_output=True,
-                              text=True, check=True).stdout.strip()
+        return subprocess.run([sys.executable, '-c', code], env=env, cwd=tmp_path,
+                              capture_output=True, text=True, check=True).stdout.strip()
     before = hash_of()
+    assert before == jit.SOURCE_HASH            # the copy, not the checkout, was read
     elements = copy / 'mechanics' / 'elements'
     (elements / 'extra_spring.py').write_text((elements / 'spring.py').read_text())
     assert hash_of() != before

@@ -6,6 +6,7 @@ import numpy as np
 from polode_ros.mechanics import kernel
 from polode_ros.mechanics.dynamics import Dynamics
 from polode_ros.simulation.integrator import GAMMA, STIFF
+import pytest
 
 
 def test_small_solve_equals_lapack_in_real_and_complex():
@@ -16,8 +17,8 @@ def test_small_solve_equals_lapack_in_real_and_complex():
         assert np.allclose(kernel.solve(a, b), np.linalg.solve(a, b), rtol=1e-12)
         ac = a + 1j * g.normal(size=(m, m)) * 1e-3
         assert np.allclose(kernel.solve(ac, b.astype(complex)), np.linalg.solve(ac, b))
-    singular = np.zeros((2, 2))
-    assert not np.all(np.isfinite(kernel.solve(singular, np.ones((2, 1)))))
+    with pytest.raises(ZeroDivisionError):      # numba's Python error model: it says so
+        kernel.solve(np.zeros((2, 2)), np.ones((2, 1)))
 
 
 def test_stroke_hessian_equals_a_difference_of_gradients(mdss):

@@ -10,8 +10,9 @@ from polode_ros.tools import precompile
 
 def test_compile_all_leaves_every_kernel_cached():
     done = precompile.compile_all()
-    assert set(done) == set(precompile.dispatchers())
+    assert set(precompile.node_kernels()) <= set(done)
     assert precompile.cached()
+    assert 'polode_ros.mechanics.kernel.evaluate_one' in precompile.node_kernels()
 
 
 def test_the_colcon_install_carries_the_compiled_kernels(install_prefix):

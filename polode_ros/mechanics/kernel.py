@@ -73,11 +73,12 @@ def solve(a, b):
     """
     Solve a x = b for a small dense ``a`` (m, m) and ``b`` (m, k).
 
-    Gaussian elimination with partial pivoting in compiled code: LAPACK is not callable
-    for complex matrices from here without an object-mode round trip, and numba's
-    ``np.linalg.solve`` costs 1.2 us per call on a 4 x 4 against 0.15 us for this loop
-    (``bench`` measures both).  A zero pivot leaves inf/nan in the result, which the
-    callers detect.
+    Gaussian elimination with partial pivoting in compiled code, kept where numba's
+    LAPACK ``np.linalg.solve`` would do because these systems are tiny (at most 8 x 8,
+    real and complex) and LAPACK's per-call copies cost more than the arithmetic:
+    ``bench`` times both on a 4 x 4 (the figures are in the README).  An exactly zero
+    pivot raises ZeroDivisionError (numba's Python error model); a near-singular system
+    gives non-finite values, which the callers detect.
     """
     m = a.shape[0]
     lu = a.copy()

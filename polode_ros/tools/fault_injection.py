@@ -146,10 +146,15 @@ def run(params_file, domain=None):
                 msg = JointState()
                 contract.ns_to_stamp(ns, msg.header.stamp)
                 msg.name, msg.position, msg.velocity = names, pos, vel
+                seen = ctl.counts_now()
                 (pub_other if item[3:] == ('other',) else pub).publish(msg)
                 if len(item) <= 3 or item[3] == 'restart':
                     last['ns'] = ns
-                spin(0.002)
+                # one message at a time: the next goes once the controller has taken this
+                # one (a count moved), so none is superseded in its queue by the next
+                wait = time.monotonic() + 0.2
+                while ctl.counts_now() == seen and time.monotonic() < wait:
+                    ex.spin_once(timeout_sec=0.002)
             spin(0.15)
             after = ctl.counts_now()
             moved = {k: after[k] - before.get(k, 0) for k in after

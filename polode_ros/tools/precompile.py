@@ -43,6 +43,17 @@ def _has_cache(dispatcher):
         return False
 
 
+# compiled on first use by the offline studies (the energy report), not by the nodes: left
+# out of the install's precompile, which they would lengthen by 15 s
+OFFLINE = ('polode_ros.mechanics.kernel.report_one', 'polode_ros.mechanics.kernel._energy',
+           'polode_ros.mechanics.kernel._dissipation')
+
+
+def node_kernels():
+    """The ``module.name`` keys of the kernels the nodes run."""
+    return [n for n in dispatchers() if n not in OFFLINE]
+
+
 def cached(names=None):
     """
     Whether the kernels the nodes run are in the cache (a start loads, not compiles).
@@ -50,16 +61,17 @@ def cached(names=None):
     Parameters
     ----------
     names : sequence of str, optional
-        ``module.name`` keys of :func:`dispatchers` to check; all by default.
+        ``module.name`` keys of :func:`dispatchers` to check; those of the nodes
+        (:func:`node_kernels`) by default.
 
     """
     found = dispatchers()
-    return all(_has_cache(found[n]) for n in (names or found))
+    return all(_has_cache(found[n]) for n in (names or node_kernels()))
 
 
 def compile_all():
     """
-    Run every path the nodes and studies compile: plant blocks and each controller's step.
+    Run every path the nodes compile: plant blocks and each controller's step.
 
     Returns
     -------
@@ -69,7 +81,6 @@ def compile_all():
     """
     import numpy as np
     from polode_ros.control.factory import build_controller
-    from polode_ros.mechanics.dynamics import report
     from polode_ros.models import load_model
     from polode_ros.simulation.excitation import SineForce
     from polode_ros.simulation.simulate import Plant
@@ -78,8 +89,7 @@ def compile_all():
         force = SineForce(1, 0, 2000.0, 0.7)
         plant = Plant(mech, 0.02, 0.001, force, 0.005)
         plant.advance(mech.u_nominal)
-        q, qdot = plant.full_state()
-        report(mech, q, qdot, mech.u_nominal, plant.x, force(0.0))
+        plant.full_state()
         mech.solve_dependent(mech.q0[mech.ind][None], mech.q0[mech.dep])
         x = mech.state_at(mech.q0[mech.ind], np.full(mech.ni, 0.05))
         specs = [{'type': 'lqr', 'riccati': r, 'reference_hold': hold,
