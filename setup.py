@@ -4,6 +4,7 @@
 
 from glob import glob
 import os
+import shutil
 import subprocess
 import sys
 
@@ -11,6 +12,25 @@ from setuptools import find_packages, setup
 from setuptools.command.install import install
 
 PACKAGE = 'polode_ros'
+
+
+def reuse_source_cache(here, lib):
+    """
+    Copy numba cache files compiled in the source tree into the install, where any exist.
+
+    The kernels' caches are stamped with their sources' contents (``mechanics/jit.py``),
+    so a cache compiled for the same files is valid in the install too; precompile then
+    loads it instead of compiling again.  Where the sources differ it is ignored.
+    """
+    for folder, _, files in os.walk(os.path.join(here, PACKAGE)):
+        found = [f for f in files if f.endswith(('.nbi', '.nbc'))]
+        if not found or os.path.basename(folder) != '__pycache__':
+            continue
+        rel = os.path.relpath(folder, here)
+        target = os.path.join(lib, rel)
+        os.makedirs(target, exist_ok=True)
+        for name in found:
+            shutil.copyfile(os.path.join(folder, name), os.path.join(target, name))
 
 
 class InstallAndCompile(install):
@@ -26,9 +46,11 @@ class InstallAndCompile(install):
         super().run()
         lib = os.path.abspath(self.install_lib)
         here = os.path.dirname(os.path.abspath(__file__))
+        reuse_source_cache(here, lib)
         env = dict(os.environ, PYTHONPATH=lib + os.pathsep + os.environ.get('PYTHONPATH', ''),
                    POLODE_ROS_CONFIG=os.path.join(here, 'config'))   # not installed yet
-        print('polode_ros: compiling the numerical kernels into the cache (once, ~1 min)')
+        print('polode_ros: the numerical kernels into the cache (compiled once, ~1 min, or '
+              'reused from the source tree where it compiled the same sources)')
         code = subprocess.call([sys.executable, '-m', 'polode_ros.tools.precompile'],
                                env=env, cwd=lib)
         if code:

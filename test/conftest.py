@@ -48,8 +48,10 @@ _BUILD = {}
 def _start_build(ws):
     """Copy the package into ``ws``/src and start ``colcon build`` there (in the background)."""
     src = ws / 'src' / 'polode_ros'
+    # the source tree's compiled kernels come along (not its .pyc): the install step
+    # reuses them where the sources are the same (setup.py, reuse_source_cache)
     shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(
-        '.venv', '.git', 'results', 'build', 'install', 'log', '__pycache__',
+        '.venv', '.git', 'results', 'build', 'install', 'log', '*.pyc',
         '.pytest_cache', '.hypothesis'))
     colcon = os.path.join(os.path.dirname(sys.executable), 'colcon')
     log = open(ws / 'colcon_build.log', 'w+', encoding='utf-8')

@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """The compiled kernels' cache follows the element laws."""
 
+import hashlib
 import os
 import shutil
 import subprocess
@@ -11,12 +12,13 @@ from conftest import ROOT
 from polode_ros.mechanics import jit, kernel
 
 
-def test_every_kernel_cache_is_salted_with_the_engine_sources():
+def test_every_kernel_cache_is_stamped_with_the_sources_contents():
     from polode_ros.tools.precompile import dispatchers
     for name, fn in dispatchers().items():
-        if name.startswith('polode_ros.mechanics.kernel'):
-            stamp = fn._cache._cache_file._source_stamp       # numba's internals: still there
-            assert stamp[1] == jit.SOURCE_HASH, name
+        stamp = fn._cache._cache_file._source_stamp       # numba's internals: still there
+        assert stamp[1] == jit.SOURCE_HASH, name
+        with open(fn.py_func.__code__.co_filename, 'rb') as stream:
+            assert stamp[0] == hashlib.sha256(stream.read()).hexdigest(), name
     assert kernel.evaluate_one._cache._cache_file._source_stamp[1] == jit.source_hash()
 
 

@@ -27,6 +27,7 @@ import math
 
 import numba as nb
 import numpy as np
+from polode_ros.mechanics.jit import follow_laws, JIT
 import scipy.linalg
 
 
@@ -63,7 +64,8 @@ def care(a, b, q, r):
     return s
 
 
-@nb.njit(cache=True, nogil=True)
+@follow_laws
+@nb.njit(**JIT)
 def _lyapunov(ac, c):
     """Solve ac^T X + X ac + c = 0 by its Kronecker form (n <= 8: a 64 x 64 solve)."""
     n = ac.shape[0]
@@ -87,7 +89,8 @@ def _lyapunov(ac, c):
     return 0.5 * (x + x.T)
 
 
-@nb.njit(cache=True, nogil=True)
+@follow_laws
+@nb.njit(**JIT)
 def _positive_definite(s):
     """Cholesky test of a symmetric matrix."""
     n = s.shape[0]
@@ -107,7 +110,8 @@ def _positive_definite(s):
     return True
 
 
-@nb.njit(cache=True, nogil=True)
+@follow_laws
+@nb.njit(**JIT)
 def newton_kleinman(a, b, q, r_inv, s0, tol, max_iter):
     """
     Newton-Kleinman iterations for the CARE from ``s0``; returns (S, converged, iters).
@@ -140,7 +144,8 @@ def newton_kleinman(a, b, q, r_inv, s0, tol, max_iter):
     return s, False, max_iter
 
 
-@nb.njit(cache=True, nogil=True)
+@follow_laws
+@nb.njit(**JIT)
 def sign_function_care(a, b, q, r_inv, tol, max_iter):
     """
     Stabilizing CARE solution by the matrix sign function of the Hamiltonian.
@@ -186,7 +191,8 @@ def sign_function_care(a, b, q, r_inv, tol, max_iter):
     return 0.5 * (sol + sol.T), True
 
 
-@nb.njit(cache=True, nogil=True)
+@follow_laws
+@nb.njit(**JIT)
 def warm_solve(a, b, q, r_inv, s_prev, shrink, tol, max_iter):
     """
     Run the compiled path of :func:`care_warm`; return (S, path).
@@ -224,7 +230,8 @@ def feedback(a, b, r_inv, s, ybar, x_err, v_r):
         raise RiccatiError('the closed loop A - B K is singular') from None
 
 
-@nb.njit(cache=True, nogil=True)
+@follow_laws
+@nb.njit(**JIT)
 def _feedback(a, b, r_inv, s, ybar, x_err, v_r):
     """Compiled :func:`feedback`."""
     k = r_inv @ (b.T @ s)

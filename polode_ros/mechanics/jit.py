@@ -3,10 +3,13 @@
 """
 numba options for the engine's compiled code, and a cache that follows the element laws.
 
-numba caches a compiled function by its own source file only: a change in a function it
-calls from another file (an element law) would not recompile it.  :func:`follow_laws`
-salts a compiled function's cache with a hash of every engine source file (the kernel and
-each element module), so adding or editing an element recompiles what calls it.
+numba caches a compiled function by its own source file's modification time and size
+only: a change in a function it calls from another file (an element law) would not
+recompile it, and an identical copy of the sources (an install) would not reuse it.
+:func:`follow_laws` stamps a compiled function's cache with the content hash of its own
+file and of every engine source file (the kernel and each element module) instead, so
+adding or editing an element recompiles what calls it, and a cache compiled for the same
+sources is valid wherever they are (``setup.py`` copies it into the install).
 """
 
 import hashlib
@@ -37,16 +40,22 @@ def source_hash():
 SOURCE_HASH = source_hash()
 
 
+def _file_hash(path):
+    with open(path, 'rb') as stream:
+        return hashlib.sha256(stream.read()).hexdigest()
+
+
 def follow_laws(dispatcher):
     """
-    Salt a cached numba function with :data:`SOURCE_HASH`; return it.
+    Stamp a cached numba function with the hash of its file and :data:`SOURCE_HASH`.
 
     The cache index stores a source stamp and discards its entries when the stamp differs;
-    the stamp becomes (file stamp, engine source hash).  This reaches into numba's cache
-    object (``_cache._cache_file._source_stamp``); a test checks it still exists.
+    the stamp becomes (hash of the function's file, engine source hash) in place of
+    numba's (mtime, size).  This reaches into numba's cache object
+    (``_cache._cache_file._source_stamp``); a test checks it still exists.  Returns the
+    dispatcher.
     """
     cache_file = dispatcher._cache._cache_file
-    stamp = cache_file._source_stamp
-    if not (isinstance(stamp, tuple) and len(stamp) == 2 and stamp[1] == SOURCE_HASH):
-        cache_file._source_stamp = (stamp, SOURCE_HASH)
+    cache_file._source_stamp = (_file_hash(dispatcher.py_func.__code__.co_filename),
+                                SOURCE_HASH)
     return dispatcher

@@ -50,7 +50,7 @@ OFFLINE = ('polode_ros.mechanics.kernel.report_one', 'polode_ros.mechanics.kerne
 
 
 def node_kernels():
-    """The ``module.name`` keys of the kernels the nodes run."""
+    """Return the ``module.name`` keys of the kernels the nodes run."""
     return [n for n in dispatchers() if n not in OFFLINE]
 
 
