@@ -32,6 +32,17 @@ def _compiled(fn):
     return follow_laws(nb.njit(**JIT)(fn))
 
 
+def _inlined(fn):
+    """
+    Compile a small helper that takes the model, inlined into its callers.
+
+    A call passes the Model tuple by value with a reference-count update per array; for
+    the helpers called hundreds of times per evaluation that cost more than their work
+    (measured: 4 links' constraints 10 us instead of under 1).
+    """
+    return follow_laws(nb.njit(inline='always', **JIT)(fn))
+
+
 # ------------------------------------------------------------------------ dispatch
 @_compiled
 def _law(kind, p, length, ldot, u, z, out, zout, rates):
@@ -149,76 +160,91 @@ def _solve1(a, b):
 
 
 # ------------------------------------------------------------------------ kinematics
-@_compiled
-def _point(m, q, k):
+@_inlined
+def _point(pb, pr, ptx, pty, pth, pn, q, k):
     """Position and rotated offset R r of point k."""
-    n = m.n
-    px = m.base[k, 0] + 0.0 * q[0]
-    py = m.base[k, 1] + 0.0 * q[0]
-    if m.tx[k] < n:
-        px = px + q[m.tx[k]]
-    if m.ty[k] < n:
-        py = py + q[m.ty[k]]
-    rx, ry = m.r[k, 0] + 0.0 * q[0], m.r[k, 1] + 0.0 * q[0]
-    if m.th[k] < n:
-        c, s = np.cos(q[m.th[k]]), np.sin(q[m.th[k]])
-        rx, ry = c * m.r[k, 0] - s * m.r[k, 1], s * m.r[k, 0] + c * m.r[k, 1]
+    n = pn
+    px = pb[k, 0] + 0.0 * q[0]
+    py = pb[k, 1] + 0.0 * q[0]
+    if ptx[k] < n:
+        px = px + q[ptx[k]]
+    if pty[k] < n:
+        py = py + q[pty[k]]
+    rx, ry = pr[k, 0] + 0.0 * q[0], pr[k, 1] + 0.0 * q[0]
+    if pth[k] < n:
+        c, s = np.cos(q[pth[k]]), np.sin(q[pth[k]])
+        rx, ry = c * pr[k, 0] - s * pr[k, 1], s * pr[k, 0] + c * pr[k, 1]
     return px + rx, py + ry, rx, ry
 
 
-@_compiled
-def _point_motion(m, q, qdot, k):
+@_inlined
+def _point_motion(pb, pr, ptx, pty, pth, pn, q, qdot, k):
     """Position, velocity and centripetal acceleration of point k."""
-    n = m.n
-    px, py, rx, ry = _point(m, q, k)
+    n = pn
+    px, py, rx, ry = _point(pb, pr, ptx, pty, pth, pn, q, k)
     vx = 0.0 * q[0]
     vy = 0.0 * q[0]
     w = 0.0 * q[0]
-    if m.tx[k] < n:
-        vx = vx + qdot[m.tx[k]]
-    if m.ty[k] < n:
-        vy = vy + qdot[m.ty[k]]
-    if m.th[k] < n:
-        w = w + qdot[m.th[k]]
+    if ptx[k] < n:
+        vx = vx + qdot[ptx[k]]
+    if pty[k] < n:
+        vy = vy + qdot[pty[k]]
+    if pth[k] < n:
+        w = w + qdot[pth[k]]
     return px, py, vx - w * ry, vy + w * rx, -w * w * rx, -w * w * ry
 
 
-@_compiled
-def _scatter(m, g, k, sign, wx, wy, rx, ry):
+@_inlined
+def _scatter(ptx, pty, pth, pn, g, k, sign, wx, wy, rx, ry):
     """Add sign * (wx, wy) . d(point k)/dq to the gradient row g (a point load's law)."""
     qx, qy, qa = point_load.generalized(wx, wy, rx, ry)
-    if m.tx[k] < m.n:
-        g[m.tx[k]] += sign * qx
-    if m.ty[k] < m.n:
-        g[m.ty[k]] += sign * qy
-    if m.th[k] < m.n:
-        g[m.th[k]] += sign * qa
+    if ptx[k] < pn:
+        g[ptx[k]] += sign * qx
+    if pty[k] < pn:
+        g[pty[k]] += sign * qy
+    if pth[k] < pn:
+        g[pth[k]] += sign * qa
 
 
-@_compiled
-def _grad_length(m, q, a, b, g):
+@_inlined
+def _grad_length(pb, pr, ptx, pty, pth, pn, q, a, b, g):
     """Length of the segment (a, b) and its gradient with respect to q (written into g)."""
-    ax, ay, arx, ary = _point(m, q, a)
-    bx, by, brx, bry = _point(m, q, b)
+    ax, ay, arx, ary = _point(pb, pr, ptx, pty, pth, pn, q, a)
+    bx, by, brx, bry = _point(pb, pr, ptx, pty, pth, pn, q, b)
     dx, dy = ax - bx, ay - by
     length = np.sqrt(dx * dx + dy * dy)
     ux, uy = dx / length, dy / length
     g[:] = 0.0
-    _scatter(m, g, a, 1.0, ux, uy, arx, ary)
-    _scatter(m, g, b, -1.0, ux, uy, brx, bry)
+    _scatter(ptx, pty, pth, pn, g, a, 1.0, ux, uy, arx, ary)
+    _scatter(ptx, pty, pth, pn, g, b, -1.0, ux, uy, brx, bry)
     return length
 
 
 @_compiled
 def constraints(m, q, gam, jac):
     """Gamma (eq. 42) and dGamma/dq of every rigid link, written into gam and jac."""
-    g = np.zeros(m.n, dtype=q.dtype)
-    for k in range(m.la.size):
-        length = _grad_length(m, q, m.la[k], m.lb[k], g)
-        ax, ay, _, _ = _point(m, q, m.la[k])
-        bx, by, _, _ = _point(m, q, m.lb[k])
-        gam[k] = rigid_link.residual(ax - bx, ay - by, m.llen[k])
-        for j in range(m.n):
+    pn = m.n
+    pb = m.base
+    pr = m.r
+    ptx = m.tx
+    pty = m.ty
+    pth = m.th
+    la = m.la
+    lb = m.lb
+    llen = m.llen
+    _links(pb, pr, ptx, pty, pth, pn, la, lb, llen, q, gam, jac)
+
+
+@_inlined
+def _links(pb, pr, ptx, pty, pth, pn, la, lb, llen, q, gam, jac):
+    """:func:`constraints` on the arrays it needs (inlined into the Newton loop)."""
+    g = np.zeros(pn, dtype=q.dtype)
+    for k in range(la.size):
+        length = _grad_length(pb, pr, ptx, pty, pth, pn, q, la[k], lb[k], g)
+        ax, ay, _, _ = _point(pb, pr, ptx, pty, pth, pn, q, la[k])
+        bx, by, _, _ = _point(pb, pr, ptx, pty, pth, pn, q, lb[k])
+        gam[k] = rigid_link.residual(ax - bx, ay - by, llen[k])
+        for j in range(pn):
             jac[k, j] = 2.0 * length * g[j]
 
 
@@ -231,15 +257,25 @@ def _close_links(m, q, iterations, tol, gam, jac):
     and jac at the result; 0: iterate to ``tol`` (gam and jac at the last iterate).
     Returns False when the iteration did not converge.
     """
-    nc = m.dep.size
+    pn = m.n
+    dep = m.dep
+    pb = m.base
+    pr = m.r
+    ptx = m.tx
+    pty = m.ty
+    pth = m.th
+    la = m.la
+    lb = m.lb
+    llen = m.llen
+    nc = dep.size
     limit = iterations if iterations > 0 else NEWTON_MAX_ITER
     ok = iterations > 0
     for it in range(limit):
-        constraints(m, q, gam, jac)
+        _links(pb, pr, ptx, pty, pth, pn, la, lb, llen, q, gam, jac)
         if iterations <= 0:
             err = 0.0
             for k in range(nc):
-                e = abs(rigid_link.residual_metres(gam[k].real, m.llen[k]))
+                e = abs(rigid_link.residual_metres(gam[k].real, llen[k]))
                 if e != e:
                     err = np.inf
                 elif e > err:
@@ -250,43 +286,46 @@ def _close_links(m, q, iterations, tol, gam, jac):
         jd = np.empty((nc, nc), dtype=q.dtype)
         for k in range(nc):
             for j in range(nc):
-                jd[k, j] = jac[k, m.dep[j]]
+                jd[k, j] = jac[k, dep[j]]
         step = _solve1(jd, gam)
         for j in range(nc):
-            q[m.dep[j]] -= step[j]
+            q[dep[j]] -= step[j]
     if iterations > 0:
-        constraints(m, q, gam, jac)
+        _links(pb, pr, ptx, pty, pth, pn, la, lb, llen, q, gam, jac)
     return ok
 
 
 @_compiled
 def close_links(m, qi, qd0, tol):
     """Full coordinates q with the links closed from (q_i, start q_d0); returns (q, ok)."""
-    q = np.zeros(m.n, dtype=qi.dtype)
-    for i in range(m.ind.size):
-        q[m.ind[i]] = qi[i]
-    for i in range(m.dep.size):
-        q[m.dep[i]] = qd0[i]
+    pn = m.n
+    ind = m.ind
+    dep = m.dep
+    q = np.zeros(pn, dtype=qi.dtype)
+    for i in range(ind.size):
+        q[ind[i]] = qi[i]
+    for i in range(dep.size):
+        q[dep[i]] = qd0[i]
     ok = True
-    if m.dep.size:
-        gam = np.zeros(m.dep.size, dtype=qi.dtype)
-        jac = np.zeros((m.dep.size, m.n), dtype=qi.dtype)
+    if dep.size:
+        gam = np.zeros(dep.size, dtype=qi.dtype)
+        jac = np.zeros((dep.size, pn), dtype=qi.dtype)
         ok = _close_links(m, q, 0, tol, gam, jac)
     return q, ok
 
 
-@_compiled
-def _states(m, x, e):
+@_inlined
+def _states(ez, enz, ni, x, e):
     """Return the internal states of element e in x (a view, possibly empty)."""
-    start = 2 * m.ind.size + m.ez[e]
-    return x[start:start + m.enz[e]]
+    start = 2 * ni + ez[e]
+    return x[start:start + enz[e]]
 
 
-@_compiled
-def _command(m, u, e):
+@_inlined
+def _command(eu, u, e):
     """Return the damping command element e takes (0 when it takes none)."""
-    if m.eu[e] >= 0:
-        return u[m.eu[e]]
+    if eu[e] >= 0:
+        return u[eu[e]]
     return 0.0
 
 
@@ -306,41 +345,65 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     ok (bool: Newton converged)
 
     """
-    n = m.n
-    ni = m.ind.size
-    nc = m.dep.size
+    pn = m.n
+    ind = m.ind
+    dep = m.dep
+    mass = m.mass
+    pb = m.base
+    pr = m.r
+    ptx = m.tx
+    pty = m.ty
+    pth = m.th
+    la = m.la
+    lb = m.lb
+    llen = m.llen
+    com = m.com
+    comw = m.comw
+    fp = m.fp
+    fdir = m.fdir
+    ea = m.ea
+    eb = m.eb
+    ekind = m.ekind
+    eparam = m.eparam
+    eu = m.eu
+    ez = m.ez
+    enz = m.enz
+    uel = m.uel
+    n = pn
+    ni = ind.size
+    nc = dep.size
     nx = x.size
-    nu = m.uel.size
+    nu = uel.size
     dt = x.dtype
     q = np.zeros(n, dtype=dt)
     for i in range(ni):
-        q[m.ind[i]] = x[i]
+        q[ind[i]] = x[i]
     for i in range(nc):
-        q[m.dep[i]] = qd0[i]
+        q[dep[i]] = qd0[i]
     gam = np.zeros(nc, dtype=dt)
     jac = np.zeros((nc, n), dtype=dt)
     ok = True
     if nc > 0 and iterations < 0:
-        constraints(m, q, gam, jac)
+        _links(pb, pr, ptx, pty, pth, pn, la, lb, llen, q, gam, jac)
     elif nc > 0:
         ok = _close_links(m, q, iterations, tol, gam, jac)
 
     # Velocity transform T (n, ni) and qdot.
     tm = np.zeros((n, ni), dtype=dt)
     for i in range(ni):
-        tm[m.ind[i], i] = 1.0
+        tm[ind[i], i] = 1.0
     gd = np.empty((nc, nc), dtype=dt)
     if nc > 0:
         gi = np.empty((nc, ni), dtype=dt)
         for k in range(nc):
             for j in range(nc):
-                gd[k, j] = jac[k, m.dep[j]]
+                gd[k, j] = jac[k, dep[j]]
             for j in range(ni):
-                gi[k, j] = jac[k, m.ind[j]]
+                gi[k, j] = jac[k, ind[j]]
         td = solve(gd, gi)
         for k in range(nc):
             for j in range(ni):
-                tm[m.dep[k], j] = -td[k, j]
+                tm[dep[k], j] = -td[k, j]
     vi = x[ni:2 * ni]
     qdot = _mv(tm, vi)
 
@@ -349,25 +412,25 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     if nc > 0:
         gv = np.zeros(nc, dtype=dt)
         for k in range(nc):
-            ax, ay, avx, avy, acx, acy = _point_motion(m, q, qdot, m.la[k])
-            bx, by, bvx, bvy, bcx, bcy = _point_motion(m, q, qdot, m.lb[k])
+            ax, ay, avx, avy, acx, acy = _point_motion(pb, pr, ptx, pty, pth, pn, q, qdot, la[k])
+            bx, by, bvx, bvy, bcx, bcy = _point_motion(pb, pr, ptx, pty, pth, pn, q, qdot, lb[k])
             gv[k] = rigid_link.velocity_term(ax - bx, ay - by, avx - bvx, avy - bvy,
                                              acx - bcx, acy - bcy)
         sol = _solve1(gd, gv)
         for k in range(nc):
-            acc[m.dep[k]] = -sol[k]
+            acc[dep[k]] = -sol[k]
 
     # Generalized forces: gravity, minus M g, then the force elements at u = 0.
     gen = np.zeros(n, dtype=dt)
-    for b in range(m.com.size):
-        p = m.com[b]
-        px, py, rx, ry = _point(m, q, p)
-        _scatter(m, gen, p, 1.0, m.comw[b, 0], m.comw[b, 1], rx, ry)
+    for b in range(com.size):
+        p = com[b]
+        px, py, rx, ry = _point(pb, pr, ptx, pty, pth, pn, q, p)
+        _scatter(ptx, pty, pth, pn, gen, p, 1.0, comw[b, 0], comw[b, 1], rx, ry)
     for j in range(n):
-        gen[j] -= m.mass[j] * acc[j]
+        gen[j] -= mass[j] * acc[j]
 
-    ne = m.ea.size
-    nf = m.fp.size
+    ne = ea.size
+    nf = fp.size
     ncol = 1 + nf + nu
     rhs = np.zeros((ni, ncol), dtype=dt)
     phi = np.zeros(nx, dtype=dt)
@@ -380,40 +443,40 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     zout = np.zeros((MAX_STATES, OUT_SIZE), dtype=dt)
     zero = 0.0 * x[0]
     for e in range(ne):
-        length = _grad_length(m, q, m.ea[e], m.eb[e], g)
+        length = _grad_length(pb, pr, ptx, pty, pth, pn, q, ea[e], eb[e], g)
         grad_e[e] = _vm(g, tm)
         ld = zero
         for i in range(ni):
             ld += grad_e[e, i] * vi[i]
         lens[e] = length
         ldots[e] = ld
-        z = _states(m, x, e)
-        _law(m.ekind[e], m.eparam[e], length, ld, zero, z, out, zout, m.enz[e] > 0)
+        z = _states(ez, enz, ind.size, x, e)
+        _law(ekind[e], eparam[e], length, ld, zero, z, out, zout, enz[e] > 0)
         for j in range(n):
             gen[j] -= out[0] * g[j]
-        if m.eu[e] >= 0:
+        if eu[e] >= 0:
             for i in range(ni):
-                rhs[i, 1 + nf + m.eu[e]] -= out[3] * grad_e[e, i]
-        if m.enz[e] > 0:
-            for k in range(m.enz[e]):
-                row = 2 * ni + m.ez[e] + k
+                rhs[i, 1 + nf + eu[e]] -= out[3] * grad_e[e, i]
+        if enz[e] > 0:
+            for k in range(enz[e]):
+                row = 2 * ni + ez[e] + k
                 phi[row] = zout[k, 0]
-                if m.eu[e] >= 0:
-                    theta[row, m.eu[e]] = zout[k, 3]
+                if eu[e] >= 0:
+                    theta[row, eu[e]] = zout[k, 3]
 
     rhs[:, 0] = _vm(gen, tm)
     for f in range(nf):
-        p = m.fp[f]
-        px, py, rx, ry = _point(m, q, p)
+        p = fp[f]
+        px, py, rx, ry = _point(pb, pr, ptx, pty, pth, pn, q, p)
         g[:] = 0.0
-        _scatter(m, g, p, 1.0, m.fdir[f, 0], m.fdir[f, 1], rx, ry)
+        _scatter(ptx, pty, pth, pn, g, p, 1.0, fdir[f, 0], fdir[f, 1], rx, ry)
         rhs[:, 1 + f] = _vm(g, tm)
     mass_r = np.zeros((ni, ni), dtype=dt)
     for i in range(ni):
         for j in range(ni):
             s = zero
             for k in range(n):
-                s += tm[k, i] * m.mass[k] * tm[k, j]
+                s += tm[k, i] * mass[k] * tm[k, j]
             mass_r[i, j] = s
     sol = solve(mass_r, rhs)
     phi[:ni] = vi
@@ -427,13 +490,14 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
 @_compiled
 def jacobian_one(m, x, u, force, qd, h):
     """Complex-step A = d(Phi + Theta u + y)/dx at x (nx, nx), from a converged ``qd``."""
+    ind = m.ind
     nx = x.size
     a = np.empty((nx, nx))
     xc = x.astype(np.complex128)
     qc = qd.astype(np.complex128)
     uc = u.astype(np.complex128)
     fc = force.astype(np.complex128)
-    ni = m.ind.size
+    ni = ind.size
     for k in range(nx):
         xc[k] += 1j * h
         # a velocity or internal-state perturbation leaves the (converged) dependent
@@ -456,12 +520,14 @@ def stroke_hessian_along(m, x, qd, h):
     independent coordinates, so its derivative along qdot_i is the Hessian times qdot_i:
     one complex evaluation at q_i + i h qdot_i gives it for all elements.
     """
-    ni = m.ind.size
+    ind = m.ind
+    fp = m.fp
+    ni = ind.size
     xc = x.astype(np.complex128)
     for i in range(ni):
         xc[i] += 1j * h * x[ni + i]
     _, _, _, _, grad_c, _, _, _, _, _ = evaluate_one(
-        m, xc, np.zeros(m.fp.size, dtype=np.complex128), qd.astype(np.complex128), 2, 0.0)
+        m, xc, np.zeros(fp.size, dtype=np.complex128), qd.astype(np.complex128), 2, 0.0)
     return grad_c.imag / h
 
 
@@ -477,9 +543,16 @@ def stiff_jacobian(m, x, u, qd1, mass_r, grad_e, lens, ldots, gh, stiff):
     velocity to the position (H from :func:`stroke_hessian_along`), which a nearly rigid
     damper makes stiff.
     """
-    ni = m.ind.size
+    ind = m.ind
+    ea = m.ea
+    ekind = m.ekind
+    eparam = m.eparam
+    eu = m.eu
+    ez = m.ez
+    enz = m.enz
+    ni = ind.size
     nx = x.size
-    ne = m.ea.size
+    ne = ea.size
     minv_g = solve(mass_r, grad_e.T.copy())                   # M_r^-1 G^T (ni, E)
     jw = np.zeros((nx, nx))
     for i in range(ni):
@@ -489,9 +562,9 @@ def stiff_jacobian(m, x, u, qd1, mass_r, grad_e, lens, ldots, gh, stiff):
     damp = np.zeros(ne)
     worst = 0.0
     for e in range(ne):
-        z = _states(m, x, e)
-        ue = _command(m, u, e)
-        _law(m.ekind[e], m.eparam[e], lens[e], ldots[e], ue, z, out, zout, m.enz[e] > 0)
+        z = _states(ez, enz, ind.size, x, e)
+        ue = _command(eu, u, e)
+        _law(ekind[e], eparam[e], lens[e], ldots[e], ue, z, out, zout, enz[e] > 0)
         c = out[2]
         damp[e] = c
         s = 0.0
@@ -501,13 +574,13 @@ def stiff_jacobian(m, x, u, qd1, mass_r, grad_e, lens, ldots, gh, stiff):
         for i in range(ni):
             for k in range(ni):
                 jw[ni + i, ni + k] -= minv_g[i, e] * c * grad_e[e, k]
-        zo = 2 * ni + m.ez[e]
-        for kz in range(m.enz[e]):
+        zo = 2 * ni + ez[e]
+        for kz in range(enz[e]):
             for i in range(ni):
                 jw[ni + i, zo + kz] -= minv_g[i, e] * out[4 + kz]
-        if m.enz[e] > 0:
-            for kz in range(m.enz[e]):
-                for kk in range(m.enz[e]):
+        if enz[e] > 0:
+            for kz in range(enz[e]):
+                for kk in range(enz[e]):
                     jw[zo + kz, zo + kk] = zout[kz, 4 + kk]
                 for i in range(ni):
                     jw[zo + kz, i] += zout[kz, 1] * grad_e[e, i]
@@ -525,21 +598,22 @@ def stiff_jacobian(m, x, u, qd1, mass_r, grad_e, lens, ldots, gh, stiff):
 @_compiled
 def ros2_step(m, x, u, f0, f1, ft, h, gamma, qd, tol, stiff):
     """One ROS2 step (see ``simulation.integrator``); returns (x_new, qd_new, ok)."""
+    dep = m.dep
     nx = x.size
     phi, theta, ypf, mass_r, grad_e, lens, ldots, q, _, ok1 = evaluate_one(
         m, x, f0, qd, 0, tol)
     gh = gamma * h
-    qd1 = np.empty(m.dep.size)
-    for i in range(m.dep.size):
-        qd1[i] = q[m.dep[i]]
+    qd1 = np.empty(dep.size)
+    for i in range(dep.size):
+        qd1[i] = q[dep[i]]
     jw = stiff_jacobian(m, x, u, qd1, mass_r, grad_e, lens, ldots, gh, stiff)
     w = np.eye(nx) - gh * jw
     yt = _mv(ypf, ft)
     k1 = _solve1(w, _rhs(phi, theta, u, ypf, f0) + gh * yt)
     phi2, theta2, ypf2, _, _, _, _, q2, _, ok2 = evaluate_one(m, x + h * k1, f1, qd1, 0, tol)
     k2 = _solve1(w, _rhs(phi2, theta2, u, ypf2, f1) - 2.0 * k1 - gh * yt)
-    for i in range(m.dep.size):
-        qd1[i] = q2[m.dep[i]]
+    for i in range(dep.size):
+        qd1[i] = q2[dep[i]]
     return x + 1.5 * h * k1 + 0.5 * h * k2, qd1, ok1 and ok2
 
 
@@ -558,9 +632,11 @@ def ros2_run(m, x, u, forces, rates, h, gamma, qd, tol, stiff, q_lo, q_hi):
     failed: the index of the first step that could not close the links, or -1.
 
     """
+    ind = m.ind
+    dep = m.dep
     steps = forces.shape[0] - 1
     xs = np.empty((steps + 1, x.size))
-    qds = np.empty((steps + 1, m.dep.size))
+    qds = np.empty((steps + 1, dep.size))
     xs[0] = x
     qds[0] = qd
     for k in range(steps):
@@ -569,13 +645,13 @@ def ros2_run(m, x, u, forces, rates, h, gamma, qd, tol, stiff, q_lo, q_hi):
         ok = ok and np.isfinite(xn).all()
         # a jump of the dependent coordinates in one step means Newton left the assembly
         # branch (the linkage went through a toggle): the mechanism has left its range
-        for i in range(m.dep.size):
+        for i in range(dep.size):
             if not abs(qn[i] - qds[k, i]) < MAX_BRANCH_JUMP:
                 ok = False
-            if not q_lo[m.dep[i]] <= qn[i] <= q_hi[m.dep[i]]:
+            if not q_lo[dep[i]] <= qn[i] <= q_hi[dep[i]]:
                 ok = False
-        for i in range(m.ind.size):
-            if not q_lo[m.ind[i]] <= xn[i] <= q_hi[m.ind[i]]:
+        for i in range(ind.size):
+            if not q_lo[ind[i]] <= xn[i] <= q_hi[ind[i]]:
                 ok = False
         if not ok:
             return xs[:k + 1], qds[:k + 1], k
@@ -595,10 +671,11 @@ def linearize_one(m, x, u, force, qd, tol, h):
     a (nx, nx) = A (A.9) by complex step, ok (bool: the links closed).
 
     """
+    dep = m.dep
     phi, theta, ypf, _, grad_e, _, _, q, qdot, ok = evaluate_one(m, x, force, qd, 0, tol)
-    qd1 = np.empty(m.dep.size)
-    for i in range(m.dep.size):
-        qd1[i] = q[m.dep[i]]
+    qd1 = np.empty(dep.size)
+    for i in range(dep.size):
+        qd1[i] = q[dep[i]]
     if not ok:
         return phi, theta, ypf, grad_e, q, qdot, np.zeros((x.size, x.size)), False
     a = jacobian_one(m, x, u, force, qd1, h)
@@ -619,8 +696,26 @@ def report_one(m, q, qdot, u, x):
     velocity of each external force's point along its direction (F,), m/s.
 
     """
-    ne = m.ea.size
-    g = np.zeros(m.n)
+    pn = m.n
+    ind = m.ind
+    pb = m.base
+    pr = m.r
+    ptx = m.tx
+    pty = m.ty
+    pth = m.th
+    com = m.com
+    comw = m.comw
+    fp = m.fp
+    fdir = m.fdir
+    ea = m.ea
+    eb = m.eb
+    ekind = m.ekind
+    eparam = m.eparam
+    eu = m.eu
+    ez = m.ez
+    enz = m.enz
+    ne = ea.size
+    g = np.zeros(pn)
     out = np.zeros(OUT_SIZE)
     lens = np.zeros(ne)
     ldots = np.zeros(ne)
@@ -628,24 +723,24 @@ def report_one(m, q, qdot, u, x):
     energy = np.zeros(ne)
     dissipation = np.zeros(ne)
     for e in range(ne):
-        length = _grad_length(m, q, m.ea[e], m.eb[e], g)
+        length = _grad_length(pb, pr, ptx, pty, pth, pn, q, ea[e], eb[e], g)
         ld = 0.0
-        for j in range(m.n):
+        for j in range(pn):
             ld += g[j] * qdot[j]
-        z = _states(m, x, e)
-        ue = _command(m, u, e)
-        _law(m.ekind[e], m.eparam[e], length, ld, ue, z, out, out.reshape(1, -1), False)
+        z = _states(ez, enz, ind.size, x, e)
+        ue = _command(eu, u, e)
+        _law(ekind[e], eparam[e], length, ld, ue, z, out, out.reshape(1, -1), False)
         lens[e] = length
         ldots[e] = ld
         tension[e] = out[0]
-        energy[e] = _energy(m.ekind[e], m.eparam[e], length, z)
-        dissipation[e] = _dissipation(m.ekind[e], m.eparam[e], length, ld, ue, z)
+        energy[e] = _energy(ekind[e], eparam[e], length, z)
+        dissipation[e] = _dissipation(ekind[e], eparam[e], length, ld, ue, z)
     gravity = 0.0
-    for b in range(m.com.size):
-        px, py, _, _ = _point(m, q, m.com[b])
-        gravity += point_load.potential(m.comw[b, 0], m.comw[b, 1], px, py)
-    speed = np.zeros(m.fp.size)
-    for f in range(m.fp.size):
-        _, _, vx, vy, _, _ = _point_motion(m, q, qdot, m.fp[f])
-        speed[f] = point_load.power(m.fdir[f, 0], m.fdir[f, 1], vx, vy)
+    for b in range(com.size):
+        px, py, _, _ = _point(pb, pr, ptx, pty, pth, pn, q, com[b])
+        gravity += point_load.potential(comw[b, 0], comw[b, 1], px, py)
+    speed = np.zeros(fp.size)
+    for f in range(fp.size):
+        _, _, vx, vy, _, _ = _point_motion(pb, pr, ptx, pty, pth, pn, q, qdot, fp[f])
+        speed[f] = point_load.power(fdir[f, 0], fdir[f, 1], vx, vy)
     return lens, ldots, tension, energy, dissipation, gravity, speed
