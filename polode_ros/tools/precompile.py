@@ -23,14 +23,16 @@ import time
 
 
 def dispatchers():
-    """Every compiled (numba) function of the package, by ``module.name``."""
+    """Every compiled (numba) function of the package, by ``module.name``, but inlined ones."""
     from numba.core.registry import CPUDispatcher
     from polode_ros.control import riccati, slqr
     from polode_ros.mechanics import kernel
     found = {}
     for module in (kernel, riccati, slqr):
         for name, obj in vars(module).items():
-            if isinstance(obj, CPUDispatcher):
+            # helpers inlined into their callers are never compiled on their own
+            if (isinstance(obj, CPUDispatcher)
+                    and obj.targetoptions.get('inline', 'never') != 'always'):
                 found[f'{module.__name__}.{name}'] = obj
     return found
 
