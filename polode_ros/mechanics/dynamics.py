@@ -245,14 +245,6 @@ def report(mech, q, qdot, u, x, force):
     return Report(lens, rates, tension, energy, diss, kinetic, gravity, external)
 
 
-def stroke_velocities(mech, q, qdot):
-    """Stroke velocity of every damper at full coordinates (B, n): (B, nd), m/s."""
-    x = np.zeros(mech.nx)
-    x[2 * mech.ni:] = mech.z0
-    rep = report(mech, q, qdot, mech.u_nominal, x, np.zeros(len(mech.forces)))
-    return rep.rates[:, mech.model.uel]
-
-
 def damper_powers(mech, x, u, force, qd_guess):
     """
     Power of each damper's generalized force as the dynamics applies it (B, nd), W.

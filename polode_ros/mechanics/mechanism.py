@@ -141,7 +141,6 @@ class Mechanism:
         self.springs = [e.name for e in spec.springs]
         self.spring_index = np.array([self.elements.index(s) for s in self.springs], int)
         self.spring_k = np.array([e.stiffness for e in spec.springs])
-        self.spring_len0 = self.element_len0[self.spring_index]
         self.spring_preload = np.zeros(len(self.springs))
         self.damper_a, self.damper_b = ea[uel], eb[uel]
         self.u_nominal = np.array([e.nominal for e in spec.dampers])

@@ -61,11 +61,6 @@ def _num(d, key, source, default=None, positive=True, where=''):
     return float(value)
 
 
-def damping_vector(mech, spec, source, key='damping'):
-    """Damping coefficients from ``nominal`` or a mapping of damper names (N s/m)."""
-    return damping_values(mech, spec, source, key)
-
-
 def parse_scenario(data, source='<scenario>'):
     """Validate a scenario mapping and load its model; returns a :class:`Scenario`."""
     if not isinstance(data, dict):
@@ -78,7 +73,7 @@ def parse_scenario(data, source='<scenario>'):
     every = data.get('record_every', 1)
     if not isinstance(every, int) or isinstance(every, bool) or every < 1:
         raise ConfigError(source, 'record_every', f'expected a whole number >= 1, got {every!r}')
-    u = damping_vector(mech, data.get('damping', 'nominal'), source)
+    u = damping_values(mech, data.get('damping', 'nominal'), source, 'damping')
     exc = data.get('excitation', {}) or {}
     if not isinstance(exc, dict):
         raise ConfigError(source, 'excitation', 'expected a mapping')
