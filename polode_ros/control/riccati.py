@@ -67,26 +67,38 @@ def care(a, b, q, r):
 @follow_laws
 @nb.njit(**JIT)
 def _lyapunov(ac, c):
-    """Solve ac^T X + X ac + c = 0 by its Kronecker form (n <= 8: a 64 x 64 solve)."""
+    """
+    Solve ac^T X + X ac + c = 0 for the symmetric X (c symmetric).
+
+    The Kronecker form on the n (n + 1) / 2 unknowns of the upper triangle, solved by LAPACK
+    (getrf/getrs through numba): a 21 x 21 system for the 6 states of the MDSS instead of
+    the full form's 36 x 36 (``bench``: 5 us against 10 us; 10 us against 27 us at n = 8;
+    scipy's Bartels-Stewart solver costs 40-50 us a call here, most of it Python).
+    """
     n = ac.shape[0]
-    m = n * n
-    big = np.zeros((m, m))
+    m = n * (n + 1) // 2
+    idx = np.empty((n, n), np.int64)
+    row = 0
     for i in range(n):
-        for j in range(n):
-            row = i * n + j
-            for k in range(n):
-                big[row, k * n + j] += ac[k, i]
-                big[row, i * n + k] += ac[k, j]
+        for j in range(i, n):
+            idx[i, j] = row
+            idx[j, i] = row
+            row += 1
+    big = np.zeros((m, m))
     rhs = np.empty((m, 1))
     for i in range(n):
-        for j in range(n):
-            rhs[i * n + j, 0] = -c[i, j]
-    sol = np.linalg.solve(big, rhs)        # LAPACK getrf/getrs through numba
+        for j in range(i, n):
+            row = idx[i, j]
+            for k in range(n):
+                big[row, idx[k, j]] += ac[k, i]
+                big[row, idx[i, k]] += ac[k, j]
+            rhs[row, 0] = -0.5 * (c[i, j] + c[j, i])
+    sol = np.linalg.solve(big, rhs)
     x = np.empty((n, n))
     for i in range(n):
         for j in range(n):
-            x[i, j] = sol[i * n + j, 0]
-    return 0.5 * (x + x.T)
+            x[i, j] = sol[idx[i, j], 0]
+    return x
 
 
 @follow_laws

@@ -161,8 +161,19 @@ def _solve1(a, b):
 
 # ------------------------------------------------------------------------ kinematics
 @_inlined
-def _point(pb, pr, ptx, pty, pth, pn, q, k):
-    """Position and rotated offset R r of point k."""
+def _trig(pn, q):
+    """Cosine and sine of every coordinate (those of the angles are what points need)."""
+    cq = np.empty(pn, dtype=q.dtype)
+    sq = np.empty(pn, dtype=q.dtype)
+    for j in range(pn):
+        cq[j] = np.cos(q[j])
+        sq[j] = np.sin(q[j])
+    return cq, sq
+
+
+@_inlined
+def _point(pb, pr, ptx, pty, pth, pn, q, cq, sq, k):
+    """Position and rotated offset R r of point k (cq, sq: :func:`_trig` of q)."""
     n = pn
     px = pb[k, 0] + 0.0 * q[0]
     py = pb[k, 1] + 0.0 * q[0]
@@ -172,16 +183,16 @@ def _point(pb, pr, ptx, pty, pth, pn, q, k):
         py = py + q[pty[k]]
     rx, ry = pr[k, 0] + 0.0 * q[0], pr[k, 1] + 0.0 * q[0]
     if pth[k] < n:
-        c, s = np.cos(q[pth[k]]), np.sin(q[pth[k]])
+        c, s = cq[pth[k]], sq[pth[k]]
         rx, ry = c * pr[k, 0] - s * pr[k, 1], s * pr[k, 0] + c * pr[k, 1]
     return px + rx, py + ry, rx, ry
 
 
 @_inlined
-def _point_motion(pb, pr, ptx, pty, pth, pn, q, qdot, k):
+def _point_motion(pb, pr, ptx, pty, pth, pn, q, cq, sq, qdot, k):
     """Position, velocity and centripetal acceleration of point k."""
     n = pn
-    px, py, rx, ry = _point(pb, pr, ptx, pty, pth, pn, q, k)
+    px, py, rx, ry = _point(pb, pr, ptx, pty, pth, pn, q, cq, sq, k)
     vx = 0.0 * q[0]
     vy = 0.0 * q[0]
     w = 0.0 * q[0]
@@ -207,17 +218,17 @@ def _scatter(ptx, pty, pth, pn, g, k, sign, wx, wy, rx, ry):
 
 
 @_inlined
-def _grad_length(pb, pr, ptx, pty, pth, pn, q, a, b, g):
-    """Length of the segment (a, b) and its gradient with respect to q (written into g)."""
-    ax, ay, arx, ary = _point(pb, pr, ptx, pty, pth, pn, q, a)
-    bx, by, brx, bry = _point(pb, pr, ptx, pty, pth, pn, q, b)
+def _segment(pb, pr, ptx, pty, pth, pn, q, cq, sq, a, b, g):
+    """Return the length of segment (a, b) and a - b; the length's gradient into g."""
+    ax, ay, arx, ary = _point(pb, pr, ptx, pty, pth, pn, q, cq, sq, a)
+    bx, by, brx, bry = _point(pb, pr, ptx, pty, pth, pn, q, cq, sq, b)
     dx, dy = ax - bx, ay - by
     length = np.sqrt(dx * dx + dy * dy)
     ux, uy = dx / length, dy / length
     g[:] = 0.0
     _scatter(ptx, pty, pth, pn, g, a, 1.0, ux, uy, arx, ary)
     _scatter(ptx, pty, pth, pn, g, b, -1.0, ux, uy, brx, bry)
-    return length
+    return length, dx, dy
 
 
 @_compiled
@@ -239,11 +250,10 @@ def constraints(m, q, gam, jac):
 def _links(pb, pr, ptx, pty, pth, pn, la, lb, llen, q, gam, jac):
     """:func:`constraints` on the arrays it needs (inlined into the Newton loop)."""
     g = np.zeros(pn, dtype=q.dtype)
+    cq, sq = _trig(pn, q)
     for k in range(la.size):
-        length = _grad_length(pb, pr, ptx, pty, pth, pn, q, la[k], lb[k], g)
-        ax, ay, _, _ = _point(pb, pr, ptx, pty, pth, pn, q, la[k])
-        bx, by, _, _ = _point(pb, pr, ptx, pty, pth, pn, q, lb[k])
-        gam[k] = rigid_link.residual(ax - bx, ay - by, llen[k])
+        length, dx, dy = _segment(pb, pr, ptx, pty, pth, pn, q, cq, sq, la[k], lb[k], g)
+        gam[k] = rigid_link.residual(dx, dy, llen[k])
         for j in range(pn):
             jac[k, j] = 2.0 * length * g[j]
 
@@ -388,6 +398,8 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     elif nc > 0:
         ok = _close_links(m, q, iterations, tol, gam, jac)
 
+    cq, sq = _trig(pn, q)
+
     # Velocity transform T (n, ni) and qdot.
     tm = np.zeros((n, ni), dtype=dt)
     for i in range(ni):
@@ -412,8 +424,10 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     if nc > 0:
         gv = np.zeros(nc, dtype=dt)
         for k in range(nc):
-            ax, ay, avx, avy, acx, acy = _point_motion(pb, pr, ptx, pty, pth, pn, q, qdot, la[k])
-            bx, by, bvx, bvy, bcx, bcy = _point_motion(pb, pr, ptx, pty, pth, pn, q, qdot, lb[k])
+            ax, ay, avx, avy, acx, acy = _point_motion(pb, pr, ptx, pty, pth, pn, q, cq, sq,
+                                                       qdot, la[k])
+            bx, by, bvx, bvy, bcx, bcy = _point_motion(pb, pr, ptx, pty, pth, pn, q, cq, sq,
+                                                       qdot, lb[k])
             gv[k] = rigid_link.velocity_term(ax - bx, ay - by, avx - bvx, avy - bvy,
                                              acx - bcx, acy - bcy)
         sol = _solve1(gd, gv)
@@ -424,7 +438,7 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     gen = np.zeros(n, dtype=dt)
     for b in range(com.size):
         p = com[b]
-        px, py, rx, ry = _point(pb, pr, ptx, pty, pth, pn, q, p)
+        px, py, rx, ry = _point(pb, pr, ptx, pty, pth, pn, q, cq, sq, p)
         _scatter(ptx, pty, pth, pn, gen, p, 1.0, comw[b, 0], comw[b, 1], rx, ry)
     for j in range(n):
         gen[j] -= mass[j] * acc[j]
@@ -443,7 +457,7 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     zout = np.zeros((MAX_STATES, OUT_SIZE), dtype=dt)
     zero = 0.0 * x[0]
     for e in range(ne):
-        length = _grad_length(pb, pr, ptx, pty, pth, pn, q, ea[e], eb[e], g)
+        length, _, _ = _segment(pb, pr, ptx, pty, pth, pn, q, cq, sq, ea[e], eb[e], g)
         grad_e[e] = _vm(g, tm)
         ld = zero
         for i in range(ni):
@@ -467,7 +481,7 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     rhs[:, 0] = _vm(gen, tm)
     for f in range(nf):
         p = fp[f]
-        px, py, rx, ry = _point(pb, pr, ptx, pty, pth, pn, q, p)
+        px, py, rx, ry = _point(pb, pr, ptx, pty, pth, pn, q, cq, sq, p)
         g[:] = 0.0
         _scatter(ptx, pty, pth, pn, g, p, 1.0, fdir[f, 0], fdir[f, 1], rx, ry)
         rhs[:, 1 + f] = _vm(g, tm)
@@ -716,6 +730,7 @@ def report_one(m, q, qdot, u, x):
     enz = m.enz
     ne = ea.size
     g = np.zeros(pn)
+    cq, sq = _trig(pn, q)
     out = np.zeros(OUT_SIZE)
     lens = np.zeros(ne)
     ldots = np.zeros(ne)
@@ -723,7 +738,7 @@ def report_one(m, q, qdot, u, x):
     energy = np.zeros(ne)
     dissipation = np.zeros(ne)
     for e in range(ne):
-        length = _grad_length(pb, pr, ptx, pty, pth, pn, q, ea[e], eb[e], g)
+        length, _, _ = _segment(pb, pr, ptx, pty, pth, pn, q, cq, sq, ea[e], eb[e], g)
         ld = 0.0
         for j in range(pn):
             ld += g[j] * qdot[j]
@@ -737,10 +752,10 @@ def report_one(m, q, qdot, u, x):
         dissipation[e] = _dissipation(ekind[e], eparam[e], length, ld, ue, z)
     gravity = 0.0
     for b in range(com.size):
-        px, py, _, _ = _point(pb, pr, ptx, pty, pth, pn, q, com[b])
+        px, py, _, _ = _point(pb, pr, ptx, pty, pth, pn, q, cq, sq, com[b])
         gravity += point_load.potential(comw[b, 0], comw[b, 1], px, py)
     speed = np.zeros(fp.size)
     for f in range(fp.size):
-        _, _, vx, vy, _, _ = _point_motion(pb, pr, ptx, pty, pth, pn, q, qdot, fp[f])
+        _, _, vx, vy, _, _ = _point_motion(pb, pr, ptx, pty, pth, pn, q, cq, sq, qdot, fp[f])
         speed[f] = point_load.power(fdir[f, 0], fdir[f, 1], vx, vy)
     return lens, ldots, tension, energy, dissipation, gravity, speed

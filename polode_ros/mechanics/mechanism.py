@@ -162,11 +162,12 @@ class Mechanism:
         self.diag_com = self.point_index[f'__com_{spec.diagnostics_body}']
 
         self.model = Model(
-            self.n, self.ind, self.dep, self.mass_diag, self.p_base, self.p_r, self.p_tx,
-            self.p_ty, self.p_th, self.link_a, self.link_b, self.link_len, self.com_points,
-            self.com_weights, self.force_points, self.force_dirs, ea, eb,
-            np.array([KIND[k] for k in self.element_kinds], dtype=int), eparam, eu, ez, enz,
-            uel, self.nz)
+            n=self.n, ind=self.ind, dep=self.dep, mass=self.mass_diag, base=self.p_base,
+            r=self.p_r, tx=self.p_tx, ty=self.p_ty, th=self.p_th, la=self.link_a,
+            lb=self.link_b, llen=self.link_len, com=self.com_points, comw=self.com_weights,
+            fp=self.force_points, fdir=self.force_dirs, ea=ea, eb=eb,
+            ekind=np.array([KIND[k] for k in self.element_kinds], dtype=int), eparam=eparam,
+            eu=eu, ez=ez, enz=enz, uel=uel, nz=self.nz)
         jac = self.constraint_jacobian(self.q0[None])[0]
         if self.dep.size:
             if np.linalg.matrix_rank(jac[:, self.dep]) < self.dep.size:

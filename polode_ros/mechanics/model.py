@@ -3,21 +3,42 @@
 """
 The compiled mechanism: one typed structure that every compiled kernel takes.
 
-A :class:`Model` is a NamedTuple of arrays (numba passes it as one typed argument), built
-from a validated :class:`~polode_ros.mechanics.spec.MechanismSpec` by
+A :class:`Model` is a numba structure of arrays (a ``structref``), built from a validated
+:class:`~polode_ros.mechanics.spec.MechanismSpec` by
 :class:`~polode_ros.mechanics.mechanism.Mechanism`.  Points are ``p(q) = base + (q[tx],
 q[ty]) + R(q[th]) r`` with index ``n`` meaning "no such coordinate".  Force elements are
 rows of one table: end points, kind (an index into
 :data:`polode_ros.mechanics.elements.TYPES`), parameters, the damping command they take
 (-1: none) and where their internal states sit in z.
+
+A structref and not a NamedTuple: numba passes it to a compiled function as one pointer,
+where a NamedTuple of 25 arrays is typed field by field at every call from Python (bench:
+an empty kernel call 0.9 us against 4.7 us; the plant and the controller call kernels once
+per step).  Python reads the same arrays by attribute (the structure holds references to
+them, not copies).
 """
 
-from typing import NamedTuple
-
+from numba.core import types
+from numba.experimental import structref
 import numpy as np
 
+FIELDS = ('n', 'ind', 'dep', 'mass', 'base', 'r', 'tx', 'ty', 'th', 'la', 'lb', 'llen',
+          'com', 'comw', 'fp', 'fdir', 'ea', 'eb', 'ekind', 'eparam', 'eu', 'ez', 'enz',
+          'uel', 'nz')
+_INTS = ('ind', 'dep', 'tx', 'ty', 'th', 'la', 'lb', 'com', 'fp', 'ea', 'eb', 'ekind', 'eu',
+         'ez', 'enz', 'uel')
 
-class Model(NamedTuple):
+
+@structref.register
+class ModelType(types.StructRef):
+    """numba type of :class:`Model` (its fields' types without literal values)."""
+
+    def preprocess_fields(self, fields):
+        """Type integer fields as plain int64, not as literals."""
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class Model(structref.StructRefProxy):
     """
     Arrays of a compiled mechanism.
 
@@ -50,28 +71,36 @@ class Model(NamedTuple):
 
     """
 
-    n: int
-    ind: np.ndarray
-    dep: np.ndarray
-    mass: np.ndarray
-    base: np.ndarray
-    r: np.ndarray
-    tx: np.ndarray
-    ty: np.ndarray
-    th: np.ndarray
-    la: np.ndarray
-    lb: np.ndarray
-    llen: np.ndarray
-    com: np.ndarray
-    comw: np.ndarray
-    fp: np.ndarray
-    fdir: np.ndarray
-    ea: np.ndarray
-    eb: np.ndarray
-    ekind: np.ndarray
-    eparam: np.ndarray
-    eu: np.ndarray
-    ez: np.ndarray
-    enz: np.ndarray
-    uel: np.ndarray
-    nz: int
+    def __new__(cls, **fields):
+        """Build the structure from the named arrays (C-contiguous int64 and float64)."""
+        if set(fields) != set(FIELDS):
+            raise TypeError(f'Model needs exactly the fields {FIELDS}')
+        values = []
+        for name in FIELDS:
+            value = fields[name]
+            if name in ('n', 'nz'):
+                value = int(value)
+            else:
+                value = np.ascontiguousarray(value, np.int64 if name in _INTS else np.float64)
+            values.append(value)
+        self = structref.StructRefProxy.__new__(cls, *values)
+        self._arrays = dict(zip(FIELDS, values))
+        return self
+
+    def __reduce__(self):
+        """Pickle as the named arrays (a worker process rebuilds the structure)."""
+        return _rebuild, (self._arrays,)
+
+    def __getattr__(self, name):
+        """Return a field (the same array the compiled code reads)."""
+        arrays = self.__dict__.get('_arrays')
+        if arrays is None or name not in arrays:
+            raise AttributeError(name)
+        return arrays[name]
+
+
+def _rebuild(arrays):
+    return Model(**arrays)
+
+
+structref.define_proxy(Model, ModelType, list(FIELDS))
