@@ -164,8 +164,9 @@ def sign_function_care(a, b, q, r_inv, tol, max_iter):
 
     sign(H) of H = [[A, -G], [-Q, -A^T]] (G = B R^-1 B^T) by the scaled Newton iteration
     Z <- (c Z + (c Z)^-1) / 2, c = sqrt(|Z^-1| / |Z|) (Roberts 1971; Byers 1987); then S
-    solves [W12; W22 + I] S = -[W11 + I; W21] in the least-squares sense (LAPACK gelsd,
-    not the normal equations, which would square the condition number).  It needs no
+    solves [W12; W22 + I] S = -[W11 + I; W21] in the least-squares sense, by QR (not the
+    normal equations, which would square the condition number; 3.7 us against LAPACK
+    gelsd's SVD 10 us on the MDSS's 12 x 6).  It needs no
     stabilizing start, which is what Newton-Kleinman lacks when the last S no longer
     stabilizes the new linearization.  Returns (S, converged).
     """
@@ -199,7 +200,8 @@ def sign_function_care(a, b, q, r_inv, tol, max_iter):
     lhs[n:] = z[n:, n:] + np.eye(n)
     rhs[:n] = -(z[:n, :n] + np.eye(n))
     rhs[n:] = -z[n:, :n]
-    sol = np.linalg.lstsq(lhs, rhs)[0]
+    qm, rm = np.linalg.qr(lhs)                  # least squares by QR (LAPACK geqrf)
+    sol = np.linalg.solve(rm, np.ascontiguousarray(qm.T) @ rhs)
     return 0.5 * (sol + sol.T), True
 
 

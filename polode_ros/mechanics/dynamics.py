@@ -117,12 +117,14 @@ def evaluate(mech, x, force, qd_guess):
 
 
 def _evaluation(mech, x, forces, rows):
-    phi, theta, ypf, mass_r, grad_e, _, _, q, qdot, _ = (np.array(v) for v in zip(*rows))
+    if len(rows) == 1:          # one state (the controllers, every step): views, no copies
+        phi, theta, ypf, mass_r, grad_e, _, ldots, q, qdot = (v[None] for v in rows[0][:9])
+    else:
+        phi, theta, ypf, mass_r, grad_e, _, ldots, q, qdot, _ = (np.array(v)
+                                                                 for v in zip(*rows))
     uel = mech.model.uel
-    ni = mech.ni
-    grad_r = grad_e[:, uel]
-    ldot = np.einsum('bek,bk->be', grad_r, x[:, ni:2 * ni])
-    return Evaluation(q, qdot, mass_r, grad_r, ldot, phi, theta, ypf, forces, grad_e)
+    return Evaluation(q, qdot, mass_r, grad_e[:, uel], ldots[:, uel], phi, theta, ypf, forces,
+                      grad_e)
 
 
 class Dynamics:
