@@ -11,6 +11,8 @@ Usage::
     study elemental [--out DIR]
     study polode --sliders 4|8 [--out DIR]
     study stability MODEL.yaml [--mount-B X Y] [--json]
+    study road --class C --length L --dx DX [--seed S] [--coherence R] --out FILE.csv
+    study weighting Wk|We|Wd [--json]
 
 MODEL and SCENARIO are paths or names of files in the package's config folder
 (``half_car_dass``, ``scenario_free``, ...).  Errors are reported as one line, exit code 2.
@@ -222,11 +224,39 @@ def main(argv=None):
     ps.add_argument('--mount-B', nargs=2, type=float, metavar=('X', 'Y'), default=None,
                     help='move the top mounts: B_L to (X, Y), B_R to (-X, Y)')
     ps.add_argument('--json', action='store_true', help='print JSON')
+    prd = sub.add_parser('road', help='an ISO 8608 random road profile (CSV x,left,right)')
+    prd.add_argument('--class', dest='road_class', required=True, choices=list('ABCDEFGH'))
+    prd.add_argument('--length', type=float, required=True, help='m')
+    prd.add_argument('--dx', type=float, required=True, help='spacing, m')
+    prd.add_argument('--seed', type=int, default=0)
+    prd.add_argument('--coherence', type=float, default=None, metavar='R',
+                     help='left/right coherence exp(-R n B) (default: independent tracks)')
+    prd.add_argument('--track-width', type=float, default=1.5, help='B, m')
+    prd.add_argument('--out', required=True, help='CSV file')
+    pw = sub.add_parser('weighting', help='an ISO 2631-1 frequency weighting, 0.1-100 Hz')
+    pw.add_argument('name', choices=['Wk', 'We', 'Wd'])
+    pw.add_argument('--json', action='store_true', help='print JSON')
     pt = sub.add_parser('elements', help='the force-element types a model file can use')
     pt.add_argument('--json', action='store_true', help='print JSON')
     args = parser.parse_args(argv)
     try:
-        if args.command == 'elements':
+        if args.command == 'road':
+            from polode_ros.simulation import road
+            x, left, right = road.profile(args.road_class, args.length, args.dx, args.seed,
+                                          args.coherence, args.track_width)
+            road.write_csv(args.out, x, left, right)
+            print(f'{args.out}: class {args.road_class}, {x.size} points, RMS left '
+                  f'{left.std() * 1e3:.2f} mm, right {right.std() * 1e3:.2f} mm')
+        elif args.command == 'weighting':
+            from polode_ros.simulation import comfort
+            f = np.logspace(-1.0, 2.0, 91)
+            mag = comfort.magnitude(args.name, f)
+            if args.json:
+                print(json.dumps({'name': args.name, 'f': f.tolist(),
+                                  'magnitude': mag.tolist()}))
+            for fk, mk in [] if args.json else zip(f[::3], mag[::3]):
+                print(f'{fk:8.3f} Hz  {mk:.4f}  {20 * np.log10(mk):7.2f} dB')
+        elif args.command == 'elements':
             res = element_types()
             if args.json:
                 print(json.dumps(res, indent=2))
@@ -267,7 +297,10 @@ def main(argv=None):
             run_polode(args.sliders, out)
             with open(os.path.join(out, 'table.md'), encoding='utf-8') as stream:
                 print(stream.read())
-    except (PolodeError, FloatingPointError, ValueError) as err:
+    except (PolodeError, FloatingPointError, ValueError, OSError) as err:
+        if isinstance(err, BrokenPipeError):        # `study ... | head`: not an error
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 0
         print(f'study: error: {err}', file=sys.stderr)
         return 2
     except KeyboardInterrupt:
