@@ -371,6 +371,7 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     comw = m.comw
     fp = m.fp
     fdir = m.fdir
+    ff = m.ff
     ea = m.ea
     eb = m.eb
     ekind = m.ekind
@@ -444,7 +445,7 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
         gen[j] -= mass[j] * acc[j]
 
     ne = ea.size
-    nf = fp.size
+    nf = m.nf
     ncol = 1 + nf + nu
     rhs = np.zeros((ni, ncol), dtype=dt)
     phi = np.zeros(nx, dtype=dt)
@@ -479,12 +480,12 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
                     theta[row, eu[e]] = zout[k, 3]
 
     rhs[:, 0] = _vm(gen, tm)
-    for f in range(nf):
-        p = fp[f]
+    for row in range(fp.size):
+        p = fp[row]
         px, py, rx, ry = _point(pb, pr, ptx, pty, pth, pn, q, cq, sq, p)
         g[:] = 0.0
-        _scatter(ptx, pty, pth, pn, g, p, 1.0, fdir[f, 0], fdir[f, 1], rx, ry)
-        rhs[:, 1 + f] = _vm(g, tm)
+        _scatter(ptx, pty, pth, pn, g, p, 1.0, fdir[row, 0], fdir[row, 1], rx, ry)
+        rhs[:, 1 + ff[row]] += _vm(g, tm)
     mass_r = np.zeros((ni, ni), dtype=dt)
     for i in range(ni):
         for j in range(ni):
@@ -535,13 +536,12 @@ def stroke_hessian_along(m, x, qd, h):
     one complex evaluation at q_i + i h qdot_i gives it for all elements.
     """
     ind = m.ind
-    fp = m.fp
     ni = ind.size
     xc = x.astype(np.complex128)
     for i in range(ni):
         xc[i] += 1j * h * x[ni + i]
     _, _, _, _, grad_c, _, _, _, _, _ = evaluate_one(
-        m, xc, np.zeros(fp.size, dtype=np.complex128), qd.astype(np.complex128), 2, 0.0)
+        m, xc, np.zeros(m.nf, dtype=np.complex128), qd.astype(np.complex128), 2, 0.0)
     return grad_c.imag / h
 
 
@@ -707,7 +707,8 @@ def report_one(m, q, qdot, u, x):
     Returns
     -------
     lens, ldots, tension, energy, dissipation (E,) each; the gravity potential (J); the
-    velocity of each external force's point along its direction (F,), m/s.
+    power of each external force per unit magnitude (F,): its point's velocity along its
+    direction, m/s (for a frame acceleration, kg m/s).
 
     """
     pn = m.n
@@ -754,8 +755,9 @@ def report_one(m, q, qdot, u, x):
     for b in range(com.size):
         px, py, _, _ = _point(pb, pr, ptx, pty, pth, pn, q, cq, sq, com[b])
         gravity += point_load.potential(comw[b, 0], comw[b, 1], px, py)
-    speed = np.zeros(fp.size)
-    for f in range(fp.size):
-        _, _, vx, vy, _, _ = _point_motion(pb, pr, ptx, pty, pth, pn, q, cq, sq, qdot, fp[f])
-        speed[f] = point_load.power(fdir[f, 0], fdir[f, 1], vx, vy)
+    speed = np.zeros(m.nf)
+    for row in range(fp.size):
+        _, _, vx, vy, _, _ = _point_motion(pb, pr, ptx, pty, pth, pn, q, cq, sq, qdot,
+                                           fp[row])
+        speed[m.ff[row]] += point_load.power(fdir[row, 0], fdir[row, 1], vx, vy)
     return lens, ldots, tension, energy, dissipation, gravity, speed

@@ -150,8 +150,19 @@ class Mechanism:
         self.nz = self.z0.size
         self.nx = 2 * self.ni + self.nz
         self.forces = [f.name for f in spec.forces]
-        self.force_points = np.array([self.point_index[f.point] for f in spec.forces], int)
         self.force_dirs = np.array([f.direction for f in spec.forces], float).reshape(-1, 2)
+        # load rows: (point, vector per unit magnitude, force); a frame acceleration a is
+        # the d'Alembert force -m_b a at every body's centre of mass
+        rows = []
+        for k, f in enumerate(spec.forces):
+            if f.frame:
+                rows += [(c, -b.mass * np.asarray(f.direction), k)
+                         for c, b in zip(self.com_points, spec.bodies)]
+            else:
+                rows.append((self.point_index[f.point], np.asarray(f.direction), k))
+        self.force_points = np.array([r[0] for r in rows], int)
+        self.load_vectors = np.array([r[1] for r in rows], float).reshape(-1, 2)
+        self.load_forces = np.array([r[2] for r in rows], int)
         self.diagnostics_body = spec.diagnostics_body
         # physical range of each coordinate: a run that leaves it is stopped
         self.q_lo = np.full(self.n, -np.inf)
@@ -165,7 +176,8 @@ class Mechanism:
             n=self.n, ind=self.ind, dep=self.dep, mass=self.mass_diag, base=self.p_base,
             r=self.p_r, tx=self.p_tx, ty=self.p_ty, th=self.p_th, la=self.link_a,
             lb=self.link_b, llen=self.link_len, com=self.com_points, comw=self.com_weights,
-            fp=self.force_points, fdir=self.force_dirs, ea=ea, eb=eb,
+            fp=self.force_points, fdir=self.load_vectors, ff=self.load_forces,
+            nf=len(spec.forces), ea=ea, eb=eb,
             ekind=np.array([KIND[k] for k in self.element_kinds], dtype=int), eparam=eparam,
             eu=eu, ez=ez, enz=enz, uel=uel, nz=self.nz)
         jac = self.constraint_jacobian(self.q0[None])[0]

@@ -23,10 +23,10 @@ from numba.experimental import structref
 import numpy as np
 
 FIELDS = ('n', 'ind', 'dep', 'mass', 'base', 'r', 'tx', 'ty', 'th', 'la', 'lb', 'llen',
-          'com', 'comw', 'fp', 'fdir', 'ea', 'eb', 'ekind', 'eparam', 'eu', 'ez', 'enz',
-          'uel', 'nz')
-_INTS = ('ind', 'dep', 'tx', 'ty', 'th', 'la', 'lb', 'com', 'fp', 'ea', 'eb', 'ekind', 'eu',
-         'ez', 'enz', 'uel')
+          'com', 'comw', 'fp', 'fdir', 'ff', 'nf', 'ea', 'eb', 'ekind', 'eparam', 'eu', 'ez',
+          'enz', 'uel', 'nz')
+_INTS = ('ind', 'dep', 'tx', 'ty', 'th', 'la', 'lb', 'com', 'fp', 'ff', 'ea', 'eb', 'ekind',
+         'eu', 'ez', 'enz', 'uel')
 
 
 @structref.register
@@ -56,8 +56,11 @@ class Model(structref.StructRefProxy):
         Rigid links: end points and lengths.
     com : (B,) int; comw : (B, 2)
         Centre-of-mass points and body weights (N).
-    fp : (F,) int; fdir : (F, 2)
-        External force points and unit directions.
+    fp : (L,) int; fdir : (L, 2); ff : (L,) int
+        Load rows of the external forces: point, vector per unit magnitude (a unit
+        direction, or -m_b times a frame acceleration's direction), and the force.
+    nf : int
+        Number of external forces (magnitudes y of A.1).
     ea, eb, ekind : (E,) int; eparam : (E, MAX_PARAMS)
         Force elements: end points, type index, parameters.
     eu : (E,) int
@@ -78,7 +81,7 @@ class Model(structref.StructRefProxy):
         values = []
         for name in FIELDS:
             value = fields[name]
-            if name in ('n', 'nz'):
+            if name in ('n', 'nz', 'nf'):
                 value = int(value)
             else:
                 value = np.ascontiguousarray(value, np.int64 if name in _INTS else np.float64)

@@ -94,11 +94,22 @@ class ElementSpec:
 
 @dataclass(frozen=True)
 class ForceSpec:
-    """An external force of given global direction applied at a point."""
+    """
+    An external force of given global direction applied at a point, or a frame acceleration.
+
+    With ``point`` None the input is an acceleration of the reference frame along
+    ``direction`` (m/s^2, a steering manoeuvre's a_y): every body then carries the
+    d'Alembert force -m a at its centre of mass.
+    """
 
     name: str
     point: str
     direction: tuple
+
+    @property
+    def frame(self):
+        """Return True for a frame acceleration."""
+        return self.point is None
 
 
 @dataclass
@@ -288,12 +299,21 @@ def parse_mechanism(data, source='<mechanism>'):
     for i, f in enumerate(data.get('forces', []) or []):
         key = f'forces[{i}]'
         fname = _name(_need(f, 'name', key + '.', source), key + '.name', source)
-        _known(f, ('name', 'point', 'direction'), f'forces.{fname}.', source)
-        pn = _need(f, 'point', key + '.', source)
-        if pn not in points:
-            raise ConfigError(source, f'forces.{fname}.point', f'unknown point {pn!r}')
-        direction = _vector(_need(f, 'direction', key + '.', source),
-                            f'forces.{fname}.direction', source)
+        _known(f, ('name', 'point', 'direction', 'frame_acceleration'), f'forces.{fname}.',
+               source)
+        if 'frame_acceleration' in f:
+            if 'point' in f or 'direction' in f:
+                raise ConfigError(source, f'forces.{fname}', 'a frame_acceleration has no '
+                                  'point or direction of its own')
+            pn = None
+            direction = _vector(f['frame_acceleration'],
+                                f'forces.{fname}.frame_acceleration', source)
+        else:
+            pn = _need(f, 'point', key + '.', source)
+            if pn not in points:
+                raise ConfigError(source, f'forces.{fname}.point', f'unknown point {pn!r}')
+            direction = _vector(_need(f, 'direction', key + '.', source),
+                                f'forces.{fname}.direction', source)
         norm = math.hypot(*direction)
         if norm == 0.0:
             raise ConfigError(source, f'forces.{fname}.direction', 'must not be zero')
