@@ -77,9 +77,13 @@ def test_every_stop_at_a_random_moment_is_clean(install_prefix, tmp_path, sig):
                        '-r', f'__ns:=/s{k}']
                 stream = open(log, 'w', encoding='utf-8')
                 started[k] = time.monotonic()
+                # from 0.5 s: before that the interpreter and setuptools' entry-point
+                # script may not have reached the node's first line (its signal handler);
+                # 0.1 s idle, over 0.2 s with four starting at once on two busy cores,
+                # where SIGTERM's default action (exit -15) is all any program can get
                 procs.append((subprocess.Popen(cmd, env=env, stdout=stream,
                                                stderr=subprocess.STDOUT), stream, log,
-                              time.monotonic() + rng.uniform(0.2, 6.0), k))
+                              time.monotonic() + rng.uniform(0.5, 6.0), k))
             pending = list(procs)
             signalled = {}
             while pending:
