@@ -57,7 +57,7 @@ def test_report_gives_each_element_its_law(dass):
     ev = dyn.evaluate(x, np.zeros(1))
     u = np.array([2000.0, 30000.0])
     lens, rates, tension, energy, diss, gravity, speed = kernel.report_one(
-        dass.model, ev.q[0], ev.qdot[0], u, x)
+        dass.model, ev.q[0], ev.qdot[0], u, x, np.zeros(1))
     for j, d in enumerate(dass.dampers):
         e = dass.elements.index(d)
         assert np.isclose(tension[e], u[j] * rates[e])

@@ -17,7 +17,6 @@ COVERED_BY = {
     'nodes/entry.py': ('test_stops.py', 'SIGTERM'),
     'nodes/ros_params.py': ('test_runtime_params.py', 'SetParameters'),
     'simulation/analysis.py': ('test_dynamics.py', 'analysis'),
-    'simulation/metrics.py': ('test_nodes.py', 'window_metrics'),
     'tools/closed_loop.py': ('test_nodes.py', 'closed_loop'),
     'tools/recorder.py': ('test_fault_runs.py', 'in_bag'),
     'tools/report.py': ('test_nodes.py', 'report'),

@@ -155,8 +155,10 @@ class Controller:
         """
         Adapter for :func:`polode_ros.simulation.simulate.simulate`.
 
-        The controller is given the force the plant applies at each instant (the paper's
-        known y), as the ROS controller receives it from the plant.
+        The controller is given the force magnitudes the plant applies at each instant (the
+        paper's known y, and a manoeuvre's a_y as an accelerometer gives it), as the ROS
+        controller receives them from the plant; not the road under the wheels (a car has
+        no sensor for it), which its model then takes as flat.
 
         Parameters
         ----------
@@ -164,8 +166,10 @@ class Controller:
             Receives (t, Command) for every decision.
 
         """
+        nf = len(self.mech.forces)
+
         def policy(t, x, force):
-            cmd = self.step(t, x, force)
+            cmd = self.step(t, x, np.asarray(force)[:nf])
             if log is not None:
                 log.append((t, cmd))
             return cmd.u

@@ -10,6 +10,9 @@ Baselines a user would pick instead of the paper's controller, with the same int
 - :class:`ClippedLQR` -- the classic semi-active benchmark: one constant-gain active LQR
   designed on the linearization at rest with damper *forces* as inputs, its force demand
   realized by the damper where the force is dissipative and clipped to the bounds.
+- :class:`Groundhook`, :class:`ADD`, :class:`SkyhookADD` -- the two-state laws of the
+  semi-active literature, per damper from the motion of its two mounts (road holding,
+  comfort, and their mix).
 """
 
 import numpy as np
@@ -166,3 +169,135 @@ class ClippedLQR(_StrokeModel):
         u_c[dissipative] = coeff[dissipative]
         u[self.ctrl] = u_c
         return np.nan_to_num(u, nan=0.0, posinf=1e300), {}
+
+
+class _MountModel(Controller):
+    """
+    Shared: each damper's stroke velocity and the motion of its two mounts at x.
+
+    A damper acts between a point on the diagnostics body (the car body, "sprung") and a
+    point on another body (the wheel carrier, "unsprung").  The mounts' velocities come
+    from the model at x; their accelerations from the change of those velocities since the
+    last call (what a controller without accelerometers computes; a lag of half a period).
+    """
+
+    def __init__(self, mech, **kwargs):
+        super().__init__(mech, **kwargs)
+        self.dyn = Dynamics(mech)
+        body = mech.diagnostics_body
+        owner = {p.name: p.body for p in mech.spec.points.values()}
+        ends = []
+        for name in mech.dampers:
+            es = mech.element_specs[mech.elements.index(name)]
+            if owner[es.a] == body and owner[es.b] != body:
+                ends.append((mech.point_index[es.a], mech.point_index[es.b], 1.0))
+            elif owner[es.b] == body and owner[es.a] != body:
+                ends.append((mech.point_index[es.b], mech.point_index[es.a], -1.0))
+            else:
+                raise ConfigError('controller', 'model', f'damper {name} does not join the '
+                                  f'body {body} to another body')
+        self.sprung = np.array([e[0] for e in ends])
+        self.unsprung = np.array([e[1] for e in ends])
+        self.ctrl = np.flatnonzero(self.u_max > self.u_min)
+        self.reset()
+
+    def reset(self):
+        """Forget the last mount velocities."""
+        super().reset()
+        self._last = None
+
+    def mounts(self, t, x, force):
+        """
+        Return (ldot, e, v_s, v_u, a_s) per damper at x.
+
+        e (nd, 2) is the unit vector from the unsprung to the sprung mount, v_s, v_u their
+        velocities and a_s the sprung mount's acceleration (zero at the first call).
+        """
+        ev = self.dyn.evaluate(x, force)
+        q, qdot = ev.q, ev.qdot
+        pos, rot = self.mech.point_positions(q)
+        jp = self.mech.point_jacobians(rot)[0]
+        vel = np.einsum('pin,n->pi', jp, qdot[0])
+        d = pos[0, self.sprung] - pos[0, self.unsprung]
+        e = d / np.linalg.norm(d, axis=1)[:, None]
+        v_s, v_u = vel[self.sprung], vel[self.unsprung]
+        ldot = np.einsum('ji,ji->j', e, v_s - v_u)
+        a_s = np.zeros_like(v_s)
+        if self._last is not None and t > self._last[0]:
+            a_s = (v_s - self._last[1]) / (t - self._last[0])
+        self._last = (t, v_s)
+        return ldot, e, v_s, v_u, a_s
+
+    def switch(self, on):
+        """Return u_max where ``on`` (per damper), u_min elsewhere; held dampers held."""
+        u = self.u_min.copy()
+        on = np.asarray(on, bool)
+        u[on] = self.u_max[on]
+        return u
+
+
+class Groundhook(_MountModel):
+    """
+    Groundhook, on-off (Valasek, Novak, Sika and Vaculin, Vehicle System Dynamics 28, 1997).
+
+    The damper is stiff where its force on the wheel opposes the wheel's absolute motion
+    (a damper to the ground, "hooked" to it): with the tension T = u l_dot pulling the
+    wheel mount toward the body mount, that is l_dot (e . v_u) < 0.  Good for road holding,
+    poor for comfort.
+    """
+
+    name = 'groundhook'
+
+    def decide(self, t, x, force):
+        """Switch each damper by the groundhook condition."""
+        ldot, e, _, v_u, _ = self.mounts(t, x, force)
+        return self.switch(ldot * np.einsum('ji,ji->j', e, v_u) < 0.0), {}
+
+
+class ADD(_MountModel):
+    """
+    Acceleration-driven damper (ADD), on-off.
+
+    Savaresi, Silani and Bittanti, ASME J. Dyn. Syst. Meas. Control 127, 2005.  u_max
+    where the body's acceleration along the strut and the stroke velocity have the same
+    sign, z_ddot_s (z_dot_s - z_dot_u) > 0, u_min elsewhere: the optimal two-state law for
+    comfort (the body acceleration) of the quarter car.
+    """
+
+    name = 'add'
+
+    def decide(self, t, x, force):
+        """Switch each damper by the ADD condition."""
+        ldot, e, _, _, a_s = self.mounts(t, x, force)
+        return self.switch(np.einsum('ji,ji->j', e, a_s) * ldot > 0.0), {}
+
+
+class SkyhookADD(_MountModel):
+    """
+    Mixed skyhook-ADD (SH-ADD), on-off.
+
+    Savaresi and Spelta, IEEE Trans. Control Syst. Technol. 15, 2007.  Per damper, with
+    z_dot_s and z_ddot_s the body mount's velocity and acceleration along the strut: where
+    z_ddot_s^2 <= alpha^2 z_dot_s^2 (low frequency) the skyhook condition
+    z_dot_s l_dot > 0, elsewhere the ADD condition z_ddot_s l_dot > 0; u_max where it holds.
+    ``alpha`` (rad/s) is the crossover between the two, the frequency where the two laws'
+    filtering meet (Savaresi and Spelta take the sprung-unsprung invariant point; 2 pi 2 Hz
+    by default here).
+    """
+
+    name = 'sh_add'
+
+    def __init__(self, mech, alpha=2.0 * np.pi * 2.0, **kwargs):
+        super().__init__(mech, **kwargs)
+        if not alpha > 0:
+            raise ConfigError('controller', 'alpha', 'must be positive')
+        self.alpha = float(alpha)
+
+    def decide(self, t, x, force):
+        """Switch each damper by the mixed condition."""
+        ldot, e, v_s, _, a_s = self.mounts(t, x, force)
+        zd = np.einsum('ji,ji->j', e, v_s)
+        zdd = np.einsum('ji,ji->j', e, a_s)
+        sky = zdd * zdd <= self.alpha ** 2 * zd * zd
+        on = np.where(sky, zd * ldot > 0.0, zdd * ldot > 0.0)
+        return self.switch(on), {}

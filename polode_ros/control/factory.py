@@ -3,7 +3,8 @@
 """
 Build a controller from a plain description (a YAML mapping or ROS parameters).
 
-``{type: lqr | passive | skyhook | clipped_lqr, ...}`` plus shared keys::
+``{type: lqr | passive | skyhook | clipped_lqr | groundhook | add | sh_add, ...}`` plus
+shared keys::
 
     bounds:      {damper: [u_min, u_max]}   the model's bounds by default; u_min == u_max
                                             holds a damper (MDSS_2D's locked LTDs)
@@ -15,17 +16,18 @@ Build a controller from a plain description (a YAML mapping or ROS parameters).
 finite), ``horizon``, ``reference_hold`` [coordinates], ``stroke_velocity_min``.
 ``passive``: ``u`` (nominal | max | min | {damper: value}).  ``skyhook``: ``mode``
 (on_off | continuous), ``c_sky``.  ``clipped_lqr``: ``q_weights``, ``r_force``,
-``force_scale``.
+``force_scale``.  ``groundhook``, ``add``: no keys.  ``sh_add``: ``alpha`` (rad/s).
 """
 
 import numpy as np
 
-from polode_ros.control.baselines import ClippedLQR, Passive, Skyhook
+from polode_ros.control.baselines import ADD, ClippedLQR, Groundhook, Passive, Skyhook
+from polode_ros.control.baselines import SkyhookADD
 from polode_ros.control.slqr import HoldReference, SuccessiveLQR
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics.mechanism import damping_values
 
-TYPES = ('lqr', 'passive', 'skyhook', 'clipped_lqr')
+TYPES = ('lqr', 'passive', 'skyhook', 'clipped_lqr', 'groundhook', 'add', 'sh_add')
 
 
 def build_controller(mech, spec, source='controller'):
@@ -55,10 +57,17 @@ def build_controller(mech, spec, source='controller'):
     common = {'u_min': lo, 'u_max': hi, 'fallback': fallback, 'pre_damping': pre,
               'window': window}
     if kind == 'passive':
-        u = damping_values(mech, spec.get('u', 'nominal'), source, 'controller.u')
-        if spec.get('u') == 'max':
-            u = hi.copy()
+        if spec.get('u') in ('max', 'min'):
+            u = (hi if spec['u'] == 'max' else lo).copy()
+        else:
+            u = damping_values(mech, spec.get('u', 'nominal'), source, 'controller.u')
         return Passive(mech, np.clip(u, lo, hi), **common)
+    if kind == 'groundhook':
+        return Groundhook(mech, **common)
+    if kind == 'add':
+        return ADD(mech, **common)
+    if kind == 'sh_add':
+        return SkyhookADD(mech, alpha=float(spec.get('alpha', 2.0 * np.pi * 2.0)), **common)
     if kind == 'skyhook':
         return Skyhook(mech, c_sky=float(spec.get('c_sky', 2.0e4)),
                        mode=spec.get('mode', 'on_off'), **common)

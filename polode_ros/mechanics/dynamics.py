@@ -63,7 +63,8 @@ class Evaluation:
     @property
     def y(self):
         """External term y of (A.1), shape (B, nx)."""
-        return np.einsum('bxf,bf->bx', self.y_per_force, self.force)
+        nf = self.y_per_force.shape[-1]         # the force part of the inputs
+        return np.einsum('bxf,bf->bx', self.y_per_force, self.force[:, :nf])
 
     def f(self, u):
         """Return xdot = Phi + Theta u + y for damping ``u`` (nd,) or (B, nd)."""
@@ -72,9 +73,17 @@ class Evaluation:
 
 
 def _forces(mech, force, batch):
-    nf = len(mech.forces)
-    force = np.asarray(force, float).reshape(-1, nf) if nf else np.zeros((1, 0))
-    return np.broadcast_to(force, (batch, nf))
+    """Return the inputs as (batch, width): force magnitudes, then road heights, rates."""
+    force = np.asarray(force, float)
+    width = force.shape[-1] if force.ndim else 1
+    if not force.size:
+        width = 0
+    if width not in (len(mech.forces), mech.n_inputs):
+        raise ValueError(f'expected {len(mech.forces)} force magnitudes (or '
+                         f'{mech.n_inputs} inputs with the road tracks), got {width}')
+    if width == 0:
+        return np.zeros((batch, 0))
+    return np.broadcast_to(force.reshape(-1, width), (batch, width))
 
 
 def evaluate(mech, x, force, qd_guess):
@@ -208,6 +217,10 @@ class Report:
         Kinetic energy and gravity potential, J.
     external : (B,)
         Power of the external forces, W.
+    road : (B,)
+        Power the road's motion puts into the tires, sum of F_z w_dot, W (0 on a flat
+        road).  The energy balance: d(kinetic + gravity + element energies)/dt = external
+        + road - the elements' dissipation.
 
     """
 
@@ -219,6 +232,7 @@ class Report:
     kinetic: np.ndarray
     gravity: np.ndarray
     external: np.ndarray
+    road: np.ndarray = None
 
     def power(self):
         """Power each element delivers to the mechanism, -T l_dot (B, E), W."""
@@ -230,7 +244,9 @@ def report(mech, q, qdot, u, x, force):
     Evaluate the element laws' :class:`Report` at full coordinates (B, n).
 
     ``u`` (B, nd) or (nd,) are the applied commands, ``x`` (B, nx) the states (for their
-    internal states), ``force`` (B, nf) or (nf,) the external force magnitudes.
+    internal states), ``force`` (B, nf) or (nf,) the external force magnitudes (or the
+    whole input vector with the road tracks, :attr:`Mechanism.n_inputs`).  The road's
+    power on the tires is in the elements' :meth:`Report.power`, not in ``external``.
     """
     q = np.atleast_2d(np.asarray(q, float))
     qdot = np.atleast_2d(np.asarray(qdot, float))
@@ -240,11 +256,19 @@ def report(mech, q, qdot, u, x, force):
     forces = _forces(mech, force, batch)
     rows = [kernel.report_one(mech.model, np.ascontiguousarray(q[k]),
                               np.ascontiguousarray(qdot[k]), np.ascontiguousarray(u[k]),
-                              np.ascontiguousarray(x[k])) for k in range(batch)]
+                              np.ascontiguousarray(x[k]), np.ascontiguousarray(forces[k]))
+            for k in range(batch)]
     lens, rates, tension, energy, diss, gravity, speed = (np.array(v) for v in zip(*rows))
     kinetic = 0.5 * np.sum(mech.mass_diag * qdot * qdot, axis=1)
-    external = np.sum(speed.reshape(batch, -1) * forces, axis=1)
-    return Report(lens, rates, tension, energy, diss, kinetic, gravity, external)
+    nf = len(mech.forces)
+    external = np.sum(speed.reshape(batch, -1) * forces[:, :nf], axis=1)
+    road = np.zeros(batch)
+    if forces.shape[1] == mech.n_inputs and mech.roads:
+        ew = mech.model.ew
+        on = np.flatnonzero(ew >= 0)
+        wdot = forces[:, nf + len(mech.roads) + ew[on]]
+        road = np.sum(-tension[:, on] * wdot, axis=1)
+    return Report(lens, rates, tension, energy, diss, kinetic, gravity, external, road)
 
 
 def damper_powers(mech, x, u, force, qd_guess):

@@ -231,6 +231,29 @@ def _segment(pb, pr, ptx, pty, pth, pn, q, cq, sq, a, b, g):
     return length, dx, dy
 
 
+@_inlined
+def _element_length(pb, pr, ptx, pty, pth, pn, q, cq, sq, a, b, ax, ay, g):
+    """Return an element's length, along its axis (ax, ay) if it has one; gradient into g."""
+    if ax == 0.0 and ay == 0.0:
+        length, _, _ = _segment(pb, pr, ptx, pty, pth, pn, q, cq, sq, a, b, g)
+        return length
+    pax, pay, arx, ary = _point(pb, pr, ptx, pty, pth, pn, q, cq, sq, a)
+    pbx, pby, brx, bry = _point(pb, pr, ptx, pty, pth, pn, q, cq, sq, b)
+    g[:] = 0.0
+    _scatter(ptx, pty, pth, pn, g, a, 1.0, ax, ay, arx, ary)
+    _scatter(ptx, pty, pth, pn, g, b, -1.0, ax, ay, brx, bry)
+    return ax * (pax - pbx) + ay * (pay - pby)
+
+
+@_inlined
+def _road(ew, nf, nw, force, e):
+    """Return the road height and its rate under element e (0, 0 without a track)."""
+    zero = 0.0 * force[0] if force.size else 0.0
+    if ew[e] >= 0 and force.size >= nf + 2 * nw:
+        return force[nf + ew[e]], force[nf + nw + ew[e]]
+    return zero, zero
+
+
 @_compiled
 def constraints(m, q, gam, jac):
     """Gamma (eq. 42) and dGamma/dq of every rigid link, written into gam and jac."""
@@ -374,6 +397,8 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     ff = m.ff
     ea = m.ea
     eb = m.eb
+    eaxis = m.eaxis
+    ew = m.ew
     ekind = m.ekind
     eparam = m.eparam
     eu = m.eu
@@ -458,9 +483,12 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     zout = np.zeros((MAX_STATES, OUT_SIZE), dtype=dt)
     zero = 0.0 * x[0]
     for e in range(ne):
-        length, _, _ = _segment(pb, pr, ptx, pty, pth, pn, q, cq, sq, ea[e], eb[e], g)
+        length = _element_length(pb, pr, ptx, pty, pth, pn, q, cq, sq, ea[e], eb[e],
+                                 eaxis[e, 0], eaxis[e, 1], g)
         grad_e[e] = _vm(g, tm)
-        ld = zero
+        w, wdot = _road(ew, nf, m.nw, force, e)
+        length = length - w
+        ld = zero - wdot
         for i in range(ni):
             ld += grad_e[e, i] * vi[i]
         lens[e] = length
@@ -698,11 +726,12 @@ def linearize_one(m, x, u, force, qd, tol, h):
 
 # ------------------------------------------------------------------ energy and power
 @_compiled
-def report_one(m, q, qdot, u, x):
+def report_one(m, q, qdot, u, x, force):
     """
     Every element's length, rate, tension, energy and dissipation at full (q, q_dot).
 
-    ``u`` are the applied damping commands, ``x`` the state (for its internal states z).
+    ``u`` are the applied damping commands, ``x`` the state (for its internal states z),
+    ``force`` the input vector (for the road heights under the tires).
 
     Returns
     -------
@@ -739,8 +768,11 @@ def report_one(m, q, qdot, u, x):
     energy = np.zeros(ne)
     dissipation = np.zeros(ne)
     for e in range(ne):
-        length, _, _ = _segment(pb, pr, ptx, pty, pth, pn, q, cq, sq, ea[e], eb[e], g)
-        ld = 0.0
+        length = _element_length(pb, pr, ptx, pty, pth, pn, q, cq, sq, ea[e], eb[e],
+                                 m.eaxis[e, 0], m.eaxis[e, 1], g)
+        w, wdot = _road(m.ew, m.nf, m.nw, force, e)
+        length = length - w
+        ld = 0.0 - wdot
         for j in range(pn):
             ld += g[j] * qdot[j]
         z = _states(ez, enz, ind.size, x, e)

@@ -23,7 +23,7 @@ import numpy as np
 
 from polode_ros.errors import ConfigError, ConstraintError
 from polode_ros.mechanics import kernel
-from polode_ros.mechanics.elements import KIND, MAX_PARAMS, spring
+from polode_ros.mechanics.elements import KIND, MAX_PARAMS
 from polode_ros.mechanics.kernel import NEWTON_MAX_ITER, NEWTON_TOL
 from polode_ros.mechanics.model import Model
 from polode_ros.mechanics.spec import GROUND, load_mechanism_spec
@@ -122,7 +122,21 @@ class Mechanism:
         self.elements = [e.name for e in spec.elements]
         self.element_kinds = [e.kind for e in spec.elements]
         ea, eb = pairs(spec.elements)
-        self.element_len0 = self.lengths(self.q0[None], ea, eb)[0]
+        # an element with an AXIS acts along that fixed direction: l = axis . (x_a - x_b)
+        eaxis = np.array([getattr(e.law, 'AXIS', (0.0, 0.0)) for e in spec.elements],
+                         float).reshape(-1, 2)
+        pos0, _ = self.point_positions(self.q0[None])
+        along = np.einsum('ek,ek->e', pos0[0, ea] - pos0[0, eb], eaxis)
+        self.element_len0 = np.where(np.any(eaxis != 0.0, axis=1), along,
+                                     self.lengths(self.q0[None], ea, eb)[0])
+        # road tracks: the kernel subtracts a track's height from its elements' lengths
+        self.roads = []
+        for e in spec.elements:
+            road = e.fields.get('road')
+            if road is not None and road not in self.roads:
+                self.roads.append(road)
+        ew = np.array([self.roads.index(e.fields['road']) if e.fields.get('road') else -1
+                       for e in spec.elements], dtype=int)
         ne = len(spec.elements)
         eparam = np.zeros((ne, MAX_PARAMS))
         eu = np.full(ne, -1, dtype=int)
@@ -142,6 +156,11 @@ class Mechanism:
         self.spring_index = np.array([self.elements.index(s) for s in self.springs], int)
         self.spring_k = np.array([e.stiffness for e in spec.springs])
         self.spring_preload = np.zeros(len(self.springs))
+        # elements with a static load of their own (springs' preloads, tires' loads)
+        self.preloaded = np.array([k for k, e in enumerate(spec.elements)
+                                   if getattr(e.law, 'PRELOADED', False)], dtype=int)
+        self.preloads = np.zeros(self.preloaded.size)
+        self.tires = [e.name for e in spec.elements if e.kind == 'tire']
         self.damper_a, self.damper_b = ea[uel], eb[uel]
         self.u_nominal = np.array([e.nominal for e in spec.dampers])
         self.u_min = np.array([e.bounds[0] for e in spec.dampers])
@@ -177,7 +196,7 @@ class Mechanism:
             r=self.p_r, tx=self.p_tx, ty=self.p_ty, th=self.p_th, la=self.link_a,
             lb=self.link_b, llen=self.link_len, com=self.com_points, comw=self.com_weights,
             fp=self.force_points, fdir=self.load_vectors, ff=self.load_forces,
-            nf=len(spec.forces), ea=ea, eb=eb,
+            nf=len(spec.forces), ea=ea, eb=eb, eaxis=eaxis, ew=ew, nw=len(self.roads),
             ekind=np.array([KIND[k] for k in self.element_kinds], dtype=int), eparam=eparam,
             eu=eu, ez=ez, enz=enz, uel=uel, nz=self.nz)
         jac = self.constraint_jacobian(self.q0[None])[0]
@@ -198,6 +217,16 @@ class Mechanism:
         """Return the state entries' names: independent coordinates, their rates, then z."""
         return (list(self.independent) + [c + '_dot' for c in self.independent]
                 + list(self.state_labels))
+
+    @property
+    def n_inputs(self):
+        """
+        Return the size of the kernels' input vector.
+
+        The external force magnitudes (``forces``), then the road heights (m) and their
+        rates (m/s) under each track in ``roads``; a shorter vector means a flat road.
+        """
+        return len(self.forces) + 2 * len(self.roads)
 
     # ----------------------------------------------------------------------------- points
     def point_positions(self, q):
@@ -307,45 +336,51 @@ class Mechanism:
 
 def resolve_preloads(mech, source=None, _seen=None):
     """
-    Set spring free lengths from their preloads (compression positive, N).
+    Set the static loads of springs (preload, compression positive) and tires (load), N.
 
-    ``preload: auto`` takes the preloads with which the springs hold the given geometry in
-    static equilibrium (least squares on the reduced equations; refused where it is not
-    determined or no preload can do it); ``preload: {from: other.yaml}`` copies the preload
-    of the same-named spring of another mechanism, so two models can share one value.
+    ``auto`` takes the loads with which these elements hold the given geometry in static
+    equilibrium (least squares on the reduced equations; refused where it is not determined
+    or no load can do it); ``{from: other.yaml}`` copies that of the same-named element of
+    another mechanism, so two models can share one value.
     """
     spec = mech.spec
     source = source or spec.source
     seen = set() if _seen is None else _seen
-    pre = np.zeros(len(spec.springs))
+    pre = np.zeros(mech.preloaded.size)
     auto = []
-    for k, s in enumerate(spec.springs):
-        if s.preload == 'auto':
+    keys = [f'{es.law.SECTION}.{es.name}.{"load" if es.kind == "tire" else "preload"}'
+            for es in (mech.element_specs[e] for e in mech.preloaded)]
+    for k, e in enumerate(mech.preloaded):
+        es = mech.element_specs[e]
+        value = es.fields['preload']
+        key = keys[k]
+        if value == 'auto':
             auto.append(k)
-        elif isinstance(s.preload, dict):
-            other_path = s.preload['from']
+        elif isinstance(value, dict):
+            other_path = value['from']
             if not os.path.isabs(other_path):
                 other_path = os.path.join(os.path.dirname(os.path.abspath(source)),
                                           other_path)
-            key = f'springs.{s.name}.preload.from'
             if os.path.abspath(other_path) in seen:
-                raise ConfigError(source, key, 'preload references form a cycle')
+                raise ConfigError(source, key + '.from', 'preload references form a cycle')
             seen.add(os.path.abspath(source))
             other = load_mechanism(other_path, _seen=seen)
-            if s.name not in other.springs:
-                raise ConfigError(source, key, f'{other_path} has no spring {s.name!r}')
-            pre[k] = other.spring_preload[other.springs.index(s.name)]
+            names = [other.elements[j] for j in other.preloaded]
+            if es.name not in names:
+                raise ConfigError(source, key + '.from', f'{other_path} has no spring or '
+                                  f'tire {es.name!r}')
+            pre[k] = other.preloads[names.index(es.name)]
         else:
-            pre[k] = s.preload
+            pre[k] = value
     set_preloads(mech, pre)
     if auto:
-        q_gen, per_unit = _static_forces(mech, auto)
+        q_gen, per_unit = _static_forces(mech, mech.preloaded[auto])
         sol, *_ = np.linalg.lstsq(per_unit, -q_gen, rcond=None)
         rank = np.linalg.matrix_rank(per_unit, tol=1e-9 * max(1.0, np.abs(per_unit).max()))
         if rank < len(auto):
-            raise ConfigError(source, f'springs.{spec.springs[auto[0]].name}.preload',
-                              'auto is not determined by this mechanism (its rigid links hold '
-                              'the geometry at any preload); give a number or {from: file}')
+            raise ConfigError(source, keys[auto[0]], 'auto is not determined by this '
+                              'mechanism (its rigid links hold the geometry at any preload); '
+                              'give a number or {from: file}')
         pre[auto] = sol
         resid = q_gen + per_unit @ sol
         if np.max(np.abs(resid)) > 1e-6 * max(1.0, np.max(np.abs(q_gen))):
@@ -356,27 +391,29 @@ def resolve_preloads(mech, source=None, _seen=None):
 
 
 def set_preloads(mech, preload):
-    """Give the springs these preloads (N, compression positive): their law parameters."""
-    mech.spring_preload = np.asarray(preload, float).copy()
-    for k, e in enumerate(mech.spring_index):
-        row = spring.parameters(mech.element_specs[e].fields, mech.element_len0[e],
-                                mech.spring_preload[k])
+    """Give the preloaded elements (springs, tires) these loads (N): their parameters."""
+    mech.preloads = np.asarray(preload, float).copy()
+    for k, e in enumerate(mech.preloaded):
+        es = mech.element_specs[e]
+        row = es.law.parameters(es.fields, mech.element_len0[e], mech.preloads[k])
         mech.model.eparam[e, :len(row)] = row
+    mech.spring_preload = np.array([mech.preloads[list(mech.preloaded).index(e)]
+                                    for e in mech.spring_index])
 
 
 def _static_forces(mech, auto):
     """
     Return the reduced static forces at the file's geometry, at rest.
 
-    Those of gravity and every element as it stands, and per newton of preload of each
-    spring in ``auto``.
+    Those of gravity and every element as it stands, and per newton of load of each
+    element (index) in ``auto``.
     """
     x = np.concatenate([mech.q0[mech.ind], np.zeros(mech.ni), mech.z0])
     phi, _, _, mass_r, grad_e, *_ = kernel.evaluate_one(
         mech.model, x, np.zeros(len(mech.forces)), mech.q0[mech.dep], 0, NEWTON_TOL)
     q_gen = mass_r @ phi[mech.ni:2 * mech.ni]
     # one newton more preload lowers the tension by 1: the force +grad(l)
-    return q_gen, grad_e[mech.spring_index[auto]].T
+    return q_gen, grad_e[auto].T
 
 
 def damping_values(mech, spec, source, key, base=None):

@@ -18,15 +18,16 @@ per step).  Python reads the same arrays by attribute (the structure holds refer
 them, not copies).
 """
 
+import numba as nb
 from numba.core import types
 from numba.experimental import structref
 import numpy as np
 
 FIELDS = ('n', 'ind', 'dep', 'mass', 'base', 'r', 'tx', 'ty', 'th', 'la', 'lb', 'llen',
-          'com', 'comw', 'fp', 'fdir', 'ff', 'nf', 'ea', 'eb', 'ekind', 'eparam', 'eu', 'ez',
-          'enz', 'uel', 'nz')
-_INTS = ('ind', 'dep', 'tx', 'ty', 'th', 'la', 'lb', 'com', 'fp', 'ff', 'ea', 'eb', 'ekind',
-         'eu', 'ez', 'enz', 'uel')
+          'com', 'comw', 'fp', 'fdir', 'ff', 'nf', 'ea', 'eb', 'eaxis', 'ew', 'nw', 'ekind',
+          'eparam', 'eu', 'ez', 'enz', 'uel', 'nz')
+_INTS = ('ind', 'dep', 'tx', 'ty', 'th', 'la', 'lb', 'com', 'fp', 'ff', 'ea', 'eb', 'ew',
+         'ekind', 'eu', 'ez', 'enz', 'uel')
 
 
 @structref.register
@@ -63,6 +64,13 @@ class Model(structref.StructRefProxy):
         Number of external forces (magnitudes y of A.1).
     ea, eb, ekind : (E,) int; eparam : (E, MAX_PARAMS)
         Force elements: end points, type index, parameters.
+    eaxis : (E, 2)
+        The fixed direction an element acts along (l = axis . (x_a - x_b)); zero: along
+        the line between its points (l = |x_a - x_b|).
+    ew : (E,) int; nw : int
+        The road track whose height an element's length is measured from (-1: none), and
+        the number of tracks: the kernels' input vector is (force magnitudes (nf), track
+        heights (nw), their rates (nw)).
     eu : (E,) int
         Index of the damping command an element takes, -1 for none.
     ez, enz : (E,) int
@@ -81,12 +89,14 @@ class Model(structref.StructRefProxy):
         values = []
         for name in FIELDS:
             value = fields[name]
-            if name in ('n', 'nz', 'nf'):
+            if name in ('n', 'nz', 'nf', 'nw'):
                 value = int(value)
             else:
                 value = np.ascontiguousarray(value, np.int64 if name in _INTS else np.float64)
             values.append(value)
-        self = structref.StructRefProxy.__new__(cls, *values)
+        # a cached compiled constructor: numba's own (StructRefProxy.__new__) compiles at
+        # every process start (0.6-1.1 s, the nodes' start-up)
+        self = _construct(*values)
         self._arrays = dict(zip(FIELDS, values))
         return self
 
@@ -107,3 +117,10 @@ def _rebuild(arrays):
 
 
 structref.define_proxy(Model, ModelType, list(FIELDS))
+
+
+@nb.njit(cache=True)
+def _construct(n, ind, dep, mass, base, r, tx, ty, th, la, lb, llen, com, comw, fp, fdir, ff,
+               nf, ea, eb, eaxis, ew, nw, ekind, eparam, eu, ez, enz, uel, nz):
+    return Model(n, ind, dep, mass, base, r, tx, ty, th, la, lb, llen, com, comw, fp, fdir, ff,
+                 nf, ea, eb, eaxis, ew, nw, ekind, eparam, eu, ez, enz, uel, nz)

@@ -130,8 +130,9 @@ CONTROLLER = (
     Param('damper_names', None, "damper order of the command; must equal the model's "
           'dampers', True, kind='string[]', derive=_model_list('dampers'),
           default_text="the model's dampers"),
-    Param('controller_type', 'lqr', 'lqr (successive-linearization LQR), passive, skyhook '
-          'or clipped_lqr', True, choices=('lqr', 'passive', 'skyhook', 'clipped_lqr')),
+    Param('controller_type', 'lqr', 'lqr (successive-linearization LQR), passive, skyhook, '
+          'clipped_lqr, groundhook, add or sh_add', True,
+          choices=('lqr', 'passive', 'skyhook', 'clipped_lqr', 'groundhook', 'add', 'sh_add')),
     Param('q_state_names', ['phi', 'phi_dot'], 'state names weighted by q_weights'),
     Param('q_weights', [1.0e4, 400.0], 'diagonal state weights Q, same order'),
     Param('r_weight', 1.0, 'weight R on damping / u_max', False, 1e-12, 1e12),
@@ -156,6 +157,8 @@ CONTROLLER = (
     Param('skyhook_mode', 'on_off', 'controller_type skyhook: on_off or continuous', False,
           choices=('on_off', 'continuous')),
     Param('c_sky', 2.0e4, 'skyhook roll damping, N m s/rad', False, 0.0, 1e9),
+    Param('sh_add_alpha', 12.566370614359172, 'controller_type sh_add: crossover between '
+          'skyhook and ADD, rad/s', False, 1e-3, 1e4),
     Param('state_timeout', 0.5, 'wall time without a valid state after which the fallback '
           'is published and diagnostics report ERROR; a state stamped longer ago than this on '
           'the node clock is refused as stale, s', False, 1e-3, 60.0),
@@ -297,7 +300,8 @@ def plant_settings(mech, v):
 APPLIES = {'q_state_names': ('lqr', 'clipped_lqr'), 'q_weights': ('lqr', 'clipped_lqr'),
            'r_weight': ('lqr',), 'riccati': ('lqr',), 'horizon': ('lqr',),
            'reference_hold': ('lqr',), 'stroke_velocity_min': ('lqr',),
-           'passive_u': ('passive',), 'skyhook_mode': ('skyhook',), 'c_sky': ('skyhook',)}
+           'passive_u': ('passive',), 'skyhook_mode': ('skyhook',), 'c_sky': ('skyhook',),
+           'sh_add_alpha': ('sh_add',)}
 
 
 def inapplicable(names, values):
@@ -338,7 +342,8 @@ def controller_spec(mech, v):
             'riccati': v['riccati'], 'horizon': float(v['horizon']),
             'reference_hold': list(v['reference_hold']),
             'stroke_velocity_min': float(v['stroke_velocity_min']),
-            'u': v['passive_u'], 'mode': v['skyhook_mode'], 'c_sky': float(v['c_sky'])}
+            'u': v['passive_u'], 'mode': v['skyhook_mode'], 'c_sky': float(v['c_sky']),
+            'alpha': float(v['sh_add_alpha'])}
 
 
 def resolve(table, given, source='parameters', prefix=''):

@@ -21,8 +21,8 @@ def series(traj, omega_min=diag.OMEGA_MIN):
     Keys: q, qdot (N, n); ic (N, 2) and ic_valid (N,): dynamic instant centre (eq. 1) of
     the diagnostics body; j33_eq (N,) its polar inertia about it (eq. 2), NaN where the
     centre is undefined; kinetic, spring (stored in the force elements), gravity (N,)
-    energies; p_ext, p_diss (N,) power of the external forces and dissipated by the force
-    elements; work_ext, dissipated (N,) their
+    energies; p_ext, p_diss (N,) power of the external forces (with the road's on the
+    tires) and dissipated by the force elements; work_ext, dissipated (N,) their
     running integrals (trapezoid).
     """
     mech = traj.mech
@@ -33,7 +33,7 @@ def series(traj, omega_min=diag.OMEGA_MIN):
     j_eq = diag.equivalent_inertia(body.mass, diag.body_inertia_tensor(body), angle, ic, x_g)
     rep = report(mech, q, qdot, traj.u, traj.x, traj.force)
     kinetic, spring, gravity = rep.kinetic, rep.energy.sum(axis=1), rep.gravity
-    p_ext, p_diss = rep.external, rep.dissipation.sum(axis=1)
+    p_ext, p_diss = rep.external + rep.road, rep.dissipation.sum(axis=1)
     dt = np.diff(traj.t)
     work = np.concatenate([[0.0], np.cumsum(0.5 * dt * (p_ext[1:] + p_ext[:-1]))])
     lost = np.concatenate([[0.0], np.cumsum(0.5 * dt * (p_diss[1:] + p_diss[:-1]))])

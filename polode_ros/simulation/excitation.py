@@ -75,3 +75,32 @@ class ConstantForce:
         """Return forces and rates (zero) at many times: two arrays (N, n_forces)."""
         n = np.size(times)
         return np.tile(self.values, (n, 1)), np.zeros((n, self.values.size))
+
+
+class Combined:
+    """
+    The sum of excitations of one input vector (forces, manoeuvre, road).
+
+    Each part returns the whole vector (its own entries set, zeros elsewhere), as
+    :class:`SineForce` and :class:`~polode_ros.simulation.manoeuvre.Profile` built with
+    ``n_forces`` = the mechanism's ``n_inputs``, and
+    :class:`~polode_ros.simulation.road.RoadInput`, do.
+    """
+
+    def __init__(self, *parts):
+        if not parts:
+            raise ValueError('Combined needs at least one excitation')
+        self.parts = parts
+
+    def __call__(self, t):
+        """Return the inputs at time ``t``."""
+        return sum(p(t) for p in self.parts)
+
+    def rate(self, t):
+        """Time derivative of :meth:`__call__`."""
+        return sum(p.rate(t) for p in self.parts)
+
+    def sample(self, times):
+        """Return inputs and rates at many times: two arrays (N, n)."""
+        values, rates = zip(*(p.sample(times) for p in self.parts))
+        return sum(values), sum(rates)

@@ -88,3 +88,119 @@ def window_metrics(traj, s, log, window, q_weights, r_weight, controllable, boun
         out['fallbacks'] = int(sum(1 for c in active if c.fallback))
         out['commands'] = len(active)
     return out
+
+
+# ------------------------------------------------------------------ test-track figures
+def lift_off(fz, t):
+    """
+    Lift-off of each tire from its vertical force (N, tires) at times t (N,).
+
+    Returns (events, seconds): how often each tire left the road (a sample without force
+    after one with it, or at the start) and the time without contact (the samples without
+    force times their step).
+    """
+    fz = np.asarray(fz, float).reshape(len(t), -1)
+    off = fz <= 0.0
+    events = np.sum(off[1:] & ~off[:-1], axis=0) + off[0]
+    dt = np.diff(t, append=t[-1] if len(t) < 2 else 2 * t[-1] - t[-2])
+    seconds = np.sum(off * dt[:, None], axis=0)
+    return events.astype(int), seconds
+
+
+def dynamic_load_ratio(fz, fz_static):
+    """RMS(F_z - F_z,static) / F_z,static per tire: road holding (0: a constant load)."""
+    fz = np.asarray(fz, float)
+    static = np.asarray(fz_static, float)
+    return np.sqrt(np.mean((fz - static) ** 2, axis=0)) / static
+
+
+def total_variation(u):
+    """Sum of |u_k+1 - u_k| per damper over a command sequence (N, nd): chattering."""
+    u = np.asarray(u, float)
+    return np.sum(np.abs(np.diff(u, axis=0)), axis=0) if len(u) > 1 else np.zeros(u.shape[-1])
+
+
+def point_acceleration(mech, s, t, point):
+    """Acceleration (N, 2) of a named point from a run's series ``s`` (q, qdot) at times t."""
+    k = mech.point_index[point]
+    _, rot = mech.point_positions(s['q'])
+    jp = mech.point_jacobians(rot)[:, k]                     # (N, 2, n)
+    vel = np.einsum('bin,bn->bi', jp, s['qdot'])
+    return np.gradient(vel, t, axis=0)
+
+
+def track_metrics(traj, s, rep, seat='seat', settle=2.0):
+    """
+    Figures of one test-track run, computed after ``settle`` seconds.
+
+    Roll angle RMS and peak, roll rate RMS; ISO 2631-1 weighted RMS of the vertical
+    acceleration at the ``seat`` point (W_k) and of the roll acceleration (W_e); per tire
+    the dynamic load ratio RMS(dF_z) / F_z,static, lift-offs and time off the road; per
+    strut (spring) the travel from the static length, RMS and peak, with the bump stops'
+    free travel; the energy each damper dissipated; the total variation of the commands.
+
+    Parameters
+    ----------
+    traj : Trajectory
+        The run.
+    s : dict
+        :func:`polode_ros.simulation.analysis.series` of ``traj``.
+    rep : Report
+        :func:`polode_ros.mechanics.dynamics.report` of ``traj``.
+    seat : str
+        The point of the vehicle body where the driver sits.
+    settle : float
+        s at the start left out (the weighting filters settle from rest).
+
+    """
+    from polode_ros.simulation import comfort
+    mech = traj.mech
+    t = traj.t
+    sel = t >= t[0] + settle
+    if np.sum(sel) < 2:         # it left its range before the figures start
+        return {'duration_s': 0.0, 'completed': False}
+    tw = t[sel]
+    span = tw[-1] - tw[0]
+
+    def rms(v):
+        return float(np.sqrt(_trapz(v[sel] ** 2, tw) / span))
+
+    k_phi = mech.coordinates.index('phi')
+    out = {'duration_s': float(span), 'completed': traj.failure is None}
+    out['roll_rms_rad'] = rms(s['q'][:, k_phi])
+    out['roll_peak_rad'] = float(np.max(np.abs(s['q'][sel, k_phi])))
+    out['roll_rate_rms_rad_s'] = rms(s['qdot'][:, k_phi])
+    fs = 1.0 / float(np.median(np.diff(t)))
+    if seat in mech.point_index:
+        a_seat = point_acceleration(mech, s, t, seat)[:, 1]
+        weighted = comfort.weighted('Wk', a_seat, fs)
+        out['seat_vertical_acc_wk_rms_m_s2'] = rms(weighted)
+    roll_acc = np.gradient(s['qdot'][:, k_phi], t)
+    out['roll_acc_we_rms_rad_s2'] = rms(comfort.weighted('We', roll_acc, fs))
+    tires = [mech.elements.index(n) for n in mech.tires]
+    if tires:
+        fz = -rep.tension[:, tires]
+        static = mech.preloads[[list(mech.preloaded).index(e) for e in tires]]
+        ratio = dynamic_load_ratio(fz[sel], static)
+        events, seconds = lift_off(fz[sel], tw)
+        for k, name in enumerate(mech.tires):
+            out[f'{name}.dynamic_load_ratio'] = float(ratio[k])
+            out[f'{name}.lift_offs'] = int(events[k])
+            out[f'{name}.lift_off_s'] = float(seconds[k])
+    stops = [e for e, k in enumerate(mech.element_kinds) if k == 'bump_stop']
+    for name, e in zip(mech.springs, mech.spring_index):
+        travel = rep.lengths[:, e] - mech.element_len0[e]
+        out[f'{name}.travel_rms_m'] = rms(travel)
+        out[f'{name}.travel_peak_m'] = float(np.max(np.abs(travel[sel])))
+        same = [b for b in stops if mech.model.ea[b] == mech.model.ea[e]
+                and mech.model.eb[b] == mech.model.eb[e]]
+        if same:
+            out[f'{name}.bump_stop_travel_m'] = float(
+                mech.element_specs[same[0]].fields['travel'])
+    for j, name in enumerate(mech.dampers):
+        e = mech.elements.index(name)
+        out[f'{name}.dissipated_J'] = _trapz(rep.dissipation[sel, e], tw)
+    tv = total_variation(traj.u[sel])
+    for j, name in enumerate(mech.dampers):
+        out[f'{name}.total_variation_Ns_m'] = float(tv[j])
+    return out

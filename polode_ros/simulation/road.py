@@ -96,6 +96,12 @@ def ramp(x, start, length, height):
     return height * (s - np.sin(2.0 * math.pi * s) / (2.0 * math.pi))
 
 
+def fade_in(x, length):
+    """Return a smooth 0 -> 1 taper over the first ``length`` m (a road eased in)."""
+    s = np.clip((np.asarray(x, float) - x[0]) / length, 0.0, 1.0)
+    return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+
+
 def measured_psd(h, dx, segment=None):
     """Welch estimate of a profile's one-sided PSD: (n cycle/m, G_d m^3)."""
     import scipy.signal
@@ -107,3 +113,79 @@ def write_csv(path, x, left, right):
     """Write a profile as CSV with columns ``x,left,right`` (metres)."""
     data = np.column_stack([x, left, right])
     np.savetxt(path, data, delimiter=',', header='x,left,right', comments='', fmt='%.9g')
+
+
+class RoadInput:
+    """
+    Road heights under a mechanism's tracks, driven at a constant speed: kernel inputs.
+
+    The input vector of a mechanism with road tracks is (force magnitudes, the tracks'
+    heights, their rates) (:attr:`Mechanism.n_inputs`); this fills the last two parts with
+    h(v t) and v h'(v t), linear between the profile's samples, and zeros elsewhere, so it
+    adds to a force excitation (:class:`~polode_ros.simulation.excitation.Combined`).
+    Between the profile's samples the heights follow a cubic spline (scipy), so the height,
+    its rate and the rate's rate agree and are continuous.
+
+    Parameters
+    ----------
+    mech : Mechanism
+        The mechanism (its ``forces`` and ``roads``).
+    x : ndarray (N,)
+        Positions along the road, m, increasing.
+    tracks : dict
+        Track name -> heights (N,), m; tracks the mechanism does not have are an error,
+        tracks it has and the dict lacks stay flat.
+    speed : float
+        m/s.
+    start : float
+        Road position at t = 0, m.
+
+    """
+
+    def __init__(self, mech, x, tracks, speed, start=0.0):
+        self.x = np.asarray(x, float)
+        if self.x.size < 2 or np.any(np.diff(self.x) <= 0.0):
+            raise ValueError('road positions must increase')
+        if not speed > 0.0:
+            raise ValueError('the speed must be positive')
+        unknown = set(tracks) - set(mech.roads)
+        if unknown:
+            raise ValueError(f'{mech.name} has no road track {sorted(unknown)} '
+                             f'(its tracks: {mech.roads})')
+        self.n = mech.n_inputs
+        self.nf = len(mech.forces)
+        self.nw = len(mech.roads)
+        self.speed = float(speed)
+        self.start = float(start)
+        from scipy.interpolate import CubicSpline
+        self.splines = {k: CubicSpline(self.x, np.asarray(v, float), extrapolate=False)
+                        for k, v in tracks.items()}
+        self.index = {k: mech.roads.index(k) for k in tracks}
+
+    def sample(self, times):
+        """Return inputs and their rates at many times: two arrays (N, n_inputs)."""
+        times = np.asarray(times, float)
+        pos = self.start + self.speed * times
+        out = np.zeros((times.size, self.n))
+        rates = np.zeros((times.size, self.n))
+        v = self.speed
+        # beyond the profile's ends the road stays at its end heights, level
+        pos = np.clip(pos, self.x[0], self.x[-1])
+        inside = (self.start + self.speed * times >= self.x[0]) & (
+            self.start + self.speed * times <= self.x[-1])
+        for name, k in self.index.items():
+            spline = self.splines[name]
+            dh = np.where(inside, v * spline(pos, 1), 0.0)
+            out[:, self.nf + k] = spline(pos)
+            out[:, self.nf + self.nw + k] = dh
+            rates[:, self.nf + k] = dh
+            rates[:, self.nf + self.nw + k] = np.where(inside, v * v * spline(pos, 2), 0.0)
+        return out, rates
+
+    def __call__(self, t):
+        """Return the inputs at time ``t`` (n_inputs,)."""
+        return self.sample(np.array([t]))[0][0]
+
+    def rate(self, t):
+        """Time derivative of :meth:`__call__`."""
+        return self.sample(np.array([t]))[1][0]

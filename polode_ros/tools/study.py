@@ -13,6 +13,7 @@ Usage::
     study stability MODEL.yaml [--mount-B X Y] [--json]
     study road --class C --length L --dx DX [--seed S] [--coherence R] --out FILE.csv
     study weighting Wk|We|Wd [--json]
+    study track [--quick] [--out DIR]
 
 MODEL and SCENARIO are paths or names of files in the package's config folder
 (``half_car_dass``, ``scenario_free``, ...).  Errors are reported as one line, exit code 2.
@@ -60,6 +61,13 @@ def analyze(model, locked=()):
         u[mech.dampers.index(name)] = LOCKED_DAMPING
     m = diag.rest_modes(mech, u)
     roll = m.roll()
+    tire_forces = {}
+    if mech.tires:          # the vertical force each tire's law gives at rest, N
+        from polode_ros.mechanics.dynamics import report
+        rest = report(mech, mech.q0[None], np.zeros((1, mech.n)), u,
+                      mech.state_at(mech.q0[mech.ind]), np.zeros(mech.n_inputs))
+        tire_forces = {t: float(-rest.tension[0, mech.elements.index(t)])
+                       for t in mech.tires}
     return {
         'model': mech.name,
         'coordinates': mech.coordinates,
@@ -69,6 +77,8 @@ def analyze(model, locked=()):
         'kinematic_instant_centre': kc.point.tolist() if kc.valid else None,
         'J33_about_centre': kc.j33 if kc.valid else None,
         'spring_preload_N': dict(zip(mech.springs, mech.spring_preload.tolist())),
+        'tire_forces': tire_forces,
+        'weight_N': float(-sum(mech.com_weights[:, 1])),
         'damping': dict(zip(mech.dampers, u.tolist())),
         'modes': [
             {'eigenvalue': [float(lam.real), float(lam.imag)], 'damped_hz': float(f),
@@ -155,6 +165,11 @@ def _print_analysis(res):
         print('kinematic instant centre: undefined (the links leave more than one freedom)')
     for name, p in res['spring_preload_N'].items():
         print(f'spring {name}: preload {p:.1f} N (compression)')
+    for name, f in res['tire_forces'].items():
+        print(f'tire {name}: static vertical force {f:.1f} N')
+    if res['tire_forces']:
+        print(f"sum of tire forces {sum(res['tire_forces'].values()):.1f} N; weight "
+              f"{res['weight_N']:.1f} N")
     for mode in res['modes']:
         print(f"mode: damped {mode['damped_hz']:.4f} Hz, natural {mode['natural_hz']:.4f} Hz, "
               f"damping ratio {mode['damping_ratio']:.4f}, roll share "
@@ -233,6 +248,10 @@ def main(argv=None):
                      help='left/right coherence exp(-R n B) (default: independent tracks)')
     prd.add_argument('--track-width', type=float, default=1.5, help='B, m')
     prd.add_argument('--out', required=True, help='CSV file')
+    ptr = sub.add_parser('track', help='every controller on every test-track scenario')
+    ptr.add_argument('--quick', action='store_true', help='four short scenarios (CI)')
+    ptr.add_argument('--out', default=os.path.join('results', 'track'))
+    ptr.add_argument('--study', default='study_track', help='track file (config name)')
     pw = sub.add_parser('weighting', help='an ISO 2631-1 frequency weighting, 0.1-100 Hz')
     pw.add_argument('name', choices=['Wk', 'We', 'Wd'])
     pw.add_argument('--json', action='store_true', help='print JSON')
@@ -247,6 +266,10 @@ def main(argv=None):
             road.write_csv(args.out, x, left, right)
             print(f'{args.out}: class {args.road_class}, {x.size} points, RMS left '
                   f'{left.std() * 1e3:.2f} mm, right {right.std() * 1e3:.2f} mm')
+        elif args.command == 'track':
+            from polode_ros.tools.track_study import run_track
+            _, table = run_track(args.out, args.quick, args.study)
+            print(table)
         elif args.command == 'weighting':
             from polode_ros.simulation import comfort
             f = np.logspace(-1.0, 2.0, 91)

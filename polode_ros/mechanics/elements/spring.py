@@ -18,6 +18,7 @@ SECTION = 'springs'
 KEYS = ('stiffness', 'preload')
 CONTROLLED = False
 STATES = ()
+PRELOADED = True        # ``preload`` may be auto or {from}: resolved by the mechanism
 
 
 def parse(entry, key, source):
