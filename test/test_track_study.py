@@ -55,3 +55,13 @@ def test_unknown_reference_is_a_clear_error(tmp_path):
     study.write_text(yaml.safe_dump(bad), encoding='utf-8')
     with pytest.raises(ConfigError, match='reference'):
         track_study.load_track(str(study))
+
+
+@pytest.mark.slow
+def test_quick_track_holds_the_reference(tmp_path):
+    # `study track --quick` (about a minute here): every scenario has its reference row,
+    # and every passive-max run holds
+    rows, _ = track_study.run_track(str(tmp_path), quick=True, progress=False)
+    _, study = track_study.load_track()
+    assert {r['scenario'] for r in rows} == set(study['quick'])
+    assert all(r['completed'] for r in rows if r['controller'] == 'passive max')

@@ -111,7 +111,9 @@ def write_table(rows, study, path):
     """Write ``table.md``: each figure relative to the reference, the best in bold."""
     ref = study['reference']
     lines = [f'Figures relative to **{ref}** (1.00 = the same; lower is better for every '
-             'column; the lowest per scenario in bold; absolute values in track.json).', '']
+             'column; the lowest per scenario among the runs that held to the end in bold; '
+             'a run that left its range has its figures up to then; absolute values, and '
+             'zeros of the reference, in track.json).', '']
     for scen in dict.fromkeys(r['scenario'] for r in rows):
         group = [r for r in rows if r['scenario'] == scen]
         base = next((r for r in group if r['controller'] == ref), None)
@@ -121,8 +123,12 @@ def write_table(rows, study, path):
         values = np.array([[column_value(r, f, c) for _, f, c in COLUMNS] for r in group])
         ref_values = np.array([column_value(base, f, c) for _, f, c in COLUMNS]) \
             if base else np.full(len(COLUMNS), np.nan)
-        best = np.nanmin(np.where(np.isfinite(values), values, np.nan), axis=0) \
-            if np.any(np.isfinite(values)) else np.full(len(COLUMNS), np.nan)
+        # the best among the runs that held to the end (a shorter run's figures are not
+        # comparable)
+        whole = np.array([bool(r['completed']) for r in group])
+        best = np.full(len(COLUMNS), np.nan)
+        if np.any(whole & np.all(np.isfinite(values), axis=1)):
+            best = np.nanmin(np.where(whole[:, None], values, np.nan), axis=0)
         for r, vals in zip(group, values):
             cells = []
             for j, v in enumerate(vals):
@@ -134,7 +140,8 @@ def write_table(rows, study, path):
                 else:
                     text = f'{v:.3g}'
                 cells.append(f'**{text}**' if v == best[j] else text)
-            name = r['controller'] + ('' if r['completed'] else ' (left its range)')
+            name = r['controller'] + ('' if r['completed'] else
+                                      f" (left its range at {r['simulated_s']:.2f} s)")
             lines.append(f'| {name} | ' + ' | '.join(cells) + ' |')
         lines.append('')
     text = '\n'.join(lines)
