@@ -99,7 +99,8 @@ def test_every_run_time_parameter_is_covered():
     assert runtime == {'excitation_amplitude', 'u_min', 'u_max', 'passive_damping',
                        'command_timeout', 'on_divergence', 'diagnostics_rate'}
     runtime = {p.name for p in CONTROLLER if not p.read_only}
-    assert runtime == set(CONTROLLER_EFFECTS) | {'passive_u', 'skyhook_mode', 'c_sky'}
+    assert runtime == set(CONTROLLER_EFFECTS) | {'passive_u', 'skyhook_mode', 'c_sky',
+                                                  'sh_add_alpha'}
 
 
 def test_plant_amplitude_bounds_passive_timeout_and_diagnostics_rate(loop):
@@ -168,7 +169,7 @@ def test_controller_commands_follow_new_bounds(loop):
 
 
 @pytest.mark.parametrize('name, value', [('c_sky', 1.0e4), ('skyhook_mode', 'continuous'),
-                                         ('passive_u', 'max')])
+                                         ('passive_u', 'max'), ('sh_add_alpha', 10.0)])
 def test_a_parameter_of_another_controller_type_is_refused(loop, name, value):
     res = loop['set']('controller', name, value)
     assert not res.successful and 'runs lqr' in res.reason
