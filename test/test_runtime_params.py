@@ -99,8 +99,8 @@ def test_every_run_time_parameter_is_covered():
     assert runtime == {'excitation_amplitude', 'u_min', 'u_max', 'passive_damping',
                        'command_timeout', 'on_divergence', 'diagnostics_rate'}
     runtime = {p.name for p in CONTROLLER if not p.read_only}
-    assert runtime == set(CONTROLLER_EFFECTS) | {'passive_u', 'skyhook_mode', 'c_sky',
-                                                  'sh_add_alpha'}
+    other_types = {'passive_u', 'skyhook_mode', 'c_sky', 'sh_add_alpha'}
+    assert runtime == set(CONTROLLER_EFFECTS) | other_types
 
 
 def test_plant_amplitude_bounds_passive_timeout_and_diagnostics_rate(loop):
