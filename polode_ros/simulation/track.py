@@ -27,7 +27,7 @@ import numpy as np
 from polode_ros.errors import ConfigError
 from polode_ros.simulation import manoeuvre as mv
 from polode_ros.simulation import road
-from polode_ros.simulation.excitation import Combined, ConstantForce, SineForce
+from polode_ros.simulation.excitation import SineForce
 
 KINDS = ('road', 'event', 'manoeuvre', 'force')
 
@@ -93,4 +93,4 @@ def build_inputs(mech, entry, source='track', quick=False):
                            _number(spec, 'frequency_hz', where))
     if quick:
         duration = min(duration, 4.0)
-    return Combined(inputs, ConstantForce(np.zeros(n))), duration
+    return inputs, duration
