@@ -2,15 +2,23 @@
 # SPDX-License-Identifier: Apache-2.0
 """The closed loop under faults, nodes as processes from the colcon install (fault_runs)."""
 
+import glob
+import os
+
 from conftest import ros_domain
 from harness import fault_runs
 import pytest
 
 
 @pytest.fixture(scope='module')
-def runs(install_prefix, tmp_path_factory, request):
+def out(tmp_path_factory):
+    """Folder of the runs (one subfolder each: bag and the nodes' logs)."""
+    return str(tmp_path_factory.mktemp('fault_runs'))
+
+
+@pytest.fixture(scope='module')
+def runs(install_prefix, out, request):
     """Each fault run once (the soak for --soak-seconds), results by name."""
-    out = str(tmp_path_factory.mktemp('fault_runs'))
     names = [r for r in fault_runs.RUNS if r != 'soak']
     results = {}
     for k, name in enumerate(names):
@@ -31,7 +39,8 @@ def test_every_check_of_the_run_holds(runs, name):
 
 def test_killed_controller_gives_passive_damping_then_the_loop_resumes(runs):
     r = runs['controller_restart']
-    assert r['fallback_after_s'] <= fault_runs.COMMAND_TIMEOUT + 2 * fault_runs.PERIOD
+    assert r['fallback_after_s'] <= (fault_runs.COMMAND_TIMEOUT + 2 * fault_runs.PERIOD
+                                     + r['plant_stall_s'])
     assert r['gap_periods_not_passive'] == 0
     assert r['commands_after_restart'] > 100
     rows = {row['topic']: row for row in r['sent_received']['rows']}
@@ -126,6 +135,14 @@ def test_report_lists_every_run_and_check(runs):
         assert f'## {name}' in text
     assert '| NO |' not in text
     assert text.count('| yes |') == sum(len(r['checks']) for r in runs.values())
+
+
+def test_no_plant_started_without_the_subscribers_it_waited_for(runs, out):
+    # a plant told to wait for subscribers the run never brings waits out start_timeout
+    logs = sorted(glob.glob(os.path.join(out, '*', 'plant*.log')))
+    assert len(logs) >= len(fault_runs.RUNS)
+    late = [p for p in logs if 'starting without all subscribers' in open(p).read()]
+    assert not late, late
 
 
 def test_unknown_run_is_one_line_and_exit_2(tmp_path, capsys):

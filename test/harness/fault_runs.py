@@ -318,7 +318,16 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
     first2 = min(s for _, s, _ in c2)
     gap = [(s, u) for _, s, u in applied if last1 < s < first2]
     passive_from = next((s for s, u in gap if np.allclose(u, passive)), None)
-    fallback_s = (passive_from - last1) / 1e9 if passive_from is not None else None
+    # the plant's timeout runs from the arrival of the last command (the bag's write time is
+    # its arrival at the recorder, on the same host), not from the stamp of the state it
+    # answered: a controller behind its states would add its lag to the figure
+    last1_rx = max(t for t, _, _ in c1)
+    fallback_s = (passive_from - last1_rx) / 1e9 if passive_from is not None else None
+    # time the plant's own loop stood still between that arrival and the fallback (a period
+    # whose tick came late on a loaded machine), which delays the tick that sees the timeout
+    ticks = sorted(s for _, s, _ in applied
+                   if passive_from is not None and last1_rx - PERIOD * 1e9 <= s <= passive_from)
+    stall_s = max([0.0] + [(b - a) / 1e9 - PERIOD for a, b in zip(ticks, ticks[1:])])
     # everything in the gap is passive (checked below): the first damping after the
     # restarted controller's first command that is not passive is its command applied
     resumed = next((s for _, s, u in applied if s >= first2 and not np.allclose(u, passive)),
@@ -327,7 +336,8 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
     ctl2 = last_values(diagnostics(msgs, 'polode controller', after=ev['controller_2_start']))
     res = {'run': 'controller_restart', 'plant_code': code, 'checks': [],
            'commands_before_kill': len(c1), 'commands_after_restart': len(c2),
-           'fallback_after_s': fallback_s,
+           'fallback_after_s': fallback_s, 'plant_stall_s': stall_s,
+           'last_command_lag_s': (last1_rx - last1) / 1e9,
            'passive_period_s': (first2 - last1) / 1e9,
            'resumed_after_restart_s': (resumed - first2) / 1e9 if resumed else None,
            'gap_periods_not_passive': sum(1 for s, u in gap if s >= (passive_from or 0)
@@ -338,8 +348,11 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
                sum(1 for r in rec['damping_command'] if r[0] >= ev['controller_2_start']))}
     check(res, 'plant ran to its end', code == 0, f'exit code {code}')
     check(res, 'passive damping within command_timeout of the last command',
-          fallback_s is not None and fallback_s <= COMMAND_TIMEOUT + 2 * PERIOD,
-          f'{fallback_s} s (command_timeout {COMMAND_TIMEOUT} s)')
+          fallback_s is not None and fallback_s <= COMMAND_TIMEOUT + 2 * PERIOD + stall_s,
+          f'{fallback_s:.3f} s after the last command arrived (command_timeout '
+          f'{COMMAND_TIMEOUT} s, plant loop stalled {stall_s * 1e3:.1f} ms meanwhile; the '
+          f'command answered a state {(last1_rx - last1) / 1e6:.1f} ms older)'
+          if fallback_s is not None else 'no passive damping before the restart')
     check(res, 'only passive damping while the controller was down',
           res['gap_periods_not_passive'] == 0, f"{res['gap_periods_not_passive']} periods")
     check(res, 'the loop resumed with the restarted controller',
@@ -718,9 +731,10 @@ def run_second_publisher(out, prefix=None, domain=None, duration=6.0):
     res['plant'] = p
     check(res, 'plant ran to its end', code == 0, f'exit code {code}')
     # bound to the controller, the plant drops every command of the second publisher unread
-    # (a reader overrun would lose a few: with its own writer's numbers, counted, not here)
+    # (its writer keeps one sample: one overwritten before it was delivered is lost without
+    # a trace the plant could count, as UNSEEN_LOSSES says for a single writer)
     check(res, "every command of the second publisher dropped as another publisher's",
-          total - 2 <= p['commands_other_publisher'] <= total,
+          total - max(UNSEEN_LOSSES, total // 100) <= p['commands_other_publisher'] <= total,
           f"{p['commands_other_publisher']:g} dropped of {total} sent ({sent})")
     check(res, 'none of them examined: nothing rejected, foreign, clamped or replayed',
           p['commands_rejected'] + p['commands_foreign'] + p['commands_clamped']
@@ -770,7 +784,9 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None):
                                               'damping_command')) as h:
         h.start('controller', 'controller', *CONTROLLER_ARGS)
         h.wait_for_controller()
-        h.start('plant', 'plant_sim', *plant_args(duration, subscribers=2))
+        # the bag records no state: waiting for two state subscribers would wait out
+        # start_timeout (a minute); the controller alone gates the start
+        h.start('plant', 'plant_sim', *plant_args(duration, subscribers=1))
         h.wait_for_states(key='applied_damping')
         log = open(os.path.join(h.out, 'rogue.log'), 'w', encoding='utf-8')
         h.logs.append(log)
