@@ -57,6 +57,33 @@ topics:
       header.frame_id: world
       wrench.force: the model's external force (the paper's y) at its point (G) [N]; z = 0
       wrench.torque: zero
+  frame_acceleration:
+    name: polode/frame_acceleration
+    type: geometry_msgs/msg/AccelStamped
+    publisher: plant_sim (models with a frame_acceleration force only)
+    qos: {realtime: sensor_data, lockstep: reliable}
+    rate: one message per control period, published just before the state of the same stamp
+    layout:
+      header.stamp: as the state
+      header.frame_id: world
+      accel.linear: the road frame's acceleration a(t) along the force's direction (a
+        steering manoeuvre's lateral a_y) [m/s^2]; z = 0; what an IMU on the body would
+        measure less the body's own motion
+      accel.angular: zero
+  road:
+    name: polode/road
+    type: std_msgs/msg/Float64MultiArray
+    publisher: plant_sim (models with tires on road tracks only)
+    qos: {realtime: sensor_data, lockstep: reliable}
+    rate: one message per control period, published just before the state of the same stamp
+    layout:
+      data: the road height under each track [m], then their rates [m/s] (the model's
+        input vector after its forces)
+      layout.dim[0]: {label: 'height,rate', size: 2, stride: 2 * tracks}
+      layout.dim[1]: {label: '<track>,<track>... (the model order, e.g. left,right)',
+        size: tracks, stride: tracks}
+      header: none; the stamp of the state it belongs to is layout.dim[0].label's
+        ';stamp=<sec>.<nanosec>' suffix, as the commands carry it
   damping_command:
     name: polode/damping_command
     type: std_msgs/msg/Float64MultiArray

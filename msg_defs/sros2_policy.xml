@@ -12,6 +12,8 @@
             <topic>/parameter_events</topic>
             <topic>/polode/applied_damping</topic>
             <topic>/polode/external_force</topic>
+            <topic>/polode/frame_acceleration</topic>
+            <topic>/polode/road</topic>
             <topic>/polode/state</topic>
             <topic>/rosout</topic>
           </topics>
@@ -46,6 +48,7 @@
             <topic>/clock</topic>
             <topic>/parameter_events</topic>
             <topic>/polode/external_force</topic>
+            <topic>/polode/frame_acceleration</topic>
             <topic>/polode/state</topic>
           </topics>
           <services reply="ALLOW">

@@ -130,6 +130,25 @@ def test_bad_start_up_values_stop_with_one_line(install_prefix, override, reason
     assert err.startswith('controller: error:') and reason in err, err
 
 
+@pytest.mark.parametrize('overrides, reason', [
+    (['scenario:=bumpy'], "no scenario 'bumpy'"),
+    (['model:=half_car_dass', 'scenario:=bump'], 'has no road tracks'),
+    (['model:=half_car_dass', 'scenario:=step steer gentle'], 'no frame_acceleration'),
+])
+def test_a_scenario_the_model_cannot_run_stops_with_one_line(install_prefix, overrides,
+                                                             reason):
+    exe = os.path.join(install_prefix, 'lib', 'polode_ros', 'plant_sim')
+    env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain(2)),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    args = [a for o in overrides for a in ('-p', o)]
+    res = subprocess.run([exe, '--ros-args', '--params-file', resolve_config('ros_track.yaml'),
+                          *args], env=env, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2, res.stderr
+    err = res.stderr.strip()
+    assert 'Traceback' not in err and len(err.splitlines()) == 1, err
+    assert err.startswith('plant_sim: error:') and reason in err, err
+
+
 def test_malformed_params_file_stops_with_one_line(install_prefix, tmp_path):
     bad = tmp_path / 'bad.yaml'
     bad.write_text('controller:\n  ros__parameters:\n    model: [unclosed\n')
@@ -187,3 +206,72 @@ def test_bad_value_at_run_time_is_refused_and_the_old_one_kept():
         node.destroy_node()
     finally:
         rclpy.try_shutdown()
+
+
+# ------------------------------------------------------------------ the test track in ROS
+TRACK_RUNS = {'bump': [], 'step steer gentle': ['-p', 'scenario:=step steer gentle',
+                                                '-p', 'duration:=4.0']}
+
+
+def offline_track_reference(overrides):
+    """Run the track case of ``config/ros_track.yaml`` in the library (no ROS)."""
+    from polode_ros.simulation.track import build_inputs, scenario_entry
+    path = resolve_config('ros_track.yaml')
+    pv = read_params_file(path, 'plant_sim')
+    pv.update({k: float(v) if k == 'duration' else v for k, v in
+               (o.split(':=') for o in overrides[1::2])})
+    cv = read_params_file(path, 'controller')
+    mech = load_model(pv['model'])
+    entry, track = scenario_entry(pv['scenario'], pv['scenario_file'])
+    inputs, duration = build_inputs(mech, entry, track)
+    ctl = build_controller(mech, controller_spec(mech, cv))
+    cfg = plant_settings(mech, pv)
+    nf = len(mech.forces)
+
+    def policy(t, x, y):
+        return np.clip(ctl.step(t, x, y[:nf]).u, cfg['u_min'], cfg['u_max'])
+    policy.wants_force = True
+    return simulate(mech, min(duration, pv['duration']), pv['step'], inputs, policy,
+                    control_period=pv['control_period'], stop_on_failure=True), pv
+
+
+@pytest.fixture(scope='module', params=list(TRACK_RUNS))
+def track_run(request, install_prefix, tmp_path_factory):
+    """One test-track scenario through both nodes (lockstep), recorded, reported."""
+    out = tmp_path_factory.mktemp('closed_loop_track')
+    run = run_closed_loop('track', str(out), prefix=str(install_prefix),
+                          domain=ros_domain(2 + list(TRACK_RUNS).index(request.param)),
+                          timeout=900, extra_plant=TRACK_RUNS[request.param])
+    return request.param, run
+
+
+def test_a_track_scenario_in_ros_equals_the_offline_track_run(track_run):
+    from polode_ros.mechanics.dynamics import report
+    from polode_ros.simulation.analysis import series
+    from polode_ros.simulation.metrics import track_metrics
+    from polode_ros.simulation.simulate import Trajectory
+    name, run = track_run
+    ref, pv = offline_track_reference(TRACK_RUNS[name])
+    msgs = read_bag(run['bag'])
+    traj, _, plant_diag, _ = trajectory_from_bag(msgs)
+    assert plant_diag['scenario'] == name
+    sub = int(round(pv['control_period'] / pv['step']))
+    coarse = Trajectory(ref.mech, ref.t[::sub], ref.x[::sub], ref.u[::sub], ref.force[::sub],
+                        ref.qd_guess[::sub])
+    assert traj.t.size == coarse.t.size and ref.failure is None
+    assert np.max(np.abs(traj.x - coarse.x)) < 1e-9
+    # the plant published the inputs it applied: force, a_y and the road under each tire
+    assert np.max(np.abs(traj.force - coarse.force)) < 1e-12
+    moving = np.ptp(coarse.force, axis=0) > 0
+    k_ay = ref.mech.forces.index('a_y')
+    assert moving[k_ay] == (name != 'bump') and moving[len(ref.mech.forces)] == (name == 'bump')
+    # the track's figures from the bag are the offline run's, sample for sample
+    s = series(coarse)
+    rep = report(ref.mech, s['q'], s['qdot'], coarse.u, coarse.x, coarse.force)
+    want = track_metrics(coarse, s, rep)
+    got = run['summary']['track_metrics']
+    assert set(got) == set(want)
+    for key, value in want.items():
+        assert got[key] == pytest.approx(value, rel=1e-6, abs=1e-12), key
+    if name == 'bump':      # the 5 cm bump at 40 km/h throws the left wheel off the road
+        assert got['tire_z_L.lift_offs'] >= 1 and got['tire_z_R.lift_offs'] == 0

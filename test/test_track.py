@@ -67,3 +67,22 @@ def test_bad_entries_are_clear_errors(car):
     hinged = load_model('half_car_dass')
     with pytest.raises(ConfigError, match='no frame_acceleration'):
         build_inputs(hinged, {'name': 'x', 'manoeuvre': {'kind': 'step_steer'}})
+
+
+def test_a_scenario_is_found_by_name_and_a_wrong_name_lists_the_names():
+    from polode_ros.simulation.track import scenario_entry
+    entry, path = scenario_entry('bump')
+    assert entry['event']['kind'] == 'bump' and path.endswith('study_track.yaml')
+    with pytest.raises(ConfigError, match="no scenario 'bumpy'.*'road C 50'"):
+        scenario_entry('bumpy')
+
+
+@pytest.mark.parametrize('text, key', [('model: [a\n', '<yaml>'), ('- 1\n', '<file>'),
+                                       ('model: x\n', 'step')])
+def test_a_bad_track_file_names_the_file_and_the_key(tmp_path, text, key):
+    from polode_ros.simulation.track import load_track
+    path = tmp_path / 'track.yaml'
+    path.write_text(text)
+    with pytest.raises(ConfigError) as err:
+        load_track(str(path))
+    assert err.value.key == key and str(path) in str(err.value)

@@ -170,6 +170,9 @@ class Mechanism:
         self.nx = 2 * self.ni + self.nz
         self.forces = [f.name for f in spec.forces]
         self.force_dirs = np.array([f.direction for f in spec.forces], float).reshape(-1, 2)
+        # forces at a point (the paper's y at G) and accelerations of the road frame (a_y)
+        self.point_forces = [f.name for f in spec.forces if not f.frame]
+        self.frame_forces = [f.name for f in spec.forces if f.frame]
         # load rows: (point, vector per unit magnitude, force); a frame acceleration a is
         # the d'Alembert force -m_b a at every body's centre of mass
         rows = []

@@ -56,6 +56,32 @@ def resolve_config(name, relative_to=None):
                       + ', '.join(config_dirs()) + ')')
 
 
+def read_config(name, required=()):
+    """
+    Read a configuration file (a study, a track) given as a name or a path.
+
+    Returns (path, mapping); an unreadable or malformed file, one that is not a mapping or
+    one without a ``required`` key raises :class:`ConfigError` naming the file and the key.
+    """
+    from polode_ros import yaml_loader
+    import yaml
+    path = resolve_config(name)
+    try:
+        with open(path, encoding='utf-8') as stream:
+            data = yaml_loader.load(stream)
+    except OSError as exc:
+        raise ConfigError(path, '<file>', exc.strerror or str(exc)) from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(path, '<yaml>', 'malformed YAML: ' + str(exc).splitlines()[0]) \
+            from None
+    if not isinstance(data, dict):
+        raise ConfigError(path, '<file>', 'expected a mapping')
+    for key in required:
+        if key not in data:
+            raise ConfigError(path, key, 'missing')
+    return path, data
+
+
 def load_model(name):
     """Load a mechanism by path or by name (``half_car_dass``, ``half_car_mdss``, ...)."""
     from polode_ros.mechanics.mechanism import load_mechanism

@@ -3,8 +3,10 @@
 """
 controller: damping coefficients from the measured state, on standard topics.
 
-Subscribes ``polode/state`` (sensor_msgs/JointState) and ``polode/external_force``
-(geometry_msgs/WrenchStamped, the paper's known y); publishes ``polode/damping_command``
+Subscribes ``polode/state`` (sensor_msgs/JointState), ``polode/external_force``
+(geometry_msgs/WrenchStamped, the paper's known y) and, for a model with a frame
+acceleration, ``polode/frame_acceleration`` (geometry_msgs/AccelStamped, a manoeuvre's a_y);
+publishes ``polode/damping_command``
 (std_msgs/Float64MultiArray, N s/m in ``damper_names`` order -- what a forward command
 controller in front of an MR damper driver takes), ``polode/roll_centre``
 (geometry_msgs/PointStamped, the dynamic roll centre of eq. 1, only when defined) and
@@ -23,7 +25,7 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PointStamped, WrenchStamped
+from geometry_msgs.msg import AccelStamped, PointStamped, WrenchStamped
 import numpy as np
 from polode_ros.control.factory import build_controller
 from polode_ros.errors import PolodeError
@@ -72,7 +74,6 @@ class DampingController(Node):
         warm_up(self.ctl)
         guard(self, CONTROLLER, self.values, self._build, self._apply)
         mech = self.mech
-        self.dir = mech.force_dirs[0]
         self.frame = contract.load_contract()['frame_id']
         self.pub_cmd = self.create_publisher(Float64MultiArray,
                                              contract.topic('damping_command')['name'],
@@ -87,13 +88,25 @@ class DampingController(Node):
                                    contract.qos_profile('state', mode, True), self._on_state,
                                    SourceBinding(timeout),
                                    contract.max_message_bytes('state', mech.n))
-        self.force_in = BoundInput(self, WrenchStamped,
-                                   contract.topic('external_force')['name'],
-                                   contract.qos_profile('external_force', mode, True),
-                                   self._on_force,
-                                   SourceBinding(timeout),
-                                   contract.max_message_bytes('external_force', 0))
-        self.sub_state, self.sub_force = self.state_in.sub, self.force_in.sub
+        # the known inputs of the model, each from its topic: the point force (the paper's
+        # y) and the road frame's acceleration (a manoeuvre's a_y)
+        self.inputs = []
+        for names, key, mtype, field in ((mech.point_forces, 'external_force', WrenchStamped,
+                                          'wrench.force'),
+                                         (mech.frame_forces, 'frame_acceleration',
+                                          AccelStamped, 'accel.linear')):
+            if not names:
+                continue
+            index = mech.forces.index(names[0])
+            entry = {'key': key, 'index': index, 'dir': mech.force_dirs[index],
+                     'field': field.split('.'), 'ns': None}
+            entry['bound'] = BoundInput(
+                self, mtype, contract.topic(key)['name'],
+                contract.qos_profile(key, mode, True),
+                lambda env, entry=entry: self._on_input(entry, env), SourceBinding(timeout),
+                contract.max_message_bytes(key, 0))
+            self.inputs.append(entry)
+        self.sub_state = self.state_in.sub
         self.create_service(Trigger, '~/release_source', self._release_source)
         self.state_rate = WindowedRate()
         self.gate = StateGate(mech, self.values['state_timeout'])
@@ -101,8 +114,7 @@ class DampingController(Node):
         self.cmd_msg = Float64MultiArray()
         self.cmd_msg.layout.dim = [MultiArrayDimension(label='damper', size=len(mech.dampers),
                                                        stride=len(mech.dampers))]
-        self.force = np.zeros(1)
-        self.force_ns = None
+        self.force = np.zeros(len(mech.forces))
         self.pending = None
         self.t0_ns = None
         self.last_wall = None
@@ -151,7 +163,7 @@ class DampingController(Node):
         """Swap in a validated controller, keeping the warm start (post-set callback)."""
         ctl.carry_over(self.ctl)
         self.ctl = ctl
-        for bound in (self.state_in, self.force_in):
+        for bound in self._bound_inputs():
             bound.binding.timeout_s = self.values['state_timeout']
         self.gate.state_timeout = self.values['state_timeout']
         self.diag_timer = rate_timer(self, self.diag_timer, self.values['diagnostics_rate'],
@@ -161,7 +173,7 @@ class DampingController(Node):
     def _release_source(self, request, response):
         """Service ``~/release_source``: forget the bound plant; the next valid state binds."""
         was = self.state_in.source_name()
-        for bound in (self.state_in, self.force_in):
+        for bound in self._bound_inputs():
             bound.release()
         self.gate.release()
         self.counts['source_releases'] += 1
@@ -170,15 +182,20 @@ class DampingController(Node):
         self.get_logger().info(response.message)
         return response
 
-    def _on_force(self, env):
+    def _bound_inputs(self):
+        return [self.state_in] + [e['bound'] for e in self.inputs]
+
+    def _on_input(self, entry, env):
+        """Take a known input (force or frame acceleration): its magnitude along its direction."""
         msg = env.message()
-        f = msg.wrench.force
-        value = f.x * float(self.dir[0]) + f.y * float(self.dir[1])
+        part, field = entry['field']
+        vec = getattr(getattr(msg, part), field)
+        value = vec.x * float(entry['dir'][0]) + vec.y * float(entry['dir'][1])
         if not np.isfinite(value):
             return
-        self.force_in.binding.accept(env.source, time.monotonic())
-        self.force = np.array([value])
-        self.force_ns = contract.stamp_to_ns(msg.header.stamp)
+        entry['bound'].binding.accept(env.source, time.monotonic())
+        self.force[entry['index']] = value
+        entry['ns'] = contract.stamp_to_ns(msg.header.stamp)
         pending, self.pending = self.pending, None
         if pending is not None:
             self._route(*pending)
@@ -190,12 +207,13 @@ class DampingController(Node):
 
     def _route(self, msg, source):
         ns = contract.stamp_to_ns(msg.header.stamp)
-        # The force of the same stamp is the paper's known y at this instant; topics may
-        # arrive in either order, so a state waits for its force while a publisher of the
-        # force exists (a newer state releases it with the latest force).  States are
-        # handled in stamp order: an older one still waiting goes first.
+        # The inputs of the same stamp are the paper's known y at this instant; topics may
+        # arrive in either order, so a state waits for its inputs while publishers of them
+        # exist (a newer state releases it with the latest inputs).  States are handled in
+        # stamp order: an older one still waiting goes first.
         older = self.pending
-        if self.sub_force.get_publisher_count() > 0 and self.force_ns != ns:
+        if any(e['ns'] != ns and e['bound'].sub.get_publisher_count() > 0
+               for e in self.inputs):
             self.pending = (msg, source)
             if older is not None:
                 self._handle(*older)
@@ -236,7 +254,7 @@ class DampingController(Node):
             if not self.ready:
                 self.counts['states_unanswered'] += 1
                 return
-        if self.force_ns is None:
+        if any(e['ns'] is None for e in self.inputs):
             self.counts['no_force_yet'] += 1
         self._count_gap(ns)
         if self.t0_ns is None:
@@ -328,7 +346,7 @@ class DampingController(Node):
     def counts_now(self):
         """Return the counters, with those the bound inputs keep (what they dropped unseen)."""
         self.counts['states_other_publisher'] = self.state_in.binding.dropped
-        self.counts['states_oversize'] = self.state_in.oversize + self.force_in.oversize
+        self.counts['states_oversize'] = sum(b.oversize for b in self._bound_inputs())
         self.counts['states_superseded'] = self.state_in.superseded
         return dict(self.counts)
 

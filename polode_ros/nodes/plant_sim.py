@@ -33,7 +33,7 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import AccelStamped, WrenchStamped
 import numpy as np
 from polode_ros.errors import ConstraintError, PolodeError
 from polode_ros.inputs.binding import SourceBinding
@@ -48,6 +48,7 @@ from polode_ros.nodes.ros_params import (declare, flush, guard, rate_timer,
 from polode_ros.nodes.settings import PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.simulate import HeldPlant, Plant
+from polode_ros.simulation.track import build_inputs, scenario_entry
 from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -77,18 +78,20 @@ class PlantSim(Node):
         if not self.lockstep and self.get_parameter('use_sim_time').value:
             raise PolodeError('use_sim_time: a realtime plant stamps with the wall clock; '
                               'simulated time (/clock) needs timing_mode lockstep')
-        self.mech = load_model(v['model'])
-        if len(self.mech.forces) != 1:
-            raise PolodeError(f'model {self.mech.name}: the contract carries exactly one '
-                              'external force')
-        self.cfg = plant_settings(self.mech, v)
-        freq = v['excitation_frequency']
-        self.force_law = SineForce(1, 0, v['excitation_amplitude'], freq)
+        self.mech = mech = load_model(v['model'])
+        if len(mech.point_forces) > 1 or len(mech.frame_forces) > 1:
+            raise PolodeError(f'model {mech.name}: the contract carries one point force '
+                              '(external_force) and one frame acceleration '
+                              f'(frame_acceleration); it has {mech.forces}')
+        self.i_force = mech.forces.index(mech.point_forces[0]) if mech.point_forces else None
+        self.i_frame = mech.forces.index(mech.frame_forces[0]) if mech.frame_forces else None
+        self.cfg = plant_settings(mech, v)
+        self.force_law, duration = self._excitation(v)
         self.period_ns = int(round(v['control_period'] * 1e9))
         # a finite lockstep run is one plant (identical to the offline run); otherwise blocks
         # of REALTIME_BLOCK s are chained, so a long run keeps its memory bounded
-        self.end_ns = (None if v['duration'] == float('inf') else
-                       int(round(v['duration'] / v['step'])) * int(round(v['step'] * 1e9)))
+        self.end_ns = (None if duration == float('inf') else
+                       int(round(duration / v['step'])) * int(round(v['step'] * 1e9)))
         if not precompile.cached():
             self.get_logger().info('compiling the numerical kernels (once, about a minute; '
                                    'later starts load them from the cache)')
@@ -97,20 +100,36 @@ class PlantSim(Node):
         Plant(self.mech, 2 * v['control_period'], v['step'], self.force_law,
               v['control_period']).advance(self.cfg['passive'])
         self.plant.full_state()
-        guard(self, PLANT, self.values, lambda new: plant_settings(self.mech, new),
-              self._apply)
+        guard(self, PLANT, self.values, self._validate, self._apply)
         frame = contract.load_contract()['frame_id']
         self.names = list(self.mech.coordinates) + list(self.mech.state_labels)
         self.state_msg = JointState(name=self.names)
         self.state_msg.header.frame_id = frame
         self.force_msg = WrenchStamped()
         self.force_msg.header.frame_id = frame
-        self.dir = self.mech.force_dirs[0]
+        self.accel_msg = AccelStamped()
+        self.accel_msg.header.frame_id = frame
+        nw = len(mech.roads)
+        self.road_msg = Float64MultiArray()
+        self.road_msg.layout.dim = [
+            MultiArrayDimension(label='height,rate', size=2, stride=2 * nw),
+            MultiArrayDimension(label=','.join(mech.roads), size=nw, stride=nw)]
         self.pub_state = self.create_publisher(JointState, contract.topic('state')['name'],
                                                contract.qos_profile('state', mode))
-        self.pub_force = self.create_publisher(
-            WrenchStamped, contract.topic('external_force')['name'],
-            contract.qos_profile('external_force', mode))
+        # the inputs the model has, each on its contract topic
+        self.pub_force = self.pub_accel = self.pub_road = None
+        if self.i_force is not None:
+            self.pub_force = self.create_publisher(
+                WrenchStamped, contract.topic('external_force')['name'],
+                contract.qos_profile('external_force', mode))
+        if self.i_frame is not None:
+            self.pub_accel = self.create_publisher(
+                AccelStamped, contract.topic('frame_acceleration')['name'],
+                contract.qos_profile('frame_acceleration', mode))
+        if nw:
+            self.pub_road = self.create_publisher(
+                Float64MultiArray, contract.topic('road')['name'],
+                contract.qos_profile('road', mode))
         self.pub_applied = self.create_publisher(
             Float64MultiArray, contract.topic('applied_damping')['name'],
             contract.qos_profile('applied_damping', mode))
@@ -160,11 +179,43 @@ class PlantSim(Node):
             self.create_timer(v['control_period'], self._tick_realtime, clock=self.steady)
         self.diag_timer = rate_timer(self, None, v['diagnostics_rate'],
                                      self._publish_diagnostics, self.steady)
-        runs = 'until shutdown' if self.end_ns is None else f'for {v["duration"]} s'
+        runs = 'until shutdown' if self.end_ns is None else f'for {self.end_ns / 1e9:g} s'
+        if v['scenario']:
+            drive = f"scenario {v['scenario']!r} of {v['scenario_file']}"
+        else:
+            drive = (f"F = {self.force_law.amplitude:g} N at {v['excitation_frequency']:.4f} "
+                     'Hz')
         self.get_logger().info(
-            f"{self.mech.name}, {v['timing_mode']}, period {v['control_period']} s, "
-            f'F = {self.force_law.amplitude:g} N at {freq:.4f} Hz, {runs}; state on '
-            f'{self.pub_state.topic_name}, commands on {self.sub_cmd.topic_name}')
+            f"{mech.name}, {v['timing_mode']}, period {v['control_period']} s, {drive}, "
+            f'{runs}; state on {self.pub_state.topic_name}, commands on '
+            f'{self.sub_cmd.topic_name}')
+
+    def _excitation(self, v):
+        """
+        Return the input law and the run's duration (s) that the parameters ``v`` give.
+
+        A scenario of the track file (its inputs over the model's whole input vector, its
+        own duration unless ``duration`` is shorter), or the paper's harmonic force on the
+        model's point force.
+        """
+        mech = self.mech
+        if v['scenario']:
+            entry, path = scenario_entry(v['scenario'], v['scenario_file'])
+            law, length = build_inputs(mech, entry, path)
+            return law, min(length, v['duration'])
+        if self.i_force is None:
+            raise PolodeError(f'model {mech.name} has no point force for the harmonic '
+                              'excitation: give a scenario (-p scenario:=NAME)')
+        return (SineForce(mech.n_inputs, self.i_force, v['excitation_amplitude'],
+                          v['excitation_frequency']), v['duration'])
+
+    def _validate(self, new):
+        """Check a parameter change (``ros_params.guard``); returns the plant settings."""
+        if (new['excitation_amplitude'] != self.values['excitation_amplitude']
+                and self.values['scenario']):
+            raise PolodeError('excitation_amplitude drives the harmonic force; this plant '
+                              f"runs the scenario {self.values['scenario']!r}")
+        return plant_settings(self.mech, new)
 
     def _block(self, t0_ns):
         """Length of the plant block from ``t0_ns``: REALTIME_BLOCK or what is left, s."""
@@ -192,7 +243,8 @@ class PlantSim(Node):
         self.cmd_in.binding.timeout_s = self.values['command_timeout']
         self.gate.configure(cfg['u_min'], cfg['u_max'], cfg['passive'],
                             self.values['command_timeout'])
-        if self.force_law.amplitude != float(self.values['excitation_amplitude']):
+        if (not self.values['scenario']
+                and self.force_law.amplitude != float(self.values['excitation_amplitude'])):
             self.force_law.amplitude = float(self.values['excitation_amplitude'])
             self.plant.force_changed()        # from the next step on, not the next block
         self.diag_timer = rate_timer(self, self.diag_timer, self.values['diagnostics_rate'],
@@ -226,11 +278,7 @@ class PlantSim(Node):
             msg = ClockMsg()
             contract.ns_to_stamp(ns, msg.clock)
             self.pub_clock.publish(msg)
-        f = float(self.plant.force[0])
-        contract.ns_to_stamp(ns, self.force_msg.header.stamp)
-        self.force_msg.wrench.force.x = f * float(self.dir[0])
-        self.force_msg.wrench.force.y = f * float(self.dir[1])
-        self.pub_force.publish(self.force_msg)
+        self._publish_inputs(ns)
         q, qdot = self.plant.full_state()
         contract.ns_to_stamp(ns, self.state_msg.header.stamp)
         _, self.state_msg.position, self.state_msg.velocity = joint_state_entries(
@@ -242,6 +290,28 @@ class PlantSim(Node):
         self.sent_wall[ns] = time.monotonic_ns()
         if len(self.sent_wall) > 64:            # the last few periods are enough
             self.sent_wall.pop(next(iter(self.sent_wall)))
+
+    def _publish_inputs(self, ns):
+        """Publish the inputs acting now (force, frame acceleration, road), stamped ``ns``."""
+        mech = self.mech
+        y = np.zeros(mech.n_inputs)
+        y[:self.plant.force.size] = self.plant.force     # a held plant: no force, flat road
+        for pub, index, msg, vec in (
+                (self.pub_force, self.i_force, self.force_msg, 'wrench.force'),
+                (self.pub_accel, self.i_frame, self.accel_msg, 'accel.linear')):
+            if pub is None:
+                continue
+            contract.ns_to_stamp(ns, msg.header.stamp)
+            part, field = vec.split('.')
+            target = getattr(getattr(msg, part), field)
+            target.x = float(y[index] * mech.force_dirs[index, 0])
+            target.y = float(y[index] * mech.force_dirs[index, 1])
+            pub.publish(msg)
+        if self.pub_road is not None:
+            self.road_msg.layout.dim[0].label = 'height,rate' + contract.command_label(
+                ns)[len('damper'):]
+            self.road_msg.data = [float(v) for v in y[len(mech.forces):]]
+            self.pub_road.publish(self.road_msg)
 
     def _applied_damping(self, u):
         u = np.array(u, float)
@@ -366,9 +436,10 @@ class PlantSim(Node):
         ready = (self.pub_state.get_subscription_count() >= need
                  and (need == 0 or self.sub_cmd.get_publisher_count() >= 1))
         if need >= 2:      # a recorder besides the controller: it hears every topic
-            ready = ready and all(p.get_subscription_count() >= 1 for p in (
-                self.pub_force, self.pub_applied, self.pub_diag)
-                + ((self.pub_clock,) if self.pub_clock is not None else ()))
+            pubs = (self.pub_force, self.pub_accel, self.pub_road, self.pub_applied,
+                    self.pub_diag, self.pub_clock)
+            ready = ready and all(p.get_subscription_count() >= 1 for p in pubs
+                                  if p is not None)
         if not ready and now - self.t_start_wall > self.values['start_timeout']:
             self.get_logger().warn('starting without all subscribers')
             return True
@@ -460,6 +531,7 @@ class PlantSim(Node):
         values['command_source'] = self.cmd_in.source_name()
         values['source_identified'] = self.cmd_in.identified
         values['failure'] = self.divergence or 'none'
+        values['scenario'] = self.values['scenario'] or 'none'
         if self.first_divergence_s is not None:
             values['first_divergence_s'] = f'{self.first_divergence_s:.6f}'
         if lat.size:

@@ -85,8 +85,8 @@ PLANT = (
     Param('step', 0.001, 'integrator step, s', True, 1e-5, 0.1),
     Param('control_period', 0.005, 'state publication and command period, s', True,
           1e-4, 1.0),
-    Param('duration', math.inf, 'simulated time to run, s (inf: until shutdown)', True, 1e-3,
-          math.inf),
+    Param('duration', math.inf, 'simulated time to run, s (inf: until shutdown, or the '
+          'length of a scenario)', True, 1e-3, math.inf),
     Param('excitation_amplitude', 2000.0, 'amplitude of the lateral force F = A sin(2 pi f t) '
           'at the force point, N', False, -1e6, 1e6),
     Param('frequency_model', None, 'model whose damped roll frequency at nominal damping is '
@@ -95,6 +95,12 @@ PLANT = (
     Param('excitation_frequency', None, 'f, Hz', True, 1e-3, 1e3, kind='double',
           derive=_roll_hz,
           default_text="frequency_model's damped roll frequency at nominal damping"),
+    Param('scenario', '', 'a test-track scenario of scenario_file by name (a road, an event, '
+          'a manoeuvre or the paper force; the model must have its inputs); empty: the '
+          'harmonic force of excitation_amplitude and excitation_frequency', True,
+          kind='string'),
+    Param('scenario_file', 'study_track', 'track file the scenario is read from (config name '
+          'or path)', True),
     Param('u_min', None, 'lowest damping the plant accepts per damper, N s/m', kind='double[]',
           derive=_model_list('u_min'), default_text="the model's lower bounds"),
     Param('u_max', None, 'highest damping the plant accepts per damper, N s/m',

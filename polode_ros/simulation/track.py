@@ -23,13 +23,32 @@ unless the entry gives one.
 import math
 
 import numpy as np
-
 from polode_ros.errors import ConfigError
+from polode_ros.models import read_config
 from polode_ros.simulation import manoeuvre as mv
 from polode_ros.simulation import road
 from polode_ros.simulation.excitation import SineForce
 
 KINDS = ('road', 'event', 'manoeuvre', 'force')
+TRACK_KEYS = ('model', 'step', 'control_period', 'controllers', 'scenarios', 'reference')
+
+
+def load_track(name='study_track'):
+    """Read and check a track file (config name or path); returns (path, mapping)."""
+    path, data = read_config(name, TRACK_KEYS)
+    if data['reference'] not in data['controllers']:
+        raise ConfigError(path, 'reference', 'not one of the controllers')
+    return path, data
+
+
+def scenario_entry(name, track='study_track'):
+    """Return (entry, path) of the scenario called ``name`` in a track file."""
+    path, data = load_track(track)
+    for entry in data['scenarios']:
+        if entry.get('name') == name:
+            return entry, path
+    names = ', '.join(repr(e.get('name')) for e in data['scenarios'])
+    raise ConfigError(path, 'scenarios', f'no scenario {name!r}; it has {names}')
 
 
 def _number(d, key, source, default=None):
@@ -54,6 +73,9 @@ def build_inputs(mech, entry, source='track', quick=False):
     kind = kinds[0]
     spec = entry[kind]
     n = mech.n_inputs
+    if kind in ('road', 'event') and not mech.roads:
+        raise ConfigError(where, kind, f'{mech.name} has no road tracks (a model on tires '
+                          'has: half_car_dass_tires)')
     if kind == 'road':
         speed = _number(spec, 'speed_kmh', where) / 3.6
         duration = _number(entry, 'duration', where, 10.0)

@@ -15,7 +15,9 @@ Usage::
                 [--storage mcap|sqlite3]
 
 SCENARIO is free, dass (the default: the paper's controlled DASS), mdss_2d or mdss_4d (the
-paper's four-damper case, which leaves its range: the report says why).  Without
+paper's four-damper case, which leaves its range: the report says why), or track (the DASS
+on tires over the bump of ``config/study_track.yaml``; the report adds the track's
+figures).  Without
 ``--prefix`` the nodes
 run as ``python -m polode_ros.nodes.<node>`` from this environment; with it, the executables
 of a colcon install (``<prefix>/lib/polode_ros/<node>``) run, as ``ros2 run`` would.
@@ -33,7 +35,7 @@ import time
 from polode_ros.errors import PolodeError
 from polode_ros.models import resolve_config
 
-SCENARIOS = ('free', 'dass', 'mdss_2d', 'mdss_4d')
+SCENARIOS = ('free', 'dass', 'mdss_2d', 'mdss_4d', 'track')
 
 
 def node_command(name, prefix=None):

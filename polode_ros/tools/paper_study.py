@@ -13,12 +13,10 @@ import os
 import time
 
 import numpy as np
-from polode_ros import yaml_loader
 from polode_ros.control.factory import build_controller
 from polode_ros.control.slqr import yardstick_reference
-from polode_ros.errors import ConfigError
 from polode_ros.mechanics.diagnostics import kinematic_instant_centre, roll_frequency
-from polode_ros.models import load_model, resolve_config
+from polode_ros.models import load_model, read_config
 from polode_ros.simulation.analysis import series
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.metrics import window_metrics
@@ -31,17 +29,8 @@ PAPER = ('free', 'DASS', 'MDSS_2D', 'MDSS_4D')
 
 def load_study(name='study_paper'):
     """Read and check the study file; returns (path, mapping)."""
-    path = resolve_config(name)
-    with open(path, encoding='utf-8') as stream:
-        try:
-            data = yaml_loader.load(stream)
-        except yaml.YAMLError as exc:
-            raise ConfigError(path, '<yaml>', f'malformed YAML: {exc}') from None
-    for key in ('duration', 'step', 'control_period', 'window', 'excitation', 'scenarios',
-                'cost'):
-        if key not in data:
-            raise ConfigError(path, key, 'missing')
-    return path, data
+    return read_config(name, ('duration', 'step', 'control_period', 'window', 'excitation',
+                              'scenarios', 'cost'))
 
 
 class WindowedPolicy:

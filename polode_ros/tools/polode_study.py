@@ -16,12 +16,11 @@ import time
 
 import numpy as np
 
-from polode_ros import yaml_loader
 from polode_ros.control.slqr import SuccessiveLQR
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics import diagnostics as diag
 from polode_ros.mechanics.dynamics import damper_powers
-from polode_ros.models import load_model, resolve_config
+from polode_ros.models import load_model, read_config
 from polode_ros.models.pendulum import PendulumParams, PendulumReference
 from polode_ros.simulation.analysis import series
 from polode_ros.simulation.excitation import ConstantForce
@@ -33,15 +32,8 @@ COMMON = 4      # the 4-slider system's dampers are the first four of the 8-slid
 
 def load_study(name='study_polode'):
     """Read the study file; return (dict, path)."""
-    path = resolve_config(name)
-    try:
-        with open(path, encoding='utf-8') as stream:
-            data = yaml_loader.load(stream)
-    except OSError as exc:
-        raise ConfigError(path, '<file>', exc.strerror or str(exc)) from None
-    for key in ('models', 'duration', 'step', 'control_period', 'pendulum', 'controller'):
-        if key not in (data or {}):
-            raise ConfigError(path, key, 'missing')
+    path, data = read_config(name, ('models', 'duration', 'step', 'control_period',
+                                    'pendulum', 'controller'))
     return data, path
 
 

@@ -13,8 +13,8 @@ from polode_ros.nodes import contract
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_typestore, Stores
 
-RECORDED = ('state', 'external_force', 'applied_damping', 'damping_command', 'roll_centre',
-            'diagnostics', 'clock')
+RECORDED = ('state', 'external_force', 'frame_acceleration', 'road', 'applied_damping',
+            'damping_command', 'roll_centre', 'diagnostics', 'clock')
 
 
 STORAGE = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}

@@ -9,9 +9,12 @@ Usage::
 
 BAG is a rosbag2 folder (sqlite3 or mcap) recorded from these topics -- by ``closed_loop``
 or by ``ros2 bag record /polode/state /polode/external_force /polode/applied_damping
-/polode/damping_command /polode/roll_centre /diagnostics``.  The model is the one the
-plant's diagnostics name (``hardware_id``).  The report has the same figures and table as
-``study paper`` (for the one case in the bag) plus the message counts.
+/polode/damping_command /polode/roll_centre /diagnostics`` (a test-track run adds
+``/polode/frame_acceleration /polode/road``).  The model is the one the plant's diagnostics
+name (``hardware_id``).  The report has the same figures and table as ``study paper`` (for
+the one case in the bag) plus the message counts; for a model on tires it adds the figures
+of ``study track`` (:func:`polode_ros.simulation.metrics.track_metrics`), computed from the
+recorded states and inputs (one sample per control period).
 """
 
 import argparse
@@ -23,10 +26,11 @@ import numpy as np
 from polode_ros.control.base import Command
 from polode_ros.control.slqr import yardstick_reference
 from polode_ros.errors import PolodeError
+from polode_ros.mechanics.dynamics import report as dynamics_report
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.simulation.analysis import series
-from polode_ros.simulation.metrics import window_metrics
+from polode_ros.simulation.metrics import track_metrics, window_metrics
 from polode_ros.simulation.simulate import Trajectory
 from polode_ros.tools import plots
 from polode_ros.tools.paper_study import load_study, table
@@ -77,7 +81,25 @@ def trajectory_from_bag(msgs, model=None):
     states = sorted(((_ns(m.header.stamp), m) for _, m in msgs['state']), key=lambda s: s[0])
     if not states:
         raise PolodeError('the bag holds no state messages')
-    forces = {_ns(m.header.stamp): m.wrench.force for _, m in msgs['external_force']}
+    # the model's input vector at each state: point force, frame acceleration, road
+    inputs = {}
+
+    def put(ns, index, values):
+        inputs.setdefault(ns, np.zeros(mech.n_inputs))[index] = values
+    for key, part, field, names in (('external_force', 'wrench', 'force', mech.point_forces),
+                                    ('frame_acceleration', 'accel', 'linear',
+                                     mech.frame_forces)):
+        if names:
+            k = mech.forces.index(names[0])
+            d = mech.force_dirs[k]
+            for _, m in msgs.get(key, []):
+                v = getattr(getattr(m, part), field)
+                put(_ns(m.header.stamp), k, v.x * d[0] + v.y * d[1])
+    nf, nw = len(mech.forces), len(mech.roads)
+    for _, m in msgs.get('road', []):
+        ns = contract.parse_command_label(m.layout.dim[0].label) if m.layout.dim else None
+        if ns is not None and len(m.data) == 2 * nw:
+            put(ns, slice(nf, nf + 2 * nw), np.asarray(m.data, float))
     applied = {}
     for _, m in msgs['applied_damping']:
         ns = contract.parse_command_label(m.layout.dim[0].label) if m.layout.dim else None
@@ -88,7 +110,6 @@ def trajectory_from_bag(msgs, model=None):
         ns = contract.parse_command_label(m.layout.dim[0].label) if m.layout.dim else None
         if ns is not None:
             commands[ns] = np.asarray(m.data, float)
-    d = mech.force_dirs[0]
     t, x, u, f, qd = [], [], [], [], []
     last_u = mech.u_nominal.copy()
     ns0 = states[0][0]      # plant time 0: lockstep stamps are plant time, realtime ROS time
@@ -106,8 +127,7 @@ def trajectory_from_bag(msgs, model=None):
         # state, or a bag without /polode/applied_damping) the command, else the last one
         last_u = applied.get(ns, last_u) if applied else commands.get(ns, last_u)
         u.append(last_u)
-        fo = forces.get(ns)
-        f.append([fo.x * d[0] + fo.y * d[1]] if fo is not None else [0.0])
+        f.append(inputs.get(ns, np.zeros(mech.n_inputs)))
         qd.append(q[mech.dep])
     failure = plant_diag.get('failure')
     traj = Trajectory(mech, np.array(t), np.array(x), np.array(u), np.array(f), np.array(qd),
@@ -173,6 +193,9 @@ def write_report(bag, out=None, name=None, model=None):
     summary = {'bag': os.path.abspath(bag), 'model': mech.name, 'metrics': m,
                'messages_in_bag': counts, 'plant_reported': plant_diag,
                'controller_reported': ctl_diag}
+    if mech.tires:         # a test-track run: the track's figures too
+        rep = dynamics_report(mech, s['q'], s['qdot'], traj.u, traj.x, traj.force)
+        summary['track_metrics'] = track_metrics(traj, s, rep)
     result = {'name': name, 'mech': mech, 'traj': traj, 's': s, 'metrics': m,
               'controllable': controllable}
     _figures(result, out)
@@ -183,6 +206,12 @@ def write_report(bag, out=None, name=None, model=None):
         stream.write(table([result]))
         if traj.failure:
             stream.write('\n' + divergence_note(mech, traj) + '\n')
+        if 'track_metrics' in summary:
+            stream.write('\n## Test-track figures (after the first 2 s)\n\n'
+                         '| figure | value |\n|---|---|\n')
+            for key, value in summary['track_metrics'].items():
+                stream.write(f'| {key} | {value:.6g} |\n' if isinstance(value, float)
+                             else f'| {key} | {value} |\n')
         stream.write('\n## Messages in the bag\n\n| topic | messages |\n|---|---|\n')
         for topic_name, n in counts.items():
             stream.write(f'| {topic_name} | {n} |\n')

@@ -42,7 +42,7 @@ def role_topics(contract, node):
     pub = [k for k, t in topics.items()
            if node in [p.strip().split(' ')[0] for p in str(t['publisher']).split(',')]]
     sub = {'plant_sim': ['damping_command'],
-           'controller': ['state', 'external_force']}.get(node, [])
+           'controller': ['state', 'external_force', 'frame_acceleration']}.get(node, [])
     return pub, sub
 
 

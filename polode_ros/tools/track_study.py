@@ -15,15 +15,13 @@ import os
 import time
 
 import numpy as np
-from polode_ros import yaml_loader
 from polode_ros.control.factory import build_controller
-from polode_ros.errors import ConfigError
 from polode_ros.mechanics.dynamics import report
-from polode_ros.models import load_model, resolve_config
+from polode_ros.models import load_model
 from polode_ros.simulation.analysis import series
 from polode_ros.simulation.metrics import track_metrics
 from polode_ros.simulation.simulate import simulate
-from polode_ros.simulation.track import build_inputs
+from polode_ros.simulation.track import build_inputs, load_track
 
 # the table's columns: (label, figure, how rows combine per-tire / per-strut figures)
 COLUMNS = (
@@ -37,19 +35,6 @@ COLUMNS = (
     ('damper energy', 'dissipated_J', 'sum'),
     ('command TV', 'total_variation_Ns_m', 'sum'),
 )
-
-
-def load_track(name='study_track'):
-    """Read and check the track file; returns (path, mapping)."""
-    path = resolve_config(name)
-    with open(path, encoding='utf-8') as stream:
-        data = yaml_loader.load(stream)
-    for key in ('model', 'step', 'control_period', 'controllers', 'scenarios', 'reference'):
-        if key not in data:
-            raise ConfigError(path, key, 'missing')
-    if data['reference'] not in data['controllers']:
-        raise ConfigError(path, 'reference', 'not one of the controllers')
-    return path, data
 
 
 def column_value(row, figure, combine):
