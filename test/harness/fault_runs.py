@@ -142,6 +142,11 @@ class Harness:
                        for i in self.node.get_publishers_info_by_topic(topic))
                    and all(s.get_publisher_count() > 0 for s in matched)):
             self.spin(0.05)
+            gone = [n for n, p in self.procs.items() if p.poll() is not None
+                    and f'{n}_stop' not in self.events]
+            if gone:
+                raise PolodeError(f'{gone[0]} exited (code {self.procs[gone[0]].returncode}) '
+                                  f'before the loop began; see {self.out}/{gone[0]}.log')
             if time.monotonic() - start > timeout:
                 raise PolodeError(f'no controller came up within {timeout} s')
 
@@ -169,6 +174,20 @@ class Harness:
             if until is not None and until():
                 return True
         return False
+
+    def settle(self, names, timeout, tol_kb=2048, span=3):
+        """
+        Spin until the RSS of processes ``names`` has stayed within ``tol_kb`` over the last
+        ``span`` samples (one per second), at most ``timeout`` s; returns the seconds spun.
+        """
+        start = time.monotonic()
+
+        def flat():
+            rows = [self.samples.get(n, [])[-span:] for n in names]
+            return all(len(r) == span and max(x[1] for x in r) - min(x[1] for x in r)
+                       <= tol_kb for r in rows)
+        self.spin(timeout, until=flat)
+        return time.monotonic() - start
 
     def wait_exit(self, name, timeout):
         """Spin until process ``name`` exits; returns its code."""
@@ -778,8 +797,7 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None):
     """
     args = ROGUES[name]
     huge = name == 'huge'
-    duration = duration or (16.0 if huge else 8.0)
-    attack = duration - 4.0
+    duration = duration or (20.0 if huge else 8.0)
     with Harness(out, prefix, domain, topics=('applied_damping', 'diagnostics',
                                               'damping_command')) as h:
         h.start('controller', 'controller', *CONTROLLER_ARGS)
@@ -788,6 +806,10 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None):
         # start_timeout (a minute); the controller alone gates the start
         h.start('plant', 'plant_sim', *plant_args(duration, subscribers=1))
         h.wait_for_states(key='applied_damping')
+        # the memory check compares with the RSS before the attack: let the nodes' memory
+        # settle in the running loop first (a plant just started still grows for seconds)
+        settled = h.settle(('plant', 'controller'), timeout=8.0) if huge else 0.0
+        attack = duration - 4.0 - settled
         log = open(os.path.join(h.out, 'rogue.log'), 'w', encoding='utf-8')
         h.logs.append(log)
         rogue = subprocess.Popen(rogue_command(args, attack), env=h.env,
