@@ -96,6 +96,21 @@ def install_prefix(workspace):
     return prefix
 
 
+def energy_residual(traj):
+    """
+    Return (largest residual, energy dissipated) of a run's energy balance, J.
+
+    Kinetic + stored + gravity change against the work of the external forces and the road
+    less the dissipation.
+    """
+    from polode_ros.simulation.analysis import series
+    assert traj.failure is None
+    s = series(traj)
+    energy = s['kinetic'] + s['spring'] + s['gravity']
+    residual = (energy - energy[0]) - (s['work_ext'] - s['dissipated'])
+    return float(np.max(np.abs(residual))), float(s['dissipated'][-1])
+
+
 def ros_domain(offset=0):
     """Return a ROS_DOMAIN_ID of this test run (1-200), so parallel runs never meet."""
     return 1 + (os.getpid() * 7 + offset) % 200

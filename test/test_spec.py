@@ -89,3 +89,23 @@ def test_dass_shares_the_mdss_preload(dass, mdss):
     assert dass.springs == mdss.springs
     assert dass.spring_preload == pytest.approx(mdss.spring_preload, rel=1e-14)
     assert mdss.spring_preload[0] > 0     # compression: the springs carry the body
+
+
+def test_a_variant_takes_its_bases_sections_and_gives_its_own(tmp_path):
+    variant = tmp_path / 'soft.yaml'
+    variant.write_text(f"name: soft\nbase: {os.path.join(CONFIG, 'half_car_dass.yaml')}\n"
+                       'dampers:\n  - {name: u_L, between: [B_L, P_L], nominal: 100.0, '
+                       'bounds: [0.0, 500.0]}\n  - {name: u_R, between: [B_R, P_R], '
+                       'nominal: 100.0, bounds: [0.0, 500.0]}\n')
+    spec = load_mechanism_spec(str(variant))
+    base = load_mechanism_spec(os.path.join(CONFIG, 'half_car_dass.yaml'))
+    assert spec.name == 'soft' and [d.nominal for d in spec.dampers] == [100.0, 100.0]
+    assert [b.mass for b in spec.bodies] == [b.mass for b in base.bodies]
+    assert len(spec.springs) == len(base.springs) == 2
+
+
+def test_a_base_cycle_is_refused(tmp_path):
+    (tmp_path / 'a.yaml').write_text('name: a\nbase: b.yaml\n')
+    (tmp_path / 'b.yaml').write_text('name: b\nbase: a.yaml\n')
+    with pytest.raises(ConfigError, match='its own base'):
+        load_mechanism_spec(str(tmp_path / 'a.yaml'))

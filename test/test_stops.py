@@ -81,20 +81,32 @@ def test_every_stop_at_a_random_moment_is_clean(install_prefix, tmp_path, sig):
                 # script may not have reached the node's first line (its signal handler);
                 # 0.1 s idle, over 0.2 s with four starting at once on two busy cores,
                 # where SIGTERM's default action (exit -15) is all any program can get
+                # every other stop is drawn from the node's start (it may land in the
+                # start-up), the others from the moment the listener first hears the node
+                # (five starting at once on two cores take seconds to come up)
+                from_up = k % 2 == 1
                 procs.append((subprocess.Popen(cmd, env=env, stdout=stream,
                                                stderr=subprocess.STDOUT), stream, log,
-                              time.monotonic() + rng.uniform(0.5, 6.0), k))
+                              rng.uniform(0.0, 2.0) if from_up
+                              else time.monotonic() + rng.uniform(0.5, 6.0), k, from_up))
             pending = list(procs)
             signalled = {}
+            heard_at = {}
             while pending:
                 ex.spin_once(timeout_sec=0.005)
                 now = time.monotonic()
                 for item in list(pending):
-                    proc, _, log, at, k = item
+                    proc, _, log, at, k, from_up = item
+                    # up: the listener has heard the node (so it will hear its last word)
+                    up = any(n == f'/s{k}/{name}' and t > started[k]
+                             for t, n in heard['diag'])
+                    if from_up:
+                        if up and k not in heard_at:
+                            heard_at[k] = now
+                        if k not in heard_at and now - started[k] < 30.0:
+                            continue
+                        at = heard_at.get(k, now) + at
                     if now >= at:
-                        # up: the listener has heard the node (so it will hear its last word)
-                        up = any(n == f'/s{k}/{name}' and t > started[k]
-                                 for t, n in heard['diag'])
                         proc.send_signal(sig)
                         signalled[k] = (now, up)
                         pending.remove(item)
@@ -104,7 +116,7 @@ def test_every_stop_at_a_random_moment_is_clean(install_prefix, tmp_path, sig):
             t_done = time.monotonic() + 0.5
             while time.monotonic() < t_done:
                 ex.spin_once(timeout_sec=0.01)
-            for proc, stream, log, _, k in procs:
+            for proc, stream, log, _, k, from_up in procs:
                 if proc.poll() is None:
                     proc.kill()
                 proc.wait()
@@ -116,6 +128,7 @@ def test_every_stop_at_a_random_moment_is_clean(install_prefix, tmp_path, sig):
                 fallback_after = any(t >= t_sig and ns == f'/s{k}'
                                      for t, ns in heard['fallback'])
                 outcomes.append({'node': name, 'code': proc.returncode, 'up': up,
+                                 'from_up': from_up,
                                  'diag': diag_after, 'fallback': fallback_after,
                                  'bad': [line for line in text.splitlines()
                                          if 'Traceback' in line or 'error' in line.lower()]})
@@ -131,5 +144,7 @@ def test_every_stop_at_a_random_moment_is_clean(install_prefix, tmp_path, sig):
     bad = [o for o in outcomes if o['code'] != 0 or o['bad']]
     assert not bad, bad
     assert len(up) >= STOPS // 5, 'too few stops landed in the running loop'
+    # a stop drawn from the moment the node was heard lands in its running loop
+    assert all(o['up'] for o in outcomes if o['from_up']), 'a node never came up in 30 s'
     assert all(o['diag'] for o in up), [o for o in up if not o['diag']]
     assert all(o['fallback'] for o in up if o['node'] == 'controller')

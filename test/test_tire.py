@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Tires: the law, static loads against the weight, energy with a road, lift-off."""
 
+from conftest import energy_residual
 import numpy as np
 from polode_ros.mechanics.dynamics import report
 from polode_ros.mechanics.elements import tire
@@ -63,12 +64,8 @@ def _road_run(mech, step, duration=2.0):
     inputs = Combined(SineForce(mech.n_inputs, 0, 500.0, 1.0),
                       road.RoadInput(mech, x, {'left': left * ease, 'right': right * ease},
                                      50 / 3.6))
-    traj = simulate(mech, duration, step, inputs, ConstantDamping(mech.u_nominal))
-    assert traj.failure is None
-    s = series(traj)
-    energy = s['kinetic'] + s['spring'] + s['gravity']
-    residual = (energy - energy[0]) - (s['work_ext'] - s['dissipated'])
-    return np.max(np.abs(residual)), s['dissipated'][-1]
+    return energy_residual(simulate(mech, duration, step, inputs,
+                                    ConstantDamping(mech.u_nominal)))
 
 
 def test_energy_balance_with_tires_and_a_road():

@@ -365,4 +365,38 @@ def load_mechanism_spec(path):
         where = f'line {mark.line + 1}' if mark is not None else '<yaml>'
         raise ConfigError(path, where, 'malformed YAML: ' +
                           str(getattr(exc, 'problem', exc))) from None
-    return parse_mechanism(data, path)
+    return parse_mechanism(_with_base(data, path), path)
+
+
+def _with_base(data, path, seen=()):
+    """
+    Fill in a model file's ``base``: return its mapping with the base's sections added.
+
+    ``base: NAME`` takes every top-level section of that model file (``NAME.yaml`` or
+    ``NAME`` beside this file, or a path) that this file does not give itself: a variant
+    lists only what it changes, e.g. its ``dampers``.
+    """
+    if not isinstance(data, dict) or 'base' not in data:
+        return data
+    name = data['base']
+    if not isinstance(name, str):
+        raise ConfigError(path, 'base', f'expected a model name, got {name!r}')
+    here = os.path.dirname(os.path.abspath(path))
+    found = [c for c in (os.path.join(here, name + '.yaml'), os.path.join(here, name), name)
+             if os.path.isfile(c)]
+    if not found:
+        raise ConfigError(path, 'base', f'no model file {name!r} beside {path}')
+    base_path = found[0]
+    if os.path.abspath(base_path) in seen:
+        raise ConfigError(path, 'base', f'{name} is its own base (a cycle)')
+    try:
+        with open(base_path, encoding='utf-8') as stream:
+            base = yaml_loader.load(stream)
+    except (OSError, yaml.YAMLError) as exc:
+        raise ConfigError(path, 'base', f'{base_path}: {str(exc).splitlines()[0]}') from None
+    base = _with_base(base, base_path, seen + (os.path.abspath(path),))
+    if not isinstance(base, dict):
+        raise ConfigError(base_path, '<file>', 'expected a mapping')
+    merged = dict(base)
+    merged.update({k: v for k, v in data.items() if k != 'base'})
+    return merged

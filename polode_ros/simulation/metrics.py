@@ -137,7 +137,8 @@ def track_metrics(traj, s, rep, seat='seat', settle=2.0):
     acceleration at the ``seat`` point (W_k) and of the roll acceleration (W_e); per tire
     the dynamic load ratio RMS(dF_z) / F_z,static, lift-offs and time off the road; per
     strut (spring) the travel from the static length, RMS and peak, with the bump stops'
-    free travel; the energy each damper dissipated; the total variation of the commands.
+    free travel; the energy each damper dissipated, and the time and energy in which it gave
+    power back (T l_dot < 0: hysteresis); the total variation of the commands.
 
     Parameters
     ----------
@@ -200,6 +201,12 @@ def track_metrics(traj, s, rep, seat='seat', settle=2.0):
     for j, name in enumerate(mech.dampers):
         e = mech.elements.index(name)
         out[f'{name}.dissipated_J'] = _trapz(rep.dissipation[sel, e], tw)
+        # power T l_dot the damper takes from the mechanism; where it is negative the
+        # damper gives power back (an MR damper's hysteresis): its time and energy
+        power = rep.tension[sel, e] * rep.rates[sel, e]
+        back = np.minimum(power, 0.0)
+        out[f'{name}.power_back_s'] = _trapz((power < 0.0).astype(float), tw)
+        out[f'{name}.power_back_J'] = -_trapz(back, tw)
     tv = total_variation(traj.u[sel])
     for j, name in enumerate(mech.dampers):
         out[f'{name}.total_variation_Ns_m'] = float(tv[j])

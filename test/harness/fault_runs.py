@@ -177,8 +177,10 @@ class Harness:
 
     def settle(self, names, timeout, tol_kb=2048, span=3):
         """
-        Spin until the RSS of processes ``names`` has stayed within ``tol_kb`` over the last
-        ``span`` samples (one per second), at most ``timeout`` s; returns the seconds spun.
+        Spin until the memory of processes ``names`` is flat; return the seconds spun.
+
+        Flat: the RSS stayed within ``tol_kb`` over the last ``span`` samples (one per
+        second); at most ``timeout`` s.
         """
         start = time.monotonic()
 

@@ -42,8 +42,8 @@ import pkgutil
 
 # modules here that are not force elements: constraints, point loads, validation
 _NOT_FORCE = ('rigid_link', 'point_load', 'schema')
-MAX_PARAMS = 8          # parameters per element
-MAX_STATES = 2          # internal states per element
+MAX_PARAMS = 12         # parameters per element
+MAX_STATES = 3          # internal states per element
 OUT_SIZE = 4 + MAX_STATES
 
 
