@@ -20,3 +20,16 @@ def test_topic_keys_resolve_under_any_namespace():
     assert contract.key_of('/diagnostics') == 'diagnostics'
     assert contract.key_of('/car2/diagnostics') is None
     assert contract.key_of('/polode/nothing') is None
+
+
+def test_each_model_input_has_its_topic_and_vector():
+    from geometry_msgs.msg import AccelStamped, WrenchStamped
+    from polode_ros.models import load_model
+    assert contract.model_inputs(load_model('half_car_dass')) == [('external_force', 0)]
+    tires = load_model('half_car_dass_tires')
+    assert contract.model_inputs(tires) == [('external_force', 0), ('frame_acceleration', 1)]
+    wrench, accel = WrenchStamped(), AccelStamped()
+    assert contract.input_vector('external_force', wrench) is wrench.wrench.force
+    assert contract.input_vector('frame_acceleration', accel) is accel.accel.linear
+    ns = 1_765_000_000_123_456_789
+    assert contract.parse_command_label(contract.stamped_label('height,rate', ns)) == ns

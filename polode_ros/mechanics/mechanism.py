@@ -155,11 +155,12 @@ class Mechanism:
         self.springs = [e.name for e in spec.springs]
         self.spring_index = np.array([self.elements.index(s) for s in self.springs], int)
         self.spring_k = np.array([e.stiffness for e in spec.springs])
-        self.spring_preload = np.zeros(len(self.springs))
         # elements with a static load of their own (springs' preloads, tires' loads)
         self.preloaded = np.array([k for k, e in enumerate(spec.elements)
                                    if getattr(e.law, 'PRELOADED', False)], dtype=int)
         self.preloads = np.zeros(self.preloaded.size)
+        self._spring_loads = np.array([list(self.preloaded).index(e)
+                                       for e in self.spring_index], dtype=int)
         self.tires = [e.name for e in spec.elements if e.kind == 'tire']
         self.damper_a, self.damper_b = ea[uel], eb[uel]
         self.u_nominal = np.array([e.nominal for e in spec.dampers])
@@ -220,6 +221,11 @@ class Mechanism:
         """Return the state entries' names: independent coordinates, their rates, then z."""
         return (list(self.independent) + [c + '_dot' for c in self.independent]
                 + list(self.state_labels))
+
+    @property
+    def spring_preload(self):
+        """Return the springs' preloads (N, compression positive), in ``springs`` order."""
+        return self.preloads[self._spring_loads]
 
     @property
     def n_inputs(self):
@@ -400,8 +406,6 @@ def set_preloads(mech, preload):
         es = mech.element_specs[e]
         row = es.law.parameters(es.fields, mech.element_len0[e], mech.preloads[k])
         mech.model.eparam[e, :len(row)] = row
-    mech.spring_preload = np.array([mech.preloads[list(mech.preloaded).index(e)]
-                                    for e in mech.spring_index])
 
 
 def _static_forces(mech, auto):

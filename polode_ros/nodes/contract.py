@@ -7,7 +7,7 @@ import importlib
 import os
 
 from polode_ros import yaml_loader
-from polode_ros.errors import ConfigError
+from polode_ros.errors import ConfigError, PolodeError
 import yaml
 
 PACKAGE = 'polode_ros'
@@ -115,6 +115,41 @@ def max_message_bytes(key, size):
     return 1024 + per_entry * int(size)
 
 
+# The model's known inputs on the wire: the contract key, the message field holding the
+# vector, and the kind of model force it carries (Mechanism.point_forces, .frame_forces).
+INPUTS = (('external_force', ('wrench', 'force'), 'point_forces'),
+          ('frame_acceleration', ('accel', 'linear'), 'frame_forces'))
+
+
+def model_inputs(mech):
+    """
+    Return [(contract key, index in the model's input vector)] of the inputs it has.
+
+    The contract carries one point force and one frame acceleration at most.
+    """
+    out = []
+    for key, _, kind in INPUTS:
+        names = getattr(mech, kind)
+        if len(names) > 1:
+            raise PolodeError(f'model {mech.name}: the contract carries one force on {key}; '
+                              f'it has {names}')
+        if names:
+            out.append((key, mech.forces.index(names[0])))
+    return out
+
+
+def input_vector(key, msg):
+    """Return the geometry_msgs/Vector3 of an input message (``wrench.force``, ...)."""
+    part, field = next(f for k, f, _ in INPUTS if k == key)
+    return getattr(getattr(msg, part), field)
+
+
+def stamped_label(prefix, stamp_ns):
+    """Return ``<prefix>;stamp=<sec>.<nanosec>``: a layout label carrying a state's stamp."""
+    sec, nsec = divmod(int(stamp_ns), 1_000_000_000)
+    return f'{prefix}{STAMP_TAG}{sec}.{nsec:09d}'
+
+
 def command_label(stamp_ns=None, fallback=False):
     """
     Label of the command's first layout dimension, carrying the answered state's stamp.
@@ -126,8 +161,7 @@ def command_label(stamp_ns=None, fallback=False):
         return FALLBACK_LABEL
     if stamp_ns is None:
         return 'damper'
-    sec, nsec = divmod(int(stamp_ns), 1_000_000_000)
-    return f'damper{STAMP_TAG}{sec}.{nsec:09d}'
+    return stamped_label('damper', stamp_ns)
 
 
 def parse_command_label(label):

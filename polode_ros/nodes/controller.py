@@ -25,7 +25,7 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import AccelStamped, PointStamped, WrenchStamped
+from geometry_msgs.msg import PointStamped
 import numpy as np
 from polode_ros.control.factory import build_controller
 from polode_ros.errors import PolodeError
@@ -91,17 +91,11 @@ class DampingController(Node):
         # the known inputs of the model, each from its topic: the point force (the paper's
         # y) and the road frame's acceleration (a manoeuvre's a_y)
         self.inputs = []
-        for names, key, mtype, field in ((mech.point_forces, 'external_force', WrenchStamped,
-                                          'wrench.force'),
-                                         (mech.frame_forces, 'frame_acceleration',
-                                          AccelStamped, 'accel.linear')):
-            if not names:
-                continue
-            index = mech.forces.index(names[0])
-            entry = {'key': key, 'index': index, 'dir': mech.force_dirs[index],
-                     'field': field.split('.'), 'ns': None}
+        for key, index in contract.model_inputs(mech):
+            entry = {'key': key, 'index': index, 'dir': mech.force_dirs[index], 'ns': None}
             entry['bound'] = BoundInput(
-                self, mtype, contract.topic(key)['name'],
+                self, contract.message_class(contract.topic(key)['type']),
+                contract.topic(key)['name'],
                 contract.qos_profile(key, mode, True),
                 lambda env, entry=entry: self._on_input(entry, env), SourceBinding(timeout),
                 contract.max_message_bytes(key, 0))
@@ -188,8 +182,7 @@ class DampingController(Node):
     def _on_input(self, entry, env):
         """Take a known input (force or frame acceleration): its magnitude along its direction."""
         msg = env.message()
-        part, field = entry['field']
-        vec = getattr(getattr(msg, part), field)
+        vec = contract.input_vector(entry['key'], msg)
         value = vec.x * float(entry['dir'][0]) + vec.y * float(entry['dir'][1])
         if not np.isfinite(value):
             return

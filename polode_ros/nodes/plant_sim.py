@@ -33,7 +33,6 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import AccelStamped, WrenchStamped
 import numpy as np
 from polode_ros.errors import ConstraintError, PolodeError
 from polode_ros.inputs.binding import SourceBinding
@@ -79,12 +78,8 @@ class PlantSim(Node):
             raise PolodeError('use_sim_time: a realtime plant stamps with the wall clock; '
                               'simulated time (/clock) needs timing_mode lockstep')
         self.mech = mech = load_model(v['model'])
-        if len(mech.point_forces) > 1 or len(mech.frame_forces) > 1:
-            raise PolodeError(f'model {mech.name}: the contract carries one point force '
-                              '(external_force) and one frame acceleration '
-                              f'(frame_acceleration); it has {mech.forces}')
-        self.i_force = mech.forces.index(mech.point_forces[0]) if mech.point_forces else None
-        self.i_frame = mech.forces.index(mech.frame_forces[0]) if mech.frame_forces else None
+        self.input_keys = contract.model_inputs(mech)
+        self.i_force = dict(self.input_keys).get('external_force')
         self.cfg = plant_settings(mech, v)
         self.force_law, duration = self._excitation(v)
         self.period_ns = int(round(v['control_period'] * 1e9))
@@ -105,10 +100,6 @@ class PlantSim(Node):
         self.names = list(self.mech.coordinates) + list(self.mech.state_labels)
         self.state_msg = JointState(name=self.names)
         self.state_msg.header.frame_id = frame
-        self.force_msg = WrenchStamped()
-        self.force_msg.header.frame_id = frame
-        self.accel_msg = AccelStamped()
-        self.accel_msg.header.frame_id = frame
         nw = len(mech.roads)
         self.road_msg = Float64MultiArray()
         self.road_msg.layout.dim = [
@@ -116,16 +107,17 @@ class PlantSim(Node):
             MultiArrayDimension(label=','.join(mech.roads), size=nw, stride=nw)]
         self.pub_state = self.create_publisher(JointState, contract.topic('state')['name'],
                                                contract.qos_profile('state', mode))
-        # the inputs the model has, each on its contract topic
-        self.pub_force = self.pub_accel = self.pub_road = None
-        if self.i_force is not None:
-            self.pub_force = self.create_publisher(
-                WrenchStamped, contract.topic('external_force')['name'],
-                contract.qos_profile('external_force', mode))
-        if self.i_frame is not None:
-            self.pub_accel = self.create_publisher(
-                AccelStamped, contract.topic('frame_acceleration')['name'],
-                contract.qos_profile('frame_acceleration', mode))
+        # the inputs the model has, each on its contract topic: (publisher, index, message,
+        # the message's vector)
+        self.input_pubs = []
+        for key, index in self.input_keys:
+            mtype = contract.message_class(contract.topic(key)['type'])
+            msg = mtype()
+            msg.header.frame_id = frame
+            self.input_pubs.append((self.create_publisher(
+                mtype, contract.topic(key)['name'], contract.qos_profile(key, mode)), index, msg,
+                contract.input_vector(key, msg)))
+        self.pub_road = None
         if nw:
             self.pub_road = self.create_publisher(
                 Float64MultiArray, contract.topic('road')['name'],
@@ -294,23 +286,18 @@ class PlantSim(Node):
     def _publish_inputs(self, ns):
         """Publish the inputs acting now (force, frame acceleration, road), stamped ``ns``."""
         mech = self.mech
-        y = np.zeros(mech.n_inputs)
-        y[:self.plant.force.size] = self.plant.force     # a held plant: no force, flat road
-        for pub, index, msg, vec in (
-                (self.pub_force, self.i_force, self.force_msg, 'wrench.force'),
-                (self.pub_accel, self.i_frame, self.accel_msg, 'accel.linear')):
-            if pub is None:
-                continue
+        y = self.plant.force         # a held plant's is shorter: no force, flat road
+        for pub, index, msg, vec in self.input_pubs:
+            value = float(y[index]) if index < y.size else 0.0
             contract.ns_to_stamp(ns, msg.header.stamp)
-            part, field = vec.split('.')
-            target = getattr(getattr(msg, part), field)
-            target.x = float(y[index] * mech.force_dirs[index, 0])
-            target.y = float(y[index] * mech.force_dirs[index, 1])
+            vec.x = value * float(mech.force_dirs[index, 0])
+            vec.y = value * float(mech.force_dirs[index, 1])
             pub.publish(msg)
         if self.pub_road is not None:
-            self.road_msg.layout.dim[0].label = 'height,rate' + contract.command_label(
-                ns)[len('damper'):]
-            self.road_msg.data = [float(v) for v in y[len(mech.forces):]]
+            nf = len(mech.forces)
+            self.road_msg.layout.dim[0].label = contract.stamped_label('height,rate', ns)
+            self.road_msg.data = ([float(v) for v in y[nf:]] if y.size == mech.n_inputs
+                                  else [0.0] * (mech.n_inputs - nf))
             self.pub_road.publish(self.road_msg)
 
     def _applied_damping(self, u):
@@ -436,8 +423,8 @@ class PlantSim(Node):
         ready = (self.pub_state.get_subscription_count() >= need
                  and (need == 0 or self.sub_cmd.get_publisher_count() >= 1))
         if need >= 2:      # a recorder besides the controller: it hears every topic
-            pubs = (self.pub_force, self.pub_accel, self.pub_road, self.pub_applied,
-                    self.pub_diag, self.pub_clock)
+            pubs = tuple(p for p, *_ in self.input_pubs) + (
+                self.pub_road, self.pub_applied, self.pub_diag, self.pub_clock)
             ready = ready and all(p.get_subscription_count() >= 1 for p in pubs
                                   if p is not None)
         if not ready and now - self.t_start_wall > self.values['start_timeout']:

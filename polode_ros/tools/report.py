@@ -54,10 +54,6 @@ def read_bag(path):
     return out
 
 
-def _ns(stamp):
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
 def diag_values(msgs, prefix):
     """Last key/values and hardware id of the diagnostics statuses whose name starts so."""
     last = {}
@@ -78,7 +74,8 @@ def trajectory_from_bag(msgs, model=None):
     if model is None:
         raise PolodeError('the bag names no model (no plant diagnostics); give --model')
     mech = load_model(model)
-    states = sorted(((_ns(m.header.stamp), m) for _, m in msgs['state']), key=lambda s: s[0])
+    states = sorted(((contract.stamp_to_ns(m.header.stamp), m) for _, m in msgs['state']),
+                    key=lambda s: s[0])
     if not states:
         raise PolodeError('the bag holds no state messages')
     # the model's input vector at each state: point force, frame acceleration, road
@@ -86,15 +83,11 @@ def trajectory_from_bag(msgs, model=None):
 
     def put(ns, index, values):
         inputs.setdefault(ns, np.zeros(mech.n_inputs))[index] = values
-    for key, part, field, names in (('external_force', 'wrench', 'force', mech.point_forces),
-                                    ('frame_acceleration', 'accel', 'linear',
-                                     mech.frame_forces)):
-        if names:
-            k = mech.forces.index(names[0])
-            d = mech.force_dirs[k]
-            for _, m in msgs.get(key, []):
-                v = getattr(getattr(m, part), field)
-                put(_ns(m.header.stamp), k, v.x * d[0] + v.y * d[1])
+    for key, k in contract.model_inputs(mech):
+        d = mech.force_dirs[k]
+        for _, m in msgs.get(key, []):
+            v = contract.input_vector(key, m)
+            put(contract.stamp_to_ns(m.header.stamp), k, v.x * d[0] + v.y * d[1])
     nf, nw = len(mech.forces), len(mech.roads)
     for _, m in msgs.get('road', []):
         ns = contract.parse_command_label(m.layout.dim[0].label) if m.layout.dim else None
