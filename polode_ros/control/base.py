@@ -67,6 +67,7 @@ class Controller:
     """
 
     name = 'controller'
+    actuator = None           # an ActuatorLag (polode_ros.control.actuator), or ideal
 
     def __init__(self, mech, u_min=None, u_max=None, fallback=None, window=None,
                  pre_damping=None):
@@ -98,7 +99,22 @@ class Controller:
         raise NotImplementedError
 
     def reset(self):
-        """Forget internal state (warm starts, last command)."""
+        """Forget internal state (warm starts, last command, the actuator's estimate)."""
+        if self.actuator is not None:
+            self.actuator.reset(self.pre_damping)
+
+    def u_lin(self):
+        """
+        Return the damping acting now, which a decision linearizes about, N s/m.
+
+        The last command for an ideal actuator; behind a lag, the applied damping: measured
+        (:meth:`ActuatorLag.measure`) or estimated from the commands sent.
+        """
+        if self.actuator is not None:
+            if self.actuator.applied is None:
+                self.actuator.reset(self.pre_damping)
+            return self.actuator.current()
+        return self.u_last
 
     def carry_over(self, old):
         """
@@ -109,6 +125,8 @@ class Controller:
         """
         if type(old) is type(self) and old.mech is self.mech:
             self.u_last = np.clip(old.u_last, self.u_min, self.u_max)
+            if self.actuator is not None and old.actuator is not None:
+                self.actuator.applied = old.actuator.applied
 
     def step(self, t, x, force):
         """
@@ -116,9 +134,16 @@ class Controller:
 
         The result is always finite and within bounds; any exception inside
         :meth:`decide`, a non-finite input or output gives the fallback, with its reason.
+        Behind an actuator lag with compensation, ``u`` is the command that lands the
+        applied damping on the decision (``info['wanted']``) at the period's end; the
+        fallback and the pre-control damping are sent as they are.
         """
         start = time.perf_counter()
+        self.u_lin()
         cmd = self._step(t, x, force)
+        if self.actuator is not None:
+            cmd.info['wanted'] = cmd.u
+            cmd.u = self.actuator.command(cmd.u, cmd.active and not cmd.fallback)
         cmd.solve_time = time.perf_counter() - start
         self.u_last = cmd.u
         return cmd

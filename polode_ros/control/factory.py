@@ -11,6 +11,10 @@ shared keys::
     fallback:    nominal | {damper: value}  safe damping when no decision can be made
     pre_damping: nominal | {damper: value}  damping outside the control window
     window:      [t_on, t_off]              s
+    actuator:    {time_constant: tau, period: T, compensate: bool}
+                                            a first-order lag the controller models and,
+                                            with compensate (default true), inverts
+                                            (:mod:`polode_ros.control.actuator`)
 
 ``lqr``: ``q_weights`` {state: weight}, ``r_weight``, ``riccati`` (care | care_warm |
 finite), ``horizon``, ``reference_hold`` [coordinates], ``stroke_velocity_min``.
@@ -21,6 +25,7 @@ finite), ``horizon``, ``reference_hold`` [coordinates], ``stroke_velocity_min``.
 
 import numpy as np
 
+from polode_ros.control.actuator import ActuatorLag
 from polode_ros.control.baselines import ADD, ClippedLQR, Groundhook, Passive, Skyhook
 from polode_ros.control.baselines import SkyhookADD
 from polode_ros.control.slqr import HoldReference, SuccessiveLQR
@@ -32,6 +37,22 @@ TYPES = ('lqr', 'passive', 'skyhook', 'clipped_lqr', 'groundhook', 'add', 'sh_ad
 
 def build_controller(mech, spec, source='controller'):
     """Return the controller that ``spec`` describes for mechanism ``mech``."""
+    ctl = _build(mech, spec, source)
+    lag = spec.get('actuator')
+    if lag:
+        if not isinstance(lag, dict) or set(lag) - {'time_constant', 'period', 'compensate'}:
+            raise ConfigError(source, 'controller.actuator',
+                              'expected {time_constant: s, period: s, compensate: bool}')
+        for key in ('time_constant', 'period'):
+            if not isinstance(lag.get(key), (int, float)) or isinstance(lag.get(key), bool):
+                raise ConfigError(source, f'controller.actuator.{key}', 'expected seconds')
+        ctl.actuator = ActuatorLag(float(lag['time_constant']), float(lag['period']),
+                                   ctl.u_min, ctl.u_max, bool(lag.get('compensate', True)))
+        ctl.reset()
+    return ctl
+
+
+def _build(mech, spec, source):
     if not isinstance(spec, dict):
         raise ConfigError(source, 'controller', 'expected a mapping')
     kind = spec.get('type')

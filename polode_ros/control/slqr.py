@@ -6,7 +6,8 @@ The paper's successive-linearization LQR (§2.4, Appendix), with DESIGN §6's si
 At every control instant t_i, with the measured state x and the last applied damping:
 
 1. A = d(Phi + Theta u + y)/dx at (x, u_last) (A.9), B = Theta(x) (A.10), for the
-   controlled dampers (those whose bounds leave room: u_min < u_max; the others are held).
+   controlled dampers; behind an actuator lag, u_last is the applied damping
+   (:meth:`Controller.u_lin`) (those whose bounds leave room: u_min < u_max; the others are held).
 2. Reference x_r and u_r = -Theta(x_r)^+ [Phi(x_r) + y - xdot_r] (A.4).
 3. ybar = Phi(x) + A (x_r - x) + B u_r + y - xdot_r (A.16), x~ = x - x_r.
 4. S and p from the Riccati and complementary equations (A.14, A.15): steady state (CARE,
@@ -188,6 +189,7 @@ class SuccessiveLQR(Controller):
 
     def reset(self):
         """Forget the warm start and the last command (linearize at the fallback next)."""
+        super().reset()
         self.u_last = self.pre_damping.copy()
         self.s_prev = None
         self.b_prev = None
@@ -215,8 +217,9 @@ class SuccessiveLQR(Controller):
         ctrl, fixed = self.ctrl, self.fixed
         t0 = time.perf_counter()
         x_r, xdot_r = self.reference(t, x)
+        u_lin = self.u_lin()
         a_mat, b_mat, ybar, drift, x_err, speed, q, ok = linearized_problem(
-            dyn.model, x, self.u_last, force, dyn.qd_last, dyn.tol, COMPLEX_STEP, ctrl,
+            dyn.model, x, u_lin, force, dyn.qd_last, dyn.tol, COMPLEX_STEP, ctrl,
             fixed, self.scale, x_r, xdot_r)
         if not ok:
             raise FallbackRequest('the model links cannot be closed at the measured state')
@@ -231,7 +234,7 @@ class SuccessiveLQR(Controller):
                 theta_r = ev_r.theta[0]
                 v_r = self._reference_control(
                     theta_r[:, ctrl] * self.scale,
-                    ev_r.phi[0] + theta_r[:, fixed] @ self.u_last[fixed] + ev_r.y[0], xdot_r)
+                    ev_r.phi[0] + theta_r[:, fixed] @ u_lin[fixed] + ev_r.y[0], xdot_r)
             ybar = ybar + b_mat @ v_r                                          # (A.16)
         else:
             v_r = self._zero_v      # x_r at rest: Theta(x_r) = 0 and u_r = 0

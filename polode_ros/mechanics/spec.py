@@ -353,6 +353,12 @@ def parse_mechanism(data, source='<mechanism>'):
 def load_mechanism_spec(path):
     """Read and validate a mechanism YAML file; see :func:`parse_mechanism`."""
     path = os.fspath(path)
+    return parse_mechanism(model_data(path), path)
+
+
+def model_data(path):
+    """Return a mechanism YAML file's mapping, its ``base`` filled in (not yet validated)."""
+    path = os.fspath(path)
     try:
         with open(path, encoding='utf-8') as stream:
             data = yaml_loader.load(stream)
@@ -365,7 +371,7 @@ def load_mechanism_spec(path):
         where = f'line {mark.line + 1}' if mark is not None else '<yaml>'
         raise ConfigError(path, where, 'malformed YAML: ' +
                           str(getattr(exc, 'problem', exc))) from None
-    return parse_mechanism(_with_base(data, path), path)
+    return _with_base(data, path)
 
 
 def _with_base(data, path, seen=()):

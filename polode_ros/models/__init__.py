@@ -86,3 +86,19 @@ def load_model(name):
     """Load a mechanism by path or by name (``half_car_dass``, ``half_car_mdss``, ...)."""
     from polode_ros.mechanics.mechanism import load_mechanism
     return load_mechanism(resolve_config(name))
+
+
+def load_variant(name, damper_fields, suffix):
+    """
+    Load a model with every damper entry changed by ``damper_fields``, named ``NAME_suffix``.
+
+    The same mechanism behind other actuators: ``{type: lagged_damper, time_constant:
+    0.01}`` puts each tunable damper behind a 10 ms lag.
+    """
+    from polode_ros.mechanics.mechanism import Mechanism, resolve_preloads
+    from polode_ros.mechanics.spec import model_data, parse_mechanism
+    path = resolve_config(name)
+    data = dict(model_data(path))
+    data['name'] = f"{data.get('name', name)}_{suffix}"
+    data['dampers'] = [dict(d, **damper_fields) for d in data.get('dampers') or []]
+    return resolve_preloads(Mechanism(parse_mechanism(data, path)))

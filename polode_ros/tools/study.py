@@ -14,6 +14,7 @@ Usage::
     study road --class C --length L --dx DX [--seed S] [--coherence R] --out FILE.csv
     study weighting Wk|We|Wd [--json]
     study track [--quick] [--out DIR]
+    study actuator [--quick] [--out DIR]
 
 MODEL and SCENARIO are paths or names of files in the package's config folder
 (``half_car_dass``, ``scenario_free``, ...).  Errors are reported as one line, exit code 2.
@@ -252,6 +253,10 @@ def main(argv=None):
     ptr.add_argument('--quick', action='store_true', help='four short scenarios (CI)')
     ptr.add_argument('--out', default=os.path.join('results', 'track'))
     ptr.add_argument('--study', default='study_track', help='track file (config name)')
+    pac = sub.add_parser('actuator', help='the controllers behind lagged and MR dampers')
+    pac.add_argument('--quick', action='store_true',
+                     help='short runs: road C 100 and the paper case, tau 10 and 20 ms (CI)')
+    pac.add_argument('--out', default=os.path.join('results', 'actuator'))
     pw = sub.add_parser('weighting', help='an ISO 2631-1 frequency weighting, 0.1-100 Hz')
     pw.add_argument('name', choices=['Wk', 'We', 'Wd'])
     pw.add_argument('--json', action='store_true', help='print JSON')
@@ -269,6 +274,12 @@ def main(argv=None):
         elif args.command == 'track':
             from polode_ros.tools.track_study import run_track
             _, table = run_track(args.out, args.quick, args.study)
+            print(table)
+        elif args.command == 'actuator':
+            from polode_ros.tools import actuator_study as ast
+            kw = {'scenarios': ('paper', 'road C 100'), 'taus_ms': (10, 20)} if args.quick \
+                else {}
+            _, table = ast.run_actuator(args.out, args.quick, **kw)
             print(table)
         elif args.command == 'weighting':
             from polode_ros.simulation import comfort

@@ -1,0 +1,263 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+``study actuator``: what of each controller's gain survives a real actuator.
+
+The controllers of ``config/study_track.yaml`` keep the ideal model (the DASS on tires) and
+drive a plant whose dampers are
+
+- ``ideal``: the commanded coefficient acts at once;
+- ``lag``: behind a first-order lag, tau = 5, 10, 20, 40 ms (the ``lagged_damper`` law);
+- ``mr``: MR dampers (``half_car_dass_tires_mr``: modified Bouc-Wen, 10 ms coil lag) behind
+  the driver (:class:`polode_ros.control.mr_driver.MRDriver`), the plant at a 0.5 ms step
+  (the Bouc-Wen state is stiff: at 1 ms a banging command drives the step out of range).
+
+Each lag and MR case runs without and with compensation: for the lag, the controller
+models it (:class:`polode_ros.control.actuator.ActuatorLag`), linearizes about the damping
+it estimates to act and commands what lands it on its decision at the period's end; for
+MR, the driver commands the current that lands the coil there, and the controller
+linearizes about the damping the driver expects.  On the paper's case, road C at 100 km/h
+and the lane change at 80 km/h.  Writes ``actuator.json`` (every track metric per case),
+``table.md`` (roll RMS, and the share of each controller's roll reduction over passive max
+that survives), ``roll_vs_tau.png`` and ``mr_loops.png`` (force-velocity loops at three
+currents, the scaled damper beside the source's).
+"""
+
+import json
+import os
+import time
+
+import numpy as np
+from polode_ros.control.actuated import driven_policy
+from polode_ros.control.actuator import ActuatorLag
+from polode_ros.control.factory import build_controller
+from polode_ros.mechanics.dynamics import report
+from polode_ros.models import load_model, load_variant
+from polode_ros.simulation.analysis import series
+from polode_ros.simulation.metrics import track_metrics
+from polode_ros.simulation.simulate import simulate
+from polode_ros.simulation.track import build_inputs, load_track
+
+SCENARIOS = ('paper', 'road C 100', 'lane change 80')
+CONTROLLERS = ('passive max', 'skyhook', 'SH-ADD', 'clipped LQR', 'polode LQR')
+TAUS_MS = (5, 10, 20, 40)
+REFERENCE = 'passive max'
+MR_MODEL = 'half_car_dass_tires_mr'
+MR_STEP = 0.0005          # s, the MR plant's integrator step
+
+
+def cases(taus_ms=TAUS_MS, mr=True):
+    """Return the actuator cases: (actuator, tau_ms, compensated)."""
+    out = [('ideal', 0.0, False)]
+    out += [('lag', float(t), c) for t in taus_ms for c in (False, True)]
+    if mr:
+        out += [('mr', None, c) for c in (False, True)]
+    return out
+
+
+def plant_for(base, actuator, tau_ms, mr_model=MR_MODEL):
+    """Return the plant's model of an actuator case."""
+    if actuator == 'ideal':
+        return base
+    if actuator == 'lag':
+        return load_variant(base.name, {'type': 'lagged_damper',
+                                        'time_constant': tau_ms / 1e3}, f'lag{tau_ms:g}ms')
+    return load_model(mr_model)
+
+
+def run_case(ideal, plant, scenario, path, spec, actuator, tau_ms, compensated, study,
+             quick=False):
+    """Run one case; return its row (the track metrics) and its roll history."""
+    period = float(study['control_period'])
+    ctl = build_controller(ideal, dict(spec), path)
+    if actuator == 'lag' and compensated:
+        ctl.actuator = ActuatorLag(tau_ms / 1e3, period, ctl.u_min, ctl.u_max, True)
+        ctl.reset()
+    elif actuator == 'mr' and compensated:
+        # linearize about the damping the driver expects (its compensation is in current)
+        tau = float(plant.model.eparam[plant.elements.index(plant.dampers[0])][10])
+        ctl.actuator = ActuatorLag(tau, period, ctl.u_min, ctl.u_max, False)
+        ctl.reset()
+    policy = driven_policy(ctl, plant, period, compensate=compensated)
+    step = MR_STEP if actuator == 'mr' else float(study['step'])
+    inputs, duration = build_inputs(plant, scenario, path, quick)
+    start = time.perf_counter()
+    traj = simulate(plant, duration, step, inputs, policy, control_period=period,
+                    stop_on_failure=True)
+    wall = time.perf_counter() - start
+    s = series(traj)
+    rep = report(plant, s['q'], s['qdot'], traj.u, traj.x, traj.force)
+    row = {'scenario': scenario['name'], 'actuator': actuator, 'tau_ms': tau_ms,
+           'compensated': compensated, 'plant': plant.name, 'wall_s': wall,
+           'simulated_s': float(traj.t[-1]), 'failure': traj.failure}
+    row.update(track_metrics(traj, s, rep, settle=float(study.get('settle', 2.0))))
+    if policy.driver is not None:
+        row['driver_saturated_periods'] = policy.driver.counts['saturated']
+        row['driver_fail_safe'] = policy.driver.counts['fail_safe']
+    k = plant.coordinates.index('phi')
+    return row, (traj.t, s['q'][:, k])
+
+
+def run_actuator(out, quick=False, scenarios=SCENARIOS, controllers=CONTROLLERS,
+                 taus_ms=TAUS_MS, mr=True, name='study_track', progress=True):
+    """Run the study; write its files into ``out``; return (rows, table text)."""
+    path, study = load_track(name)
+    ideal = load_model(study['model'])
+    scen = [next(s for s in study['scenarios'] if s['name'] == n) for n in scenarios]
+    todo = [(s, a, c) for a in cases(taus_ms, mr) for s in scen for c in controllers]
+    os.makedirs(out, exist_ok=True)
+    plants = {}
+    rows = []
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=len(todo), unit='run', disable=None)
+    for scenario, (actuator, tau, comp), cname in todo:
+        key = (actuator, tau)
+        if key not in plants:
+            plants[key] = plant_for(ideal, actuator, tau)
+        row, _ = run_case(ideal, plants[key], scenario, path, study['controllers'][cname],
+                          actuator, tau, comp, study, quick)
+        row['controller'] = cname
+        rows.append(row)
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix_str(f"{scenario['name']}: {cname}, {actuator} {tau or ''}")
+    if bar is not None:
+        bar.close()
+    survival(rows)
+    with open(os.path.join(out, 'actuator.json'), 'w', encoding='utf-8') as stream:
+        json.dump({'model': ideal.name, 'quick': quick, 'rows': rows}, stream, indent=1)
+    table = write_table(rows, os.path.join(out, 'table.md'))
+    write_plots(rows, out, plants.get(('mr', None)))
+    return rows, table
+
+
+def survival(rows):
+    """
+    Add to each row its roll reduction over passive max, and the share of the ideal's kept.
+
+    reduction = 1 - roll RMS / roll RMS of passive max on the same plant and scenario;
+    ``reduction_kept`` = that reduction / the same controller's with the ideal actuator.
+    """
+    def find(scen, actuator, tau, comp, ctl):
+        return next((r for r in rows if r['scenario'] == scen and r['actuator'] == actuator
+                     and r['tau_ms'] == tau and r['compensated'] == comp
+                     and r['controller'] == ctl), None)
+    for r in rows:
+        ref = (find(r['scenario'], r['actuator'], r['tau_ms'], r['compensated'], REFERENCE)
+               or find(r['scenario'], r['actuator'], r['tau_ms'], False, REFERENCE))
+        ideal = find(r['scenario'], 'ideal', 0.0, False, r['controller'])
+        ideal_ref = find(r['scenario'], 'ideal', 0.0, False, REFERENCE)
+        r['roll_reduction'] = r['reduction_kept'] = float('nan')
+        if ref is None or not (ref['completed'] and r['completed']):
+            continue
+        r['roll_reduction'] = 1.0 - r['roll_rms_rad'] / ref['roll_rms_rad']
+        if ideal is not None and ideal_ref is not None and ideal['completed']:
+            base = 1.0 - ideal['roll_rms_rad'] / ideal_ref['roll_rms_rad']
+            if abs(base) > 0.01:          # a reduction of under 1 % has no share to keep
+                r['reduction_kept'] = r['roll_reduction'] / base
+
+
+def _case_name(r):
+    if r['actuator'] == 'ideal':
+        return 'ideal'
+    name = 'MR' if r['actuator'] == 'mr' else f"lag {r['tau_ms']:g} ms"
+    return name + (', comp.' if r['compensated'] else '')
+
+
+def write_table(rows, path):
+    """Write ``table.md``: per scenario, roll RMS and the reduction kept, by case."""
+    lines = ['Roll RMS (mrad) per controller and actuator; in brackets the share of the '
+             "controller's roll reduction over passive max (ideal actuator) that survives "
+             '(1.00 = all of it; none where the ideal reduces it by under 1 %; † where a '
+             'run left its range, with the time it held).  comp. = lag compensation.', '']
+    for scen in dict.fromkeys(r['scenario'] for r in rows):
+        group = [r for r in rows if r['scenario'] == scen]
+        names = list(dict.fromkeys(_case_name(r) for r in group))
+        ctls = list(dict.fromkeys(r['controller'] for r in group))
+        lines += [f'### {scen}', '', '| controller | ' + ' | '.join(names) + ' |',
+                  '|---' * (len(names) + 1) + '|']
+        for c in ctls:
+            cells = []
+            for n in names:
+                r = next((x for x in group if x['controller'] == c and _case_name(x) == n),
+                         None)
+                if r is None:
+                    cells.append('')
+                    continue
+                if not r['completed']:
+                    cells.append(f"† {r['simulated_s']:.2f} s")
+                    continue
+                kept = r['reduction_kept']
+                extra = f' ({kept:.2f})' if np.isfinite(kept) and c != REFERENCE else ''
+                cells.append(f"{r['roll_rms_rad'] * 1e3:.2f}{extra}")
+            lines.append(f'| {c} | ' + ' | '.join(cells) + ' |')
+        lines.append('')
+    text = '\n'.join(lines)
+    with open(path, 'w', encoding='utf-8') as stream:
+        stream.write(text)
+    return text
+
+
+def write_plots(rows, out, mr_plant=None):
+    """Roll RMS against tau per controller and scenario; the MR damper's F-v loops."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    scenarios = list(dict.fromkeys(r['scenario'] for r in rows))
+    controllers = list(dict.fromkeys(r['controller'] for r in rows))
+    fig, axes = plt.subplots(1, len(scenarios), figsize=(4.2 * len(scenarios), 3.6),
+                             squeeze=False)
+    colors = plt.rcParams['axes.prop_cycle'].by_key()['color']
+    for ax, scen in zip(axes[0], scenarios):
+        for j, c in enumerate(controllers):
+            for comp, style in ((False, '-'), (True, '--')):
+                pts = sorted((r['tau_ms'], r['roll_rms_rad']) for r in rows
+                             if r['scenario'] == scen and r['controller'] == c
+                             and r['completed'] and (r['actuator'] == 'ideal' or (
+                                 r['actuator'] == 'lag' and r['compensated'] == comp)))
+                if pts:
+                    t, v = zip(*pts)
+                    ax.plot(t, np.array(v) * 1e3, style, marker='o', ms=3,
+                            color=colors[j % len(colors)],
+                            label=c + (' (comp.)' if comp else ''))
+        ax.set_xlabel('actuator lag tau [ms]')
+        ax.set_ylabel('roll RMS [mrad]')
+        ax.set_title(scen, fontsize=9)
+    axes[0][0].legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, 'roll_vs_tau.png'), dpi=110)
+    plt.close(fig)
+    if mr_plant is not None:
+        loops(mr_plant, os.path.join(out, 'mr_loops.png'))
+
+
+def loops(plant, path, amplitude=0.02, frequency=1.5):
+    """Force-velocity loops at 0, i_max/2 and i_max: the scaled damper and the source's."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    from polode_ros.mechanics.elements import mr_damper
+    from polode_ros.models import resolve_config
+    from polode_ros.simulation.mr_scaling import cycle
+    e = plant.elements.index(plant.dampers[0])
+    p = np.array(plant.model.eparam[e], float)
+    i_max = float(plant.u_max[0])
+    values = mr_damper.load_set('spencer_1997', resolve_config(mr_damper.TABLE), 'study')
+    fields = next(e.fields for e in plant.spec.elements if e.name == plant.dampers[0])
+    source = mr_damper.row(mr_damper.scaled(values, (1.0, 1.0), fields['volts_per_ampere']),
+                           p[10])
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    for ax, row, title in ((axes[0], p, f'{plant.name} (scaled)'),
+                           (axes[1], source, 'Spencer et al. 1997 (source set)')):
+        for frac in (0.0, 0.5, 1.0):
+            _, v, force = cycle(row, frac * i_max, amplitude, frequency)
+            ax.plot(v, force / 1e3, lw=1, label=f'{frac * i_max:.1f} A')
+        ax.set_xlabel('elongation rate [m/s]')
+        ax.set_ylabel('force [kN]')
+        ax.set_title(f'{title}: {amplitude * 100:g} cm, {frequency:g} Hz', fontsize=8)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
