@@ -42,7 +42,7 @@ topics:
     layout:
       header.stamp: see time_base (ROS time in realtime, simulated time in lockstep)
       header.frame_id: world
-      name: every generalized coordinate of the model, in model order (half car x_G, y_G, phi, chi, psi), then each internal state of its force elements as <element>.<state> (a lagged damper u_L's applied coefficient u_L.c; none in the shipped models)
+      name: every generalized coordinate of the model, in model order (half car x_G, y_G, phi, chi, psi), then each internal state of its force elements as <element>.<state> (a lagged damper u_L's applied coefficient u_L.c; an MR damper's u_L.z, u_L.e, u_L.i); a controller takes the internal states of its own model and ignores those of a plant's dampers it models as ideal
       position: coordinate values [m for x_G, y_G; rad for angles], then the internal states' values [their units, N s/m for a coefficient]
       velocity: the coordinates' rates [m/s; rad/s], then 0 for each internal state
       effort: empty
@@ -108,6 +108,44 @@ topics:
       data: damping applied over the period that starts at the stamped state [N s/m]
         (clamped into the plant's bounds; holds and the passive fallback included)
       layout.dim[0].label: damper;stamp=<sec>.<nanosec> of that state
+  damper_force:
+    name: polode/damper_force
+    type: std_msgs/msg/Float64MultiArray
+    publisher: plant_sim
+    qos: reliable
+    rate: one message per control period, with the applied damping
+    layout:
+      data: each damper's force at the stamped state [N, tension positive], in damper order
+      layout.dim[0].label: damper;stamp=<sec>.<nanosec> of that state
+  coil_current:
+    name: polode/coil_current
+    type: std_msgs/msg/Float64MultiArray
+    publisher: mr_damper_driver
+    qos: command
+    rate: one message per damping command (and the fail-safe current on a stale one)
+    layout:
+      data: coil current per MR damper [A], in [0, i_max], in damper order (the ros2_control
+        forward-command convention; what plant_sim with actuator mr takes)
+      layout.dim[0].label: as the damping command it answers (damper;stamp=... of the state)
+  expected_damping:
+    name: polode/expected_damping
+    type: std_msgs/msg/Float64MultiArray
+    publisher: mr_damper_driver
+    qos: reliable
+    rate: with each coil current
+    layout:
+      data: the damping the driver expects the dampers to realize over the period [N s/m]
+        (its inverse model's force at the current the coil reaches / the elongation rate)
+      layout.dim[0].label: as the coil current
+  damper_rates:
+    name: polode/damper_rates
+    type: std_msgs/msg/Float64MultiArray
+    publisher: a real suspension's stroke sensors (plant_sim gives the state instead)
+    qos: {realtime: sensor_data, lockstep: reliable}
+    rate: one message per control period
+    layout:
+      data: each damper's elongation rate [m/s], in damper order
+      layout.dim[0].label: damper, or damper;stamp=<sec>.<nanosec> of the measurement
   roll_centre:
     name: polode/roll_centre
     type: geometry_msgs/msg/PointStamped
@@ -120,12 +158,13 @@ topics:
   diagnostics:
     name: /diagnostics
     type: diagnostic_msgs/msg/DiagnosticArray
-    publisher: controller, plant_sim
+    publisher: controller, plant_sim, mr_damper_driver
     qos: diagnostics
     rate: diagnostics_rate parameter (Hz) of each node
     layout:
       status[].name: >-
-        polode controller: loop, and polode plant_sim: loop (REP-107 style)
+        polode controller: loop, polode plant_sim: loop and polode mr_damper_driver: loop
+        (REP-107 style)
       status[].values: key/value pairs, units in the key (see README)
   clock:
     name: /clock

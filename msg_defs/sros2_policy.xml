@@ -11,6 +11,7 @@
             <topic>/diagnostics</topic>
             <topic>/parameter_events</topic>
             <topic>/polode/applied_damping</topic>
+            <topic>/polode/damper_force</topic>
             <topic>/polode/external_force</topic>
             <topic>/polode/frame_acceleration</topic>
             <topic>/polode/road</topic>
@@ -19,6 +20,7 @@
           </topics>
           <topics subscribe="ALLOW">
             <topic>/parameter_events</topic>
+            <topic>/polode/coil_current</topic>
             <topic>/polode/damping_command</topic>
           </topics>
           <services reply="ALLOW">
@@ -47,6 +49,8 @@
           <topics subscribe="ALLOW">
             <topic>/clock</topic>
             <topic>/parameter_events</topic>
+            <topic>/polode/applied_damping</topic>
+            <topic>/polode/expected_damping</topic>
             <topic>/polode/external_force</topic>
             <topic>/polode/frame_acceleration</topic>
             <topic>/polode/state</topic>
@@ -64,19 +68,22 @@
         </profile>
       </profiles>
     </enclave>
-    <enclave path="/polode_ros/damper_driver">
+    <enclave path="/polode_ros/mr_damper_driver">
       <profiles>
-        <profile ns="/" node="damper_driver">
+        <profile ns="/" node="mr_damper_driver">
           <topics publish="ALLOW">
             <topic>/diagnostics</topic>
             <topic>/parameter_events</topic>
-            <topic>/polode/applied_damping</topic>
+            <topic>/polode/coil_current</topic>
+            <topic>/polode/expected_damping</topic>
             <topic>/rosout</topic>
           </topics>
           <topics subscribe="ALLOW">
             <topic>/clock</topic>
             <topic>/parameter_events</topic>
+            <topic>/polode/damper_rates</topic>
             <topic>/polode/damping_command</topic>
+            <topic>/polode/state</topic>
           </topics>
           <services reply="ALLOW">
             <service>~/describe_parameters</service>

@@ -66,6 +66,7 @@ class DrivenPolicy:
     """
 
     wants_force = True
+    wants_full_state = True
 
     def __init__(self, ctl, plant, driver=None, period=0.005):
         self.ctl = ctl
@@ -76,16 +77,22 @@ class DrivenPolicy:
         self.nf = len(ctl.mech.forces)
         self.log = []
 
-    def __call__(self, t, x, force):
-        """Return the plant's command (damping, or currents) for state ``x`` at ``t``."""
+    def __call__(self, t, x, force, full=None):
+        """
+        Return the plant's command (damping, or currents) for state ``x`` at ``t``.
+
+        ``full``: the full coordinates and rates (q, qdot) the driver's rates come from, as
+        plant_sim publishes them; solved from ``x`` where not given.
+        """
         cmd = self.ctl.step(t, project_state(self.plant, self.ctl.mech, x),
                             np.asarray(force)[:self.nf])
         if self.driver is None:
             self.log.append((t, cmd, None))
             return cmd.u
-        ev = self.dyn.evaluate(x, force)
-        out = self.driver.step(cmd.u, damper_rates(self.plant, ev.q[0], ev.qdot[0]),
-                               self.period)
+        if full is None:
+            ev = self.dyn.evaluate(x, force)
+            full = ev.q[0], ev.qdot[0]
+        out = self.driver.step(cmd.u, damper_rates(self.plant, *full), self.period)
         if self.ctl.actuator is not None:
             self.ctl.actuator.measure(out.expected_damping)
         self.log.append((t, cmd, out))
@@ -93,7 +100,7 @@ class DrivenPolicy:
 
 
 def driven_policy(ctl, plant, period, compensate=True):
-    """Return the :class:`DrivenPolicy` for ``plant``: through an MR driver where it has MR dampers."""
+    """Return the :class:`DrivenPolicy` for ``plant``, through an MR driver on MR dampers."""
     kinds = {plant.element_kinds[plant.elements.index(d)] for d in plant.dampers}
     driver = MRDriver(plant, compensate_lag=compensate) if 'mr_damper' in kinds else None
     return DrivenPolicy(ctl, plant, driver, period)

@@ -38,6 +38,8 @@ from scipy.optimize import brentq
 
 FAIL_SAFE = ('zero', 'fixed')
 SUB_STEP = 2.5e-4          # s, the observer's implicit Euler step (the Bouc-Wen z is stiff)
+RATE_DEADBAND = 1e-9       # m/s: a slower elongation rate is taken as none (below any
+#                            sensor's resolution; the inverse of a force of 1e-12 N is noise)
 
 
 @dataclass
@@ -97,6 +99,24 @@ def _observe(p, ldot, u, z, dt, h):
                 break
         x = x_new
     return x
+
+
+def equivalent_damping(mech, x, rates):
+    """
+    Return each MR damper's equivalent damping at state ``x``: T / l_dot, N s/m.
+
+    At (almost) no motion, |l_dot| <= 1e-6 m/s, the law's slope by l_dot there.  What
+    plant_sim with MR dampers publishes as the applied damping.
+    """
+    out = np.zeros(len(mech.dampers))
+    x = np.asarray(x, float)
+    for j, d in enumerate(mech.dampers):
+        e = mech.elements.index(d)
+        start = 2 * mech.ni + mech.state_labels.index(f'{d}.z')
+        p = np.array(mech.model.eparam[e], float)
+        force, slope = _force(p, float(rates[j]), x[start:start + 2], float(x[start + 2]))
+        out[j] = force / rates[j] if abs(rates[j]) > 1e-6 else slope
+    return out
 
 
 class MRDriver:
@@ -172,10 +192,11 @@ class MRDriver:
         Return the :class:`DriverOutput` for one period of ``dt`` s and advance the observer.
 
         ``damping``: the commanded coefficients (N s/m, damper order); ``ldot``: the measured
-        elongation rates (m/s).
+        elongation rates (m/s; below ``RATE_DEADBAND`` taken as 0).
         """
         n = len(self.index)
         ldot = np.asarray(ldot, float)
+        ldot = np.where(np.abs(ldot) < RATE_DEADBAND, 0.0, ldot)
         self.counts['commands'] += 1
         c = np.asarray(damping, float) if np.ndim(damping) == 1 else np.zeros(0)
         bad = (c.size != n or not np.all(np.isfinite(c)) or np.any(c < 0.0)

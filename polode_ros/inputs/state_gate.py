@@ -15,7 +15,9 @@ A state is taken when, in this order:
 3. its stamp is after the last state acted on;
 4. its entries are the model's: one per coordinate and per internal state (named
    ``<element>.<state>``, carried in ``position``, ``velocity`` 0), finite, within the
-   coordinates' limits and rates of at most ``MAX_RATE``;
+   coordinates' limits and rates of at most ``MAX_RATE``; entries of the internal states of
+   its dampers that the model does not have (a plant's actuator: ``u_L.c`` of a lag, an MR
+   damper's ``u_L.z``) are allowed and ignored;
 5. its coordinates did not jump further from the last well-formed state than their
    velocities allow (:func:`polode_ros.inputs.plausibility.jump`).
 """
@@ -74,6 +76,8 @@ class StateGate:
         self.mech = mech
         self.state_timeout = float(state_timeout)
         self.names = list(mech.coordinates) + list(mech.state_labels)
+        self.own = set(self.names)
+        self.dampers = set(mech.dampers)
         self.last_ns = None         # stamp of the last state acted on
         self.prev = None            # (ns, q, qdot) of the last well-formed state
         self.stale = False
@@ -118,7 +122,9 @@ class StateGate:
         """Return (x, q, qdot) from a JointState's entries, or the rejection's count."""
         mech = self.mech
         names = list(names)
-        if len(set(names)) != len(names) or set(names) != set(self.names):
+        if (len(set(names)) != len(names) or not set(self.names) <= set(names)
+                or any(n not in self.own and n.split('.', 1)[0] not in self.dampers
+                       for n in names)):
             return 'rejected_names'
         k = len(names)
         if len(position) != k or len(velocity) != k:

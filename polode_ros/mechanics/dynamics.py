@@ -112,6 +112,8 @@ def evaluate(mech, x, force, qd_guess):
 
     """
     x = np.atleast_2d(np.asarray(x, float))
+    if x.shape[1] != mech.nx:           # the kernel reads nx entries: refuse, never overrun
+        raise ValueError(f'{mech.name}: a state has {mech.nx} entries, got {x.shape[1]}')
     forces = _forces(mech, force, x.shape[0])
     guess = np.broadcast_to(np.asarray(qd_guess, float), (x.shape[0], mech.dep.size))
     rows = []

@@ -111,7 +111,8 @@ def max_message_bytes(key, size):
     this (names of up to 128 characters, the stamp label, alignment); a larger message
     cannot be one of the contract's and is dropped before it is deserialized.
     """
-    per_entry = {'state': 3 * 8 + 136, 'damping_command': 8}.get(key, 0)
+    per_entry = {'state': 3 * 8 + 136, 'damping_command': 8, 'coil_current': 8,
+                 'damper_rates': 8}.get(key, 0)
     return 1024 + per_entry * int(size)
 
 

@@ -16,8 +16,14 @@ Stamps are checked against the node clock (ROS time, or /clock with ``use_sim_ti
 more than 0.25 s ahead, or older than ``state_timeout``, is refused.  The control window counts
 plant time from the first state of a run; states that resume after a stale silence start a
 new run (``source_restarts``).  Bad states are rejected and counted, missing ones
-counted from the stamps, late steps counted (README: "Faults and bad input").  Contract:
-``msg_defs/contract.yaml``; parameters: ``nodes/settings.py``.
+counted from the stamps, late steps counted (README: "Faults and bad input").  A lifecycle
+node (:mod:`polode_ros.nodes.lifecycle`): with ``autostart`` false it waits for ``ros2
+lifecycle set /controller configure`` and ``activate``; inactive, it answers no state.
+Behind an actuator lag (``actuator_time_constant``) it linearizes about the damping it
+estimates to act, or the one measured (``damping_feedback``: the plant's applied damping,
+the MR driver's expected), and with ``lag_compensation`` commands what lands it on its
+decision (:mod:`polode_ros.control.actuator`).  Contract: ``msg_defs/contract.yaml``;
+parameters: ``nodes/settings.py``.
 """
 
 from collections import deque
@@ -36,12 +42,12 @@ from polode_ros.mechanics import diagnostics as diag
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.bound_input import BoundInput
+from polode_ros.nodes.lifecycle import Managed
 from polode_ros.nodes.ros_params import (declare, flush, guard, rate_timer,
                                          report_params_files, resident_kb, run_node)
 from polode_ros.nodes.settings import CONTROLLER, controller_spec, inapplicable
 from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from std_srvs.srv import Trigger
@@ -57,22 +63,29 @@ REJECTED = {       # the log line of each rejection (the rules: polode_ros.input
 }
 
 
-class DampingController(Node):
-    """The controller node."""
+class DampingController(Managed):
+    """The controller node (a lifecycle node: :mod:`polode_ros.nodes.lifecycle`)."""
 
     def __init__(self, argv=None):
         super().__init__('controller')
         self.values = declare(self, CONTROLLER)
+        self.argv = argv
+        self.ctl = None
+        guard(self, CONTROLLER, self.values, self._build, self._apply)
+        self.start()
+
+    def configure_node(self):
+        """Load the model, build and warm up the controller, create the topics (configure)."""
         self.params_report = report_params_files(self, CONTROLLER, self.values['strict_params'],
-                                                 argv)
+                                                 self.argv)
         self.mech = load_model(self.values['model'])
         mode = 'realtime' if self.values['state_qos'] == 'sensor_data' else 'lockstep'
         if not precompile.cached():
             self.get_logger().info('compiling the numerical kernels (once, about a minute; '
                                    'later starts load them from the cache)')
+        self.ctl = None
         self.ctl = self._build(self.values)
         warm_up(self.ctl)
-        guard(self, CONTROLLER, self.values, self._build, self._apply)
         mech = self.mech
         self.frame = contract.load_contract()['frame_id']
         self.pub_cmd = self.create_publisher(Float64MultiArray,
@@ -101,6 +114,11 @@ class DampingController(Node):
                 contract.max_message_bytes(key, 0))
             self.inputs.append(entry)
         self.sub_state = self.state_in.sub
+        feedback = self.values['damping_feedback']
+        if feedback != 'none':
+            key = 'applied_damping' if feedback == 'applied' else 'expected_damping'
+            self.create_subscription(Float64MultiArray, contract.topic(key)['name'],
+                                     self._on_damping, contract.qos_profile(key))
         self.create_service(Trigger, '~/release_source', self._release_source)
         self.state_rate = WindowedRate()
         self.gate = StateGate(mech, self.values['state_timeout'])
@@ -125,7 +143,8 @@ class DampingController(Node):
                        'fallbacks': 0, 'stale_timeouts': 0, 'source_restarts': 0,
                        'no_force_yet': 0, 'state_gaps': 0, 'states_missed': 0,
                        'late_steps': 0, 'states_unanswered': 0, 'rejected_stale': 0,
-                       'rejected_jump': 0, 'source_releases': 0}
+                       'rejected_jump': 0, 'source_releases': 0, 'states_inactive': 0,
+                       'damping_measured': 0}
         self.reported_counts = {}
         self.ready = self.values['start_subscribers'] == 0
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -139,12 +158,33 @@ class DampingController(Node):
 
     def final_report(self):
         """Send the fail-safe command and the diagnostics of the whole run as the node stops."""
-        self._publish_fallback()
-        self._publish_diagnostics()
-        flush(self.pub_cmd, self.pub_diag)
+        if self.active:
+            self._publish_fallback()
+        if self.configured:
+            self._publish_diagnostics()
+            flush(self.pub_cmd, self.pub_diag)
+
+    def fail_safe(self):
+        """Publish the fail-safe command (deactivation, shutdown), with diagnostics."""
+        if self.configured:
+            self._publish_fallback()
+            self._publish_diagnostics()
+            flush(self.pub_cmd, timeout=0.2)
+
+    def on_activate(self, state):
+        """Start a new run: the controller reset, the control window from the next state."""
+        if self.configured:
+            self.ctl.reset()
+            self.period_ns = self.t0_ns = self.last_wall = None
+            self.intervals.clear()
+            self.gate.release()
+            self.gate.last_ns = None
+        return super().on_activate(state)
 
     def _build(self, values):
         """Build the controller that ``values`` describe (validates; changes nothing)."""
+        if getattr(self, 'mech', None) is None:          # before configure: values only
+            return None
         if getattr(self, 'ctl', None) is not None:       # a change at run time
             changed = [k for k in values if values[k] != self.values.get(k)]
             reason = inapplicable(changed, values)
@@ -155,6 +195,8 @@ class DampingController(Node):
 
     def _apply(self, ctl):
         """Swap in a validated controller, keeping the warm start (post-set callback)."""
+        if ctl is None or self.ctl is None:
+            return
         ctl.carry_over(self.ctl)
         self.ctl = ctl
         for bound in self._bound_inputs():
@@ -193,6 +235,12 @@ class DampingController(Node):
         if pending is not None:
             self._route(*pending)
 
+    def _on_damping(self, msg):
+        """Take a measured (applied or driver-expected) damping for the next linearization."""
+        if self.ctl.actuator is not None:
+            self.ctl.actuator.measure(np.asarray(msg.data, float))
+            self.counts['damping_measured'] += 1
+
     def _on_state(self, env):
         # states a newer one overtook in the reader's queue: received, not missing
         self.skipped += env.info.get('superseded', 0)
@@ -217,6 +265,9 @@ class DampingController(Node):
         self._handle(msg, source)
 
     def _handle(self, msg, source=None):
+        if not self.active:
+            self.counts['states_inactive'] += 1
+            return
         t_in = time.monotonic_ns()
         ns = contract.stamp_to_ns(msg.header.stamp)
         self.counts['states_received'] += 1
@@ -320,7 +371,7 @@ class DampingController(Node):
         self.counts['commands_sent'] += 1
 
     def _watch(self):
-        if self.last_wall is None or self.gate.stale:
+        if not self.active or self.last_wall is None or self.gate.stale:
             return
         if time.monotonic() - self.last_wall > self.values['state_timeout']:
             self.gate.mark_stale()

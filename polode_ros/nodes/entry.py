@@ -38,5 +38,12 @@ def controller(args=None):
     return main(args, stop=STOP)
 
 
+def mr_damper_driver(args=None):
+    """Run the mr_damper_driver node."""
+    _early()
+    from polode_ros.nodes.mr_damper_driver import main
+    return main(args, stop=STOP)
+
+
 if __name__ == '__main__':
     sys.exit({'plant_sim': plant_sim, 'controller': controller}[sys.argv[1]](sys.argv[2:]))

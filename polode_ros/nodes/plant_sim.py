@@ -4,9 +4,12 @@
 plant_sim: the half-car (any mechanism) simulated, commanded through standard topics.
 
 Publishes ``polode/state`` (sensor_msgs/JointState), ``polode/external_force``
-(geometry_msgs/WrenchStamped), ``polode/applied_damping`` (std_msgs/Float64MultiArray),
-``/clock`` (lockstep) and ``/diagnostics``; subscribes
-``polode/damping_command`` (std_msgs/Float64MultiArray, N s/m in ``damper_names`` order).
+(geometry_msgs/WrenchStamped), ``polode/applied_damping`` and ``polode/damper_force``
+(std_msgs/Float64MultiArray, N s/m and N per damper), ``/clock`` (lockstep) and
+``/diagnostics``; subscribes ``polode/damping_command`` (std_msgs/Float64MultiArray, N s/m in
+``damper_names`` order), or with ``actuator`` mr (a model with MR dampers)
+``polode/coil_current`` (A, from ``mr_damper_driver``): then the applied damping is each
+damper's T / l_dot.
 Topic names are relative to the node's namespace (``/polode/...`` in the root one).
 Topics, layouts, QoS and time base: ``msg_defs/contract.yaml``; parameters:
 ``nodes/settings.py``.
@@ -34,17 +37,19 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
+from polode_ros.control.mr_driver import equivalent_damping
 from polode_ros.errors import ConstraintError, PolodeError
 from polode_ros.inputs.binding import SourceBinding
 from polode_ros.inputs.command_gate import CommandGate
 from polode_ros.inputs.rate import WindowedRate
 from polode_ros.inputs.state_gate import joint_state_entries
+from polode_ros.mechanics.dynamics import report
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.bound_input import BoundInput
 from polode_ros.nodes.ros_params import (declare, flush, guard, rate_timer,
                                          report_params_files, resident_kb, run_node)
-from polode_ros.nodes.settings import PLANT, plant_settings
+from polode_ros.nodes.settings import check_actuator, PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.simulate import HeldPlant, Plant
 from polode_ros.simulation.track import build_inputs, scenario_entry
@@ -78,6 +83,10 @@ class PlantSim(Node):
             raise PolodeError('use_sim_time: a realtime plant stamps with the wall clock; '
                               'simulated time (/clock) needs timing_mode lockstep')
         self.mech = mech = load_model(v['model'])
+        check_actuator(mech, v['actuator'])
+        self.mr = v['actuator'] == 'mr'
+        self.cmd_key = 'coil_current' if self.mr else 'damping_command'
+        self.damper_rows = [mech.elements.index(d) for d in mech.dampers]
         self.input_keys = contract.model_inputs(mech)
         self.i_force = dict(self.input_keys).get('external_force')
         self.cfg = plant_settings(mech, v)
@@ -128,6 +137,13 @@ class PlantSim(Node):
         self.applied_msg = Float64MultiArray()
         self.applied_msg.layout.dim = [MultiArrayDimension(
             label='damper', size=len(self.mech.dampers), stride=len(self.mech.dampers))]
+        self.pub_force = self.create_publisher(
+            Float64MultiArray, contract.topic('damper_force')['name'],
+            contract.qos_profile('damper_force', mode))
+        self.force_msg = Float64MultiArray()
+        self.force_msg.layout.dim = [MultiArrayDimension(
+            label='damper', size=len(self.mech.dampers), stride=len(self.mech.dampers))]
+        self.q_now = self.qdot_now = None
         self.pub_diag = self.create_publisher(DiagnosticArray,
                                               contract.topic('diagnostics')['name'],
                                               contract.qos_profile('diagnostics', mode))
@@ -135,10 +151,10 @@ class PlantSim(Node):
                                                 contract.qos_profile('clock', mode))
                           if self.lockstep else None)
         self.cmd_in = BoundInput(self, Float64MultiArray,
-                                 contract.topic('damping_command')['name'],
-                                 contract.qos_profile('damping_command', mode, True),
+                                 contract.topic(self.cmd_key)['name'],
+                                 contract.qos_profile(self.cmd_key, mode, True),
                                  self._on_command, SourceBinding(v['command_timeout']),
-                                 contract.max_message_bytes('damping_command',
+                                 contract.max_message_bytes(self.cmd_key,
                                                             len(self.mech.dampers)))
         self.sub_cmd = self.cmd_in.sub
         self.create_service(Trigger, '~/release_source', self._release_source)
@@ -272,6 +288,7 @@ class PlantSim(Node):
             self.pub_clock.publish(msg)
         self._publish_inputs(ns)
         q, qdot = self.plant.full_state()
+        self.q_now, self.qdot_now = q, qdot
         contract.ns_to_stamp(ns, self.state_msg.header.stamp)
         _, self.state_msg.position, self.state_msg.velocity = joint_state_entries(
             self.mech, q, qdot, self.plant.x)
@@ -307,11 +324,33 @@ class PlantSim(Node):
             u[held] = self.cfg['hold'][held]
         return u
 
+    def _damper_forces(self, u):
+        """
+        Return each damper's force (N) and applied damping (N s/m) at the current state.
+
+        The applied damping is the command for an ideal damper, T / l_dot for an MR one
+        (:func:`polode_ros.control.mr_driver.equivalent_damping`).
+        """
+        n = len(self.mech.dampers)
+        if self.q_now is None or isinstance(self.plant, HeldPlant):
+            return np.zeros(n), (np.zeros(n) if self.mr else u)
+        x = self.plant.x
+        rep = report(self.mech, self.q_now, self.qdot_now, u, x, self.plant.force)
+        force = rep.tension[0, self.damper_rows]
+        rates = rep.rates[0, self.damper_rows]
+        applied = equivalent_damping(self.mech, x, rates) if self.mr else u
+        return force, applied
+
     def _advance(self, u):
         u = self._applied_damping(u)
-        self.applied_msg.layout.dim[0].label = contract.command_label(self.gate.published_ns)
-        self.applied_msg.data = [float(v) for v in u]
+        label = contract.command_label(self.gate.published_ns)
+        force, applied = self._damper_forces(u)
+        self.applied_msg.layout.dim[0].label = label
+        self.applied_msg.data = [float(v) for v in applied]
         self.pub_applied.publish(self.applied_msg)
+        self.force_msg.layout.dim[0].label = label
+        self.force_msg.data = [float(v) for v in force]
+        self.pub_force.publish(self.force_msg)
         self.counts['applied_published'] += 1
         t_last = self.plant.t_ns
         if not self.plant.advance(u):
@@ -424,7 +463,7 @@ class PlantSim(Node):
                  and (need == 0 or self.sub_cmd.get_publisher_count() >= 1))
         if need >= 2:      # a recorder besides the controller: it hears every topic
             pubs = tuple(p for p, *_ in self.input_pubs) + (
-                self.pub_road, self.pub_applied, self.pub_diag, self.pub_clock)
+                self.pub_road, self.pub_applied, self.pub_force, self.pub_diag, self.pub_clock)
             ready = ready and all(p.get_subscription_count() >= 1 for p in pubs
                                   if p is not None)
         if not ready and now - self.t_start_wall > self.values['start_timeout']:

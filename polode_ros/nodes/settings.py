@@ -74,8 +74,32 @@ def _fallback(v):
     return np.clip(nominal, v['u_min'], v['u_max']).tolist()
 
 
+def _actuator(v):
+    return 'mr' if is_mr(_mech(v['model'])) else 'ideal'
+
+
+def is_mr(mech):
+    """Tell whether a model's tunable dampers are MR dampers (commanded in coil current)."""
+    return any(mech.element_kinds[mech.elements.index(d)] == 'mr_damper' for d in mech.dampers)
+
+
+def check_actuator(mech, actuator):
+    """Refuse an ``actuator`` parameter that the model's dampers do not have."""
+    if (actuator == 'mr') != is_mr(mech):
+        if actuator == 'mr':
+            raise ConfigError('parameters', 'actuator', f'mr: the model {mech.name} has no MR '
+                              'dampers (an MR model: model:=half_car_dass_tires_mr)')
+        raise ConfigError('parameters', 'actuator', f'ideal: the model {mech.name} has MR '
+                          'dampers, commanded in coil current (actuator:=mr)')
+
+
 PLANT = (
     Param('model', 'half_car_dass', 'mechanism file (config name or path)', True),
+    Param('actuator', None, 'ideal (the commanded damping acts at once; or through the '
+          "model's own damper law, a lag) or mr (MR dampers: the plant takes coil currents, A, "
+          'on coil_current from mr_damper_driver, and its bounds and passive values are '
+          'currents)', True, kind='string', choices=('ideal', 'mr'), derive=_actuator,
+          default_text="mr where the model's dampers are MR dampers, else ideal"),
     Param('damper_names', None, 'damper order of the command topic; must equal the '
           "model's dampers", True, kind='string[]', derive=_model_list('dampers'),
           default_text="the model's dampers"),
@@ -177,6 +201,50 @@ CONTROLLER = (
     Param('step_deadline', 1.0, 'time from a state to its command beyond which the command is '
           'counted late (late_steps), in state periods (measured from the stamps)', False, 0.01,
           1e3),
+    Param('actuator_time_constant', 0.0, "the dampers' first-order lag tau as the "
+          'controller models it, s (0: ideal, the command acts at once)', True, 0.0, 10.0),
+    Param('control_period', 0.005, "the commands' period, s (the lag model's step)", True,
+          1e-4, 1.0),
+    Param('lag_compensation', False, 'with a lag: command what lands the applied damping on '
+          "the decision at the period's end", True),
+    Param('damping_feedback', 'none', 'with a lag: linearize about a measured damping, '
+          "applied (the plant's applied_damping) or expected (the driver's "
+          "expected_damping), instead of the lag model's estimate", True,
+          choices=('none', 'applied', 'expected')),
+    Param('autostart', True, 'configure and activate at start (false: wait for ros2 '
+          'lifecycle set)', True),
+    Param('diagnostics_rate', 2.0, 'diagnostics per second of wall time (0: none)', False, 0.0,
+          100.0),
+    Param('strict_params', False, 'refuse to start when a params file sets an unknown '
+          'parameter or has a section that matches no polode node (else one WARN line)', True),
+)
+
+
+DRIVER = (
+    Param('model', 'half_car_dass_tires_mr', 'mechanism file with MR dampers (its inverse '
+          'model and dampers)', True),
+    Param('damper_names', None, 'damper order of the command and the currents; must equal '
+          "the model's dampers", True, kind='string[]', derive=_model_list('dampers'),
+          default_text="the model's dampers"),
+    Param('rate_source', 'state', 'where the damper elongation rates come from: state (the '
+          "plant's JointState, through the model's kinematics) or damper_rates (a "
+          'Float64MultiArray a real suspension feeds, m/s)', True,
+          choices=('state', 'damper_rates')),
+    Param('control_period', 0.005, "the commands' period, s: the current is held for it (the "
+          "observer's step)", True, 1e-4, 1.0),
+    Param('compensate_lag', True, 'command the current that lands the coil on the wanted one '
+          "at the period's end (else the wanted current itself)", False),
+    Param('fail_safe', 'zero', 'current on a stale or invalid command: zero (the off-state, '
+          'the softest) or fixed (fail_safe_current)', False, choices=('zero', 'fixed')),
+    Param('fail_safe_current', 0.0, 'the current of fail_safe fixed, A (within [0, i_max])',
+          False, 0.0, 1e3),
+    Param('command_timeout', 0.1, 'wall time without a command after which the fail-safe '
+          'current is published, s', False, 1e-3, 60.0),
+    Param('state_qos', 'sensor_data', 'QoS of the state and rate subscriptions: sensor_data '
+          '(a realtime plant) or reliable (a lockstep plant)', True,
+          choices=('sensor_data', 'reliable')),
+    Param('autostart', True, 'configure and activate at start (false: wait for ros2 '
+          'lifecycle set)', True),
     Param('diagnostics_rate', 2.0, 'diagnostics per second of wall time (0: none)', False, 0.0,
           100.0),
     Param('strict_params', False, 'refuse to start when a params file sets an unknown '
@@ -349,7 +417,19 @@ def controller_spec(mech, v):
             'reference_hold': list(v['reference_hold']),
             'stroke_velocity_min': float(v['stroke_velocity_min']),
             'u': v['passive_u'], 'mode': v['skyhook_mode'], 'c_sky': float(v['c_sky']),
-            'alpha': float(v['sh_add_alpha'])}
+            'alpha': float(v['sh_add_alpha'])} | actuator_spec(v)
+
+
+def actuator_spec(v):
+    """Return a controller spec's ``actuator`` entry from the lag parameters (ideal: empty)."""
+    tau = float(v.get('actuator_time_constant', 0.0))
+    if tau <= 0.0:
+        if v.get('damping_feedback', 'none') != 'none' or v.get('lag_compensation'):
+            raise ConfigError('parameters', 'actuator_time_constant', 'lag_compensation and '
+                              'damping_feedback model a lag: set it > 0')
+        return {}
+    return {'actuator': {'time_constant': tau, 'period': float(v['control_period']),
+                         'compensate': bool(v['lag_compensation'])}}
 
 
 def resolve(table, given, source='parameters', prefix=''):
@@ -373,7 +453,7 @@ def resolve(table, given, source='parameters', prefix=''):
     return values
 
 
-NODES = {'plant_sim': PLANT, 'controller': CONTROLLER}
+NODES = {'plant_sim': PLANT, 'controller': CONTROLLER, 'mr_damper_driver': DRIVER}
 # parameters every rclpy node has, or that rclpy reads itself
 STANDARD = ('use_sim_time', 'start_type_description_service')
 

@@ -281,7 +281,9 @@ def simulate(mech, duration, step, force, policy, control_period=None, record_ev
     policy : callable
         ``policy(t, x)`` -> damping coefficients, called at each control instant and held
         (zero-order hold) until the next; ``policy(t, x, force)`` if it has
-        ``wants_force = True``.  A policy with ``constant = True`` is called once.
+        ``wants_force = True``; ``policy(t, x, force, (q, qdot))`` with the full coordinates
+        as the plant node publishes them if it has ``wants_full_state = True``.  A policy
+        with ``constant = True`` is called once.
     control_period : float, optional
         Defaults to ``step``; must be a whole multiple of it.
     record_every : int
@@ -306,12 +308,15 @@ def simulate(mech, duration, step, force, policy, control_period=None, record_ev
     plant = Plant(mech, duration, step, force, control_period, x0)
     constant = getattr(policy, 'constant', False)
     wants_force = getattr(policy, 'wants_force', False)
+    full = getattr(policy, 'wants_full_state', False)
     bar = None
     if progress:
         from tqdm import tqdm
         bar = tqdm(total=plant.n_steps, delay=1.0, unit='step', leave=False, disable=None)
 
     def decide():
+        if full:       # the full coordinates as plant_sim publishes them (JointState)
+            return np.array(policy(plant.t, plant.x, plant.force, plant.full_state()), float)
         if wants_force:
             return np.array(policy(plant.t, plant.x, plant.force), float)
         return np.array(policy(plant.t, plant.x), float)

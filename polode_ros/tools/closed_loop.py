@@ -17,7 +17,8 @@ Usage::
 SCENARIO is free, dass (the default: the paper's controlled DASS), mdss_2d or mdss_4d (the
 paper's four-damper case, which leaves its range: the report says why), or track (the DASS
 on tires over the bump of ``config/study_track.yaml``; the report adds the track's
-figures).  Without
+figures) or mr (the same with MR dampers: a third process, ``mr_damper_driver``, turns the
+controller's damping into the plant's coil currents).  Without
 ``--prefix`` the nodes
 run as ``python -m polode_ros.nodes.<node>`` from this environment; with it, the executables
 of a colcon install (``<prefix>/lib/polode_ros/<node>``) run, as ``ros2 run`` would.
@@ -35,11 +36,11 @@ import time
 from polode_ros.errors import PolodeError
 from polode_ros.models import resolve_config
 
-SCENARIOS = ('free', 'dass', 'mdss_2d', 'mdss_4d', 'track')
+SCENARIOS = ('free', 'dass', 'mdss_2d', 'mdss_4d', 'track', 'mr')
 
 
 def node_command(name, prefix=None):
-    """Command line that starts node ``name`` (plant_sim or controller)."""
+    """Command line that starts node ``name`` (plant_sim, controller or mr_damper_driver)."""
     if prefix:
         return [os.path.join(prefix, 'lib', 'polode_ros', name)]
     return [sys.executable, '-m', f'polode_ros.nodes.{name}']
@@ -74,7 +75,7 @@ def contract_publisher(key):
 
 def run_closed_loop(scenario='dass', out=None, prefix=None, domain=None, timeout=900.0,
                     extra_plant=(), extra_controller=(), diagnostics_only=False,
-                    storage='mcap'):
+                    storage='mcap', extra_driver=()):
     """
     Run, record and report one scenario; returns a dict with paths and counts.
 
@@ -101,24 +102,34 @@ def run_closed_loop(scenario='dass', out=None, prefix=None, domain=None, timeout
     from polode_ros.tools.recorder import RECORDED
     recorder = BagRecorder(node, bag, ('diagnostics',) if diagnostics_only else RECORDED,
                            mode='lockstep', storage=storage)
+    names = ('plant_sim', 'controller') + (('mr_damper_driver',) if scenario == 'mr' else ())
     logs = {name: open(os.path.join(out, f'{name}.log'), 'w', encoding='utf-8')
-            for name in ('plant_sim', 'controller')}
+            for name in names}
     ctl = subprocess.Popen(node_command('controller', prefix)
                            + ['--ros-args', '--params-file', params, *extra_controller],
                            env=env, stdout=logs['controller'], stderr=subprocess.STDOUT)
-    # the recorder must hear the controller's topics before the plant starts the loop
+    procs = {'controller': ctl}
+    if scenario == 'mr':
+        procs['mr_damper_driver'] = subprocess.Popen(
+            node_command('mr_damper_driver', prefix)
+            + ['--ros-args', '--params-file', params, *extra_driver],
+            env=env, stdout=logs['mr_damper_driver'], stderr=subprocess.STDOUT)
+    # the recorder must hear the controller's (and driver's) topics before the plant starts
     wait = time.monotonic()
     wanted = [recorder.subs[k] for k, key in enumerate(recorder.keys)
-              if 'controller' in contract_publisher(key)]
+              if set(procs) & {p.strip().split(' ')[0]
+                               for p in contract_publisher(key).split(',')}]
     while any(s.get_publisher_count() == 0 for s in wanted):
         rclpy.spin_once(node, timeout_sec=0.05)
-        if ctl.poll() is not None:
+        if any(p.poll() is not None for p in procs.values()):
             break
         if time.monotonic() - wait > 900.0:     # a first start compiles the kernels
             raise PolodeError('the controller did not come up within 900 s')
+    # the state's subscribers: the controller, the driver, the recorder
+    need = 1 if diagnostics_only else len(procs) + 1
     plant = subprocess.Popen(node_command('plant_sim', prefix)
                              + ['--ros-args', '--params-file', params, '-p',
-                                f'start_subscribers:={1 if diagnostics_only else 2}',
+                                f'start_subscribers:={need}',
                                 *extra_plant],
                              env=env, stdout=logs['plant_sim'], stderr=subprocess.STDOUT)
     start = time.monotonic()
@@ -136,19 +147,21 @@ def run_closed_loop(scenario='dass', out=None, prefix=None, domain=None, timeout
                         samples[name].append((now - start,) + got)
             if time.monotonic() - start > timeout:
                 raise PolodeError(f'the plant did not finish within {timeout} s')
-            if ctl.poll() is not None:
-                raise PolodeError(f'the controller exited early (code {ctl.returncode}); see '
-                                  f"{os.path.join(out, 'controller.log')}")
+            for name, proc in procs.items():
+                if proc.poll() is not None:
+                    raise PolodeError(f'the {name} exited early (code {proc.returncode}); see '
+                                      f"{os.path.join(out, name + '.log')}")
         drain = time.monotonic()
         while time.monotonic() - drain < 0.5:
             rclpy.spin_once(node, timeout_sec=0.05)
     finally:
-        if ctl.poll() is None:
-            ctl.send_signal(signal.SIGINT)
-            try:
-                ctl.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                ctl.kill()
+        for proc in procs.values():
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGINT)
+                try:
+                    proc.wait(timeout=10)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
         if plant.poll() is None:
             plant.kill()
         end = time.monotonic()
@@ -177,6 +190,7 @@ def run_closed_loop(scenario='dass', out=None, prefix=None, domain=None, timeout
     return {'bag': bag, 'out': out, 'recorded': counts, 'summary': summary,
             'process_samples': samples,
             'plant_code': plant.returncode, 'controller_code': ctl.returncode,
+            'driver_code': procs['mr_damper_driver'].returncode if scenario == 'mr' else None,
             'wall_s': time.monotonic() - start}
 
 

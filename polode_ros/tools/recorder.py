@@ -14,7 +14,8 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_typestore, Stores
 
 RECORDED = ('state', 'external_force', 'frame_acceleration', 'road', 'applied_damping',
-            'damping_command', 'roll_centre', 'diagnostics', 'clock')
+            'damper_force', 'damping_command', 'coil_current', 'expected_damping',
+            'roll_centre', 'diagnostics', 'clock')
 
 
 STORAGE = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}

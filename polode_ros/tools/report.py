@@ -115,7 +115,13 @@ def trajectory_from_bag(msgs, model=None):
         q = np.asarray(m.position, float)[order]
         qdot = np.asarray(m.velocity, float)[order]
         t.append((ns - ns0) / 1e9)
-        x.append(np.concatenate([q[mech.ind], qdot[mech.ind]]))
+        # the internal states (a lag's applied damping, an MR damper's z, e, i) by label
+        z = np.array(mech.z0, float)
+        pos = np.asarray(m.position, float)
+        for j, label in enumerate(mech.state_labels):
+            if label in names:
+                z[j] = pos[names.index(label)]
+        x.append(np.concatenate([q[mech.ind], qdot[mech.ind], z]))
         # the damping the plant applied from this state on; where the bag has none (the last
         # state, or a bag without /polode/applied_damping) the command, else the last one
         last_u = applied.get(ns, last_u) if applied else commands.get(ns, last_u)

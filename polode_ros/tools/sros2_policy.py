@@ -10,8 +10,9 @@ policy (sros2's format, version 0.2.0) with one enclave per role:
   among it), subscribes the commands;
 * ``/polode_ros/controller``: publishes the commands and roll centres, subscribes state and
   force;
-* ``/polode_ros/damper_driver``: an MR damper driver in place of the plant: subscribes the
-  commands, publishes the applied damping and diagnostics.
+* ``/polode_ros/mr_damper_driver``: the MR damper driver between them: subscribes the
+  commands, the state and the damper rates, publishes the coil currents, the damping it
+  expects and diagnostics.
 
 Each also gets what every rclpy node needs (its parameter services, /rosout,
 /parameter_events) and the nodes' ``~/release_source`` service.  ``ros2 security
@@ -31,8 +32,7 @@ ROLES = {
     # enclave: (node name, topic keys published, topic keys subscribed)
     'plant_sim': ('plant_sim', None, None),
     'controller': ('controller', None, None),
-    'damper_driver': ('damper_driver', ('applied_damping', 'diagnostics'),
-                      ('damping_command',)),
+    'mr_damper_driver': ('mr_damper_driver', None, None),
 }
 
 
@@ -41,8 +41,10 @@ def role_topics(contract, node):
     topics = contract['topics']
     pub = [k for k, t in topics.items()
            if node in [p.strip().split(' ')[0] for p in str(t['publisher']).split(',')]]
-    sub = {'plant_sim': ['damping_command'],
-           'controller': ['state', 'external_force', 'frame_acceleration']}.get(node, [])
+    sub = {'plant_sim': ['damping_command', 'coil_current'],
+           'controller': ['state', 'external_force', 'frame_acceleration',
+                          'applied_damping', 'expected_damping'],
+           'mr_damper_driver': ['damping_command', 'state', 'damper_rates']}.get(node, [])
     return pub, sub
 
 

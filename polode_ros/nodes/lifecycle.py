@@ -1,0 +1,105 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The managed-node plumbing of ``controller`` and ``mr_damper_driver`` (``rclpy.lifecycle``).
+
+A node built on :class:`Managed` declares its parameters in its constructor and nothing
+else; the transitions do the rest, as the lifecycle standard (design.ros2.org, "Managed
+nodes") says:
+
+- configure: load and validate, build and compile, create the topics and timers
+  (:meth:`configure_node`); a bad parameter fails the transition with its reason in one
+  ERROR line, and the node stays unconfigured;
+- activate: commands start (``self.active``);
+- deactivate: the fail-safe command once (:meth:`fail_safe`), then silence;
+- cleanup: the topics and timers of configure are destroyed, back to unconfigured;
+- shutdown: the fail-safe if it was active, then as cleanup.
+
+With ``autostart`` (default true) the constructor configures and activates, so ``ros2 run``
+works with no lifecycle manager; a configure that fails then ends the process with the
+reason as one line.
+"""
+
+from polode_ros.errors import ConfigError, PolodeError
+from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
+
+ENTITIES = (('publishers', 'destroy_publisher'), ('subscriptions', 'destroy_subscription'),
+            ('timers', 'destroy_timer'), ('services', 'destroy_service'))
+
+
+class Managed(LifecycleNode):
+    """A lifecycle node whose configure builds everything (see the module docstring)."""
+
+    active = False
+    configured = False
+
+    def configure_node(self):
+        """Build the node's working parts (subclasses); raise PolodeError to refuse."""
+        raise NotImplementedError
+
+    def fail_safe(self):
+        """Publish the fail-safe command (subclasses)."""
+
+    def start(self):
+        """Configure and activate now when ``autostart`` is set; else say what to do."""
+        if not self.values['autostart']:
+            self.get_logger().info(
+                f'unconfigured (autostart false): ros2 lifecycle set '
+                f'{self.get_fully_qualified_name()} configure, then activate')
+            return
+        if self.trigger_configure() != TransitionCallbackReturn.SUCCESS:
+            raise PolodeError(self.configure_error)
+        self.trigger_activate()
+
+    def _snapshot(self):
+        return {kind: set(getattr(self, kind)) for kind, _ in ENTITIES}
+
+    def _destroy_since(self, before):
+        for kind, destroy in ENTITIES:
+            for entity in set(getattr(self, kind)) - before[kind]:
+                getattr(self, destroy)(entity)
+
+    def on_configure(self, state):
+        """Build the node; FAILURE with the reason logged where a parameter is bad."""
+        self._before = self._snapshot()
+        try:
+            self.configure_node()
+        except ConfigError as err:
+            self.configure_error = f'{err.key}: {err.reason}'
+        except (PolodeError, ValueError, TypeError) as err:
+            self.configure_error = str(err)
+        else:
+            self.configured = True
+            return TransitionCallbackReturn.SUCCESS
+        self._destroy_since(self._before)
+        self.get_logger().error(f'configure failed: {self.configure_error}')
+        return TransitionCallbackReturn.FAILURE
+
+    def on_activate(self, state):
+        """Start commanding."""
+        self.active = True
+        self.get_logger().info('active: commanding')
+        return super().on_activate(state)
+
+    def on_deactivate(self, state):
+        """Send the fail-safe command once, then fall silent."""
+        self.fail_safe()
+        self.active = False
+        self.get_logger().info('inactive: fail-safe sent, silent')
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state):
+        """Destroy what configure built: back to unconfigured."""
+        self._destroy_since(self._before)
+        self.configured = False
+        return super().on_cleanup(state)
+
+    def on_shutdown(self, state):
+        """Send the fail-safe where it was active, then clean up."""
+        if self.active:
+            self.fail_safe()
+            self.active = False
+        if self.configured:
+            self._destroy_since(self._before)
+            self.configured = False
+        return super().on_shutdown(state)

@@ -1,0 +1,274 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+mr_damper_driver: coil currents that realize the controller's damping commands.
+
+Subscribes ``polode/damping_command`` (std_msgs/Float64MultiArray, N s/m, damper order: the
+controller's command as it is) and the damper elongation rates: from ``polode/state``
+(sensor_msgs/JointState, through the model's kinematics; ``rate_source`` state, the
+default) or from ``polode/damper_rates`` (std_msgs/Float64MultiArray, m/s, what a real
+suspension's stroke sensors feed).  On each command it publishes ``polode/coil_current``
+(std_msgs/Float64MultiArray, A in [0, i_max], the forward-command convention, with the
+command's label: the stamp of the state it answers) and ``polode/expected_damping`` (N s/m),
+plus ``/diagnostics``.  The rates are those of the state the command answers (by stamp; a
+command that comes before its state waits for it), else the newest.  An invalid command (not finite, negative, the wrong length) gets the
+fail-safe current for that period; no command for ``command_timeout`` gets it every
+``command_timeout`` (labelled ``damper;fallback``), as does deactivation.  A lifecycle node
+(:mod:`polode_ros.nodes.lifecycle`); the logic is
+:class:`polode_ros.control.mr_driver.MRDriver`; parameters: ``nodes/settings.py``
+(``DRIVER``).
+"""
+
+from collections import OrderedDict
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+import numpy as np
+from polode_ros.control.actuated import damper_rates
+from polode_ros.control.mr_driver import MRDriver
+from polode_ros.inputs.state_gate import StateGate
+from polode_ros.models import load_model
+from polode_ros.nodes import contract
+from polode_ros.nodes.lifecycle import Managed
+from polode_ros.nodes.ros_params import (declare, flush, guard, rate_timer,
+                                         report_params_files, resident_kb, run_node)
+from polode_ros.nodes.settings import check_actuator, check_dampers, DRIVER
+from rclpy.clock import Clock, ClockType
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+KEPT_STATES = 64           # recent states' rates, by stamp, for the commands answering them
+
+
+class MRDamperDriver(Managed):
+    """The MR damper driver node."""
+
+    def __init__(self, argv=None):
+        super().__init__('mr_damper_driver')
+        self.values = declare(self, DRIVER)
+        self.argv = argv
+        self.driver = None
+        guard(self, DRIVER, self.values, self._prepare, self._apply)
+        self.start()
+
+    # ------------------------------------------------------------------ lifecycle
+    def configure_node(self):
+        """Load the model, build the driver, create the topics (the configure transition)."""
+        v = self.values
+        report_params_files(self, DRIVER, v['strict_params'], self.argv)
+        self.mech = mech = load_model(v['model'])
+        check_actuator(mech, 'mr')
+        check_dampers(mech, v['damper_names'])
+        self.driver = self._prepare(v)
+        self.gate = StateGate(mech, 1e9)
+        n = len(mech.dampers)
+        # load the compiled code now, not in the loop's first period (a lockstep plant and
+        # controller would wait for it)
+        self._prepare(v).step(np.full(n, 1.0e4), np.full(n, 0.1), v['control_period'])
+        damper_rates(mech, mech.q0, np.zeros(mech.n))
+        mode = 'realtime' if v['state_qos'] == 'sensor_data' else 'lockstep'
+        self.pub_current = self.create_publisher(
+            Float64MultiArray, contract.topic('coil_current')['name'],
+            contract.qos_profile('coil_current'))
+        self.pub_expected = self.create_publisher(
+            Float64MultiArray, contract.topic('expected_damping')['name'],
+            contract.qos_profile('expected_damping'))
+        self.pub_diag = self.create_publisher(DiagnosticArray,
+                                              contract.topic('diagnostics')['name'],
+                                              contract.qos_profile('diagnostics'))
+        self.current_msg = Float64MultiArray()
+        self.current_msg.layout.dim = [MultiArrayDimension(label='damper', size=n, stride=n)]
+        self.expected_msg = Float64MultiArray()
+        self.expected_msg.layout.dim = [MultiArrayDimension(label='damper', size=n, stride=n)]
+        self.create_subscription(Float64MultiArray, contract.topic('damping_command')['name'],
+                                 self._on_command, contract.qos_profile('damping_command'))
+        if v['rate_source'] == 'state':
+            self.create_subscription(JointState, contract.topic('state')['name'],
+                                     self._on_state, contract.qos_profile('state', mode, True))
+        else:
+            self.create_subscription(Float64MultiArray, contract.topic('damper_rates')['name'],
+                                     self._on_rates, contract.qos_profile('damper_rates', mode,
+                                                                          True))
+        self.rates = OrderedDict()          # stamp (ns, or None) -> elongation rates
+        self.pending = None                 # a command whose state has not come yet
+        self.t_command = None
+        self.t_fail_safe = None
+        self.last = None
+        self.counts = {'commands': 0, 'currents_sent': 0, 'fail_safe': 0, 'saturated': 0,
+                       'stale_timeouts': 0, 'no_rates': 0, 'rates_rejected': 0,
+                       'rates_received': 0, 'matched_stamp': 0,
+                       'commands_superseded': 0}
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.01, self._watch, clock=self.steady)
+        self.diag_timer = rate_timer(self, None, v['diagnostics_rate'],
+                                     self._publish_diagnostics, self.steady)
+        self.get_logger().info(
+            f'{mech.name}: coil currents for {mech.dampers} (0-{float(mech.u_max[0]):g} A) on '
+            f"{self.pub_current.topic_name}, rates from {v['rate_source']}, fail-safe "
+            f"{v['fail_safe']}")
+
+    def _prepare(self, values):
+        """Build the MRDriver of ``values`` (validates; the running one is untouched)."""
+        if not self.configured and self.driver is None and getattr(self, 'mech', None) is None:
+            return None                   # before configure: the values only
+        driver = MRDriver(self.mech, values['fail_safe'], float(values['fail_safe_current']),
+                          bool(values['compensate_lag']))
+        if self.driver is not None:       # a change at run time: keep the observer
+            driver.states = [s.copy() for s in self.driver.states]
+            driver.counts = self.driver.counts
+        return driver
+
+    def _apply(self, driver):
+        if driver is not None:
+            self.driver = driver
+            self.diag_timer = rate_timer(self, self.diag_timer,
+                                         self.values['diagnostics_rate'],
+                                         self._publish_diagnostics, self.steady)
+
+    def fail_safe(self):
+        """Publish the fail-safe current, labelled as the fallback (deactivation, staleness)."""
+        if self.driver is None:
+            return
+        n = len(self.mech.dampers)
+        out = self.driver.step(np.full(n, np.nan), np.zeros(n), self.values['control_period'])
+        self._publish(out, contract.FALLBACK_LABEL)
+        flush(self.pub_current, timeout=0.2)
+
+    def final_report(self):
+        """Send the fail-safe current (when active) and the last diagnostics as it stops."""
+        if self.active:
+            self.fail_safe()
+        if self.configured:
+            self._publish_diagnostics()
+            flush(self.pub_diag)
+
+    # ------------------------------------------------------------------ input
+    def _keep(self, stamp, rates):
+        self.rates[stamp] = rates
+        self.rates.move_to_end(stamp)
+        while len(self.rates) > KEPT_STATES:
+            self.rates.popitem(last=False)
+
+    def _on_state(self, msg):
+        res = self.gate.parse(msg.name, msg.position, msg.velocity)
+        if isinstance(res, str):
+            self.counts['rates_rejected'] += 1
+            return
+        _, q, qdot = res
+        self.counts['rates_received'] += 1
+        ns = contract.stamp_to_ns(msg.header.stamp)
+        self._keep(ns, damper_rates(self.mech, q, qdot))
+        pending, self.pending = self.pending, None
+        if pending is not None:          # a command that came before its state
+            self._on_command(pending)
+
+    def _on_rates(self, msg):
+        data = np.asarray(msg.data, float)
+        if data.size != len(self.mech.dampers) or not np.all(np.isfinite(data)):
+            self.counts['rates_rejected'] += 1
+            return
+        self.counts['rates_received'] += 1
+        label = msg.layout.dim[0].label if msg.layout.dim else ''
+        self._keep(contract.parse_command_label(label), data)
+
+    def _on_command(self, msg):
+        if not self.active:
+            return
+        self.counts['commands'] += 1
+        if self.pending is not None and self.pending is not msg:
+            self.pending = None             # a newer command: the waiting one is dropped
+            self.counts['commands_superseded'] += 1
+        label = msg.layout.dim[0].label if msg.layout.dim else 'damper'
+        stamp = contract.parse_command_label(label)
+        n = len(self.mech.dampers)
+        newest = next(reversed(self.rates), None) if self.rates else None
+        if (stamp is not None and stamp not in self.rates and self.pending is None
+                and self.values['rate_source'] == 'state'
+                and (newest is None or stamp > newest)):
+            # the state it answers is still on its way (another topic, another publisher):
+            # wait for it, so the rates are those of that state (a newer command or state
+            # releases it)
+            self.pending = msg
+            self.counts['commands'] -= 1
+            return
+        if stamp is not None and stamp in self.rates:
+            rates = self.rates[stamp]
+            self.counts['matched_stamp'] += 1
+        elif self.rates:
+            rates = next(reversed(self.rates.values()))
+        else:
+            rates = np.full(n, np.nan)       # no rates yet: the fail-safe, counted
+            self.counts['no_rates'] += 1
+        if label == contract.FALLBACK_LABEL:
+            stamp = None
+        out = self.driver.step(np.asarray(msg.data, float), rates,
+                               self.values['control_period'])
+        self.t_command = time.monotonic()
+        self.t_fail_safe = None
+        self._publish(out, label if stamp is not None or label == contract.FALLBACK_LABEL
+                      else 'damper')
+
+    def _publish(self, out, label):
+        if out.fail_safe:
+            self.counts['fail_safe'] += 1
+        self.counts['saturated'] += int(np.any(out.saturated))
+        self.last = out
+        self.current_msg.layout.dim[0].label = label
+        self.current_msg.data = [float(v) for v in out.current]
+        self.pub_current.publish(self.current_msg)
+        self.expected_msg.layout.dim[0].label = label
+        self.expected_msg.data = [float(v) for v in out.expected_damping]
+        self.pub_expected.publish(self.expected_msg)
+        self.counts['currents_sent'] += 1
+
+    def _watch(self):
+        """Publish the fail-safe every command_timeout while no command comes."""
+        if not self.active or self.t_command is None:
+            return
+        now = time.monotonic()
+        timeout = self.values['command_timeout']
+        if now - self.t_command > timeout and (self.t_fail_safe is None
+                                               or now - self.t_fail_safe > timeout):
+            if self.t_fail_safe is None:
+                self.counts['stale_timeouts'] += 1
+                self.get_logger().warn('no damping command within command_timeout: fail-safe '
+                                       f"current ({self.values['fail_safe']})",
+                                       throttle_duration_sec=2.0)
+            self.t_fail_safe = now
+            self.fail_safe()
+
+    # ------------------------------------------------------------------ diagnostics
+    def _publish_diagnostics(self):
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        st = DiagnosticStatus(name='polode mr_damper_driver: loop', hardware_id=self.mech.name)
+        values = dict(self.counts)
+        values['observer_counts'] = ','.join(f'{k} {v}' for k, v in self.driver.counts.items())
+        st.level, st.message = DiagnosticStatus.OK, 'driving' if self.active else 'inactive'
+        if self.t_command is None:
+            st.level, st.message = DiagnosticStatus.WARN, 'no damping command yet'
+        elif self.t_fail_safe is not None:
+            st.level, st.message = DiagnosticStatus.ERROR, 'command stale: fail-safe current'
+        if self.last is not None:
+            values['coil_current_A'] = ','.join(f'{v:.4f}' for v in self.last.current)
+            values['expected_damping_Ns_m'] = ','.join(
+                f'{v:.1f}' for v in self.last.expected_damping)
+            values['applied_current_A'] = ','.join(
+                f'{v:.4f}' for v in self.driver.applied_current())
+            values['saturated'] = ','.join(d for d, s in zip(self.mech.dampers,
+                                                             self.last.saturated) if s)
+        values['rss_kb'] = resident_kb()
+        values['node'] = self.get_fully_qualified_name()
+        st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        arr.status = [st]
+        self.pub_diag.publish(arr)
+
+
+def main(args=None, stop=None):
+    """Run the mr_damper_driver node (``ros2 run polode_ros mr_damper_driver``)."""
+    return run_node('mr_damper_driver', MRDamperDriver, args, stop)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
