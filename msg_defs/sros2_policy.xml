@@ -45,6 +45,7 @@
             <topic>/polode/damping_command</topic>
             <topic>/polode/roll_centre</topic>
             <topic>/rosout</topic>
+            <topic>~/transition_event</topic>
           </topics>
           <topics subscribe="ALLOW">
             <topic>/clock</topic>
@@ -64,6 +65,11 @@
             <service>~/set_parameters</service>
             <service>~/set_parameters_atomically</service>
             <service>~/release_source</service>
+            <service>~/change_state</service>
+            <service>~/get_state</service>
+            <service>~/get_available_states</service>
+            <service>~/get_available_transitions</service>
+            <service>~/get_transition_graph</service>
           </services>
         </profile>
       </profiles>
@@ -77,6 +83,7 @@
             <topic>/polode/coil_current</topic>
             <topic>/polode/expected_damping</topic>
             <topic>/rosout</topic>
+            <topic>~/transition_event</topic>
           </topics>
           <topics subscribe="ALLOW">
             <topic>/clock</topic>
@@ -94,6 +101,11 @@
             <service>~/set_parameters</service>
             <service>~/set_parameters_atomically</service>
             <service>~/release_source</service>
+            <service>~/change_state</service>
+            <service>~/get_state</service>
+            <service>~/get_available_states</service>
+            <service>~/get_available_transitions</service>
+            <service>~/get_transition_graph</service>
           </services>
         </profile>
       </profiles>

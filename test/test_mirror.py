@@ -11,6 +11,7 @@ HERE = os.path.join(ROOT, 'test')
 # and tools run as processes or through the studies that use them
 COVERED_BY = {
     'control/factory.py': ('test_slqr.py', 'build_controller'),
+    'nodes/lifecycle.py': ('test_mr_damper_driver.py', 'lifecycle'),
     'nodes/bound_input.py': ('test_runtime_params.py', 'bound_input'),
     'nodes/controller.py': ('test_nodes.py', 'controller'),
     'nodes/plant_sim.py': ('test_nodes.py', 'plant_sim'),

@@ -33,7 +33,7 @@ DURATION = 3.0            # s of the bump run (the left wheel meets the bump at 
 
 
 def offline_mr_reference(duration):
-    """Run ``config/ros_mr.yaml``'s loop in the library: controller, driver, MR plant."""
+    """Return the offline run of ``config/ros_mr.yaml``'s loop: controller, driver, plant."""
     path = resolve_config('ros_mr.yaml')
     pv = read_params_file(path, 'plant_sim')
     cv = read_params_file(path, 'controller')
@@ -51,7 +51,7 @@ def offline_mr_reference(duration):
 
 @pytest.fixture(scope='module')
 def mr_run(install_prefix, tmp_path_factory):
-    """The three nodes in lockstep over the first 3 s of the bump, recorded, reported."""
+    """Run the three nodes in lockstep over the first 3 s of the bump, recorded, reported."""
     out = tmp_path_factory.mktemp('closed_loop_mr')
     return run_closed_loop('mr', str(out), prefix=str(install_prefix), domain=ros_domain(40),
                            timeout=600, extra_plant=['-p', f'duration:={DURATION}'])
@@ -70,8 +70,9 @@ def test_three_processes_in_lockstep_equal_the_offline_mr_run(mr_run):
     currents = np.array([m.data for _, m in msgs['coil_current']
                          if not m.layout.dim[0].label.endswith('fallback')])
     want = np.array([out.current for _, _, out in policy.log])
-    assert currents.shape == want.shape
-    assert np.max(np.abs(currents - want)) < 1e-9
+    # one answer per state; the last state's comes after the run's end and is not applied
+    assert currents.shape == (want.shape[0] + 1, want.shape[1])
+    assert np.max(np.abs(currents[:-1] - want)) < 1e-9
     assert np.all((currents >= 0.0) & (currents <= 2.0))
     assert np.ptp(currents) > 0.5            # the controller works the dampers
     counts = mr_run['summary']['plant_reported']
@@ -133,6 +134,11 @@ def test_lifecycle_transitions_with_ros2_lifecycle_and_bad_commands(install_pref
                              lambda m: got['command'].append(m), 10)
     pub = node.create_publisher(Float64MultiArray, '/polode/damping_command', 10)
 
+    def spin(seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.02)
+
     def send(values, seconds=0.6):
         end = time.monotonic() + seconds
         while time.monotonic() < end:
@@ -168,7 +174,7 @@ def test_lifecycle_transitions_with_ros2_lifecycle_and_bad_commands(install_pref
         got['current'].clear()
         assert 'successful' in _lifecycle(env, 'set', '/mr_damper_driver',
                                           'deactivate').lower()
-        ex.spin_once(timeout_sec=0.2)
+        spin(0.5)
         labels = [m.layout.dim[0].label for m in got['current']]
         assert 'damper;fallback' in labels
         assert all(m.data.tolist() == [0.0, 0.0] for m in got['current']
@@ -180,7 +186,7 @@ def test_lifecycle_transitions_with_ros2_lifecycle_and_bad_commands(install_pref
         assert 'successful' in _lifecycle(env, 'set', '/controller', 'activate').lower()
         got['command'].clear()
         assert 'successful' in _lifecycle(env, 'set', '/controller', 'deactivate').lower()
-        ex.spin_once(timeout_sec=0.2)
+        spin(0.5)
         assert any(m.layout.dim[0].label == 'damper;fallback' for m in got['command'])
         # cleanup, then shutdown
         assert 'successful' in _lifecycle(env, 'set', '/mr_damper_driver', 'cleanup').lower()

@@ -40,15 +40,18 @@ def test_only_the_plant_publishes_the_state_and_only_the_controller_commands():
     assert [p for p, t in pub.items() if '/polode/state' in t] == ['/polode_ros/plant_sim']
     assert [p for p, t in pub.items() if '/polode/damping_command' in t] == [
         '/polode_ros/controller']
-    sub = prof['/polode_ros/damper_driver'][2]['subscribe']
-    assert '/polode/damping_command' in sub
+    sub = prof['/polode_ros/mr_damper_driver'][2]['subscribe']
+    assert '/polode/damping_command' in sub and '/polode/state' in sub
+    assert [p for p, t in pub.items() if '/polode/coil_current' in t] == [
+        '/polode_ros/mr_damper_driver']
+    assert '/polode/coil_current' in prof['/polode_ros/plant_sim'][2]['subscribe']
     assert '/polode/state' in prof['/polode_ros/controller'][2]['subscribe']
     # every contract topic has exactly the publisher the contract names
     for key, entry in contract.load_contract()['topics'].items():
         name = entry['name'] if entry['name'].startswith('/') else '/' + entry['name']
         writers = {prof[p][1] for p, t in pub.items() if name in t}
         assert writers >= set(str(entry['publisher']).split(' ')[0].split(',')) - {''} or (
-            key == 'clock'), key
+            key in ('clock', 'damper_rates')), key     # rates: a real suspension's sensors
 
 
 def test_a_namespace_moves_the_relative_topics_only():
@@ -64,3 +67,13 @@ def test_cli_writes_the_file_and_refuses_a_relative_namespace(tmp_path, capsys):
     assert out.read_text(encoding='utf-8') == sros2_policy.policy_xml(contract.load_contract())
     assert sros2_policy.main(['--namespace', 'car2']) == 2
     assert 'error' in capsys.readouterr().err
+
+
+def test_the_lifecycle_nodes_may_serve_ros2_lifecycle():
+    prof = sros2_policy.policy_xml(contract.load_contract())
+    for enclave in ET.fromstring(prof).iter('enclave'):
+        services = {s.text for s in enclave.iter('service')}
+        node = enclave.find('profiles/profile').get('node')
+        managed = node in ('controller', 'mr_damper_driver')
+        assert ('~/change_state' in services) == managed, node
+        assert ('~/get_state' in services) == managed, node

@@ -11,9 +11,10 @@ suspension's stroke sensors feed).  On each command it publishes ``polode/coil_c
 (std_msgs/Float64MultiArray, A in [0, i_max], the forward-command convention, with the
 command's label: the stamp of the state it answers) and ``polode/expected_damping`` (N s/m),
 plus ``/diagnostics``.  The rates are those of the state the command answers (by stamp; a
-command that comes before its state waits for it), else the newest.  An invalid command (not finite, negative, the wrong length) gets the
-fail-safe current for that period; no command for ``command_timeout`` gets it every
-``command_timeout`` (labelled ``damper;fallback``), as does deactivation.  A lifecycle node
+command that comes before its state waits for it), else the newest.  An invalid command
+(not finite, negative, the wrong length) gets the fail-safe current for that period; no
+command for ``command_timeout`` gets it every ``command_timeout`` (labelled
+``damper;fallback``), as does deactivation.  A lifecycle node
 (:mod:`polode_ros.nodes.lifecycle`); the logic is
 :class:`polode_ros.control.mr_driver.MRDriver`; parameters: ``nodes/settings.py``
 (``DRIVER``).

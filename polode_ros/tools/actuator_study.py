@@ -155,7 +155,7 @@ def survival(rows):
         r['roll_reduction'] = 1.0 - r['roll_rms_rad'] / ref['roll_rms_rad']
         if ideal is not None and ideal_ref is not None and ideal['completed']:
             base = 1.0 - ideal['roll_rms_rad'] / ideal_ref['roll_rms_rad']
-            if abs(base) > 0.01:          # a reduction of under 1 % has no share to keep
+            if base > 0.01:        # no reduction (or under 1 %) in the ideal: no share to keep
                 r['reduction_kept'] = r['roll_reduction'] / base
 
 
@@ -170,8 +170,9 @@ def write_table(rows, path):
     """Write ``table.md``: per scenario, roll RMS and the reduction kept, by case."""
     lines = ['Roll RMS (mrad) per controller and actuator; in brackets the share of the '
              "controller's roll reduction over passive max (ideal actuator) that survives "
-             '(1.00 = all of it; none where the ideal reduces it by under 1 %; † where a '
-             'run left its range, with the time it held).  comp. = lag compensation.', '']
+             '(1.00 = all of it; none where the ideal actuator does not reduce it by 1 % or '
+             'more; † where a run left its range, with the time it held).  comp. = lag '
+             'compensation.', '']
     for scen in dict.fromkeys(r['scenario'] for r in rows):
         group = [r for r in rows if r['scenario'] == scen]
         names = list(dict.fromkeys(_case_name(r) for r in group))

@@ -15,7 +15,9 @@ policy (sros2's format, version 0.2.0) with one enclave per role:
   expects and diagnostics.
 
 Each also gets what every rclpy node needs (its parameter services, /rosout,
-/parameter_events) and the nodes' ``~/release_source`` service.  ``ros2 security
+/parameter_events), the nodes' ``~/release_source`` service and, for the lifecycle nodes
+(controller, mr_damper_driver), their ``~/change_state``, ``~/get_state``, ... services and
+``~/transition_event`` topic.  ``ros2 security
 create_permission KEYSTORE ENCLAVE policy.xml`` turns it into the signed ``permissions.xml``
 of an enclave (README: "Secure deployment").  The shipped ``msg_defs/sros2_policy.xml`` is
 this tool's output for the root namespace; a test keeps the two equal.
@@ -28,6 +30,10 @@ from xml.sax.saxutils import escape
 NODE_SERVICES = ('describe_parameters', 'get_parameter_types', 'get_parameters',
                  'get_type_description', 'list_parameters', 'set_parameters',
                  'set_parameters_atomically', 'release_source')
+# the lifecycle nodes' services and topic (rclpy.lifecycle; ros2 lifecycle calls them)
+LIFECYCLE_SERVICES = ('change_state', 'get_state', 'get_available_states',
+                      'get_available_transitions', 'get_transition_graph')
+LIFECYCLE_NODES = ('controller', 'mr_damper_driver')
 ROLES = {
     # enclave: (node name, topic keys published, topic keys subscribed)
     'plant_sim': ('plant_sim', None, None),
@@ -67,8 +73,10 @@ def policy_xml(contract, namespace='/'):
             pub, sub = role_topics(contract, node)
         out += [f'    <enclave path="/polode_ros/{enclave}">', '      <profiles>',
                 f'        <profile ns="{escape(namespace)}" node="{node}">']
+        managed = node in LIFECYCLE_NODES
         publish = sorted({_name(contract, k, namespace) for k in pub}
-                         | {'/rosout', '/parameter_events'})
+                         | {'/rosout', '/parameter_events'}
+                         | ({'~/transition_event'} if managed else set()))
         subscribe = sorted({_name(contract, k, namespace) for k in sub}
                            | {'/parameter_events'}
                            | ({'/clock'} if node != 'plant_sim' else set()))
@@ -77,7 +85,8 @@ def policy_xml(contract, namespace='/'):
         out += ['          </topics>', '          <topics subscribe="ALLOW">']
         out += [f'            <topic>{escape(t)}</topic>' for t in subscribe]
         out += ['          </topics>', '          <services reply="ALLOW">']
-        out += [f'            <service>~/{s}</service>' for s in NODE_SERVICES]
+        out += [f'            <service>~/{s}</service>' for s in NODE_SERVICES
+                + (LIFECYCLE_SERVICES if managed else ())]
         out += ['          </services>', '        </profile>', '      </profiles>',
                 '    </enclave>']
     out += ['  </enclaves>', '</policy>', '']
