@@ -192,6 +192,9 @@ def write_report(bag, out=None, name=None, model=None):
     summary = {'bag': os.path.abspath(bag), 'model': mech.name, 'metrics': m,
                'messages_in_bag': counts, 'plant_reported': plant_diag,
                'controller_reported': ctl_diag}
+    driver_diag, _ = diag_values(msgs['diagnostics'], 'polode mr_damper_driver')
+    if driver_diag:
+        summary['driver_reported'] = driver_diag
     if mech.tires:         # a test-track run: the track's figures too
         rep = dynamics_report(mech, s['q'], s['qdot'], traj.u, traj.x, traj.force)
         summary['track_metrics'] = track_metrics(traj, s, rep)
@@ -215,8 +218,12 @@ def write_report(bag, out=None, name=None, model=None):
         for topic_name, n in counts.items():
             stream.write(f'| {topic_name} | {n} |\n')
         stream.write('\n## Sent, as the nodes report them\n\n')
-        for who, values in (('plant_sim', plant_diag), ('controller', ctl_diag)):
-            ends = ('_published', '_sent', '_received', '_applied', '_rejected', 'timeouts')
+        for who, values in (('plant_sim', plant_diag), ('controller', ctl_diag),
+                            ('mr_damper_driver', driver_diag)):
+            if not values:
+                continue
+            ends = ('_published', '_sent', '_received', '_applied', '_rejected', 'timeouts',
+                    'fail_safe', 'saturated')
             keys = [k for k in values if k.endswith(ends)]
             stream.write(f'- {who}: ' + ', '.join(f'{k} {values[k]}' for k in keys) + '\n')
     return summary
