@@ -111,7 +111,7 @@ topics:
   damper_force:
     name: polode/damper_force
     type: std_msgs/msg/Float64MultiArray
-    publisher: plant_sim
+    publisher: plant_sim (MR dampers only)
     qos: reliable
     rate: one message per control period, with the applied damping
     layout:

@@ -7,7 +7,8 @@ import os
 
 from conftest import ROOT, ros_domain
 from polode_ros.errors import PolodeError
-from polode_ros.nodes.settings import CONTROLLER, params_file_problems, PLANT, section_matches
+from polode_ros.nodes.settings import NODES, params_file_problems, PLANT
+from polode_ros.nodes.settings import section_matches
 import pytest
 import yaml
 
@@ -38,10 +39,12 @@ def test_shipped_params_files_work_under_any_namespace():
     for path in glob.glob(os.path.join(ROOT, 'config', 'ros_*.yaml')):
         with open(path, encoding='utf-8') as stream:
             data = yaml.safe_load(stream)
-        assert set(data) == {'/**/plant_sim', '/**/controller'}, path
+        nodes = {'plant_sim', 'controller'} | (
+            {'mr_damper_driver'} if path.endswith('ros_mr.yaml') else set())
+        assert set(data) == {f'/**/{n}' for n in nodes}, path
         for ns in ('', '/car2', '/a/b'):
-            assert not params_file_problems(data, ns + '/plant_sim', PLANT), path
-            assert not params_file_problems(data, ns + '/controller', CONTROLLER), path
+            for node in nodes:
+                assert not params_file_problems(data, f'{ns}/{node}', NODES[node]), path
 
 
 @pytest.fixture()

@@ -32,6 +32,8 @@ class Managed(LifecycleNode):
 
     active = False
     configured = False
+    autostarting = False
+    configure_exception = None
 
     def configure_node(self):
         """Build the node's working parts (subclasses); raise PolodeError to refuse."""
@@ -47,8 +49,12 @@ class Managed(LifecycleNode):
                 f'unconfigured (autostart false): ros2 lifecycle set '
                 f'{self.get_fully_qualified_name()} configure, then activate')
             return
-        if self.trigger_configure() != TransitionCallbackReturn.SUCCESS:
-            raise PolodeError(self.configure_error)
+        self.autostarting = True
+        try:
+            if self.trigger_configure() != TransitionCallbackReturn.SUCCESS:
+                raise self.configure_exception     # the process ends with it, in one line
+        finally:
+            self.autostarting = False
         self.trigger_activate()
 
     def _snapshot(self):
@@ -64,15 +70,15 @@ class Managed(LifecycleNode):
         self._before = self._snapshot()
         try:
             self.configure_node()
-        except ConfigError as err:
-            self.configure_error = f'{err.key}: {err.reason}'
         except (PolodeError, ValueError, TypeError) as err:
-            self.configure_error = str(err)
+            self.configure_exception = err
+            why = f'{err.key}: {err.reason}' if isinstance(err, ConfigError) else str(err)
         else:
             self.configured = True
             return TransitionCallbackReturn.SUCCESS
         self._destroy_since(self._before)
-        self.get_logger().error(f'configure failed: {self.configure_error}')
+        if not self.autostarting:        # at start-up the process's one error line says it
+            self.get_logger().error(f'configure failed: {why}')
         return TransitionCallbackReturn.FAILURE
 
     def on_activate(self, state):

@@ -66,6 +66,8 @@ class MRDamperDriver(Managed):
         n = len(mech.dampers)
         # load the compiled code now, not in the loop's first period (a lockstep plant and
         # controller would wait for it)
+        self.get_logger().info('loading the inverse model (the first start compiles it, '
+                               'about 20 s)')
         self._prepare(v).step(np.full(n, 1.0e4), np.full(n, 0.1), v['control_period'])
         damper_rates(mech, mech.q0, np.zeros(mech.n))
         mode = 'realtime' if v['state_qos'] == 'sensor_data' else 'lockstep'

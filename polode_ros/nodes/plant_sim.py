@@ -4,8 +4,8 @@
 plant_sim: the half-car (any mechanism) simulated, commanded through standard topics.
 
 Publishes ``polode/state`` (sensor_msgs/JointState), ``polode/external_force``
-(geometry_msgs/WrenchStamped), ``polode/applied_damping`` and ``polode/damper_force``
-(std_msgs/Float64MultiArray, N s/m and N per damper), ``/clock`` (lockstep) and
+(geometry_msgs/WrenchStamped), ``polode/applied_damping`` (std_msgs/Float64MultiArray, N s/m
+per damper; with MR dampers also ``polode/damper_force``, N), ``/clock`` (lockstep) and
 ``/diagnostics``; subscribes ``polode/damping_command`` (std_msgs/Float64MultiArray, N s/m in
 ``damper_names`` order), or with ``actuator`` mr (a model with MR dampers)
 ``polode/coil_current`` (A, from ``mr_damper_driver``): then the applied damping is each
@@ -103,7 +103,12 @@ class PlantSim(Node):
         # load the compiled kernels now, not inside the first period of the loop
         Plant(self.mech, 2 * v['control_period'], v['step'], self.force_law,
               v['control_period']).advance(self.cfg['passive'])
-        self.plant.full_state()
+        q, qdot = self.plant.full_state()
+        if self.mr:
+            self.get_logger().info('MR dampers: loading the element report (the first start '
+                                   'compiles it, about 20 s)')
+            report(mech, q, qdot, self.cfg['passive'], self.plant.x, self.plant.force)
+            equivalent_damping(mech, self.plant.x, np.zeros(len(mech.dampers)))
         guard(self, PLANT, self.values, self._validate, self._apply)
         frame = contract.load_contract()['frame_id']
         self.names = list(self.mech.coordinates) + list(self.mech.state_labels)
@@ -137,9 +142,11 @@ class PlantSim(Node):
         self.applied_msg = Float64MultiArray()
         self.applied_msg.layout.dim = [MultiArrayDimension(
             label='damper', size=len(self.mech.dampers), stride=len(self.mech.dampers))]
-        self.pub_force = self.create_publisher(
+        # MR dampers: their force and T / l_dot from the element report (its kernel is not
+        # among the nodes' precompiled ones: compiled here, once, for an MR plant only)
+        self.pub_force = (self.create_publisher(
             Float64MultiArray, contract.topic('damper_force')['name'],
-            contract.qos_profile('damper_force', mode))
+            contract.qos_profile('damper_force', mode)) if self.mr else None)
         self.force_msg = Float64MultiArray()
         self.force_msg.layout.dim = [MultiArrayDimension(
             label='damper', size=len(self.mech.dampers), stride=len(self.mech.dampers))]
@@ -332,14 +339,15 @@ class PlantSim(Node):
         (:func:`polode_ros.control.mr_driver.equivalent_damping`).
         """
         n = len(self.mech.dampers)
+        if not self.mr:
+            return None, u
         if self.q_now is None or isinstance(self.plant, HeldPlant):
-            return np.zeros(n), (np.zeros(n) if self.mr else u)
+            return np.zeros(n), np.zeros(n)
         x = self.plant.x
         rep = report(self.mech, self.q_now, self.qdot_now, u, x, self.plant.force)
         force = rep.tension[0, self.damper_rows]
         rates = rep.rates[0, self.damper_rows]
-        applied = equivalent_damping(self.mech, x, rates) if self.mr else u
-        return force, applied
+        return force, equivalent_damping(self.mech, x, rates)
 
     def _advance(self, u):
         u = self._applied_damping(u)
@@ -348,9 +356,10 @@ class PlantSim(Node):
         self.applied_msg.layout.dim[0].label = label
         self.applied_msg.data = [float(v) for v in applied]
         self.pub_applied.publish(self.applied_msg)
-        self.force_msg.layout.dim[0].label = label
-        self.force_msg.data = [float(v) for v in force]
-        self.pub_force.publish(self.force_msg)
+        if force is not None:
+            self.force_msg.layout.dim[0].label = label
+            self.force_msg.data = [float(v) for v in force]
+            self.pub_force.publish(self.force_msg)
         self.counts['applied_published'] += 1
         t_last = self.plant.t_ns
         if not self.plant.advance(u):
