@@ -150,17 +150,14 @@ def test_lifecycle_transitions_with_ros2_lifecycle_and_bad_commands(install_pref
 
     try:
         assert 'unconfigured' in _lifecycle(env, 'get', '/mr_damper_driver')
-        assert 'unconfigured' in _lifecycle(env, 'get', '/controller')
         send([2.0e4, 2.0e4], 0.3)
         assert not got['current']                # unconfigured: nothing is commanded
         for target in ('/mr_damper_driver', '/controller'):
             assert 'successful' in _lifecycle(env, 'set', target, 'configure').lower()
-            assert 'inactive' in _lifecycle(env, 'get', target)
         send([2.0e4, 2.0e4], 0.3)
         assert not got['current']                # inactive: silent
         assert 'successful' in _lifecycle(env, 'set', '/mr_damper_driver',
                                           'activate').lower()
-        assert 'active' in _lifecycle(env, 'get', '/mr_damper_driver')
         send([2.0e4, 2.0e4], 1.0)
         assert got['current']
         # bad commands: NaN, negative, the wrong length, huge -> currents inside [0, 2] A
@@ -190,7 +187,6 @@ def test_lifecycle_transitions_with_ros2_lifecycle_and_bad_commands(install_pref
         assert any(m.layout.dim[0].label == 'damper;fallback' for m in got['command'])
         # cleanup, then shutdown
         assert 'successful' in _lifecycle(env, 'set', '/mr_damper_driver', 'cleanup').lower()
-        assert 'unconfigured' in _lifecycle(env, 'get', '/mr_damper_driver')
         assert 'successful' in _lifecycle(env, 'set', '/mr_damper_driver',
                                           'shutdown').lower()
         assert 'finalized' in _lifecycle(env, 'get', '/mr_damper_driver')

@@ -92,6 +92,7 @@ def run_case(ideal, plant, scenario, path, spec, actuator, tau_ms, compensated, 
            'simulated_s': float(traj.t[-1]), 'failure': traj.failure}
     row.update(track_metrics(traj, s, rep, settle=float(study.get('settle', 2.0))))
     if policy.driver is not None:
+        row['coil_tau_ms'] = float(policy.driver.tau[0]) * 1e3
         row['driver_saturated_periods'] = policy.driver.counts['saturated']
         row['driver_fail_safe'] = policy.driver.counts['fail_safe']
     k = plant.coordinates.index('phi')
@@ -126,10 +127,11 @@ def run_actuator(out, quick=False, scenarios=SCENARIOS, controllers=CONTROLLERS,
     if bar is not None:
         bar.close()
     survival(rows)
-    with open(os.path.join(out, 'actuator.json'), 'w', encoding='utf-8') as stream:
-        json.dump({'model': ideal.name, 'quick': quick, 'rows': rows}, stream, indent=1)
     table = write_table(rows, os.path.join(out, 'table.md'))
-    write_plots(rows, out, plants.get(('mr', None)))
+    peaks = write_plots(rows, out, plants.get(('mr', None)))
+    with open(os.path.join(out, 'actuator.json'), 'w', encoding='utf-8') as stream:
+        json.dump({'model': ideal.name, 'quick': quick, 'rows': rows, 'mr_loops': peaks},
+                  stream, indent=1)
     return rows, table
 
 
@@ -223,19 +225,36 @@ def write_plots(rows, out, mr_plant=None):
                     ax.plot(t, np.array(v) * 1e3, style, marker='o', ms=3,
                             color=colors[j % len(colors)],
                             label=c + (' (comp.)' if comp else ''))
-        ax.set_xlabel('actuator lag tau [ms]')
+            for r in rows:          # MR: a cross at its coil's lag (+ compensated)
+                if (r['scenario'] == scen and r['controller'] == c and r['actuator'] == 'mr'
+                        and r['completed']):
+                    ax.plot(r['coil_tau_ms'], r['roll_rms_rad'] * 1e3,
+                            '+' if r['compensated'] else 'x', ms=8,
+                            color=colors[j % len(colors)])
+        ax.set_xlabel('actuator lag tau [ms] (x, +: MR without, with compensation)')
         ax.set_ylabel('roll RMS [mrad]')
         ax.set_title(scen, fontsize=9)
-    axes[0][0].legend(fontsize=6)
-    fig.tight_layout()
+    labels = {}
+    for ax in axes[0]:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            labels.setdefault(label, handle)
+    fig.legend(list(labels.values()), list(labels), fontsize=6, loc='upper center',
+               ncol=min(len(labels), 5))
+    fig.tight_layout(rect=(0, 0, 1, 0.88))
     fig.savefig(os.path.join(out, 'roll_vs_tau.png'), dpi=110)
     plt.close(fig)
     if mr_plant is not None:
-        loops(mr_plant, os.path.join(out, 'mr_loops.png'))
+        return loops(mr_plant, os.path.join(out, 'mr_loops.png'))
+    return None
 
 
 def loops(plant, path, amplitude=0.02, frequency=1.5):
-    """Force-velocity loops at 0, i_max/2 and i_max: the scaled damper and the source's."""
+    """
+    Draw force-velocity loops at 0, i_max/2 and i_max: the scaled damper and the source's.
+
+    Returns the loops' peak forces (N) by model and current, and the equivalent damping
+    (N s/m: the cycle's energy over pi omega X^2).
+    """
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
@@ -250,10 +269,16 @@ def loops(plant, path, amplitude=0.02, frequency=1.5):
     source = mr_damper.row(mr_damper.scaled(values, (1.0, 1.0), fields['volts_per_ampere']),
                            p[10])
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
-    for ax, row, title in ((axes[0], p, f'{plant.name} (scaled)'),
-                           (axes[1], source, 'Spencer et al. 1997 (source set)')):
+    peaks = {}
+    for ax, row, title, key in ((axes[0], p, f'{plant.name} (scaled)', 'scaled'),
+                                (axes[1], source, 'Spencer et al. 1997 (source set)',
+                                 'source')):
         for frac in (0.0, 0.5, 1.0):
-            _, v, force = cycle(row, frac * i_max, amplitude, frequency)
+            x, v, force = cycle(row, frac * i_max, amplitude, frequency)
+            c_eq = float(np.trapezoid(force * v, np.linspace(0.0, 1.0 / frequency, x.size))
+                         / (np.pi * 2 * np.pi * frequency * amplitude ** 2))
+            peaks[f'{key} {frac * i_max:g} A'] = {'peak_N': float(np.max(np.abs(force))),
+                                                  'c_eq_Ns_m': c_eq}
             ax.plot(v, force / 1e3, lw=1, label=f'{frac * i_max:.1f} A')
         ax.set_xlabel('elongation rate [m/s]')
         ax.set_ylabel('force [kN]')
@@ -262,3 +287,4 @@ def loops(plant, path, amplitude=0.02, frequency=1.5):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+    return peaks
