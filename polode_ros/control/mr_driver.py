@@ -33,7 +33,7 @@ import numba as nb
 import numpy as np
 from polode_ros.errors import PolodeError
 from polode_ros.mechanics.elements import mr_damper
-from polode_ros.mechanics.jit import JIT
+from polode_ros.mechanics.jit import follow_laws, JIT
 from scipy.optimize import brentq
 
 FAIL_SAFE = ('zero', 'fixed')
@@ -58,6 +58,7 @@ class DriverOutput:
     saturated: np.ndarray
 
 
+@follow_laws
 @nb.njit(**JIT)
 def _force(p, ldot, z, i):
     """Return the element's force at the applied current i, and its slope by l_dot."""
@@ -67,6 +68,7 @@ def _force(p, ldot, z, i):
     return out[0], out[2]
 
 
+@follow_laws
 @nb.njit(**JIT)
 def _observe(p, ldot, u, z, dt, h):
     """

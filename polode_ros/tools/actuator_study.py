@@ -231,7 +231,7 @@ def write_plots(rows, out, mr_plant=None):
                     ax.plot(r['coil_tau_ms'], r['roll_rms_rad'] * 1e3,
                             '+' if r['compensated'] else 'x', ms=8,
                             color=colors[j % len(colors)])
-        ax.set_xlabel('actuator lag tau [ms] (x, +: MR without, with compensation)')
+        ax.set_xlabel('lag tau [ms]  (x, +: MR without, with comp.)', fontsize=8)
         ax.set_ylabel('roll RMS [mrad]')
         ax.set_title(scen, fontsize=9)
     labels = {}

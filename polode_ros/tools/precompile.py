@@ -25,10 +25,10 @@ import time
 def dispatchers():
     """Every compiled (numba) function of the package, by ``module.name``, but inlined ones."""
     from numba.core.registry import CPUDispatcher
-    from polode_ros.control import riccati, slqr
+    from polode_ros.control import mr_driver, riccati, slqr
     from polode_ros.mechanics import kernel
     found = {}
-    for module in (kernel, riccati, slqr):
+    for module in (kernel, riccati, slqr, mr_driver):
         for name, obj in vars(module).items():
             # helpers inlined into their callers are never compiled on their own
             if (isinstance(obj, CPUDispatcher)
@@ -45,15 +45,14 @@ def _has_cache(dispatcher):
         return False
 
 
-# compiled on first use by the offline studies (the energy report), not by the nodes: left
-# out of the install's precompile, which they would lengthen by 15 s
-OFFLINE = ('polode_ros.mechanics.kernel.report_one', 'polode_ros.mechanics.kernel._energy',
-           'polode_ros.mechanics.kernel._dissipation')
-
-
 def node_kernels():
-    """Return the ``module.name`` keys of the kernels the nodes run."""
-    return [n for n in dispatchers() if n not in OFFLINE]
+    """
+    Return the ``module.name`` keys of the kernels the nodes run: all of them.
+
+    The element report (``kernel.report_one``) among them since the MR loop: plant_sim with
+    MR dampers and mr_damper_driver evaluate it every period.
+    """
+    return list(dispatchers())
 
 
 def cached(names=None):
@@ -103,6 +102,18 @@ def compile_all():
             ctl = build_controller(mech, spec)
             for k in range(3):
                 ctl.step(0.005 * k, x * (1 + 0.1 * k), np.array([100.0]))
+    # the MR loop: the element report (plant_sim's damper forces, the driver's rates) and the
+    # driver's inverse model and observer
+    from polode_ros.control.actuated import damper_rates
+    from polode_ros.control.mr_driver import equivalent_damping, MRDriver
+    from polode_ros.mechanics.dynamics import report
+    mech = load_model('half_car_dass_tires_mr')
+    q, qdot = mech.q0, np.full(mech.n, 0.01)
+    x = mech.state_at(mech.q0[mech.ind], np.full(mech.ni, 0.01))
+    report(mech, q, qdot, mech.u_nominal, x, np.zeros(mech.n_inputs))
+    equivalent_damping(mech, x, damper_rates(mech, q, qdot))
+    MRDriver(mech).step(np.full(len(mech.dampers), 1e4), np.full(len(mech.dampers), 0.1),
+                        0.005)
     return sorted(n for n, d in dispatchers().items() if _has_cache(d))
 
 
