@@ -98,9 +98,9 @@ class MRDamperDriver(Managed):
         self.t_command = None
         self.t_fail_safe = None
         self.last = None
-        self.counts = {'commands': 0, 'currents_sent': 0, 'fail_safe': 0, 'saturated': 0,
-                       'stale_timeouts': 0, 'no_rates': 0, 'rates_rejected': 0,
-                       'rates_received': 0, 'matched_stamp': 0,
+        self.counts = {'commands': 0, 'currents_sent': 0, 'fail_safe': 0,
+                       'saturated_periods': 0, 'stale_timeouts': 0, 'no_rates': 0,
+                       'rates_rejected': 0, 'rates_received': 0, 'matched_stamp': 0,
                        'commands_superseded': 0}
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.01, self._watch, clock=self.steady)
@@ -215,7 +215,7 @@ class MRDamperDriver(Managed):
     def _publish(self, out, label):
         if out.fail_safe:
             self.counts['fail_safe'] += 1
-        self.counts['saturated'] += int(np.any(out.saturated))
+        self.counts['saturated_periods'] += int(np.any(out.saturated))
         self.last = out
         self.current_msg.layout.dim[0].label = label
         self.current_msg.data = [float(v) for v in out.current]

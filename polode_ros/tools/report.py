@@ -223,7 +223,7 @@ def write_report(bag, out=None, name=None, model=None):
             if not values:
                 continue
             ends = ('_published', '_sent', '_received', '_applied', '_rejected', 'timeouts',
-                    'fail_safe', 'saturated')
+                    'fail_safe', 'saturated_periods')
             keys = [k for k in values if k.endswith(ends)]
             stream.write(f'- {who}: ' + ', '.join(f'{k} {values[k]}' for k in keys) + '\n')
     return summary
