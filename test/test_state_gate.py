@@ -74,3 +74,16 @@ def test_internal_states_ride_in_the_joint_state():
     # a JointState without them is not this model's state
     n = mech.n
     assert g.parse(names[:n], pos[:n], vel[:n]) == 'rejected_names'
+
+
+def test_reset_forgets_the_run_so_an_earlier_stamp_starts_a_new_one():
+    from polode_ros.models import load_model
+    mech = load_model('half_car_dass')
+    gate = StateGate(mech, 0.5)
+    names = list(mech.coordinates)
+    pos, vel = mech.q0.tolist(), [0.0] * mech.n
+    assert gate.admit(2_000_000_000, 0, names, pos, vel).verdict == 'ok'
+    gate.acted(2_000_000_000)
+    assert gate.admit(1_000_000_000, 0, names, pos, vel).verdict == 'rejected_time'
+    gate.reset()
+    assert gate.admit(1_000_000_000, 0, names, pos, vel).verdict == 'ok'

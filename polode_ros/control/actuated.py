@@ -101,6 +101,6 @@ class DrivenPolicy:
 
 def driven_policy(ctl, plant, period, compensate=True):
     """Return the :class:`DrivenPolicy` for ``plant``, through an MR driver on MR dampers."""
-    kinds = {plant.element_kinds[plant.elements.index(d)] for d in plant.dampers}
-    driver = MRDriver(plant, compensate_lag=compensate) if 'mr_damper' in kinds else None
+    mr = 'mr_damper' in plant.damper_kinds
+    driver = MRDriver(plant, compensate_lag=compensate) if mr else None
     return DrivenPolicy(ctl, plant, driver, period)

@@ -57,7 +57,7 @@ class ActuatorLag:
         self.u_min = np.array(u_min, float)
         self.u_max = np.array(u_max, float)
         self.compensate = bool(compensate)
-        self.applied = None
+        self.applied = None           # set by reset (the controller's, with its pre-damping)
         self.measured = None
 
     def reset(self, c0):

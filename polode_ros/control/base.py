@@ -111,8 +111,6 @@ class Controller:
         (:meth:`ActuatorLag.measure`) or estimated from the commands sent.
         """
         if self.actuator is not None:
-            if self.actuator.applied is None:
-                self.actuator.reset(self.pre_damping)
             return self.actuator.current()
         return self.u_last
 
@@ -139,7 +137,6 @@ class Controller:
         fallback and the pre-control damping are sent as they are.
         """
         start = time.perf_counter()
-        self.u_lin()
         cmd = self._step(t, x, force)
         if self.actuator is not None:
             cmd.info['wanted'] = cmd.u

@@ -103,21 +103,37 @@ def _observe(p, ldot, u, z, dt, h):
     return x
 
 
-def equivalent_damping(mech, x, rates):
-    """
-    Return each MR damper's equivalent damping at state ``x``: T / l_dot, N s/m.
+STILL = 1e-6               # m/s: below this rate the coefficient is the law's slope
 
-    At (almost) no motion, |l_dot| <= 1e-6 m/s, the law's slope by l_dot there.  What
-    plant_sim with MR dampers publishes as the applied damping.
+
+def _coefficient(p, ldot, z, i, force=None):
+    """
+    Return the damper's equivalent damping T / l_dot at (z, e) and applied current i, N s/m.
+
+    At (almost) no motion, |l_dot| <= ``STILL``, the law's slope by l_dot there; ``force``:
+    T where the caller has it already.
+    """
+    if force is None or abs(ldot) <= STILL:
+        force, slope = _force(p, ldot, z, i)
+        if abs(ldot) <= STILL:
+            return slope
+    return force / ldot
+
+
+def equivalent_damping(mech, x, rates, forces=None):
+    """
+    Return each MR damper's equivalent damping at state ``x`` (:func:`_coefficient`).
+
+    What plant_sim with MR dampers publishes as the applied damping; ``forces``: the
+    dampers' forces at ``x`` where the caller has them (the element report).
     """
     out = np.zeros(len(mech.dampers))
     x = np.asarray(x, float)
     for j, d in enumerate(mech.dampers):
-        e = mech.elements.index(d)
         start = 2 * mech.ni + mech.state_labels.index(f'{d}.z')
-        p = np.array(mech.model.eparam[e], float)
-        force, slope = _force(p, float(rates[j]), x[start:start + 2], float(x[start + 2]))
-        out[j] = force / rates[j] if abs(rates[j]) > 1e-6 else slope
+        p = np.array(mech.model.eparam[mech.elements.index(d)], float)
+        out[j] = _coefficient(p, float(rates[j]), x[start:start + 2], float(x[start + 2]),
+                              None if forces is None else float(forces[j]))
     return out
 
 
@@ -139,10 +155,9 @@ class MRDriver:
     """
 
     def __init__(self, mech, fail_safe='zero', fail_safe_current=0.0, compensate_lag=True):
-        kinds = [mech.element_kinds[mech.elements.index(d)] for d in mech.dampers]
-        if any(k != 'mr_damper' for k in kinds):
+        if any(k != 'mr_damper' for k in mech.damper_kinds):
             raise PolodeError(f'{mech.name}: the MR driver needs mr_damper dampers, it has '
-                              f'{sorted(set(kinds))}')
+                              f'{sorted(set(mech.damper_kinds))}')
         if fail_safe not in FAIL_SAFE:
             raise PolodeError(f'fail_safe: expected one of {FAIL_SAFE}, got {fail_safe!r}')
         self.mech = mech
@@ -230,9 +245,7 @@ class MRDriver:
         expected = np.zeros(n)
         for j in range(n):
             i_end = current[j] + (self.states[j][2] - current[j]) * decay[j]
-            force, slope = _force(self.p[j], ldot[j], self.states[j], i_end)
-            # at (almost) no motion the coefficient is the law's slope there
-            expected[j] = force / ldot[j] if abs(ldot[j]) > 1e-6 else slope
+            expected[j] = _coefficient(self.p[j], ldot[j], self.states[j], i_end)
             self.states[j] = _observe(self.p[j], ldot[j], current[j], self.states[j], dt,
                                       SUB_STEP)
         return DriverOutput(current, target, expected, bad, saturated)

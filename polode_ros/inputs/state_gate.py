@@ -90,6 +90,11 @@ class StateGate:
         """Forget the last well-formed state (its source was released)."""
         self.prev = None
 
+    def reset(self):
+        """Forget the run: the next valid state starts a new one (a node activated again)."""
+        self.last_ns = self.prev = None
+        self.stale = False
+
     def acted(self, ns):
         """Record that the controller acted on the state stamped ``ns``."""
         self.last_ns = ns

@@ -150,6 +150,7 @@ class Mechanism:
             z0.extend(e.law.initial_states(e.fields))
             self.state_labels.extend(f'{e.name}.{s}' for s in e.law.STATES)
         self.dampers = [e.name for e in spec.dampers]
+        self.damper_kinds = [e.kind for e in spec.dampers]     # damper, lagged_damper, ...
         uel = np.array([self.elements.index(d) for d in self.dampers], dtype=int)
         eu[uel] = np.arange(uel.size)
         self.springs = [e.name for e in spec.springs]

@@ -30,7 +30,7 @@ from collections import deque
 import sys
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PointStamped
 import numpy as np
 from polode_ros.control.factory import build_controller
@@ -43,8 +43,8 @@ from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.bound_input import BoundInput
 from polode_ros.nodes.lifecycle import Managed
-from polode_ros.nodes.ros_params import (declare, flush, guard, rate_timer,
-                                         report_params_files, resident_kb, run_node)
+from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
+                                         report_params_files, run_node)
 from polode_ros.nodes.settings import CONTROLLER, controller_spec, inapplicable
 from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
@@ -177,8 +177,7 @@ class DampingController(Managed):
             self.ctl.reset()
             self.period_ns = self.t0_ns = self.last_wall = None
             self.intervals.clear()
-            self.gate.release()
-            self.gate.last_ns = None
+            self.gate.reset()
         return super().on_activate(state)
 
     def _build(self, values):
@@ -395,8 +394,6 @@ class DampingController(Managed):
         return dict(self.counts)
 
     def _publish_diagnostics(self):
-        arr = DiagnosticArray()
-        arr.header.stamp = self.get_clock().now().to_msg()
         st = DiagnosticStatus(name='polode controller: loop', hardware_id=self.mech.name)
         now = time.monotonic()
         self.counts_now()
@@ -458,11 +455,7 @@ class DampingController(Managed):
         if self.period_ns:
             values['state_period_s'] = f'{self.period_ns / 1e9:.6f}'
         st.level, st.message = level, message
-        values['rss_kb'] = resident_kb()
-        values['node'] = self.get_fully_qualified_name()
-        st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
-        arr.status = [st]
-        self.pub_diag.publish(arr)
+        publish_status(self, self.pub_diag, st, values)
 
 
 def warm_up(ctl):

@@ -24,7 +24,7 @@ from collections import OrderedDict
 import sys
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
 from polode_ros.control.actuated import damper_rates
 from polode_ros.control.mr_driver import MRDriver
@@ -32,8 +32,8 @@ from polode_ros.inputs.state_gate import StateGate
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.lifecycle import Managed
-from polode_ros.nodes.ros_params import (declare, flush, guard, rate_timer,
-                                         report_params_files, resident_kb, run_node)
+from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
+                                         report_params_files, run_node)
 from polode_ros.nodes.settings import check_actuator, check_dampers, DRIVER
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
@@ -68,7 +68,7 @@ class MRDamperDriver(Managed):
         # controller would wait for it)
         self.get_logger().info('loading the inverse model (the first start compiles it, '
                                'about 20 s)')
-        self._prepare(v).step(np.full(n, 1.0e4), np.full(n, 0.1), v['control_period'])
+        MRDriver(mech).step(np.full(n, 1.0e4), np.full(n, 0.1), v['control_period'])
         damper_rates(mech, mech.q0, np.zeros(mech.n))
         mode = 'realtime' if v['state_qos'] == 'sensor_data' else 'lockstep'
         self.pub_current = self.create_publisher(
@@ -98,10 +98,9 @@ class MRDamperDriver(Managed):
         self.t_command = None
         self.t_fail_safe = None
         self.last = None
-        self.counts = {'commands': 0, 'currents_sent': 0, 'fail_safe': 0,
-                       'saturated_periods': 0, 'stale_timeouts': 0, 'no_rates': 0,
-                       'rates_rejected': 0, 'rates_received': 0, 'matched_stamp': 0,
-                       'commands_superseded': 0}
+        self.counts = {'commands': 0, 'currents_sent': 0, 'stale_timeouts': 0,
+                       'no_rates': 0, 'rates_rejected': 0, 'rates_received': 0,
+                       'matched_stamp': 0, 'commands_superseded': 0}
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.01, self._watch, clock=self.steady)
         self.diag_timer = rate_timer(self, None, v['diagnostics_rate'],
@@ -113,7 +112,7 @@ class MRDamperDriver(Managed):
 
     def _prepare(self, values):
         """Build the MRDriver of ``values`` (validates; the running one is untouched)."""
-        if not self.configured and self.driver is None and getattr(self, 'mech', None) is None:
+        if getattr(self, 'mech', None) is None:
             return None                   # before configure: the values only
         driver = MRDriver(self.mech, values['fail_safe'], float(values['fail_safe_current']),
                           bool(values['compensate_lag']))
@@ -178,13 +177,11 @@ class MRDamperDriver(Managed):
     def _on_command(self, msg):
         if not self.active:
             return
-        self.counts['commands'] += 1
         if self.pending is not None and self.pending is not msg:
             self.pending = None             # a newer command: the waiting one is dropped
             self.counts['commands_superseded'] += 1
         label = msg.layout.dim[0].label if msg.layout.dim else 'damper'
         stamp = contract.parse_command_label(label)
-        n = len(self.mech.dampers)
         newest = next(reversed(self.rates), None) if self.rates else None
         if (stamp is not None and stamp not in self.rates and self.pending is None
                 and self.values['rate_source'] == 'state'
@@ -193,29 +190,23 @@ class MRDamperDriver(Managed):
             # wait for it, so the rates are those of that state (a newer command or state
             # releases it)
             self.pending = msg
-            self.counts['commands'] -= 1
             return
+        self.counts['commands'] += 1
         if stamp is not None and stamp in self.rates:
             rates = self.rates[stamp]
             self.counts['matched_stamp'] += 1
         elif self.rates:
             rates = next(reversed(self.rates.values()))
         else:
-            rates = np.full(n, np.nan)       # no rates yet: the fail-safe, counted
+            rates = np.full(len(self.mech.dampers), np.nan)    # none yet: the fail-safe
             self.counts['no_rates'] += 1
-        if label == contract.FALLBACK_LABEL:
-            stamp = None
         out = self.driver.step(np.asarray(msg.data, float), rates,
                                self.values['control_period'])
         self.t_command = time.monotonic()
         self.t_fail_safe = None
-        self._publish(out, label if stamp is not None or label == contract.FALLBACK_LABEL
-                      else 'damper')
+        self._publish(out, label)           # the command's label (its stamp) carried on
 
     def _publish(self, out, label):
-        if out.fail_safe:
-            self.counts['fail_safe'] += 1
-        self.counts['saturated_periods'] += int(np.any(out.saturated))
         self.last = out
         self.current_msg.layout.dim[0].label = label
         self.current_msg.data = [float(v) for v in out.current]
@@ -243,11 +234,12 @@ class MRDamperDriver(Managed):
 
     # ------------------------------------------------------------------ diagnostics
     def _publish_diagnostics(self):
-        arr = DiagnosticArray()
-        arr.header.stamp = self.get_clock().now().to_msg()
         st = DiagnosticStatus(name='polode mr_damper_driver: loop', hardware_id=self.mech.name)
         values = dict(self.counts)
-        values['observer_counts'] = ','.join(f'{k} {v}' for k, v in self.driver.counts.items())
+        # the driver's own counts of what it did: every period it answered with the fail-safe
+        # (invalid commands, staleness, deactivation) and every one with a damper saturated
+        values['fail_safe'] = self.driver.counts['fail_safe']
+        values['saturated_periods'] = self.driver.counts['saturated']
         st.level, st.message = DiagnosticStatus.OK, 'driving' if self.active else 'inactive'
         if self.t_command is None:
             st.level, st.message = DiagnosticStatus.WARN, 'no damping command yet'
@@ -261,11 +253,7 @@ class MRDamperDriver(Managed):
                 f'{v:.4f}' for v in self.driver.applied_current())
             values['saturated'] = ','.join(d for d, s in zip(self.mech.dampers,
                                                              self.last.saturated) if s)
-        values['rss_kb'] = resident_kb()
-        values['node'] = self.get_fully_qualified_name()
-        st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
-        arr.status = [st]
-        self.pub_diag.publish(arr)
+        publish_status(self, self.pub_diag, st, values)
 
 
 def main(args=None, stop=None):

@@ -35,7 +35,7 @@ from collections import deque
 import sys
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
 from polode_ros.control.mr_driver import equivalent_damping
 from polode_ros.errors import ConstraintError, PolodeError
@@ -47,8 +47,8 @@ from polode_ros.mechanics.dynamics import report
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.bound_input import BoundInput
-from polode_ros.nodes.ros_params import (declare, flush, guard, rate_timer,
-                                         report_params_files, resident_kb, run_node)
+from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
+                                         report_params_files, run_node)
 from polode_ros.nodes.settings import check_actuator, PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.simulate import HeldPlant, Plant
@@ -347,7 +347,7 @@ class PlantSim(Node):
         rep = report(self.mech, self.q_now, self.qdot_now, u, x, self.plant.force)
         force = rep.tension[0, self.damper_rows]
         rates = rep.rates[0, self.damper_rows]
-        return force, equivalent_damping(self.mech, x, rates)
+        return force, equivalent_damping(self.mech, x, rates, force)
 
     def _advance(self, u):
         u = self._applied_damping(u)
@@ -521,8 +521,6 @@ class PlantSim(Node):
         self._advance(self.gate.realtime_damping(now))
 
     def _publish_diagnostics(self):
-        arr = DiagnosticArray()
-        arr.header.stamp = self.get_clock().now().to_msg()
         st = DiagnosticStatus(name='polode plant_sim: loop', hardware_id=self.mech.name)
         lat = np.array(self.latency_ns, float) / 1e6
         publishers = self.get_publishers_info_by_topic(self.sub_cmd.topic_name)
@@ -572,11 +570,7 @@ class PlantSim(Node):
         if lat.size:
             values['latency_ms_median'] = f'{np.median(lat):.4f}'
             values['latency_ms_p99'] = f'{np.percentile(lat, 99):.4f}'
-        values['rss_kb'] = resident_kb()
-        values['node'] = self.get_fully_qualified_name()
-        st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
-        arr.status = [st]
-        self.pub_diag.publish(arr)
+        publish_status(self, self.pub_diag, st, values)
 
 
 def main(args=None, stop=None):

@@ -112,6 +112,20 @@ def run_node(name, factory, args=None, stop=None):
     return code
 
 
+def publish_status(node, publisher, status, values):
+    """
+    Publish a node's DiagnosticStatus with ``values`` as key/value pairs, stamped now.
+
+    The node's resident memory (``rss_kb``) and fully qualified name (``node``) are added.
+    """
+    from diagnostic_msgs.msg import DiagnosticArray, KeyValue
+    values = dict(values, rss_kb=resident_kb(), node=node.get_fully_qualified_name())
+    status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+    arr = DiagnosticArray(status=[status])
+    arr.header.stamp = node.get_clock().now().to_msg()
+    publisher.publish(arr)
+
+
 def flush(*publishers, timeout=1.0):
     """Wait until every reliable subscriber has the publishers' messages (``timeout`` s)."""
     from rclpy.duration import Duration

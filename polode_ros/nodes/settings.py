@@ -80,7 +80,7 @@ def _actuator(v):
 
 def is_mr(mech):
     """Tell whether a model's tunable dampers are MR dampers (commanded in coil current)."""
-    return any(mech.element_kinds[mech.elements.index(d)] == 'mr_damper' for d in mech.dampers)
+    return 'mr_damper' in mech.damper_kinds
 
 
 def check_actuator(mech, actuator):
@@ -91,6 +91,16 @@ def check_actuator(mech, actuator):
                               'dampers (an MR model: model:=half_car_dass_tires_mr)')
         raise ConfigError('parameters', 'actuator', f'ideal: the model {mech.name} has MR '
                           'dampers, commanded in coil current (actuator:=mr)')
+
+
+# parameters every polode node has (the lifecycle nodes also AUTOSTART)
+DIAGNOSTICS_RATE = Param('diagnostics_rate', 2.0, 'diagnostics per second of wall time (0: '
+                         'none)', False, 0.0, 100.0)
+STRICT_PARAMS = Param('strict_params', False, 'refuse to start when a params file sets an '
+                      'unknown parameter or has a section that matches no polode node (else '
+                      'one WARN line)', True)
+AUTOSTART = Param('autostart', True, 'configure and activate at start (false: wait for ros2 '
+                  'lifecycle set)', True)
 
 
 PLANT = (
@@ -148,10 +158,8 @@ PLANT = (
           default_text='1 in lockstep, 0 in realtime'),
     Param('start_timeout', 60.0, 'wall time to wait for them, s', True, 0.0, 3600.0),
     Param('exit_when_done', True, 'shut the node down at the end of a finite duration', True),
-    Param('diagnostics_rate', 2.0, 'diagnostics per second of wall time (0: none)', False, 0.0,
-          100.0),
-    Param('strict_params', False, 'refuse to start when a params file sets an unknown '
-          'parameter or has a section that matches no polode node (else one WARN line)', True),
+    DIAGNOSTICS_RATE,
+    STRICT_PARAMS,
 )
 
 CONTROLLER = (
@@ -211,12 +219,9 @@ CONTROLLER = (
           "applied (the plant's applied_damping) or expected (the driver's "
           "expected_damping), instead of the lag model's estimate", True,
           choices=('none', 'applied', 'expected')),
-    Param('autostart', True, 'configure and activate at start (false: wait for ros2 '
-          'lifecycle set)', True),
-    Param('diagnostics_rate', 2.0, 'diagnostics per second of wall time (0: none)', False, 0.0,
-          100.0),
-    Param('strict_params', False, 'refuse to start when a params file sets an unknown '
-          'parameter or has a section that matches no polode node (else one WARN line)', True),
+    AUTOSTART,
+    DIAGNOSTICS_RATE,
+    STRICT_PARAMS,
 )
 
 
@@ -243,12 +248,9 @@ DRIVER = (
     Param('state_qos', 'sensor_data', 'QoS of the state and rate subscriptions: sensor_data '
           '(a realtime plant) or reliable (a lockstep plant)', True,
           choices=('sensor_data', 'reliable')),
-    Param('autostart', True, 'configure and activate at start (false: wait for ros2 '
-          'lifecycle set)', True),
-    Param('diagnostics_rate', 2.0, 'diagnostics per second of wall time (0: none)', False, 0.0,
-          100.0),
-    Param('strict_params', False, 'refuse to start when a params file sets an unknown '
-          'parameter or has a section that matches no polode node (else one WARN line)', True),
+    AUTOSTART,
+    DIAGNOSTICS_RATE,
+    STRICT_PARAMS,
 )
 
 

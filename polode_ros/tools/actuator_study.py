@@ -29,7 +29,6 @@ import time
 
 import numpy as np
 from polode_ros.control.actuated import driven_policy
-from polode_ros.control.actuator import ActuatorLag
 from polode_ros.control.factory import build_controller
 from polode_ros.mechanics.dynamics import report
 from polode_ros.models import load_model, load_variant
@@ -69,15 +68,14 @@ def run_case(ideal, plant, scenario, path, spec, actuator, tau_ms, compensated, 
              quick=False):
     """Run one case; return its row (the track metrics) and its roll history."""
     period = float(study['control_period'])
-    ctl = build_controller(ideal, dict(spec), path)
+    spec = dict(spec)
     if actuator == 'lag' and compensated:
-        ctl.actuator = ActuatorLag(tau_ms / 1e3, period, ctl.u_min, ctl.u_max, True)
-        ctl.reset()
+        spec['actuator'] = {'time_constant': tau_ms / 1e3, 'period': period}
     elif actuator == 'mr' and compensated:
         # linearize about the damping the driver expects (its compensation is in current)
         tau = float(plant.model.eparam[plant.elements.index(plant.dampers[0])][10])
-        ctl.actuator = ActuatorLag(tau, period, ctl.u_min, ctl.u_max, False)
-        ctl.reset()
+        spec['actuator'] = {'time_constant': tau, 'period': period, 'compensate': False}
+    ctl = build_controller(ideal, spec, path)
     policy = driven_policy(ctl, plant, period, compensate=compensated)
     step = MR_STEP if actuator == 'mr' else float(study['step'])
     inputs, duration = build_inputs(plant, scenario, path, quick)
