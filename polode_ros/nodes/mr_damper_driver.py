@@ -35,6 +35,7 @@ from polode_ros.nodes.lifecycle import Managed
 from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
                                          report_params_files, run_node)
 from polode_ros.nodes.settings import check_actuator, check_dampers, DRIVER
+from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
@@ -66,8 +67,9 @@ class MRDamperDriver(Managed):
         n = len(mech.dampers)
         # load the compiled code now, not in the loop's first period (a lockstep plant and
         # controller would wait for it)
-        self.get_logger().info('loading the inverse model (the first start compiles it, '
-                               'about 20 s)')
+        if not precompile.cached():
+            self.get_logger().info('compiling the numerical kernels (once, about a minute; '
+                                   'later starts load them from the cache)')
         MRDriver(mech).step(np.full(n, 1.0e4), np.full(n, 0.1), v['control_period'])
         damper_rates(mech, mech.q0, np.zeros(mech.n))
         mode = 'realtime' if v['state_qos'] == 'sensor_data' else 'lockstep'

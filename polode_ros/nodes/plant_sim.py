@@ -104,9 +104,7 @@ class PlantSim(Node):
         Plant(self.mech, 2 * v['control_period'], v['step'], self.force_law,
               v['control_period']).advance(self.cfg['passive'])
         q, qdot = self.plant.full_state()
-        if self.mr:
-            self.get_logger().info('MR dampers: loading the element report (the first start '
-                                   'compiles it, about 20 s)')
+        if self.mr:            # the element report, which an MR plant evaluates every period
             report(mech, q, qdot, self.cfg['passive'], self.plant.x, self.plant.force)
             equivalent_damping(mech, self.plant.x, np.zeros(len(mech.dampers)))
         guard(self, PLANT, self.values, self._validate, self._apply)
@@ -142,8 +140,8 @@ class PlantSim(Node):
         self.applied_msg = Float64MultiArray()
         self.applied_msg.layout.dim = [MultiArrayDimension(
             label='damper', size=len(self.mech.dampers), stride=len(self.mech.dampers))]
-        # MR dampers: their force and T / l_dot from the element report (its kernel is not
-        # among the nodes' precompiled ones: compiled here, once, for an MR plant only)
+        # MR dampers: their force and T / l_dot from the element report (only there: the
+        # ideal damper's applied damping is its command)
         self.pub_force = (self.create_publisher(
             Float64MultiArray, contract.topic('damper_force')['name'],
             contract.qos_profile('damper_force', mode)) if self.mr else None)
