@@ -88,17 +88,40 @@ def load_model(name):
     return load_mechanism(resolve_config(name))
 
 
-def load_variant(name, damper_fields, suffix):
+def load_variant(name, damper_fields=None, suffix='variant', mass_scale=1.0, mount_b=None,
+                 body=None):
     """
-    Load a model with every damper entry changed by ``damper_fields``, named ``NAME_suffix``.
+    Load a model changed as a sweep or a study asks, named ``NAME_suffix``.
 
-    The same mechanism behind other actuators: ``{type: lagged_damper, time_constant:
-    0.01}`` puts each tunable damper behind a 10 ms lag.
+    ``damper_fields`` update every damper entry (``{type: lagged_damper, time_constant:
+    0.01}`` puts each tunable damper behind a 10 ms lag); ``mass_scale`` scales the mass and
+    inertia of ``body`` (the model's ``diagnostics_body``, the car body, by default);
+    ``mount_b`` = (x, y) moves the top mounts B_L to (x, y) and B_R to (-x, y).  Preloads
+    marked ``auto`` are resolved again for the changed model.
     """
     from polode_ros.mechanics.mechanism import Mechanism, resolve_preloads
     from polode_ros.mechanics.spec import model_data, parse_mechanism
     path = resolve_config(name)
     data = dict(model_data(path))
     data['name'] = f"{data.get('name', name)}_{suffix}"
-    data['dampers'] = [dict(d, **damper_fields) for d in data.get('dampers') or []]
-    return resolve_preloads(Mechanism(parse_mechanism(data, path)))
+    if damper_fields:
+        data['dampers'] = [dict(d, **damper_fields) for d in data.get('dampers') or []]
+    if mass_scale != 1.0:
+        key = body or data.get('diagnostics_body')
+        bodies = dict(data.get('bodies') or {})
+        if key not in bodies:
+            raise ConfigError(path, 'bodies', f'no body {key!r} to scale')
+        entry = dict(bodies[key])
+        entry['mass'] = float(entry['mass']) * mass_scale
+        entry['inertia'] = float(entry['inertia']) * mass_scale
+        bodies[key] = entry
+        data['bodies'] = bodies
+    if mount_b is not None:
+        points = dict(data.get('points') or {})
+        if 'B_L' not in points or 'B_R' not in points:
+            raise ConfigError(path, 'points', 'no top mounts B_L and B_R to move')
+        x, y = (float(v) for v in mount_b)
+        points['B_L'] = dict(points['B_L'], at=[x, y])
+        points['B_R'] = dict(points['B_R'], at=[-x, y])
+        data['points'] = points
+    return resolve_preloads(Mechanism(parse_mechanism(data, path)), source=path)

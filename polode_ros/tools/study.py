@@ -15,6 +15,7 @@ Usage::
     study weighting Wk|We|Wd [--json]
     study track [--quick] [--out DIR]
     study actuator [--quick] [--out DIR]
+    study sweep SPEC.yaml [--scheduler ADDRESS] [--workers N] [--out DIR]
 
 MODEL and SCENARIO are paths or names of files in the package's config folder
 (``half_car_dass``, ``scenario_free``, ...).  Errors are reported as one line, exit code 2.
@@ -257,6 +258,13 @@ def main(argv=None):
     pac.add_argument('--quick', action='store_true',
                      help='short runs: road C 100 and the paper case, tau 10 and 20 ms (CI)')
     pac.add_argument('--out', default=os.path.join('results', 'actuator'))
+    psw = sub.add_parser('sweep', help='many track cases on Dask (local, or a cluster)')
+    psw.add_argument('spec', help='sweep file (config name or path)')
+    psw.add_argument('--scheduler', default=None, help='a running cluster, tcp://HOST:8786')
+    psw.add_argument('--workers', type=int, default=None, help='LocalCluster processes')
+    psw.add_argument('--batch', type=int, default=None, help='cases per task')
+    psw.add_argument('--quick', action='store_true', help='short runs')
+    psw.add_argument('--out', default=os.path.join('results', 'sweep'))
     pw = sub.add_parser('weighting', help='an ISO 2631-1 frequency weighting, 0.1-100 Hz')
     pw.add_argument('name', choices=['Wk', 'We', 'Wd'])
     pw.add_argument('--json', action='store_true', help='print JSON')
@@ -281,6 +289,12 @@ def main(argv=None):
                 else {}
             _, table = ast.run_actuator(args.out, args.quick, **kw)
             print(table)
+        elif args.command == 'sweep':
+            from polode_ros.tools import sweep
+            res = sweep.run_sweep(args.spec, args.out, args.scheduler, args.workers,
+                                  args.batch, args.quick)
+            print(json.dumps(res, indent=1))
+            print(sweep.summarize(args.out))
         elif args.command == 'weighting':
             from polode_ros.simulation import comfort
             f = np.logspace(-1.0, 2.0, 91)
