@@ -26,7 +26,8 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
-  <!-- python-control, numba and rosbags have no rosdep keys on every platform:
+  <!-- python-control, numba and rosbags have no rosdep keys on every platform, and the
+       studies' runner (dask, distributed, pyarrow, pandas, bokeh) is no node's dependency:
        they come from requirements.txt (pip); see README "ROS 2 Jazzy users". -->
 
   <test_depend>ament_flake8</test_depend>

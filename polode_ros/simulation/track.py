@@ -21,13 +21,18 @@ unless the entry gives one.
 """
 
 import math
+import time
 
 import numpy as np
 from polode_ros.errors import ConfigError
+from polode_ros.mechanics.dynamics import report
 from polode_ros.models import read_config
 from polode_ros.simulation import manoeuvre as mv
 from polode_ros.simulation import road
+from polode_ros.simulation.analysis import series
 from polode_ros.simulation.excitation import SineForce
+from polode_ros.simulation.metrics import track_metrics
+from polode_ros.simulation.simulate import simulate
 
 KINDS = ('road', 'event', 'manoeuvre', 'force')
 TRACK_KEYS = ('model', 'step', 'control_period', 'controllers', 'scenarios', 'reference')
@@ -116,3 +121,25 @@ def build_inputs(mech, entry, source='track', quick=False):
     if quick:
         duration = min(duration, 4.0)
     return inputs, duration
+
+
+def run_scenario(plant, policy, entry, source, step, control_period, settle=2.0,
+                 quick=False):
+    """
+    Drive ``plant`` by ``policy`` through one track entry; return (traj, series, row).
+
+    ``row`` has every figure of :func:`polode_ros.simulation.metrics.track_metrics` (after
+    ``settle`` s), with ``simulated_s`` (less than the duration when the run left its
+    range: ``failure`` says why), and ``wall_s`` of the simulation.  Every study of the
+    track measures a run this way (``study track``, ``study actuator``, ``study sweep``).
+    """
+    inputs, duration = build_inputs(plant, entry, source, quick)
+    start = time.perf_counter()
+    traj = simulate(plant, duration, float(step), inputs, policy,
+                    control_period=float(control_period), stop_on_failure=True)
+    wall = time.perf_counter() - start
+    s = series(traj)
+    rep = report(plant, s['q'], s['qdot'], traj.u, traj.x, traj.force)
+    row = {'wall_s': wall, 'simulated_s': float(traj.t[-1]), 'failure': traj.failure}
+    row.update(track_metrics(traj, s, rep, settle=float(settle)))
+    return traj, s, row

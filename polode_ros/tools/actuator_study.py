@@ -25,17 +25,14 @@ currents, the scaled damper beside the source's).
 
 import json
 import os
-import time
 
 import numpy as np
 from polode_ros.control.actuated import driven_policy
 from polode_ros.control.factory import build_controller
-from polode_ros.mechanics.dynamics import report
 from polode_ros.models import load_model, load_variant
-from polode_ros.simulation.analysis import series
-from polode_ros.simulation.metrics import track_metrics
-from polode_ros.simulation.simulate import simulate
-from polode_ros.simulation.track import build_inputs, load_track
+from polode_ros.simulation.track import load_track, run_scenario
+from polode_ros.tools import runner
+from polode_ros.tools.track_study import track_settings
 
 SCENARIOS = ('paper', 'road C 100', 'lane change 80')
 CONTROLLERS = ('passive max', 'skyhook', 'SH-ADD', 'clipped LQR', 'polode LQR')
@@ -64,69 +61,75 @@ def plant_for(base, actuator, tau_ms, mr_model=MR_MODEL):
     return load_model(mr_model)
 
 
-def run_case(ideal, plant, scenario, path, spec, actuator, tau_ms, compensated, study,
-             quick=False):
-    """Run one case; return its row (the track metrics) and its roll history."""
-    period = float(study['control_period'])
-    spec = dict(spec)
+_PLANTS = {}
+
+
+def _plant(model, actuator, tau_ms):
+    """Return the (ideal model, plant) of an actuator case, built once per worker process."""
+    if model not in _PLANTS:
+        _PLANTS[model] = load_model(model)
+    ideal = _PLANTS[model]
+    key = (model, actuator, tau_ms)
+    if key not in _PLANTS:
+        _PLANTS[key] = plant_for(ideal, actuator, tau_ms)
+    return ideal, _PLANTS[key]
+
+
+def run_case(case, settings):
+    """
+    One actuator case (a runner task's case); return its row of track metrics.
+
+    ``case``: scenario, controller, actuator, tau_ms and compensated; ``settings``: the
+    track's path, controllers, step, control period and settle time, and ``quick``.
+    """
+    ideal, plant = _plant(settings['model'], case['actuator'], case['tau_ms'])
+    actuator, tau_ms, compensated = case['actuator'], case['tau_ms'], case['compensated']
+    period = float(settings['control_period'])
+    spec = dict(settings['controllers'][case['controller']])
     if actuator == 'lag' and compensated:
         spec['actuator'] = {'time_constant': tau_ms / 1e3, 'period': period}
     elif actuator == 'mr' and compensated:
         # linearize about the damping the driver expects (its compensation is in current)
         tau = float(plant.model.eparam[plant.elements.index(plant.dampers[0])][10])
         spec['actuator'] = {'time_constant': tau, 'period': period, 'compensate': False}
-    ctl = build_controller(ideal, spec, path)
+    ctl = build_controller(ideal, spec, settings['path'])
     policy = driven_policy(ctl, plant, period, compensate=compensated)
-    step = MR_STEP if actuator == 'mr' else float(study['step'])
-    inputs, duration = build_inputs(plant, scenario, path, quick)
-    start = time.perf_counter()
-    traj = simulate(plant, duration, step, inputs, policy, control_period=period,
-                    stop_on_failure=True)
-    wall = time.perf_counter() - start
-    s = series(traj)
-    rep = report(plant, s['q'], s['qdot'], traj.u, traj.x, traj.force)
-    row = {'scenario': scenario['name'], 'actuator': actuator, 'tau_ms': tau_ms,
-           'compensated': compensated, 'plant': plant.name, 'wall_s': wall,
-           'simulated_s': float(traj.t[-1]), 'failure': traj.failure}
-    row.update(track_metrics(traj, s, rep, settle=float(study.get('settle', 2.0))))
+    step = MR_STEP if actuator == 'mr' else float(settings['step'])
+    _, _, metrics = run_scenario(plant, policy, case['scenario'], settings['path'], step,
+                                 period, settings['settle'], settings['quick'])
+    row = {'scenario': case['scenario']['name'], 'controller': case['controller'],
+           'actuator': actuator, 'tau_ms': tau_ms, 'compensated': compensated,
+           'plant': plant.name}
+    row.update(metrics)
     if policy.driver is not None:
         row['coil_tau_ms'] = float(policy.driver.tau[0]) * 1e3
         row['driver_saturated_periods'] = policy.driver.counts['saturated']
         row['driver_fail_safe'] = policy.driver.counts['fail_safe']
-    k = plant.coordinates.index('phi')
-    return row, (traj.t, s['q'][:, k])
+    return row
 
 
 def run_actuator(out, quick=False, scenarios=SCENARIOS, controllers=CONTROLLERS,
-                 taus_ms=TAUS_MS, mr=True, name='study_track', progress=True):
-    """Run the study; write its files into ``out``; return (rows, table text)."""
+                 taus_ms=TAUS_MS, mr=True, name='study_track', progress=True, scheduler=None,
+                 workers=None):
+    """
+    Run the study on the runner; write its files into ``out``; return (rows, table text).
+
+    ``scheduler``, ``workers``: where the runs go (:func:`polode_ros.tools.runner.run`).
+    """
     path, study = load_track(name)
-    ideal = load_model(study['model'])
     scen = [next(s for s in study['scenarios'] if s['name'] == n) for n in scenarios]
-    todo = [(s, a, c) for a in cases(taus_ms, mr) for s in scen for c in controllers]
+    todo = [{'scenario': s, 'actuator': a, 'tau_ms': tau, 'compensated': comp,
+             'controller': c}
+            for a, tau, comp in cases(taus_ms, mr) for s in scen for c in controllers]
     os.makedirs(out, exist_ok=True)
-    plants = {}
-    rows = []
-    bar = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=len(todo), unit='run', disable=None)
-    for scenario, (actuator, tau, comp), cname in todo:
-        key = (actuator, tau)
-        if key not in plants:
-            plants[key] = plant_for(ideal, actuator, tau)
-        row, _ = run_case(ideal, plants[key], scenario, path, study['controllers'][cname],
-                          actuator, tau, comp, study, quick)
-        row['controller'] = cname
-        rows.append(row)
-        if bar is not None:
-            bar.update(1)
-            bar.set_postfix_str(f"{scenario['name']}: {cname}, {actuator} {tau or ''}")
-    if bar is not None:
-        bar.close()
+    settings = track_settings(path, study, quick)
+    rows, _ = runner.run(run_case, todo, settings, scheduler, workers, progress=progress,
+                         label='run', describe=lambda c: f"{c['scenario']['name']}: "
+                         f"{c['controller']}, {c['actuator']} {c['tau_ms'] or ''}")
     survival(rows)
     table = write_table(rows, os.path.join(out, 'table.md'))
-    peaks = write_plots(rows, out, plants.get(('mr', None)))
+    ideal = load_model(study['model'])
+    peaks = write_plots(rows, out, plant_for(ideal, 'mr', None) if mr else None)
     with open(os.path.join(out, 'actuator.json'), 'w', encoding='utf-8') as stream:
         json.dump({'model': ideal.name, 'quick': quick, 'rows': rows, 'mr_loops': peaks},
                   stream, indent=1)

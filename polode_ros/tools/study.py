@@ -13,9 +13,10 @@ Usage::
     study stability MODEL.yaml [--mount-B X Y] [--json]
     study road --class C --length L --dx DX [--seed S] [--coherence R] --out FILE.csv
     study weighting Wk|We|Wd [--json]
-    study track [--quick] [--out DIR]
-    study actuator [--quick] [--out DIR]
-    study sweep SPEC.yaml [--scheduler ADDRESS] [--workers N] [--out DIR]
+    study track [--quick] [--out DIR] [--scheduler ADDRESS] [--workers N]
+    study actuator [--quick] [--out DIR] [--scheduler ADDRESS] [--workers N]
+    study sweep SPEC.yaml [--scheduler ADDRESS] [--workers N] [--batch N] [--quick]
+                [--out DIR]
 
 MODEL and SCENARIO are paths or names of files in the package's config folder
 (``half_car_dass``, ``scenario_free``, ...).  Errors are reported as one line, exit code 2.
@@ -215,6 +216,15 @@ def element_types():
     return out
 
 
+def _runner_args(parser):
+    """Add the options of a study that runs on the runner (Dask): where its cases go."""
+    parser.add_argument('--scheduler', default=None,
+                        help='a running Dask cluster, tcp://HOST:8786 (default: a local one)')
+    parser.add_argument('--workers', type=int, default=None,
+                        help='local worker processes (default: one per core; 0: in this '
+                        'process)')
+
+
 def main(argv=None):
     """Entry point of the ``study`` executable."""
     parser = argparse.ArgumentParser(prog='study', description=__doc__.split('\n')[0])
@@ -254,14 +264,15 @@ def main(argv=None):
     ptr.add_argument('--quick', action='store_true', help='four short scenarios (CI)')
     ptr.add_argument('--out', default=os.path.join('results', 'track'))
     ptr.add_argument('--study', default='study_track', help='track file (config name)')
+    _runner_args(ptr)
     pac = sub.add_parser('actuator', help='the controllers behind lagged and MR dampers')
     pac.add_argument('--quick', action='store_true',
                      help='short runs: road C 100 and the paper case, tau 10 and 20 ms (CI)')
     pac.add_argument('--out', default=os.path.join('results', 'actuator'))
+    _runner_args(pac)
     psw = sub.add_parser('sweep', help='many track cases on Dask (local, or a cluster)')
     psw.add_argument('spec', help='sweep file (config name or path)')
-    psw.add_argument('--scheduler', default=None, help='a running cluster, tcp://HOST:8786')
-    psw.add_argument('--workers', type=int, default=None, help='LocalCluster processes')
+    _runner_args(psw)
     psw.add_argument('--batch', type=int, default=None, help='cases per task')
     psw.add_argument('--quick', action='store_true', help='short runs')
     psw.add_argument('--out', default=os.path.join('results', 'sweep'))
@@ -281,13 +292,15 @@ def main(argv=None):
                   f'{left.std() * 1e3:.2f} mm, right {right.std() * 1e3:.2f} mm')
         elif args.command == 'track':
             from polode_ros.tools.track_study import run_track
-            _, table = run_track(args.out, args.quick, args.study)
+            _, table = run_track(args.out, args.quick, args.study, scheduler=args.scheduler,
+                                 workers=args.workers)
             print(table)
         elif args.command == 'actuator':
             from polode_ros.tools import actuator_study as ast
             kw = {'scenarios': ('paper', 'road C 100'), 'taus_ms': (10, 20)} if args.quick \
                 else {}
-            _, table = ast.run_actuator(args.out, args.quick, **kw)
+            _, table = ast.run_actuator(args.out, args.quick, scheduler=args.scheduler,
+                                        workers=args.workers, **kw)
             print(table)
         elif args.command == 'sweep':
             from polode_ros.tools import sweep

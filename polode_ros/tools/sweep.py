@@ -9,11 +9,11 @@ mass scale, top-mount position B, damper bounds, actuator lag tau) -- and a plan
 product, or a sample of it (``random`` or Latin hypercube ``lhs``, with a seed).  Every case
 is a plain mapping of its inputs with a stable hash (sha256 of its canonical JSON).
 
-The runner starts a ``LocalCluster`` (one process per core, one thread each, BLAS on one
-thread) unless given a scheduler address, submits the cases in batches (tasks large enough
-that the scheduler is not the bottleneck) and writes each finished batch as one part of a
-Parquet dataset (``results.parquet/part-*.parquet``: one table, one row per case with its
-inputs, hash, every track metric, run time and worker).  A rerun reads the hashes already
+The cases run on the package's runner (:mod:`polode_ros.tools.runner`: a ``LocalCluster``,
+one process per core, unless given a scheduler address; batches of cases per task), and
+each finished batch is written as one part of a Parquet dataset
+(``results.parquet/part-*.parquet``: one table, one row per case with its inputs, hash,
+every track metric, run time and worker).  A rerun reads the hashes already
 there and skips them; a task whose worker dies is retried by the scheduler, and the writer
 drops a hash it has already written, so the table holds every case exactly once.
 """
@@ -118,23 +118,18 @@ def cases(spec, path='<sweep>'):
 
 
 def run_case(case, settings):
-    """Run one case; return its row: the inputs, the hash, every track metric, time, worker."""
+    """Run one case (a runner task's case); return its row: inputs, hash, metrics, worker."""
     import socket
+    from polode_ros.control.actuated import driven_policy
     from polode_ros.control.factory import build_controller
-    from polode_ros.mechanics.dynamics import report
     from polode_ros.models import load_model, load_variant
-    from polode_ros.simulation.analysis import series
-    from polode_ros.simulation.metrics import track_metrics
-    from polode_ros.simulation.simulate import simulate
-    from polode_ros.simulation.track import build_inputs
+    from polode_ros.simulation.track import run_scenario
     start = time.perf_counter()
     model = settings['model']
     ideal = load_model(model)
     tau = float(case.get('actuator_tau', 0.0) or 0.0)
-    changed = (case.get('mass_scale', 1.0) != 1.0 or case.get('mount_b') is not None
-               or tau > 0.0)
     plant = ideal
-    if changed:
+    if case.get('mass_scale', 1.0) != 1.0 or case.get('mount_b') is not None or tau > 0.0:
         fields = {'type': 'lagged_damper', 'time_constant': tau} if tau > 0.0 else None
         plant = load_variant(model, fields, f"sweep_{case['hash']}",
                              float(case.get('mass_scale', 1.0)), case.get('mount_b'))
@@ -142,43 +137,27 @@ def run_case(case, settings):
     if case.get('damper_bounds') is not None:
         lo, hi = (float(v) for v in case['damper_bounds'])
         spec['bounds'] = {d: [lo, hi] for d in ideal.dampers}
-    if plant is not ideal:
-        # the controller models the car it is tuned for: the ideal, nominal model
-        from polode_ros.control.actuated import driven_policy
-        ctl = build_controller(ideal, spec, settings['path'])
-        policy = driven_policy(ctl, plant, float(settings['control_period']))
-    else:
-        ctl = build_controller(ideal, spec, settings['path'])
-        policy = ctl.policy()
-    inputs, duration = build_inputs(plant, case['scenario'], settings['track_path'],
-                                    settings.get('quick', False))
-    traj = simulate(plant, duration, float(settings['step']), inputs, policy,
-                    control_period=float(settings['control_period']), stop_on_failure=True)
-    s = series(traj)
-    rep = report(plant, s['q'], s['qdot'], traj.u, traj.x, traj.force)
+    # the controller models the car it is tuned for: the ideal, nominal model
+    ctl = build_controller(ideal, spec, settings['path'])
+    policy = driven_policy(ctl, plant, float(settings['control_period']))
+    _, _, metrics = run_scenario(plant, policy, case['scenario'], settings['track_path'],
+                                 settings['step'], settings['control_period'],
+                                 settings['settle'], settings['quick'])
+    mount, bounds = case.get('mount_b'), case.get('damper_bounds')
     row = {'hash': case['hash'], 'controller': case['controller'],
            'scenario': case['scenario_name'],
            'mass_scale': float(case.get('mass_scale', 1.0)),
-           'mount_b_x': float(case['mount_b'][0]) if case.get('mount_b') else np.nan,
-           'mount_b_y': float(case['mount_b'][1]) if case.get('mount_b') else np.nan,
-           'damper_u_min': float(case['damper_bounds'][0]) if case.get('damper_bounds')
-           else np.nan,
-           'damper_u_max': float(case['damper_bounds'][1]) if case.get('damper_bounds')
-           else np.nan,
-           'actuator_tau_s': tau, 'failure': traj.failure or '',
-           'simulated_s': float(traj.t[-1])}
-    row.update({k: float(v) for k, v in track_metrics(
-        traj, s, rep, settle=float(settings.get('settle', 2.0))).items()})
+           'mount_b_x': float(mount[0]) if mount else np.nan,
+           'mount_b_y': float(mount[1]) if mount else np.nan,
+           'damper_u_min': float(bounds[0]) if bounds else np.nan,
+           'damper_u_max': float(bounds[1]) if bounds else np.nan,
+           'actuator_tau_s': tau}
+    row.update({k: (v if isinstance(v, str) else float(v)) for k, v in metrics.items()
+                if k != 'failure'})
+    row['failure'] = metrics['failure'] or ''
     row['run_s'] = time.perf_counter() - start
     row['worker'] = f'{socket.gethostname()}:{os.getpid()}'
     return row
-
-
-def run_batch(batch, settings):
-    """Run a batch of cases in one task (BLAS on one thread); return their rows."""
-    for var in ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS'):
-        os.environ.setdefault(var, '1')
-    return [run_case(case, settings) for case in batch]
 
 
 def done_hashes(table):
@@ -211,13 +190,13 @@ def write_part(table, rows, written):
 def run_sweep(name, out, scheduler=None, workers=None, batch=None, quick=False,
               progress=True):
     """
-    Run a sweep spec on Dask; return a summary (cases, skipped, written, wall, address).
+    Run a sweep spec on the runner; return a summary (cases, skipped, written, wall, ...).
 
     ``scheduler``: a running cluster's address (``tcp://HOST:8786``); none starts a
     LocalCluster of ``workers`` processes (the core count by default), one thread each.
     """
-    from dask.distributed import as_completed, Client, LocalCluster
     from polode_ros.simulation.track import load_track
+    from polode_ros.tools import runner
     path, spec = load_spec(name)
     track_path, _ = load_track(spec.get('track', 'study_track'))
     settings = {'model': spec['model'], 'path': path, 'track_path': track_path,
@@ -228,40 +207,17 @@ def run_sweep(name, out, scheduler=None, workers=None, batch=None, quick=False,
     table = os.path.join(out, 'results.parquet')
     written = done_hashes(table)
     pending = [c for c in todo if c['hash'] not in written]
-    size = batch or max(1, min(8, len(pending) // (4 * (workers or os.cpu_count() or 1)) or 1))
-    batches = [pending[k:k + size] for k in range(0, len(pending), size)]
-    start = time.perf_counter()
-    cluster = None
-    if scheduler is None:
-        cluster = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1,
-                               processes=True, dashboard_address=':0',
-                               env={'OPENBLAS_NUM_THREADS': '1', 'OMP_NUM_THREADS': '1',
-                                    'MKL_NUM_THREADS': '1'})
-    client = Client(cluster if cluster is not None else scheduler)
-    summary = {'cases': len(todo), 'skipped': len(todo) - len(pending), 'written': 0,
-               'batches': len(batches), 'batch_size': size,
-               'dashboard': client.dashboard_link, 'scheduler': client.scheduler.address}
-    if progress:
-        print(f'sweep: {len(pending)} of {len(todo)} cases to run in {len(batches)} tasks; '
-              f'dashboard {client.dashboard_link}', flush=True)
-    bar = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=len(pending), unit='case', disable=None)
-    try:
-        futures = client.map(run_batch, batches, settings=settings, pure=False, retries=2)
-        for future in as_completed(futures):
-            rows = future.result()
-            summary['written'] += write_part(table, rows, written)
-            if bar is not None:
-                bar.update(len(rows))
-    finally:
-        if bar is not None:
-            bar.close()
-        client.close()
-        if cluster is not None:
-            cluster.close()
-    summary['wall_s'] = time.perf_counter() - start
+    summary = {'cases': len(todo), 'skipped': len(todo) - len(pending), 'written': 0}
+
+    def landed(_, rows):
+        summary['written'] += write_part(table, rows, written)
+
+    if pending:
+        _, info = runner.run(run_case, pending, settings, scheduler, workers, batch,
+                             on_batch=landed, progress=progress,
+                             describe=lambda c: f"{c['controller']}, {c['scenario_name']}")
+        summary.update(info)
+    os.makedirs(out, exist_ok=True)
     with open(os.path.join(out, 'sweep.json'), 'w', encoding='utf-8') as stream:
         json.dump(summary, stream, indent=1)
     return summary

@@ -12,16 +12,13 @@ map of controllers x scenarios.
 
 import json
 import os
-import time
 
 import numpy as np
 from polode_ros.control.factory import build_controller
-from polode_ros.mechanics.dynamics import report
 from polode_ros.models import load_model
-from polode_ros.simulation.analysis import series
-from polode_ros.simulation.metrics import track_metrics
-from polode_ros.simulation.simulate import simulate
-from polode_ros.simulation.track import build_inputs, load_track
+from polode_ros.simulation.metrics import point_acceleration
+from polode_ros.simulation.track import load_track, run_scenario
+from polode_ros.tools import runner
 
 # the table's columns: (label, figure, how rows combine per-tire / per-strut figures)
 COLUMNS = (
@@ -47,46 +44,66 @@ def column_value(row, figure, combine):
     return float({'mean': np.mean, 'sum': np.sum, 'max': np.max}[combine](values))
 
 
-def run_track(out, quick=False, name='study_track', progress=True):
-    """Run the track; write its files into ``out``; return the rows."""
+_MODELS = {}
+
+
+def _model(name):
+    """Return the model ``name``, loaded once per worker process."""
+    if name not in _MODELS:
+        _MODELS[name] = load_model(name)
+    return _MODELS[name]
+
+
+def track_settings(path, study, quick=False):
+    """Return what every run of a track file shares (the runner's ``settings``)."""
+    return {'model': study['model'], 'path': path, 'controllers': study['controllers'],
+            'step': float(study['step']), 'control_period': float(study['control_period']),
+            'settle': float(study.get('settle', 2.0)), 'quick': quick}
+
+
+def run_case(case, settings):
+    """
+    One run of the track (a runner task's case): ``case`` has the scenario and controller.
+
+    Returns (row, history): the row of every track figure, and (t, roll, seat vertical
+    acceleration or None) for the plots.
+    """
+    mech = _model(settings['model'])
+    scenario, cname = case['scenario'], case['controller']
+    ctl = build_controller(mech, dict(settings['controllers'][cname]), settings['path'])
+    traj, s, metrics = run_scenario(mech, ctl.policy(), scenario, settings['path'],
+                                    settings['step'], settings['control_period'],
+                                    settings['settle'], settings['quick'])
+    row = {'controller': cname, 'scenario': scenario['name']}
+    row.update(metrics)
+    seat = None
+    if 'seat' in mech.point_index:
+        seat = point_acceleration(mech, s, traj.t, 'seat')[:, 1]
+    return row, (traj.t, s['q'][:, mech.coordinates.index('phi')], seat)
+
+
+def run_track(out, quick=False, name='study_track', progress=True, scheduler=None,
+              workers=None):
+    """
+    Run the track on the runner; write its files into ``out``; return (rows, table).
+
+    ``scheduler``, ``workers``: where the runs go (:func:`polode_ros.tools.runner.run`).
+    """
     path, study = load_track(name)
-    mech = load_model(study['model'])
     scenarios = study['scenarios']
     if quick:
         scenarios = [s for s in scenarios if s['name'] in study.get('quick', [])]
     os.makedirs(out, exist_ok=True)
-    rows, histories = [], {}
-    cases = [(s, c) for s in scenarios for c in study['controllers']]
-    bar = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=len(cases), unit='run', disable=None)
-    for scenario, cname in cases:
-        inputs, duration = build_inputs(mech, scenario, path, quick)
-        ctl = build_controller(mech, dict(study['controllers'][cname]), path)
-        start = time.perf_counter()
-        traj = simulate(mech, duration, float(study['step']), inputs, ctl.policy(),
-                        control_period=float(study['control_period']), stop_on_failure=True)
-        wall = time.perf_counter() - start
-        s = series(traj)
-        rep = report(mech, s['q'], s['qdot'], traj.u, traj.x, traj.force)
-        row = {'controller': cname, 'scenario': scenario['name'], 'wall_s': wall,
-               'simulated_s': float(traj.t[-1]), 'failure': traj.failure}
-        row.update(track_metrics(traj, s, rep, settle=float(study.get('settle', 2.0))))
-        rows.append(row)
-        k = mech.coordinates.index('phi')
-        seat = None
-        if 'seat' in mech.point_index:
-            from polode_ros.simulation.metrics import point_acceleration
-            seat = point_acceleration(mech, s, traj.t, 'seat')[:, 1]
-        histories[(scenario['name'], cname)] = (traj.t, s['q'][:, k], seat)
-        if bar is not None:
-            bar.update(1)
-            bar.set_postfix_str(f"{scenario['name']}: {cname}")
-    if bar is not None:
-        bar.close()
+    cases = [{'scenario': s, 'controller': c} for s in scenarios for c in study['controllers']]
+    settings = track_settings(path, study, quick)
+    results, _ = runner.run(run_case, cases, settings, scheduler, workers, progress=progress,
+                            label='run', describe=lambda c: f"{c['scenario']['name']}: "
+                            f"{c['controller']}")
+    rows = [row for row, _ in results]
+    histories = {(r['scenario'], r['controller']): h for r, h in results}
     with open(os.path.join(out, 'track.json'), 'w', encoding='utf-8') as stream:
-        json.dump({'model': mech.name, 'quick': quick, 'rows': rows}, stream, indent=1)
+        json.dump({'model': _model(study['model']).name, 'quick': quick, 'rows': rows},
+                  stream, indent=1)
     table = write_table(rows, study, os.path.join(out, 'table.md'))
     write_plots(rows, histories, study, out)
     return rows, table
