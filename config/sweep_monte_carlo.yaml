@@ -1,12 +1,15 @@
 # A Monte Carlo of the test track (python -m polode_ros.study sweep sweep_monte_carlo): the
-# paper's LQR against passive max and the best baseline over rough roads at two speeds and
-# ten seeds each, a car body 15 % lighter to 15 % heavier and dampers behind 0-20 ms of lag;
-# 240 Latin-hypercube draws of that product.
+# paper's LQR against passive max and the best baseline, each on the same 80 draws of a
+# Latin hypercube over rough roads (classes C and D, 50 and 100 km/h, ten seeds), a car
+# body 15 % lighter to 15 % heavier, top mounts 5 cm in or out, the dampers' upper bound
+# and 0-20 ms of actuator lag: 240 cases.  The controllers model the nominal car.
 model: half_car_dass_tires
 track: study_track
 step: 0.001
 control_period: 0.005
 settle: 2.0
+paper: polode LQR
+reference: passive max
 controllers:
   passive max: {type: passive, u: max}
   SH-ADD: {type: sh_add}
@@ -17,5 +20,7 @@ scenarios:
      duration: 6.0}
 parameters:
   mass_scale: [0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15]
+  mount_b: [[-0.43, 1.0], [-0.48, 1.0], [-0.53, 1.0]]
+  damper_bounds: [[1000.0, 30000.0], [1000.0, 40000.0], [1000.0, 50000.0]]
   actuator_tau: [0.0, 0.005, 0.01, 0.02]
-plan: {kind: lhs, n: 240, seed: 11}
+plan: {kind: lhs, n: 80, seed: 11}

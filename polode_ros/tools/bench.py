@@ -6,6 +6,7 @@
 Usage::
 
     bench [--repeat N] [--out DIR]
+    bench --sweep [--spec SPEC] [--tasks N] [--external] [--out DIR]   (tools/sweep_bench.py)
 
 Pins the process to one CPU and BLAS to one thread, runs each 15 s scenario N times after a
 warm-up (numba's compiled kernels are loaded from cache, not timed), and writes
@@ -428,6 +429,10 @@ def default_loop(seconds=60.0, prefix=None):
 
 def main(argv=None):
     """Entry point of the ``bench`` executable."""
+    rest = sys.argv[1:] if argv is None else list(argv)
+    if rest[:1] == ['--sweep']:              # the runner's benchmark: both cores, its own args
+        from polode_ros.tools import sweep_bench
+        return sweep_bench.main(rest[1:])
     parser = argparse.ArgumentParser(prog='bench', description=__doc__.split('\n')[0])
     parser.add_argument('--repeat', type=int, default=5)
     parser.add_argument('--out', default=os.path.join('results', 'bench'))

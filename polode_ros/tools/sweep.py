@@ -57,6 +57,14 @@ def load_spec(name):
     plan = spec.get('plan') or {'kind': 'product'}
     if plan.get('kind', 'product') not in ('product', 'random', 'lhs'):
         raise ConfigError(path, 'plan.kind', 'expected product, random or lhs')
+    if plan.get('kind', 'product') != 'product' and not (isinstance(plan.get('n'), int)
+                                                         and plan['n'] > 0):
+        raise ConfigError(path, 'plan.n', 'expected the number of draws, a positive integer')
+    if not isinstance(spec['controllers'], dict) or not spec['controllers']:
+        raise ConfigError(path, 'controllers', 'expected a mapping of names to controllers')
+    for key in ('paper', 'reference'):
+        if key in spec and spec[key] not in spec['controllers']:
+            raise ConfigError(path, key, f'{spec[key]!r} is not one of the controllers')
     return path, spec
 
 
@@ -85,16 +93,32 @@ def _scenarios(spec, path):
     return out
 
 
-def cases(spec, path='<sweep>'):
-    """Return every case of the spec's plan (a list of mappings, each with its ``hash``)."""
-    axes = {'controller': list(spec['controllers']), 'scenario': _scenarios(spec, path)}
+def run_settings(spec, quick=False):
+    """Return what every case of a spec shares: model, step, control period, settle, quick."""
+    return {'model': spec['model'], 'step': float(spec.get('step', 0.001)),
+            'control_period': float(spec.get('control_period', 0.005)),
+            'settle': float(spec.get('settle', 2.0)), 'quick': bool(quick)}
+
+
+def cases(spec, path='<sweep>', quick=False):
+    """
+    Return every case of the spec's plan (a list of mappings, each with its ``hash``).
+
+    The plan draws the scenario and the model parameters: every combination (``product``)
+    or ``n`` draws (``random``, or ``lhs``: a Latin hypercube over the axes' indices, with
+    ``seed``); every controller runs each draw, so that controllers are compared on the
+    same roads and cars (``draw`` numbers them).  The hash covers the case's inputs and
+    what it shares with the others (:func:`run_settings`): a case whose run would differ
+    has another hash.
+    """
+    axes = {'scenario': _scenarios(spec, path)}
     for key, values in (spec.get('parameters') or {}).items():
         axes[key] = list(values)
     names = list(axes)
     plan = spec.get('plan') or {'kind': 'product'}
     kind = plan.get('kind', 'product')
     if kind == 'product':
-        picks = itertools.product(*(range(len(axes[k])) for k in names))
+        picks = list(itertools.product(*(range(len(axes[k])) for k in names)))
     else:
         n, seed = int(plan['n']), int(plan.get('seed', 0))
         sizes = np.array([len(axes[k]) for k in names])
@@ -105,14 +129,16 @@ def cases(spec, path='<sweep>'):
             u = qmc.LatinHypercube(d=len(names), seed=seed).random(n)
         picks = [tuple(int(v) for v in row) for row in np.minimum((u * sizes).astype(int),
                                                                   sizes - 1)]
-    out, seen = [], set()
-    for pick in picks:
-        case = {k: axes[k][i] for k, i in zip(names, pick)}
-        case['controller_spec'] = spec['controllers'][case['controller']]
-        case['scenario_name'] = case['scenario']['name']
-        case['hash'] = case_hash({k: v for k, v in case.items() if k != 'scenario_name'})
-        if case['hash'] not in seen:          # a sample may draw a case twice: run it once
-            seen.add(case['hash'])
+        picks = list(dict.fromkeys(picks))   # a sample may draw a combination twice: once
+    shared = run_settings(spec, quick)
+    out = []
+    for draw, pick in enumerate(picks):
+        for controller, controller_spec in spec['controllers'].items():
+            case = {'controller': controller, 'controller_spec': controller_spec}
+            case.update({k: axes[k][i] for k, i in zip(names, pick)})
+            case['hash'] = case_hash(dict(case, run=shared))
+            case['scenario_name'] = case['scenario']['name']
+            case['draw'] = draw
             out.append(case)
     return out
 
@@ -144,7 +170,7 @@ def run_case(case, settings):
                                  settings['step'], settings['control_period'],
                                  settings['settle'], settings['quick'])
     mount, bounds = case.get('mount_b'), case.get('damper_bounds')
-    row = {'hash': case['hash'], 'controller': case['controller'],
+    row = {'hash': case['hash'], 'draw': case['draw'], 'controller': case['controller'],
            'scenario': case['scenario_name'],
            'mass_scale': float(case.get('mass_scale', 1.0)),
            'mount_b_x': float(mount[0]) if mount else np.nan,
@@ -199,15 +225,14 @@ def run_sweep(name, out, scheduler=None, workers=None, batch=None, quick=False,
     from polode_ros.tools import runner
     path, spec = load_spec(name)
     track_path, _ = load_track(spec.get('track', 'study_track'))
-    settings = {'model': spec['model'], 'path': path, 'track_path': track_path,
-                'step': spec.get('step', 0.001), 'control_period':
-                spec.get('control_period', 0.005), 'settle': spec.get('settle', 2.0),
-                'quick': quick}
-    todo = cases(spec, path)
+    settings = dict(run_settings(spec, quick), path=path, track_path=track_path)
+    todo = cases(spec, path, quick)
     table = os.path.join(out, 'results.parquet')
     written = done_hashes(table)
     pending = [c for c in todo if c['hash'] not in written]
-    summary = {'cases': len(todo), 'skipped': len(todo) - len(pending), 'written': 0}
+    paper, ref = roles(spec)
+    summary = {'cases': len(todo), 'skipped': len(todo) - len(pending), 'written': 0,
+               'controllers': list(spec['controllers']), 'paper': paper, 'reference': ref}
 
     def landed(_, rows):
         summary['written'] += write_part(table, rows, written)
@@ -231,62 +256,159 @@ def read_table(out):
 
 
 SWEPT = (('mass_scale', 'car-body mass scale'), ('actuator_tau_s', 'actuator lag tau, s'),
-         ('mount_b_x', 'mount B x, m'), ('damper_u_max', 'damper u_max, N s/m'))
+         ('mount_b_x', 'mount B x, m'), ('mount_b_y', 'mount B y, m'),
+         ('damper_u_min', 'damper u_min, N s/m'), ('damper_u_max', 'damper u_max, N s/m'))
+# the headline figures of the summary: (label, track figure, how per-element figures combine)
+HEADLINE = (('roll RMS', 'roll_rms_rad', None),
+            ('roll rate RMS', 'roll_rate_rms_rad_s', None),
+            ('seat a_z W_k', 'seat_vertical_acc_wk_rms_m_s2', None),
+            ('roll acc. W_e', 'roll_acc_we_rms_rad_s2', None),
+            ('tire load ratio', 'dynamic_load_ratio', 'mean'),
+            ('travel peak', 'travel_peak_m', 'max'))
+TORNADO = ('roll RMS', 'seat a_z W_k')
 
 
-def summarize(out, metrics=('roll_rms_rad', 'seat_vertical_acc_wk_rms_m_s2')):
+def roles(spec):
     """
-    Write ``table.md``, box plots of each metric per controller, and a tornado chart.
+    Return (paper, reference) controller names of a sweep spec.
 
-    The tornado: per controller and swept parameter, the change of the metric's median from
-    the parameter's lowest to its highest value (the other axes pooled).
+    ``paper``: the spec's ``paper`` entry, else its first successive-linearization LQR;
+    ``reference``: its ``reference`` entry, else its first passive controller (or none).
+    """
+    ctls = spec['controllers']
+    paper = spec.get('paper') or next((k for k, v in ctls.items() if v.get('type') == 'lqr'),
+                                      None)
+    ref = spec.get('reference') or next((k for k, v in ctls.items()
+                                         if v.get('type') == 'passive'), None)
+    return paper, ref
+
+
+def headline(df):
+    """Return the headline figures of each row (a DataFrame, one column per label)."""
+    import pandas as pd
+    from polode_ros.tools.track_study import column_value
+    records = df.to_dict('records')
+    return pd.DataFrame({label: [column_value(r, fig, comb) for r in records]
+                         for label, fig, comb in HEADLINE}, index=df.index)
+
+
+def sensitivity(sub, label, swept):
+    """
+    Return each swept parameter's effect on ``label`` for one controller's rows.
+
+    A least-squares fit of log(figure) on the scenario (one level each) and the swept
+    parameters scaled to [0, 1]: exp(beta) - 1 is the relative change from the parameter's
+    lowest to its highest value with the road and the other parameters held.  Returns
+    {parameter label: change} and the fit's R^2.
+    """
+    y = np.log(sub[label].to_numpy(float))
+    cols = [(sub['scenario'] == name).to_numpy(float) for name in sorted(sub['scenario']
+                                                                         .unique())]
+    names = []
+    for key, plabel in swept:
+        v = sub[key].to_numpy(float)
+        lo, hi = np.nanmin(v), np.nanmax(v)
+        if hi > lo:
+            cols.append((v - lo) / (hi - lo))
+            names.append(plabel)
+    design = np.column_stack(cols)
+    beta, *_ = np.linalg.lstsq(design, y, rcond=None)
+    resid = y - design @ beta
+    r2 = 1.0 - float(resid @ resid) / max(float(((y - y.mean()) ** 2).sum()), 1e-300)
+    effects = {n: float(np.expm1(b)) for n, b in zip(names, beta[len(cols) - len(names):])}
+    return effects, r2
+
+
+def summarize(out):
+    """
+    Write ``table.md``, ``box.png`` (each headline figure per controller) and ``tornado.png``.
+
+    The table: each headline figure's median [p10, p90] per controller over every road,
+    seed and car of the sweep; each controller's roll RMS relative to the reference's on
+    the same draw; the paper's controller against the best baseline draw by draw; and the
+    sensitivity (:func:`sensitivity`) of roll RMS and comfort to each swept parameter for
+    the paper's controller and the best baseline (the tornado chart).
     """
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     df = read_table(out)
+    with open(os.path.join(out, 'sweep.json'), encoding='utf-8') as stream:
+        meta = json.load(stream)
+    paper, ref = meta.get('paper'), meta.get('reference')
     ok = df[df['failure'] == '']
-    ctls = sorted(df['controller'].unique())
-    lines = [f'{len(df)} cases ({len(df) - len(ok)} left their range), '
-             f'{df["run_s"].sum():.0f} s of run time on {df["worker"].nunique()} workers.', '',
-             '| controller | cases | ' + ' | '.join(f'{m} median [p10, p90]' for m in metrics)
-             + ' |', '|---' * (len(metrics) + 2) + '|']
+    figs = headline(ok)
+    ok = ok.join(figs)
+    ctls = list(dict.fromkeys(meta.get('controllers') or sorted(df['controller'].unique())))
+    ctls = [c for c in ctls if c in set(df['controller'])]
+    left = df[df['failure'] != '']
+    gone = ', '.join(sorted(left['controller'].unique())) or 'none'
+    lines = [f'{len(df)} cases on {df["draw"].nunique()} draws (roads, seeds, cars), '
+             f'{len(left)} left their range ({gone}); {df["run_s"].sum():.0f} s of '
+             f'run time on {df["worker"].nunique()} workers.', '',
+             '| controller | cases | ' + ' | '.join(f'{m} median [p10, p90]'
+                                                  for m, _, _ in HEADLINE) + ' |',
+             '|---' * (len(HEADLINE) + 2) + '|']
     for c in ctls:
         sub = ok[ok['controller'] == c]
         cells = [f'{sub[m].median():.4g} [{sub[m].quantile(0.1):.4g}, '
-                 f'{sub[m].quantile(0.9):.4g}]' for m in metrics]
+                 f'{sub[m].quantile(0.9):.4g}]' for m, _, _ in HEADLINE]
         lines.append(f'| {c} | {len(sub)} | ' + ' | '.join(cells) + ' |')
+    wide = ok.pivot_table(index='draw', columns='controller', values='roll RMS')
+    best = None
+    if ref in wide:
+        lines += ['', f'Roll RMS relative to {ref} on the same draw:', '',
+                  '| controller | draws | median [p10, p90] | better on |', '|---|---|---|---|']
+        for c in ctls:
+            if c in wide and c != ref:
+                r = (wide[c] / wide[ref]).dropna()
+                lines.append(f'| {c} | {len(r)} | {r.median():.3f} [{r.quantile(0.1):.3f}, '
+                             f'{r.quantile(0.9):.3f}] | {100 * (r < 1).mean():.0f} % |')
+    others = [c for c in ctls if c != paper and c in wide]
+    if others:
+        best = min(others, key=lambda c: wide[c].median())
+    if paper in wide and best is not None:
+        r = (wide[paper] / wide[best]).dropna()
+        lines += ['', f'{paper} (the paper\'s) against the best baseline, {best}, draw by '
+                  f'draw: roll RMS ratio median {r.median():.3f} [p10 {r.quantile(0.1):.3f}, '
+                  f'p90 {r.quantile(0.9):.3f}], lower on {100 * (r < 1).mean():.0f} % of '
+                  f'{len(r)} draws.']
     swept = [(k, label) for k, label in SWEPT if k in ok and ok[k].nunique() > 1]
     tornado = {}
-    for c in ctls:
-        sub = ok[ok['controller'] == c]
-        for m in metrics:
-            for k, label in swept:
-                lo, hi = sub[k].min(), sub[k].max()
-                tornado[(c, m, label)] = (sub[sub[k] == hi][m].median()
-                                          - sub[sub[k] == lo][m].median())
+    for c in [x for x in (paper, best) if x is not None]:
+        for m in TORNADO:
+            effects, r2 = sensitivity(ok[ok['controller'] == c], m, swept)
+            for plabel, v in effects.items():
+                tornado[(c, m, plabel)] = (v, r2)
     if tornado:
-        lines += ['', '| controller | metric | parameter | median change, low -> high |',
-                  '|---|---|---|---|']
-        lines += [f'| {c} | {m} | {label} | {v:+.4g} |' for (c, m, label), v in tornado.items()]
+        lines += ['', 'Sensitivity: the change of the figure from the parameter\'s lowest to '
+                  'its highest value, road and other parameters held (a least-squares fit of '
+                  'its log on the scenario and the scaled parameters):', '',
+                  '| controller | figure | parameter | change | fit R^2 |', '|---|---|---|---|---|']
+        lines += [f'| {c} | {m} | {p} | {100 * v:+.1f} % | {r2:.2f} |'
+                  for (c, m, p), (v, r2) in tornado.items()]
     with open(os.path.join(out, 'table.md'), 'w', encoding='utf-8') as stream:
         stream.write('\n'.join(lines) + '\n')
-    for m in metrics:
-        fig, ax = plt.subplots(figsize=(1.5 + 1.2 * len(ctls), 3.5))
-        ax.boxplot([ok[ok['controller'] == c][m].to_numpy() for c in ctls])
-        ax.set_xticks(range(1, len(ctls) + 1), ctls, fontsize=7)
-        ax.set_ylabel(m)
-        fig.tight_layout()
-        fig.savefig(os.path.join(out, f'box_{m}.png'), dpi=110)
-        plt.close(fig)
+    fig, axes = plt.subplots(2, (len(HEADLINE) + 1) // 2, figsize=(4 * ((len(HEADLINE) + 1)
+                                                                          // 2), 7))
+    for ax, (m, fig_name, _) in zip(axes.flat, HEADLINE):
+        ax.boxplot([ok[ok['controller'] == c][m].dropna().to_numpy() for c in ctls])
+        ax.set_xticks(range(1, len(ctls) + 1), ctls, fontsize=7, rotation=20)
+        ax.set_title(f'{m} ({fig_name})', fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, 'box.png'), dpi=110)
+    plt.close(fig)
     if tornado:
-        fig, axes = plt.subplots(1, len(metrics), figsize=(5 * len(metrics), 3.5),
+        fig, axes = plt.subplots(1, len(TORNADO), figsize=(5.5 * len(TORNADO), 3.5),
                                  squeeze=False)
-        for ax, m in zip(axes[0], metrics):
-            items = [(f'{c}: {label}', v) for (c, mm, label), v in tornado.items() if mm == m]
-            ax.barh([i for i, _ in items], [v for _, v in items])
-            ax.set_title(f'{m}: median change, low -> high', fontsize=8)
-            ax.tick_params(labelsize=6)
+        for ax, m in zip(axes[0], TORNADO):
+            items = sorted(((f'{c}: {p}', 100 * v) for (c, mm, p), (v, _) in tornado.items()
+                            if mm == m), key=lambda item: abs(item[1]))
+            ax.barh([i for i, _ in items], [v for _, v in items],
+                    color=['tab:red' if v > 0 else 'tab:green' for _, v in items])
+            ax.axvline(0.0, color='k', lw=0.8)
+            ax.set_xlabel(f'{m}: change low -> high, %', fontsize=8)
+            ax.tick_params(labelsize=7)
         fig.tight_layout()
         fig.savefig(os.path.join(out, 'tornado.png'), dpi=110)
         plt.close(fig)
