@@ -346,8 +346,8 @@ def summarize(out):
     lines = [f'{len(df)} cases on {df["draw"].nunique()} draws (roads, seeds, cars), '
              f'{len(left)} left their range ({gone}); {df["run_s"].sum():.0f} s of '
              f'run time on {df["worker"].nunique()} workers.', '',
-             '| controller | cases | ' + ' | '.join(f'{m} median [p10, p90]'
-                                                  for m, _, _ in HEADLINE) + ' |',
+             '| controller | cases | '
+             + ' | '.join(f'{m} median [p10, p90]' for m, _, _ in HEADLINE) + ' |',
              '|---' * (len(HEADLINE) + 2) + '|']
     for c in ctls:
         sub = ok[ok['controller'] == c]
@@ -369,7 +369,7 @@ def summarize(out):
         best = min(others, key=lambda c: wide[c].median())
     if paper in wide and best is not None:
         r = (wide[paper] / wide[best]).dropna()
-        lines += ['', f'{paper} (the paper\'s) against the best baseline, {best}, draw by '
+        lines += ['', f"{paper} (the paper's) against the best baseline, {best}, draw by "
                   f'draw: roll RMS ratio median {r.median():.3f} [p10 {r.quantile(0.1):.3f}, '
                   f'p90 {r.quantile(0.9):.3f}], lower on {100 * (r < 1).mean():.0f} % of '
                   f'{len(r)} draws.']
@@ -381,16 +381,17 @@ def summarize(out):
             for plabel, v in effects.items():
                 tornado[(c, m, plabel)] = (v, r2)
     if tornado:
-        lines += ['', 'Sensitivity: the change of the figure from the parameter\'s lowest to '
+        lines += ['', "Sensitivity: the change of the figure from the parameter's lowest to "
                   'its highest value, road and other parameters held (a least-squares fit of '
                   'its log on the scenario and the scaled parameters):', '',
-                  '| controller | figure | parameter | change | fit R^2 |', '|---|---|---|---|---|']
+                  '| controller | figure | parameter | change | fit R^2 |',
+                  '|---|---|---|---|---|']
         lines += [f'| {c} | {m} | {p} | {100 * v:+.1f} % | {r2:.2f} |'
                   for (c, m, p), (v, r2) in tornado.items()]
     with open(os.path.join(out, 'table.md'), 'w', encoding='utf-8') as stream:
         stream.write('\n'.join(lines) + '\n')
-    fig, axes = plt.subplots(2, (len(HEADLINE) + 1) // 2, figsize=(4 * ((len(HEADLINE) + 1)
-                                                                          // 2), 7))
+    ncol = (len(HEADLINE) + 1) // 2
+    fig, axes = plt.subplots(2, ncol, figsize=(4 * ncol, 7))
     for ax, (m, fig_name, _) in zip(axes.flat, HEADLINE):
         ax.boxplot([ok[ok['controller'] == c][m].dropna().to_numpy() for c in ctls])
         ax.set_xticks(range(1, len(ctls) + 1), ctls, fontsize=7, rotation=20)

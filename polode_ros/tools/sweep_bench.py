@@ -166,8 +166,8 @@ def estimate(case_s, per_task_s, write_s, efficiency=1.0, n=MONTE_CARLO,
     """
     rows = []
     for w in worker_counts:
-        bounds = {'cases': n * case_s / (w * (efficiency if w > 1 else 1.0)), 'scheduler': n / batch * per_task_s,
-                  'writing': n / batch * write_s}
+        bounds = {'cases': n * case_s / (w * (efficiency if w > 1 else 1.0)),
+                  'scheduler': n / batch * per_task_s, 'writing': n / batch * write_s}
         limit = max(bounds, key=bounds.get)
         rows.append({'workers': w, 'cases': n, 'batch': batch, 'wall_s': bounds[limit],
                      'bound_by': limit, **{f'{k}_s': v for k, v in bounds.items()}})
