@@ -13,7 +13,7 @@ scheduler`` and ``dask worker``.  ``workers=0`` runs the cases on one worker thr
 process (no process start: the tests, a debugger).
 
 Cases go in batches, one task each, large enough that the scheduler is not the bottleneck
-(about 1.6 ms of scheduler and transfer per task here, against 0.2-5 s per case); a task
+(a few ms of scheduler and transfer per task here, against 0.5-3 s per case); a task
 whose worker dies is retried on another.  The caller sees each finished batch as it lands
 (``on_batch``: the sweep writes its Parquet part there), so an interrupted run keeps what
 finished.
@@ -26,11 +26,20 @@ import time
 BLAS_ENV = {'OPENBLAS_NUM_THREADS': '1', 'OMP_NUM_THREADS': '1', 'MKL_NUM_THREADS': '1'}
 MAX_BATCH = 8             # cases per task at most (a killed worker loses at most this many)
 RETRIES = 2               # a task whose worker died runs again, this many times at most
+WORKER_CONFIG = {'distributed.worker.profile.enabled': False}
+# the same for the workers of a cluster started by hand (dask worker ...)
+WORKER_ENV = {'DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED': 'False', **BLAS_ENV}
 
 
 def default_batch(n_cases, workers):
-    """Return the cases per task: about four tasks per worker, at most ``MAX_BATCH``."""
-    return max(1, min(MAX_BATCH, n_cases // (4 * max(1, workers))))
+    """
+    Return the cases per task: about eight tasks per worker, at most ``MAX_BATCH``.
+
+    Many tasks per worker keep the end of a sweep balanced (a worker left with the last
+    task while the others wait costs at most one task); ``MAX_BATCH`` cases of 1-3 s make a
+    task of seconds against the scheduler's milliseconds.
+    """
+    return max(1, min(MAX_BATCH, n_cases // (8 * max(1, workers))))
 
 
 def batches(items, size):
@@ -53,25 +62,36 @@ def client(scheduler=None, workers=None):
     ``workers``: the LocalCluster's processes (the core count by default); 0 runs one
     worker thread in this process.
     """
+    import logging
+
+    import dask
     from dask.distributed import Client, LocalCluster
     if workers is not None and workers < 0:
         raise ValueError(f'workers: expected 0 (this process) or more, got {workers}')
     cluster = None
-    if scheduler is None:
-        if workers == 0:
-            cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
-                                   dashboard_address=':0')
-        else:
-            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
-                                   threads_per_worker=1, processes=True,
-                                   dashboard_address=':0', env=dict(BLAS_ENV))
-    dask_client = Client(cluster if cluster is not None else scheduler)
-    try:
-        yield dask_client
-    finally:
-        dask_client.close()
-        if cluster is not None:
-            cluster.close()
+    # the workers' statistical profiler samples the running case's stack every 10 ms: 7 %
+    # of a case's time here (33.2 and 33.8 s against 35.7 and 36.7 s for sweep_example on
+    # one worker); the dashboard's profile page is what it is for, the runner needs none
+    with dask.config.set(WORKER_CONFIG):
+        if scheduler is None:
+            # the workers' own log lines (a heartbeat racing the scheduler's close at the
+            # end) are not the user's; a case's error reaches the caller as the task's
+            quiet = logging.CRITICAL
+            if workers == 0:
+                cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                       dashboard_address=':0', silence_logs=quiet)
+            else:
+                cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
+                                       threads_per_worker=1, processes=True,
+                                       dashboard_address=':0', env=dict(BLAS_ENV),
+                                       silence_logs=quiet)
+        dask_client = Client(cluster if cluster is not None else scheduler)
+        try:
+            yield dask_client
+        finally:
+            dask_client.close()
+            if cluster is not None:
+                cluster.close()
 
 
 def worker_count(dask_client):

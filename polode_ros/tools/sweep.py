@@ -13,7 +13,7 @@ The cases run on the package's runner (:mod:`polode_ros.tools.runner`: a ``Local
 one process per core, unless given a scheduler address; batches of cases per task), and
 each finished batch is written as one part of a Parquet dataset
 (``results.parquet/part-*.parquet``: one table, one row per case with its inputs, hash,
-every track metric, run time and worker).  A rerun reads the hashes already
+every track metric, its start time, run time and worker).  A rerun reads the hashes already
 there and skips them; a task whose worker dies is retried by the scheduler, and the writer
 drops a hash it has already written, so the table holds every case exactly once.
 """
@@ -150,7 +150,7 @@ def run_case(case, settings):
     from polode_ros.control.factory import build_controller
     from polode_ros.models import load_model, load_variant
     from polode_ros.simulation.track import run_scenario
-    start = time.perf_counter()
+    started, start = time.time(), time.perf_counter()
     model = settings['model']
     ideal = load_model(model)
     tau = float(case.get('actuator_tau', 0.0) or 0.0)
@@ -182,6 +182,7 @@ def run_case(case, settings):
                 if k != 'failure'})
     row['failure'] = metrics['failure'] or ''
     row['run_s'] = time.perf_counter() - start
+    row['started_unix_s'] = started
     row['worker'] = f'{socket.gethostname()}:{os.getpid()}'
     return row
 

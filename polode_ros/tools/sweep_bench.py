@@ -14,7 +14,8 @@ Measures, on this machine, with BLAS on one thread:
 - the cost of one case of each scenario kind (a road, an event, a manoeuvre, the paper's
   force) for each controller of the spec, in this process after a warm-up case;
 - the cost of writing one Parquet part of a batch's rows;
-- the speedup of the spec's sweep on 2 local workers against 1;
+- the speedup of the spec's sweep on 2 local workers against 1, and beside it the machine's
+  own: the same cases split over plain processes without Dask;
 - with ``--external``, the same sweep submitted by address to a cluster of separate
   processes (``dask scheduler``, then ``dask worker --nworkers 2 --nthreads 1``);
 
@@ -119,12 +120,47 @@ def speedup(spec_name='sweep_example', worker_counts=(1, 2), scheduler=None):
     return out
 
 
+def plain_cases(spec_name, part, parts):
+    """Run every ``parts``-th case of a spec from ``part`` on, in this process; print the s."""
+    from polode_ros.simulation.track import load_track
+    start = time.perf_counter()
+    path, spec = sweep.load_spec(spec_name)
+    track_path, _ = load_track(spec.get('track', 'study_track'))
+    settings = dict(sweep.run_settings(spec), path=path, track_path=track_path)
+    for case in sweep.cases(spec, path)[part::parts]:
+        sweep.run_case(case, settings)
+    print(f'{time.perf_counter() - start:.6f}')
+
+
+def plain_parallel(spec_name='sweep_example', worker_counts=(1, 2)):
+    """
+    Return the machine's own speedup: the spec's cases split over plain processes, no Dask.
+
+    Each process imports the package, loads the kernels and runs its share in turn (what a
+    Dask worker does, without the scheduler, the nanny or the transfers), so the ratio of
+    one to two is the most any runner can give here.
+    """
+    out = []
+    env = dict(os.environ, **runner.BLAS_ENV)
+    code = 'import sys; from polode_ros.tools.sweep_bench import plain_cases; ' \
+           'plain_cases(sys.argv[1], int(sys.argv[2]), int(sys.argv[3]))'
+    for n in worker_counts:
+        start = time.perf_counter()
+        procs = [subprocess.Popen([sys.executable, '-c', code, spec_name, str(k), str(n)],
+                                  env=env, stdout=subprocess.PIPE, text=True)
+                 for k in range(n)]
+        inner = [float(p.communicate()[0].strip().splitlines()[-1]) for p in procs]
+        out.append({'workers': n, 'wall_s': time.perf_counter() - start,
+                    'process_s': inner})
+    return out
+
+
 def external_cluster(spec_name='sweep_example', nworkers=2):
     """Start ``dask scheduler`` and ``dask worker`` as processes; sweep by address."""
     dask = os.path.join(os.path.dirname(sys.executable), 'dask')
     folder = tempfile.mkdtemp(prefix='polode_cluster_')
     file = os.path.join(folder, 'scheduler.json')
-    env = dict(os.environ, **runner.BLAS_ENV)
+    env = dict(os.environ, **runner.WORKER_ENV)
     procs = []
     try:
         procs.append(subprocess.Popen([dask, 'scheduler', '--port', '0', '--dashboard-address',
@@ -193,6 +229,11 @@ def markdown(res):
         lines.append(f"| {res['spec']} | {r['scheduler']} | {r['workers']} | {r['cases']} | "
                      f"{r['tasks']} x {r['batch_size']} | {r['wall_s']:.1f} | "
                      f"{r['run_s_sum']:.1f} | {base / r['wall_s']:.2f} |")
+    plain = res['plain']
+    lines += ['', f"the machine's own speedup (the same cases split over {plain[-1]['workers']} "
+              f"plain processes, no Dask): {plain[0]['wall_s']:.1f} s on one, "
+              f"{plain[-1]['wall_s']:.1f} s on {plain[-1]['workers']}: "
+              f"{plain[0]['wall_s'] / plain[-1]['wall_s']:.2f}x"]
     lines += ['', f"{MONTE_CARLO} cases at {res['mean_case_s']:.3f} s each (the sweep's mean "
               f"on one worker), {100 * res['efficiency_2']:.0f} % parallel efficiency (two "
               "workers' speedup over two) on more than one:",
@@ -216,7 +257,8 @@ def main(argv=None):
     for var, value in runner.BLAS_ENV.items():
         os.environ[var] = value
     res = {'spec': args.spec, 'overhead': task_overhead(args.tasks),
-           'cases': case_costs(args.spec), 'speedup': speedup(args.spec)}
+           'cases': case_costs(args.spec), 'plain': plain_parallel(args.spec),
+           'speedup': speedup(args.spec)}
     row = res['speedup'][0]['sample_row']
     res['write_rows'] = runner.MAX_BATCH
     res['write_s'] = write_cost([row] * runner.MAX_BATCH)
