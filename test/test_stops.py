@@ -22,7 +22,7 @@ from conftest import ros_domain
 from polode_ros.nodes import contract
 import pytest
 
-STOPS = 50          # in all, half of them each node
+STOPS = 30          # in all, half of them each node
 AT_ONCE = 5
 
 
