@@ -31,3 +31,7 @@ class ConfigError(PolodeError):
 
 class ConstraintError(PolodeError):
     """The rigid-link constraints cannot be satisfied at a requested state."""
+
+
+class TaskError(PolodeError):
+    """A runner's task that failed on its worker: the case, the error and what to do."""

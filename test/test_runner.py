@@ -54,3 +54,25 @@ def test_an_unreachable_scheduler_gives_one_line():
     assert 'Traceback' not in proc.stderr
     last = proc.stderr.strip().splitlines()[-1]
     assert last.startswith('study: error:') and '127.0.0.1:9' in last, proc.stderr
+
+
+def fails_on_three(case, settings):
+    """Return the case, or fail as a bug would on case 3."""
+    if case == 3:
+        raise KeyError('no such thing')
+    return case
+
+
+def test_a_failing_task_is_one_line_and_a_package_error_comes_as_it_was():
+    from polode_ros.errors import ConfigError, TaskError
+    with pytest.raises(TaskError) as err:
+        runner.run(fails_on_three, list(range(6)), None, workers=0, batch=2, progress=False)
+    assert str(err.value) == "a task of 2 cases failed: KeyError: 'no such thing'"
+    with pytest.raises(ConfigError):
+        runner.run(refuses, [1], None, workers=0, progress=False)
+
+
+def refuses(case, settings):
+    """Refuse the case as a bad configuration would."""
+    from polode_ros.errors import ConfigError
+    raise ConfigError('spec.yaml', 'scenarios', 'no such scenario')

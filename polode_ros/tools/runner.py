@@ -94,6 +94,29 @@ def client(scheduler=None, workers=None):
                 cluster.close()
 
 
+def _result(future, batch, label):
+    """Return a task's results; a task's failure as one line (a PolodeError as it came)."""
+    from polode_ros.errors import PolodeError, TaskError
+    try:
+        return future.result()
+    except PolodeError:
+        raise
+    except Exception as err:  # noqa: B902 -- whatever a worker raised, said in one line
+        root = err
+        while root.__cause__ is not None or root.__context__ is not None:
+            root = root.__cause__ or root.__context__     # what the worker itself raised
+        what = f'{type(root).__name__}: {root}'.strip().splitlines()[0]
+        hint = ''
+        if isinstance(root, ImportError) and 'polode_ros' in str(root):
+            hint = ('; the cluster cannot import polode_ros (its scheduler unpickles the '
+                    'tasks, its workers run them): start both with the package on their '
+                    'PYTHONPATH (PYTHONPATH=/path/to/polode_ros dask scheduler, ... dask '
+                    'worker ...) or with its colcon install sourced')
+        elif type(err).__name__ == 'KilledWorker':
+            hint = f'; its worker died {RETRIES + 1} times (memory?): the cases written stay'
+        raise TaskError(f'a task of {len(batch)} {label}s failed: {what}{hint}') from None
+
+
 def worker_count(dask_client):
     """Return how many worker threads the client's cluster has now (at least 1)."""
     info = dask_client.scheduler_info()
@@ -161,7 +184,7 @@ def run(func, cases, settings, scheduler=None, workers=None, batch=None, on_batc
         try:
             for future in as_completed(futures):
                 ks = where[future.key]
-                out = future.result()
+                out = _result(future, [cases[i] for i in ks], label)
                 for i, value in zip(ks, out):
                     results[i] = value
                 if on_batch is not None:
