@@ -32,6 +32,7 @@ The exit code is 1 when a run's checks fail.
 """
 
 import argparse
+import gc
 import json
 import os
 import shutil
@@ -218,11 +219,20 @@ class Harness:
         return self.wait_exit(name, duration + 120.0)
 
     def __enter__(self):
+        # the harness relays and records in this (the test) process, whose heap holds what
+        # every earlier test imported: a full collection of it takes 0.1-0.3 s, long enough
+        # for a best-effort subscription to lose states.  What exists now is never garbage
+        # of this run: frozen, the collector does not walk it.
+        gc.collect()
+        gc.freeze()
         return self
 
     def __exit__(self, *exc):
-        if self.counts is None:
-            self.close()
+        try:
+            if self.counts is None:
+                self.close()
+        finally:
+            gc.unfreeze()
 
     def close(self):
         """Let messages in flight arrive, stop what still runs, close the bag; the counts."""
