@@ -88,6 +88,13 @@ def load_model(name):
     return load_mechanism(resolve_config(name))
 
 
+def load_body3d(name):
+    """Load a 3D body model (:mod:`polode_ros.mechanics.spatial`) by config name or path."""
+    from polode_ros.mechanics.spatial.spatial_model import parse_body
+    path, data = read_config(name, ('body',))
+    return parse_body(data, path)
+
+
 def load_variant(name, damper_fields=None, suffix='variant', mass_scale=1.0, mount_b=None,
                  body=None):
     """

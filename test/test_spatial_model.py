@@ -1,0 +1,52 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""3D body models as data: the shared element laws, auto preloads, refused input."""
+
+import numpy as np
+from polode_ros.errors import ConfigError
+from polode_ros.mechanics import elements
+from polode_ros.mechanics.spatial import spatial_dynamics as dyn
+from polode_ros.mechanics.spatial.spatial_model import parse_body
+from polode_ros.models import load_body3d
+import pytest
+import yaml
+
+
+def test_the_hexapod_uses_the_planar_engines_element_laws_and_stands_at_rest():
+    m = load_body3d('spatial_hexapod')
+    assert len(m.dampers) == 6 and m.n_elements == 9
+    assert {k.__name__ for k in m.kinds} == {elements.TYPES['spring'].__name__,
+                                             elements.TYPES['damper'].__name__}
+    phi, theta = dyn.evaluate(m, dyn.initial_state(m))
+    # the auto preloads carry the weight: no acceleration at the reference pose
+    assert np.max(np.abs(phi)) < 1e-9
+    assert theta.shape == (13, 6) and np.max(np.abs(theta)) == 0.0   # at rest: no stroke
+    # and they are compressions of the three springs summing to m g along the vertical
+    pre = m.params[:3, 2] - m.params[:3, 0] * m.params[:3, 1]
+    assert np.all(pre > 0.0)
+
+
+def test_a_lagged_damper_keeps_its_state_in_the_body_state():
+    data = yaml.safe_load(open(__import__('polode_ros.models', fromlist=['x'])
+                               .resolve_config('spatial_hexapod'), encoding='utf-8'))
+    data['dampers'][0] = dict(data['dampers'][0], type='lagged_damper', time_constant=0.01)
+    m = parse_body(data, 'lagged')
+    assert m.n_states == 14 and m.z0.size == 1
+    x = dyn.initial_state(m)
+    phi, theta = dyn.evaluate(m, x)
+    assert np.isclose(theta[13, 0], 1.0 / 0.01)       # c_dot = (u - c) / tau
+
+
+@pytest.mark.parametrize('change, key', [
+    (lambda d: d['body'].update(inertia=[1.0, -1.0, 1.0]), 'body.inertia'),
+    (lambda d: d['points']['P1'].update(body='wheel'), 'points.P1.body'),
+    (lambda d: d['dampers'][0].update(between=['B1', 'B2']), 'dampers[0].between'),
+    (lambda d: d['springs'][0].update(stiffness=-1.0), 'springs[0].stiffness'),
+    (lambda d: d.pop('body'), 'body')])
+def test_bad_models_are_refused_with_their_key(change, key):
+    from polode_ros.models import resolve_config
+    with open(resolve_config('spatial_hexapod'), encoding='utf-8') as stream:
+        data = yaml.safe_load(stream)
+    change(data)
+    with pytest.raises(ConfigError, match=key.replace('[', r'\[').replace(']', r'\]')):
+        parse_body(data, 'bad.yaml')
