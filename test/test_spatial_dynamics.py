@@ -124,3 +124,65 @@ def test_the_planar_engines_dynamics_and_ic_path_are_reproduced():
         # 1e-8 m times its distance from G (several metres where omega is small)
         reach = max(1.0, float(np.linalg.norm(ic2 - q[[i_x, i_y]])))
         assert np.allclose(ic3[:2], ic2, atol=1e-9) and abs(ic3[2]) < 1e-8 * reach
+
+
+def _nums(*values):
+    return ' '.join(repr(float(v)) for v in np.ravel(values))
+
+
+def _mjcf(m, x0):
+    """Return the MJCF of a body model: a free body, its links as spatial tendons."""
+    x_g, q = x0[0:3], x0[3:7]
+    j = m.inertia
+    sites_world = ''.join(f'<site name="a{e}" pos="{_nums(a)}"/>'
+                          for e, a in enumerate(np.vstack([m.anchor, m.rigid_anchor])))
+    sites_body = ''.join(f'<site name="p{e}" pos="{_nums(p)}"/>'
+                         for e, p in enumerate(np.vstack([m.rho, m.rigid_rho])))
+    tendons = []
+    for e, module in enumerate(m.kinds):
+        k, kl0p = ((m.params[e, 0], m.params[e, 2]) if module.__name__.endswith('spring')
+                   else (0.0, 0.0))
+        rest = (kl0p / k) if k > 0 else 0.0        # T = k l - (k l0 + P) = 0 there
+        c = m.u_nominal[list(m.damper_index).index(e)] if e in m.damper_index else 0.0
+        tendons.append(f'<spatial name="t{e}" stiffness="{_nums(k)}" springlength='
+                       f'"{_nums(rest)}" damping="{_nums(c)}"><site site="a{e}"/>'
+                       f'<site site="p{e}"/></spatial>')
+    n_e = m.n_elements
+    for r in range(m.rigid_length.size):
+        tendons.append(f'<spatial name="t{n_e + r}"><site site="a{n_e + r}"/>'
+                       f'<site site="p{n_e + r}"/></spatial>')
+    eq = ''.join(f'<tendon tendon1="t{n_e + r}" solref="0.0002 1" solimp="0.9999 0.9999 '
+                 f'0.001"/>' for r in range(m.rigid_length.size))
+    inertia = _nums(j[0, 0], j[1, 1], j[2, 2], j[0, 1], j[0, 2], j[1, 2])
+    return (f'<mujoco><option timestep="2e-4" integrator="RK4" gravity="{_nums(m.gravity)}"/>'
+            f'<worldbody>{sites_world}<body name="b" pos="{_nums(x_g)}" quat="{_nums(q)}">'
+            f'<freejoint/><inertial pos="0 0 0" mass="{_nums(m.mass)}" '
+            f'fullinertia="{inertia}"/>{sites_body}</body></worldbody><tendon>'
+            f'{"".join(tendons)}</tendon><equality>{eq}</equality></mujoco>')
+
+
+# MuJoCo's rigid links are tendon equalities, soft (its constraint time constant 0.2 ms
+# here): they agree to the compliance they leave, 3e-8 m; the hexapod has none and agrees
+# to what two RK4 integrations of 1 ms and 0.2 ms leave, 2e-11 m (measured)
+@pytest.mark.parametrize('name, pos_tol, vel_tol', [('spatial_hexapod', 1e-9, 1e-8),
+                                                    ('spatial_elemental_planar', 1e-6, 1e-5)])
+def test_mujoco_builds_the_same_body_and_moves_it_the_same(name, pos_tol, vel_tol):
+    mujoco = pytest.importorskip('mujoco')
+    from polode_ros.mechanics.spatial import attitude as att
+    m = load_body3d(name)
+    x0 = _moving(m, 4)
+    # MuJoCo starts from its own geometry: the reference pose, moved and launched
+    mj = mujoco.MjModel.from_xml_string(_mjcf(m, dyn.initial_state(m)))
+    data = mujoco.MjData(mj)
+    data.qpos[:] = np.concatenate([x0[0:3], x0[3:7]])
+    data.qvel[:] = x0[7:13]            # free joint: linear in world axes, angular in body
+    t, xs, _ = dyn.simulate(m, x0, 2.0, 1e-3)
+    assert np.ptp(xs[:, 0:3], axis=0).max() > 1e-3        # it moves: free and damped
+    for k in range(1, 11):
+        while data.time < t[200 * k] - 1e-9:
+            mujoco.mj_step(mj, data)
+        x = xs[200 * k]
+        turn = att.product(np.array([x[3], -x[4], -x[5], -x[6]]), data.qpos[3:])
+        assert np.max(np.abs(data.qpos[:3] - x[0:3])) < pos_tol
+        assert 2.0 * np.linalg.norm(turn[1:]) < pos_tol          # attitude, rad
+        assert np.max(np.abs(data.qvel - x[7:13])) < vel_tol
