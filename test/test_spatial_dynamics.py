@@ -60,7 +60,7 @@ def test_the_rigid_links_hold_their_lengths():
     _, xs, _ = dyn.simulate(m, dyn.project(m, x0), 1.0, 1e-3)
     # to round-off of each length: 1e-12 m on the in-plane link, 1e-10 m on the 1e6 m ones
     scale = np.maximum(m.rigid_length, 1.0)
-    worst = max(np.max(np.abs(dyn.constraint_rows(m, x)[2]) / scale) for x in xs)
+    worst = max(np.max(np.abs(dyn.constraint_rows(m, x)[1]) / scale) for x in xs)
     assert worst < 1e-15 * 1e3
     assert np.max(np.abs(xs[:, 2])) < 1e-9        # held in its plane
 

@@ -45,7 +45,7 @@ def _inlined(fn):
 
 # ------------------------------------------------------------------------ dispatch
 @_compiled
-def _law(kind, p, length, ldot, u, z, out, zout, rates):
+def element_law(kind, p, length, ldot, u, z, out, zout, rates):
     """Element law of ``kind`` into ``out``; with ``rates``, its state rates into zout."""
     k = 0
     for pair in literal_unroll(LAWS):
@@ -57,7 +57,7 @@ def _law(kind, p, length, ldot, u, z, out, zout, rates):
 
 
 @_compiled
-def _energy(kind, p, length, z):
+def element_energy(kind, p, length, z):
     k = 0
     e = 0.0 * length
     for energy in literal_unroll(ENERGIES):
@@ -68,7 +68,7 @@ def _energy(kind, p, length, z):
 
 
 @_compiled
-def _dissipation(kind, p, length, ldot, u, z):
+def element_dissipation(kind, p, length, ldot, u, z):
     k = 0
     d = 0.0 * length
     for dissipation in literal_unroll(DISSIPATIONS):
@@ -494,7 +494,7 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
         lens[e] = length
         ldots[e] = ld
         z = _states(ez, enz, ind.size, x, e)
-        _law(ekind[e], eparam[e], length, ld, zero, z, out, zout, enz[e] > 0)
+        element_law(ekind[e], eparam[e], length, ld, zero, z, out, zout, enz[e] > 0)
         for j in range(n):
             gen[j] -= out[0] * g[j]
         if eu[e] >= 0:
@@ -606,7 +606,7 @@ def stiff_jacobian(m, x, u, qd1, mass_r, grad_e, lens, ldots, gh, stiff):
     for e in range(ne):
         z = _states(ez, enz, ind.size, x, e)
         ue = _command(eu, u, e)
-        _law(ekind[e], eparam[e], lens[e], ldots[e], ue, z, out, zout, enz[e] > 0)
+        element_law(ekind[e], eparam[e], lens[e], ldots[e], ue, z, out, zout, enz[e] > 0)
         c = out[2]
         damp[e] = c
         s = 0.0
@@ -777,12 +777,12 @@ def report_one(m, q, qdot, u, x, force):
             ld += g[j] * qdot[j]
         z = _states(ez, enz, ind.size, x, e)
         ue = _command(eu, u, e)
-        _law(ekind[e], eparam[e], length, ld, ue, z, out, out.reshape(1, -1), False)
+        element_law(ekind[e], eparam[e], length, ld, ue, z, out, out.reshape(1, -1), False)
         lens[e] = length
         ldots[e] = ld
         tension[e] = out[0]
-        energy[e] = _energy(ekind[e], eparam[e], length, z)
-        dissipation[e] = _dissipation(ekind[e], eparam[e], length, ld, ue, z)
+        energy[e] = element_energy(ekind[e], eparam[e], length, z)
+        dissipation[e] = element_dissipation(ekind[e], eparam[e], length, ld, ue, z)
     gravity = 0.0
     for b in range(com.size):
         px, py, _, _ = _point(pb, pr, ptx, pty, pth, pn, q, cq, sq, com[b])

@@ -25,7 +25,8 @@ dx/dt = Phi(x, t) + Theta(x) u.
 
 import numpy as np
 from polode_ros.mechanics import elements
-from polode_ros.mechanics.spatial import attitude as rotation
+from polode_ros.mechanics.kernel import element_law
+from polode_ros.mechanics.spatial import attitude as rotation, spatial_kernel as kern
 
 BAUMGARTE = 20.0          # 1/s: the rigid links' drift decays at this rate (and squared)
 
@@ -35,122 +36,23 @@ def initial_state(model):
     return np.concatenate([model.x_g0, [1.0, 0.0, 0.0, 0.0], np.zeros(6), model.z0])
 
 
-def unpack(x):
-    """Return (x_G, q, v_G, omega_body, z) of a state."""
-    return x[0:3], x[3:7], x[7:10], x[10:13], x[13:]
+def link_rate(rho, anchor, x):
+    """Return (w, s, s_dot) of a link at state x: s_dot = w . nu (eq. 31)."""
+    w = np.zeros(6)
+    s, s_dot, _ = kern.link(np.asarray(rho, float), np.asarray(anchor, float),
+                            kern.matrix(x[3:7]), x[0:3], x[7:10], x[10:13], w)
+    return w, s, s_dot
 
 
-def link_geometry(rho, anchor, r, x_g, v_g, omega):
-    """
-    Return (n, w, s, s_dot, v_P, R rho) of one link (eq. 9, 31).
-
-    ``r`` is the attitude's rotation matrix; ``omega`` in body axes.
-    """
-    arm = r @ rho
-    d = x_g + arm - anchor
-    s = float(np.linalg.norm(d))
-    n = d / s
-    v_p = v_g + r @ np.cross(omega, rho)
-    w = np.concatenate([n, np.cross(rho, r.T @ n)])
-    return n, w, s, float(n @ v_p), v_p, arm
-
-
-def _law(module, p, s, s_dot, u, z):
+def tension(model, e, s, s_dot, u, x):
+    """Return the tension of element e by its law (shared with the planar engine)."""
     out = np.zeros(elements.OUT_SIZE)
-    module.law(p, s, s_dot, u, z, out)
-    return out
-
-
-def element_terms(model, x):
-    """
-    Return, per force element, (w, s, s_dot, T at u = 0, dT/du, z rates at u = 0, d/du).
-
-    Every element's law is affine in its command u (A.1).
-    """
-    x_g, q, v_g, omega, z = unpack(x)
-    r = rotation.matrix(q)
-    terms = []
-    for e, module in enumerate(model.kinds):
-        n, w, s, s_dot, _, _ = link_geometry(model.rho[e], model.anchor[e], r, x_g, v_g,
-                                             omega)
-        k0 = model.state_start[e]
-        ze = z[k0:k0 + len(module.STATES)]
-        zbuf = np.zeros(elements.MAX_STATES)
-        zbuf[:ze.size] = ze
-        out = _law(module, model.params[e], s, s_dot, 0.0, zbuf)
-        dz0 = np.zeros(ze.size)
-        dzu = np.zeros(ze.size)
-        if ze.size:
-            rows = np.zeros((elements.MAX_STATES, elements.OUT_SIZE))
-            module.rate(model.params[e], s, s_dot, 0.0, zbuf, rows)
-            dz0 = rows[:ze.size, 0].copy()
-            dzu = rows[:ze.size, 3].copy()
-        terms.append((w, s, s_dot, out[0], out[3], dz0, dzu))
-    return terms
-
-
-def external(model, t, q):
-    """Return (force on G, torque in body axes) of the model's loads at time t."""
-    force = model.mass * model.gravity
-    torque = np.zeros(3)
-    if 'force' in model.loads:
-        amp, f = model.loads['force']
-        force = force + amp * np.sin(2.0 * np.pi * f * t)
-    if 'torque' in model.loads:
-        amp, f = model.loads['torque']
-        torque = rotation.matrix(q).T @ (amp * np.sin(2.0 * np.pi * f * t))
-    return force, torque
-
-
-def applied_forces(model, x, u, t):
-    """Return the generalized force (F on G, tau in body axes) of elements and loads."""
-    _, q, _, _, _ = unpack(x)
-    force, torque = external(model, t, q)
-    gen = np.concatenate([force, torque])
-    cmd = np.zeros(model.n_elements)
-    cmd[model.damper_index] = u
-    for e, (w, _, _, t0, dtdu, _, _) in enumerate(element_terms(model, x)):
-        gen -= (t0 + dtdu * cmd[e]) * w
-    return gen
-
-
-def constraint_rows(model, x):
-    """Return (G, gamma, residual): w_r^T nu_dot = gamma_r, and s_r - L_r, per rigid link."""
-    x_g, q, v_g, omega, _ = unpack(x)
-    r = rotation.matrix(q)
-    rows, gamma, resid = [], [], []
-    for k in range(model.rigid_length.size):
-        n, w, s, s_dot, v_p, arm = link_geometry(model.rigid_rho[k], model.rigid_anchor[k],
-                                                 r, x_g, v_g, omega)
-        # s_ddot = w . nu_dot + n . R (omega x (omega x rho)) + (|v_P|^2 - s_dot^2) / s
-        centripetal = n @ (r @ np.cross(omega, np.cross(omega, model.rigid_rho[k])))
-        curvature = (v_p @ v_p - s_dot * s_dot) / s
-        err = s - model.rigid_length[k]
-        rows.append(w)
-        gamma.append(-centripetal - curvature - 2.0 * BAUMGARTE * s_dot
-                     - BAUMGARTE ** 2 * err)
-        resid.append(err)
-    return np.array(rows).reshape(-1, 6), np.array(gamma), np.array(resid)
-
-
-def _solve(model, x, rhs_columns):
-    """Solve M nu_dot = Q + G^T lambda, G nu_dot = gamma for several right-hand sides."""
-    mdiag = np.zeros((6, 6))
-    mdiag[:3, :3] = model.mass * np.eye(3)
-    mdiag[3:, 3:] = model.inertia
-    g, gamma, _ = constraint_rows(model, x)
-    nc = g.shape[0]
-    kkt = np.zeros((6 + nc, 6 + nc))
-    kkt[:6, :6] = mdiag
-    kkt[:6, 6:] = -g.T
-    kkt[6:, :6] = g
-    rhs = np.zeros((6 + nc, len(rhs_columns)))
-    for k, (q_gen, with_gamma) in enumerate(rhs_columns):
-        rhs[:6, k] = q_gen
-        if with_gamma:
-            rhs[6:, k] = gamma
-    sol = np.linalg.solve(kkt, rhs)
-    return sol[:6], sol[6:]
+    zout = np.zeros((elements.MAX_STATES, elements.OUT_SIZE))
+    z = np.zeros(elements.MAX_STATES)
+    k0, m = model.state_start[e], model.state_count[e]
+    z[:m] = x[13 + k0:13 + k0 + m]
+    element_law(model.kind_index[e], model.params[e], s, s_dot, float(u), z, out, zout, False)
+    return float(out[0])
 
 
 def evaluate(model, x, t=0.0):
@@ -159,30 +61,20 @@ def evaluate(model, x, t=0.0):
 
     ``theta`` has one column per damper: the state rates per unit of its command.
     """
-    x_g, q, v_g, omega, z = unpack(x)
-    force, torque = external(model, t, q)
-    terms = element_terms(model, x)
-    q0 = np.concatenate([force, torque - np.cross(omega, model.inertia @ omega)])
-    cols = [(q0 - sum(t0 * w for (w, _, _, t0, _, _, _) in terms), True)]
-    for e in model.damper_index:
-        w, _, _, _, dtdu, _, _ = terms[e]
-        cols.append((-dtdu * w, False))
-    nu_dot, _ = _solve(model, x, cols)
-    nx = model.n_states
-    phi = np.zeros(nx)
-    theta = np.zeros((nx, len(model.damper_index)))
-    phi[0:3] = v_g
-    phi[3:7] = rotation.rate(q, omega)
-    phi[7:13] = nu_dot[:, 0]
-    theta[7:13] = nu_dot[:, 1:]
-    for e, module in enumerate(model.kinds):
-        k0 = 13 + model.state_start[e]
-        _, _, _, _, _, dz0, dzu = terms[e]
-        phi[k0:k0 + dz0.size] = dz0
-        if dzu.size and e in set(model.damper_index):
-            j = int(np.flatnonzero(model.damper_index == e)[0])
-            theta[k0:k0 + dzu.size, j] = dzu
+    phi = np.zeros(model.n_states)
+    theta = np.zeros((model.n_states, len(model.dampers)))
+    _evaluate(model, np.asarray(x, float), t, phi, theta)
     return phi, theta
+
+
+def _evaluate(model, x, t, phi, theta):
+    fa, fh, ta, th = model.load_terms()
+    return kern.evaluate(x, float(t), model.mass, model.inertia, model.inv_inertia,
+                         model.gravity,
+                         model.kind_index, model.params, model.rho, model.anchor,
+                         model.state_start, model.state_count, model.damper_of,
+                         model.rigid_rho, model.rigid_anchor, model.rigid_length, fa, fh, ta,
+                         th, BAUMGARTE, phi, theta)
 
 
 def xdot(model, x, u, t=0.0):
@@ -191,36 +83,33 @@ def xdot(model, x, u, t=0.0):
     return phi + theta @ np.asarray(u, float)
 
 
-def tensions(model, x, u):
-    """Return the rigid links' multipliers (their tensions) at state x and command u."""
-    _, q, _, omega, _ = unpack(x)
-    gen = applied_forces(model, x, u, 0.0)
-    gen[3:] -= np.cross(omega, model.inertia @ omega)
-    _, lam = _solve(model, x, [(gen, True)])
-    return lam[:, 0]
-
-
 def energy(model, x):
     """Return (kinetic, potential) energy: the elements' stored energy and gravity's."""
-    x_g, q, v_g, omega, z = unpack(x)
-    kinetic = 0.5 * model.mass * v_g @ v_g + 0.5 * omega @ model.inertia @ omega
-    potential = -model.mass * model.gravity @ x_g
-    r = rotation.matrix(q)
-    for e, module in enumerate(model.kinds):
-        _, _, s, _, _, _ = link_geometry(model.rho[e], model.anchor[e], r, x_g, v_g, omega)
-        k0 = model.state_start[e]
-        zbuf = np.zeros(elements.MAX_STATES)
-        zbuf[:len(module.STATES)] = z[k0:k0 + len(module.STATES)]
-        potential += float(module.energy(model.params[e], s, zbuf))
-    return float(kinetic), float(potential)
+    k, p = kern.energy(np.asarray(x, float), model.mass, model.inertia, model.gravity,
+                       model.kind_index, model.params, model.rho, model.anchor,
+                       model.state_start, model.state_count)
+    return float(k), float(p)
 
 
 def damper_powers(model, x, u):
     """Return the power each force element puts into the body, W (<= 0 for a damper)."""
     cmd = np.zeros(model.n_elements)
     cmd[model.damper_index] = u
-    return np.array([-(t0 + dtdu * cmd[e]) * s_dot for e, (_, _, s_dot, t0, dtdu, _, _)
-                     in enumerate(element_terms(model, x))])
+    out = np.zeros(model.n_elements)
+    for e in range(model.n_elements):
+        _, s, s_dot = link_rate(model.rho[e], model.anchor[e], x)
+        out[e] = -tension(model, e, s, s_dot, cmd[e], x) * s_dot
+    return out
+
+
+def constraint_rows(model, x):
+    """Return (G, residual): the rigid links' rows w_r and their length errors s_r - L_r."""
+    rows, resid = [], []
+    for k in range(model.rigid_length.size):
+        w, s, _ = link_rate(model.rigid_rho[k], model.rigid_anchor[k], x)
+        rows.append(w)
+        resid.append(s - model.rigid_length[k])
+    return np.array(rows).reshape(-1, 6), np.array(resid)
 
 
 def project(model, x, iterations=4):
@@ -232,14 +121,14 @@ def project(model, x, iterations=4):
     x = x.copy()
     x[3:7] = rotation.normalized(x[3:7])
     for _ in range(iterations):
-        g, _, resid = constraint_rows(model, x)
+        g, resid = constraint_rows(model, x)
         if np.max(np.abs(resid)) < 1e-14:
             break
         # a small displacement (dx_G, d theta_body) along G's rows: least norm
         delta = -g.T @ np.linalg.solve(g @ g.T, resid)
         x[0:3] += delta[:3]
         x[3:7] = rotation.normalized(rotation.product(x[3:7], rotation.exp_map(delta[3:])))
-    g, _, _ = constraint_rows(model, x)
+    g, _ = constraint_rows(model, x)
     nu = x[7:13]
     x[7:13] = nu - g.T @ np.linalg.solve(g @ g.T, g @ nu)
     return x
@@ -255,12 +144,26 @@ def step_rk4(model, x, u, t, h):
 
 
 def simulate(model, x0, duration, h, u=None, policy=None):
-    """Return (t, X, U) of a run from x0: constant command ``u`` or ``policy(t, x)``."""
+    """
+    Return (t, X, U) of a run from x0: constant command ``u`` or ``policy(t, x)``.
+
+    A body without rigid links at a constant command runs in one compiled loop
+    (:func:`.spatial_kernel.run`); otherwise each step is projected back onto the links.
+    """
     n = int(round(duration / h))
     xs = np.zeros((n + 1, x0.size))
     us = np.zeros((n + 1, len(model.dampers)))
     xs[0] = project(model, x0)
     u_now = model.u_nominal if u is None else np.asarray(u, float)
+    if policy is None and model.rigid_length.size == 0:
+        fa, fh, ta, th = model.load_terms()
+        kern.run(xs[0].copy(), n, float(h), np.ascontiguousarray(u_now, float), model.mass,
+                 model.inertia, model.inv_inertia, model.gravity, model.kind_index,
+                 model.params, model.rho, model.anchor, model.state_start,
+                 model.state_count, model.damper_of, model.rigid_rho, model.rigid_anchor,
+                 model.rigid_length, fa, fh, ta, th, BAUMGARTE, xs)
+        us[:] = u_now
+        return np.arange(n + 1) * h, xs, us
     for k in range(n):
         if policy is not None:
             u_now = np.clip(policy(k * h, xs[k]), model.u_min, model.u_max)

@@ -62,6 +62,25 @@ class Body3D:
     rigid_anchor: np.ndarray
     rigid_length: np.ndarray
     loads: dict = field(default_factory=dict)
+    kind_index: np.ndarray = None       # element kind per element (the kernel's dispatch)
+    state_count: np.ndarray = None      # internal states per element
+    damper_of: np.ndarray = None        # damper index per element, -1 if none
+
+    def __post_init__(self):
+        """Derive the kernel's flat arrays from the element list."""
+        self.kind_index = np.array([elements.KIND[k.__name__.rsplit('.', 1)[1]]
+                                    for k in self.kinds], np.int64)
+        self.state_count = np.array([len(k.STATES) for k in self.kinds], np.int64)
+        self.damper_of = np.full(len(self.kinds), -1, np.int64)
+        self.damper_of[self.damper_index] = np.arange(self.damper_index.size)
+        self.state_start = np.asarray(self.state_start, np.int64)
+        self.inv_inertia = np.linalg.inv(self.inertia)
+
+    def load_terms(self):
+        """Return (force amplitude, Hz, torque amplitude, Hz) of the loads (zeros if none)."""
+        fa, fh = self.loads.get('force', (np.zeros(3), 0.0))
+        ta, th = self.loads.get('torque', (np.zeros(3), 0.0))
+        return np.asarray(fa, float), float(fh), np.asarray(ta, float), float(th)
 
     @property
     def n_elements(self):
@@ -188,18 +207,18 @@ def _resolve_preloads(model, which, source):
     """Give the ``auto`` springs the preloads that hold the reference pose at rest."""
     from polode_ros.mechanics.spatial import spatial_dynamics as dynamics
     x0 = dynamics.initial_state(model)
-    # the generalized force of each unknown (a unit compression preload: T = -1) and of
-    # each rigid link's tension, against the rest of the forces at the reference pose
-    base = dynamics.applied_forces(model, x0, model.u_nominal, 0.0)
+    # at rest in the reference pose: gravity and the elements' forces (the auto springs'
+    # without preload) against each unknown preload (T = k l - (k l0 + P): dT/dP = -1,
+    # its force P w) and each rigid link's tension (force -lambda w)
+    base = np.concatenate([model.mass * model.gravity, np.zeros(3)])
     cols = []
-    for e in which:
-        n, w = dynamics.link_geometry(model.rho[e], model.anchor[e], np.eye(3), model.x_g0,
-                                      np.zeros(3), np.zeros(3))[:2]
-        cols.append(w)                  # T = k l - (k l0 + P): dT/dP = -1, force -T w
+    for e in range(model.n_elements):
+        w, s, s_dot = dynamics.link_rate(model.rho[e], model.anchor[e], x0)
+        base -= dynamics.tension(model, e, s, s_dot, 0.0, x0) * w
+        if e in which:
+            cols.append(w)
     for r in range(model.rigid_length.size):
-        cols.append(dynamics.link_geometry(model.rigid_rho[r], model.rigid_anchor[r],
-                                           np.eye(3), model.x_g0, np.zeros(3),
-                                           np.zeros(3))[1])
+        cols.append(-dynamics.link_rate(model.rigid_rho[r], model.rigid_anchor[r], x0)[0])
     a = np.column_stack(cols)
     sol, *_ = np.linalg.lstsq(a, -base, rcond=None)
     resid = a @ sol + base
