@@ -15,6 +15,7 @@ Usage::
     study weighting Wk|We|Wd [--json]
     study track [--quick] [--out DIR] [--scheduler ADDRESS] [--workers N]
     study actuator [--quick] [--out DIR] [--scheduler ADDRESS] [--workers N]
+    study general3d [--case NAME] [--out DIR]
     study sweep SPEC.yaml [--scheduler ADDRESS] [--workers N] [--batch N] [--quick]
                 [--out DIR]
 
@@ -270,6 +271,9 @@ def main(argv=None):
                      help='short runs: road C 100 and the paper case, tau 10 and 20 ms (CI)')
     pac.add_argument('--out', default=os.path.join('results', 'actuator'))
     _runner_args(pac)
+    pg3 = sub.add_parser('general3d', help='the general 3D method of the paper on its cases')
+    pg3.add_argument('--case', default=None, help='one case of config/study_general3d.yaml')
+    pg3.add_argument('--out', default=os.path.join('results', 'general3d'))
     psw = sub.add_parser('sweep', help='many track cases on Dask (local, or a cluster)')
     psw.add_argument('spec', help='sweep file (config name or path)')
     _runner_args(psw)
@@ -302,6 +306,14 @@ def main(argv=None):
             _, table = ast.run_actuator(args.out, args.quick, scheduler=args.scheduler,
                                         workers=args.workers, **kw)
             print(table)
+        elif args.command == 'general3d':
+            from polode_ros.tools.general3d_study import run_general3d
+            for res in run_general3d(args.out, args.case):
+                modes = ', '.join(f"{m['hz']:.3f} Hz (zeta {m['zeta']:.3f})"
+                                  for m in res['linear_modes'])
+                energy = res['energy_J']
+                print(f"{res['case']}: {res['model']}, {res['duration_s']:g} s; energy "
+                      f"{energy['start']:.4g} -> {energy['end']:.4g} J; modes {modes}")
         elif args.command == 'sweep':
             from polode_ros.tools import sweep
             res = sweep.run_sweep(args.spec, args.out, args.scheduler, args.workers,

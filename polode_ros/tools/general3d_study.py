@@ -1,0 +1,127 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+``study general3d``: the paper's general 3D method (§2.3) on its cases.
+
+For each case of ``config/study_general3d.yaml`` (a 3D body model released with an initial
+velocity, the dampers at nominal) it writes into ``OUT/CASE/``:
+
+- ``trajectory.csv``: t, x_G, y_G, z_G, qw, qx, qy, qz (the body-to-world attitude, scalar
+  first), vx_G, vy_G, vz_G, wx, wy, wz (body axes), then the link lengths s_<name>;
+- ``axode.csv``: t, x_IC, y_IC, z_IC (the screw axis's point nearest G, eq. 1), the unit
+  omega ex, ey, ez, the pitch (m/rad) and J about the axis (kg m^2);
+- ``summary.json``: the model, the run, the energy balance, the natural frequencies and
+  damping ratios of the linearization at the reference pose and nominal damping;
+- ``axode.png``: the fixed axode's trace and the body's points in 3D.
+"""
+
+import csv
+import json
+import os
+
+import numpy as np
+from polode_ros.mechanics.spatial import attitude, spatial_dynamics as dyn
+from polode_ros.mechanics.spatial.screw_axis import screw_axis
+from polode_ros.models import load_body3d, read_config
+
+
+def linear_modes(model, u=None, h=1e-7):
+    """
+    Return the oscillatory modes of the linearization at the reference pose: (Hz, zeta).
+
+    A central-difference Jacobian of (A.1) at rest; the quaternion's norm direction and
+    the rigid links' Baumgarte modes are real and left out.
+    """
+    x0 = dyn.initial_state(model)
+    u = model.u_nominal if u is None else np.asarray(u, float)
+    jac = np.column_stack([(dyn.xdot(model, x0 + h * e, u) - dyn.xdot(model, x0 - h * e, u))
+                           / (2 * h) for e in np.eye(x0.size)])
+    lam = np.linalg.eigvals(jac)
+    # the rigid links' Baumgarte stabilization adds a double root at -BAUMGARTE per link
+    # (numerically a pair of tiny imaginary part): not the body's
+    osc = sorted((v for v in lam if v.imag > 1e-6
+                  and not (abs(abs(v) - dyn.BAUMGARTE) < 1e-2 * dyn.BAUMGARTE
+                           and -v.real > 0.999 * abs(v))), key=lambda v: abs(v))
+    return [(float(abs(v) / (2 * np.pi)), float(-v.real / abs(v))) for v in osc]
+
+
+def run_case(name, case, step, out):
+    """Run one case; write its files into ``out``; return its summary."""
+    model = load_body3d(case['model'])
+    x0 = dyn.initial_state(model)
+    x0[7:10] = case.get('v_g', [0.0, 0.0, 0.0])
+    x0[10:13] = case.get('omega', [0.0, 0.0, 0.0])
+    t, xs, us = dyn.simulate(model, x0, float(case['duration']), float(step))
+    os.makedirs(out, exist_ok=True)
+    names = model.element_names + model.rigid_names
+    ends = [(model.rho[e], model.anchor[e]) for e in range(model.n_elements)] + [
+        (model.rigid_rho[r], model.rigid_anchor[r]) for r in range(model.rigid_length.size)]
+    with open(os.path.join(out, 'trajectory.csv'), 'w', newline='', encoding='utf-8') as f:
+        w = csv.writer(f)
+        w.writerow(['t', 'x_G', 'y_G', 'z_G', 'qw', 'qx', 'qy', 'qz', 'vx_G', 'vy_G', 'vz_G',
+                    'wx', 'wy', 'wz'] + [f's_{n}' for n in names])
+        for tk, x in zip(t, xs):
+            lengths = [dyn.link_rate(rho, a, x)[1] for rho, a in ends]
+            w.writerow([f'{tk:.6f}'] + [f'{v:.12g}' for v in x[:13]]
+                       + [f'{v:.12g}' for v in lengths])
+    axes = [screw_axis(x, model.mass, model.inertia) for x in xs]
+    with open(os.path.join(out, 'axode.csv'), 'w', newline='', encoding='utf-8') as f:
+        w = csv.writer(f)
+        w.writerow(['t', 'x_IC', 'y_IC', 'z_IC', 'ex', 'ey', 'ez', 'pitch_m_rad',
+                    'J_axis_kg_m2'])
+        for tk, a in zip(t, axes):
+            w.writerow([f'{tk:.6f}'] + [f'{v:.12g}' for v in (*a['x_ic'], *a['direction'],
+                                                              a['pitch'], a['j_axis'])])
+    energy = np.array([sum(dyn.energy(model, x)) for x in xs])
+    modes = linear_modes(model)
+    summary = {'case': name, 'model': model.name, 'duration_s': float(t[-1]),
+               'step_s': float(step), 'dampers': model.dampers,
+               'u_nominal': model.u_nominal.tolist(),
+               'energy_J': {'start': float(energy[0]), 'end': float(energy[-1])},
+               'euler_end_rad': list(attitude.euler(xs[-1, 3:7])),
+               'linear_modes': [{'hz': f, 'zeta': z} for f, z in modes],
+               'j_axis_kg_m2': {'min': float(np.nanmin([a['j_axis'] for a in axes])),
+                                'max': float(np.nanmax([a['j_axis'] for a in axes]))}}
+    with open(os.path.join(out, 'summary.json'), 'w', encoding='utf-8') as f:
+        json.dump(summary, f, indent=1)
+    _plot(model, xs, axes, os.path.join(out, 'axode.png'), name)
+    return summary
+
+
+def _plot(model, xs, axes, path, title):
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    fig = plt.figure(figsize=(6.5, 5.5))
+    ax = fig.add_subplot(projection='3d')
+    ic = np.array([a['x_ic'] for a in axes])
+    near = np.linalg.norm(ic - xs[:, 0:3], axis=1) < 5.0     # where the axis is near
+    ax.plot(*ic[near].T, lw=0.8, label='fixed axode trace x_IC (within 5 m of G)')
+    ax.plot(*xs[:, 0:3].T, lw=1.2, label='G')
+    for k in np.linspace(0, len(xs) - 1, 4).astype(int):
+        r = attitude.matrix(xs[k, 3:7])
+        pts = xs[k, 0:3] + np.vstack([model.rho, model.rigid_rho]) @ r.T
+        ax.scatter(*pts.T, s=6)
+    ax.scatter(*np.vstack([model.anchor, model.rigid_anchor]).T, marker='^', s=12,
+               color='k', label='anchors')
+    ax.set_xlabel('x [m]')
+    ax.set_ylabel('y [m]')
+    ax.set_zlabel('z [m]')
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def run_general3d(out, case=None, name='study_general3d'):
+    """Run the study's cases (or one); return their summaries."""
+    path, study = read_config(name, ('cases',))
+    cases = study['cases']
+    if case is not None:
+        if case not in cases:
+            from polode_ros.errors import ConfigError
+            raise ConfigError(path, 'cases', f'no case {case!r}; it has {", ".join(cases)}')
+        cases = {case: cases[case]}
+    return [run_case(n, c, study.get('step', 0.001), os.path.join(out, n))
+            for n, c in cases.items()]
