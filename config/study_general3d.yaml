@@ -13,3 +13,8 @@ cases:
     duration: 3.0
     v_g: [0.05, 0.02, 0.0]
     omega: [0.3, -0.2, 0.1]
+  car_body_8:
+    model: spatial_car_body_8
+    duration: 4.0
+    v_g: [0.0, 0.0, 0.0]
+    omega: [0.3, 0.15, 0.0]      # roll and pitch together

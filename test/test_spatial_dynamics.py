@@ -165,6 +165,7 @@ def _mjcf(m, x0):
 # here): they agree to the compliance they leave, 3e-8 m; the hexapod has none and agrees
 # to what two RK4 integrations of 1 ms and 0.2 ms leave, 2e-11 m (measured)
 @pytest.mark.parametrize('name, pos_tol, vel_tol', [('spatial_hexapod', 1e-9, 1e-8),
+                                                    ('spatial_car_body_8', 1e-9, 1e-8),
                                                     ('spatial_elemental_planar', 1e-6, 1e-5)])
 def test_mujoco_builds_the_same_body_and_moves_it_the_same(name, pos_tol, vel_tol):
     mujoco = pytest.importorskip('mujoco')

@@ -21,9 +21,12 @@ def test_the_hexapod_uses_the_planar_engines_element_laws_and_stands_at_rest():
     # the auto preloads carry the weight: no acceleration at the reference pose
     assert np.max(np.abs(phi)) < 1e-9
     assert theta.shape == (13, 6) and np.max(np.abs(theta)) == 0.0   # at rest: no stroke
-    # and they are compressions of the three springs summing to m g along the vertical
+    # the three springs hang it: tensions (negative preloads) whose vertical parts are m g
     pre = m.params[:3, 2] - m.params[:3, 0] * m.params[:3, 1]
-    assert np.all(pre > 0.0)
+    up = np.array([(a - (m.x_g0 + r))[2] / np.linalg.norm(a - (m.x_g0 + r))
+                   for r, a in zip(m.rho[:3], m.anchor[:3])])
+    assert np.all(pre < 0.0)
+    assert np.isclose(-(pre * up).sum(), m.mass * 9.81, rtol=1e-9)
 
 
 def test_a_lagged_damper_keeps_its_state_in_the_body_state():
@@ -50,3 +53,25 @@ def test_bad_models_are_refused_with_their_key(change, key):
     change(data)
     with pytest.raises(ConfigError, match=key.replace('[', r'\[').replace(']', r'\]')):
         parse_body(data, 'bad.yaml')
+
+
+@pytest.mark.parametrize('name', ['spatial_car_body_8', 'spatial_hexapod'])
+def test_the_car_body_and_the_hexapod_stand_stably(name):
+    m = load_body3d(name)
+    assert np.max(np.abs(dyn.evaluate(m, dyn.initial_state(m))[0])) < 1e-9
+    hess = dyn.potential_hessian(m)
+    assert np.allclose(hess, hess.T) and np.min(np.linalg.eigvalsh(hess)) > 0.0
+
+
+def test_the_static_stiffness_of_a_body_on_three_orthogonal_springs_is_theirs():
+    # G at the origin, springs of k along x, y and z from G itself: K = diag(k, 2k, 3k, 0..)
+    data = {'gravity': [0.0, 0.0, 0.0],
+            'body': {'mass': 1.0, 'inertia': [1.0, 1.0, 1.0], 'centre_of_mass': [0, 0, 0]},
+            'points': {'G': {'body': 'body', 'at': [0.0, 0.0, 0.0]},
+                       'X': {'body': 'ground', 'at': [1.0, 0.0, 0.0]},
+                       'Y': {'body': 'ground', 'at': [0.0, 1.0, 0.0]},
+                       'Z': {'body': 'ground', 'at': [0.0, 0.0, 1.0]}},
+            'springs': [{'name': f'k{a}', 'between': ['G', a], 'stiffness': s}
+                        for a, s in (('X', 100.0), ('Y', 200.0), ('Z', 300.0))]}
+    hess = dyn.potential_hessian(parse_body(data, 'three springs'))
+    assert np.allclose(hess, np.diag([100.0, 200.0, 300.0, 0.0, 0.0, 0.0]), atol=1e-4)

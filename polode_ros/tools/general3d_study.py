@@ -80,6 +80,8 @@ def run_case(name, case, step, out):
                'energy_J': {'start': float(energy[0]), 'end': float(energy[-1])},
                'euler_end_rad': list(attitude.euler(xs[-1, 3:7])),
                'linear_modes': [{'hz': f, 'zeta': z} for f, z in modes],
+               'static_stiffness_eigenvalues': np.linalg.eigvalsh(
+                   dyn.potential_hessian(model)).tolist(),
                'j_axis_kg_m2': {'min': float(np.nanmin([a['j_axis'] for a in axes])),
                                 'max': float(np.nanmax([a['j_axis'] for a in axes]))}}
     with open(os.path.join(out, 'summary.json'), 'w', encoding='utf-8') as f:

@@ -91,6 +91,32 @@ def energy(model, x):
     return float(k), float(p)
 
 
+def potential_hessian(model, h=1e-4):
+    """
+    Return the potential energy's Hessian at the reference pose (6x6; the static stiffness).
+
+    In (dx_G, d theta): G's displacement and a small rotation vector, world axes; a
+    central second difference of the elements' and gravity's energy (error of order h^2).
+    The pose is statically stable where it is positive definite.
+    """
+    x0 = initial_state(model)
+
+    def potential(xi):
+        x = x0.copy()
+        x[0:3] += xi[:3]
+        x[3:7] = rotation.exp_map(xi[3:])
+        return energy(model, x)[1]
+
+    e = np.eye(6) * h
+    hess = np.zeros((6, 6))
+    for i in range(6):
+        for j in range(i, 6):
+            hess[i, j] = hess[j, i] = (potential(e[i] + e[j]) - potential(e[i] - e[j])
+                                       - potential(e[j] - e[i]) + potential(-e[i] - e[j])
+                                       ) / (4.0 * h * h)
+    return hess
+
+
 def damper_powers(model, x, u):
     """Return the power each force element puts into the body, W (<= 0 for a damper)."""
     cmd = np.zeros(model.n_elements)
