@@ -20,4 +20,4 @@ def test_the_colcon_install_carries_the_compiled_kernels(install_prefix):
     index = glob.glob(os.path.join(site, 'polode_ros', '**', '__pycache__', '*.nbi'),
                       recursive=True)
     names = {os.path.basename(p).split('-')[0] for p in index}
-    assert {'kernel.ros2_run', 'slqr.linearized_problem'} <= names, names
+    assert {'kernel.ros2_run', 'dynamics.linearized_problem'} <= names, names

@@ -22,7 +22,6 @@ from polode_ros.control.riccati import care
 from polode_ros.control.slqr import weight_matrix
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics.diagnostics import linearize
-from polode_ros.mechanics.dynamics import Dynamics
 
 
 class Passive(Controller):
@@ -47,7 +46,7 @@ class _StrokeModel(Controller):
         if 'phi' not in mech.independent:
             raise ConfigError('controller', 'model', 'needs an independent roll angle phi')
         self.k_phi = mech.independent.index('phi')
-        self.dyn = Dynamics(mech)
+        self.dyn = mech.dynamics()
 
     def strokes(self, x, force):
         """Stroke velocities ldot (nd,) and reduced gradients G_r (nd, ni) at x."""
@@ -183,7 +182,7 @@ class _MountModel(Controller):
 
     def __init__(self, mech, **kwargs):
         super().__init__(mech, **kwargs)
-        self.dyn = Dynamics(mech)
+        self.dyn = mech.dynamics()
         body = mech.diagnostics_body
         owner = {p.name: p.body for p in mech.spec.points.values()}
         ends = []

@@ -21,49 +21,16 @@ the Hamiltonian H = L + lambda^T f with lambda = S x~ + p gives the signs used h
 
 import time
 
-import numba as nb
 import numpy as np
 
 from polode_ros.control.base import Controller, FallbackRequest
 from polode_ros.control.riccati import care, care_warm, feedback, finite_horizon
 from polode_ros.errors import ConfigError
-from polode_ros.mechanics import kernel
-from polode_ros.mechanics.dynamics import COMPLEX_STEP, Dynamics
-from polode_ros.mechanics.jit import follow_laws, JIT
 from scipy.optimize import lsq_linear
 
 RICCATI_MODES = ('care', 'care_warm', 'finite')
 REFERENCE_CONTROLS = ('pinv', 'bounded')
 REFERENCE_AT = ('target', 'measured')
-
-
-@follow_laws
-@nb.njit(**JIT)
-def linearized_problem(m, x, u_last, force, qd, tol, h, ctrl, fixed, scale, x_r, xdot_r):
-    """
-    Run steps 1-3 in compiled code: A, scaled B, ybar (A.16) but B u_r, x~, stroke speeds.
-
-    ``drift`` = Phi(x) + Theta_fixed u_fixed + y at the measured state, for u_r (A.4) there.
-    Returns (a, b, ybar_without_b_ur, drift, x_err, max_stroke_speed, q, ok).
-    """
-    phi, theta, ypf, grad_e, q, _, a, ok = kernel.linearize_one(
-        m, x, u_last, force, qd, tol, h)
-    ni = m.ind.size
-    nx = x.size
-    b = np.empty((nx, ctrl.size))
-    for j in range(ctrl.size):
-        for i in range(nx):
-            b[i, j] = theta[i, ctrl[j]] * scale[j]
-    speed = 0.0
-    for j in range(ctrl.size):
-        ld = 0.0
-        for i in range(ni):
-            ld += grad_e[m.uel[ctrl[j]], i] * x[ni + i]
-        speed = max(speed, abs(ld))
-    drift = phi + ypf @ force
-    for j in range(fixed.size):
-        drift += theta[:, fixed[j]] * u_last[fixed[j]]
-    return a, b, drift - xdot_r + a @ (x_r - x), drift, x - x_r, speed, q, ok
 
 
 def weight_matrix(mech, weights, source='controller', key='q_weights'):
@@ -183,7 +150,7 @@ class SuccessiveLQR(Controller):
             raise ConfigError('controller', 'reference_at', f'expected one of {REFERENCE_AT}')
         self.reference_control = reference_control
         self.reference_at = reference_at
-        self.dyn = Dynamics(mech)
+        self.dyn = mech.dynamics()
         self._zero_v = np.zeros(self.ctrl.size)
         self.reset()
 
@@ -193,7 +160,7 @@ class SuccessiveLQR(Controller):
         self.u_last = self.pre_damping.copy()
         self.s_prev = None
         self.b_prev = None
-        self.dyn.qd_last = self.mech.q0[self.mech.dep].copy()
+        self.dyn.reset()
 
     def carry_over(self, old):
         """
@@ -209,7 +176,7 @@ class SuccessiveLQR(Controller):
             self.s_prev = old.s_prev
             # B is kept scaled by u_max: the last B in this controller's scale
             self.b_prev = None if old.b_prev is None else old.b_prev / old.scale * self.scale
-            self.dyn.qd_last = old.dyn.qd_last.copy()
+            self.dyn.carry_from(old.dyn)
 
     def decide(self, t, x, force):
         """One successive-linearization step; see the module docstring."""
@@ -218,12 +185,10 @@ class SuccessiveLQR(Controller):
         t0 = time.perf_counter()
         x_r, xdot_r = self.reference(t, x)
         u_lin = self.u_lin()
-        a_mat, b_mat, ybar, drift, x_err, speed, q, ok = linearized_problem(
-            dyn.model, x, u_lin, force, dyn.qd_last, dyn.tol, COMPLEX_STEP, ctrl,
-            fixed, self.scale, x_r, xdot_r)
+        a_mat, b_mat, ybar, drift, x_err, speed, ok = dyn.linearized_problem(
+            x, u_lin, force, ctrl, fixed, self.scale, x_r, xdot_r)
         if not ok:
             raise FallbackRequest('the model links cannot be closed at the measured state')
-        dyn.qd_last = q[self.mech.dep]
         if speed < self.stroke_velocity_min:       # before u_r: its work would be thrown away
             raise FallbackRequest('no authority: the controlled dampers barely move (B ~ 0)')
         if self.reference.moving or np.any(xdot_r):

@@ -21,10 +21,12 @@ batched functions here run it row by row for post-processing.
 
 from dataclasses import dataclass
 
+import numba as nb
 import numpy as np
 
 from polode_ros.errors import ConstraintError
 from polode_ros.mechanics import kernel
+from polode_ros.mechanics.jit import follow_laws, JIT
 from polode_ros.mechanics.kernel import NEWTON_TOL
 
 COMPLEX_STEP = 1e-30
@@ -138,6 +140,35 @@ def _evaluation(mech, x, forces, rows):
                       grad_e)
 
 
+@follow_laws
+@nb.njit(**JIT)
+def linearized_problem(m, x, u_last, force, qd, tol, h, ctrl, fixed, scale, x_r, xdot_r):
+    """
+    Run steps 1-3 in compiled code: A, scaled B, ybar (A.16) but B u_r, x~, stroke speeds.
+
+    ``drift`` = Phi(x) + Theta_fixed u_fixed + y at the measured state, for u_r (A.4) there.
+    Returns (a, b, ybar_without_b_ur, drift, x_err, max_stroke_speed, q, ok).
+    """
+    phi, theta, ypf, grad_e, q, _, a, ok = kernel.linearize_one(
+        m, x, u_last, force, qd, tol, h)
+    ni = m.ind.size
+    nx = x.size
+    b = np.empty((nx, ctrl.size))
+    for j in range(ctrl.size):
+        for i in range(nx):
+            b[i, j] = theta[i, ctrl[j]] * scale[j]
+    speed = 0.0
+    for j in range(ctrl.size):
+        ld = 0.0
+        for i in range(ni):
+            ld += grad_e[m.uel[ctrl[j]], i] * x[ni + i]
+        speed = max(speed, abs(ld))
+    drift = phi + ypf @ force
+    for j in range(fixed.size):
+        drift += theta[:, fixed[j]] * u_last[fixed[j]]
+    return a, b, drift - xdot_r + a @ (x_r - x), drift, x - x_r, speed, q, ok
+
+
 class Dynamics:
     """
     One state at a time, through the compiled kernel (:mod:`.kernel`).
@@ -157,6 +188,28 @@ class Dynamics:
         self.model = mech.model
         self.qd_last = mech.q0[mech.dep].copy()
         self.tol = NEWTON_TOL
+
+    def reset(self):
+        """Start the dependent coordinates' Newton iteration from the given geometry."""
+        self.qd_last = self.mech.q0[self.mech.dep].copy()
+
+    def carry_from(self, other):
+        """Continue from another's last solution (a controller carried over)."""
+        self.qd_last = other.qd_last.copy()
+
+    def linearized_problem(self, x, u_last, force, ctrl, fixed, scale, x_r, xdot_r):
+        """
+        Return the successive LQR's linear problem at x (A.9, A.10, A.16), compiled.
+
+        (a, b scaled by ``scale``, ybar without B u_r, drift, x~ = x - x_r, the controlled
+        dampers' largest stroke speed, ok); see :func:`linearized_problem`.
+        """
+        a, b, ybar, drift, x_err, speed, q, ok = linearized_problem(
+            self.model, x, u_last, force, self.qd_last, self.tol, COMPLEX_STEP, ctrl, fixed,
+            scale, x_r, xdot_r)
+        if ok:
+            self.qd_last = q[self.mech.dep]
+        return a, b, ybar, drift, x_err, speed, ok
 
     def initial_state(self):
         """Return the state of the given geometry at rest, internal states at their start."""

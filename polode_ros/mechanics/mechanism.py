@@ -218,6 +218,11 @@ class Mechanism:
         z = self.z0 if z is None else np.asarray(z, float)
         return np.concatenate([qi, vi, z])
 
+    def dynamics(self):
+        """Return the evaluator the controllers use (:class:`.dynamics.Dynamics`)."""
+        from polode_ros.mechanics.dynamics import Dynamics
+        return Dynamics(self)
+
     def state_names(self):
         """Return the state entries' names: independent coordinates, their rates, then z."""
         return (list(self.independent) + [c + '_dot' for c in self.independent]

@@ -25,10 +25,10 @@ import time
 def dispatchers():
     """Every compiled (numba) function of the package, by ``module.name``, but inlined ones."""
     from numba.core.registry import CPUDispatcher
-    from polode_ros.control import mr_driver, riccati, slqr
-    from polode_ros.mechanics import kernel
+    from polode_ros.control import mr_driver, riccati
+    from polode_ros.mechanics import dynamics, kernel
     found = {}
-    for module in (kernel, riccati, slqr, mr_driver):
+    for module in (kernel, dynamics, riccati, mr_driver):
         for name, obj in vars(module).items():
             # helpers inlined into their callers are never compiled on their own
             if (isinstance(obj, CPUDispatcher)
