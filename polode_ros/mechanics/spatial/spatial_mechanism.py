@@ -18,9 +18,8 @@ d(rotvec)/dt = J_r(rotvec)^-1 omega.  The rigid links are not reduced here: a mo
 controllers drive has none (the hexapod, the car body on eight links).
 """
 
-from dataclasses import dataclass
-
 import numpy as np
+from polode_ros.mechanics.dynamics import Evaluation
 from polode_ros.mechanics.spatial import attitude, spatial_dynamics as dyn
 
 COORDINATES = ('x_G', 'y_G', 'z_G', 'phi', 'theta', 'psi')
@@ -44,24 +43,6 @@ def rate_map(v):
         return np.eye(3) + 0.5 * k + k @ k / 12.0
     c = 1.0 / angle ** 2 - (1.0 + np.cos(angle)) / (2.0 * angle * np.sin(angle))
     return np.eye(3) + 0.5 * k + c * (k @ k)
-
-
-@dataclass
-class SpatialEvaluation:
-    """One evaluation, batch of one, with the fields the controllers read."""
-
-    q: np.ndarray
-    qdot: np.ndarray
-    mass_r: np.ndarray
-    damper_grad_r: np.ndarray
-    ldot: np.ndarray
-    phi: np.ndarray
-    theta: np.ndarray
-    y: np.ndarray
-
-    def f(self, u):
-        """Return xdot = Phi + Theta u (+ y, zero: the loads are in Phi)."""
-        return self.phi + np.einsum('bxj,...j->bx', self.theta, np.asarray(u)) + self.y
 
 
 class SpatialMechanism:
@@ -162,10 +143,11 @@ class SpatialDynamics:
         mass = np.zeros((6, 6))
         mass[:3, :3] = model.mass * np.eye(3)
         mass[3:, 3:] = model.inertia
-        return SpatialEvaluation(
+        return Evaluation(
             q=x[None, 0:6], qdot=x[None, 6:12], mass_r=mass[None],
             damper_grad_r=np.array(grads)[None], ldot=np.array(ldots)[None],
-            phi=phi[None], theta=theta[None], y=np.zeros((1, x.size)))
+            phi=phi[None], theta=theta[None], y_per_force=np.zeros((1, x.size, 0)),
+            force=np.zeros((1, 0)))
 
     def f(self, x, u, force=None):
         """Return xdot = Phi(x) + Theta(x) u at one minimal state."""
