@@ -229,3 +229,100 @@ def run(x0, n, h, u, mass, inertia, inv_inertia, gravity, kinds, params, rho, an
             qn = -qn
         for i in range(3, 7):
             nxt[i] = nxt[i] / qn
+
+
+@_compiled
+def _exp_map(v, q):
+    """Write the unit quaternion of the rotation vector v into q."""
+    angle = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    if angle < 1e-12:
+        norm = np.sqrt(1.0 + 0.25 * angle * angle)
+        q[0] = 1.0 / norm
+        for i in range(3):
+            q[1 + i] = 0.5 * v[i] / norm
+    else:
+        q[0] = np.cos(0.5 * angle)
+        s = np.sin(0.5 * angle) / angle
+        for i in range(3):
+            q[1 + i] = s * v[i]
+
+
+@_compiled
+def _rate_map(v, out):
+    """Write J_r(v)^-1 (d rotation vector / dt = J_r^-1 omega) into out (3x3)."""
+    angle = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    k = np.zeros((3, 3))
+    k[0, 1], k[0, 2], k[1, 0] = -v[2], v[1], v[2]
+    k[1, 2], k[2, 0], k[2, 1] = -v[0], -v[1], v[0]
+    if angle < 1e-8:
+        c = 1.0 / 12.0
+    else:
+        c = 1.0 / angle ** 2 - (1.0 + np.cos(angle)) / (2.0 * angle * np.sin(angle))
+    kk = k @ k
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = (1.0 if i == j else 0.0) + 0.5 * k[i, j] + c * kk[i, j]
+
+
+@_compiled
+def minimal_rates(xm, u, mass, inertia, inv_inertia, gravity, kinds, params, rho, anchor,
+                  state_start, state_count, damper_of, rigid_rho, rigid_anchor,
+                  rigid_length, force_amp, force_hz, torque_amp, torque_hz, baumgarte,
+                  phi_m, theta_m):
+    """
+    Write Phi and Theta of the minimal state (G, rotation vector, v_G, omega, z) at t = 0.
+
+    The engine's (A.1) at the full state, the rotation vector's rate J_r^-1 omega.
+    """
+    nz = xm.size - 12
+    nd = theta_m.shape[1]
+    xf = np.empty(13 + nz)
+    xf[0:3] = xm[0:3]
+    q = np.empty(4)
+    _exp_map(xm[3:6], q)
+    xf[3:7] = q
+    xf[7:13] = xm[6:12]
+    xf[13:] = xm[12:]
+    phi = np.empty(13 + nz)
+    theta = np.empty((13 + nz, nd))
+    evaluate(xf, 0.0, mass, inertia, inv_inertia, gravity, kinds, params, rho, anchor,
+             state_start, state_count, damper_of, rigid_rho, rigid_anchor, rigid_length,
+             force_amp, force_hz, torque_amp, torque_hz, baumgarte, phi, theta)
+    jr = np.empty((3, 3))
+    _rate_map(xm[3:6], jr)
+    phi_m[0:3] = phi[0:3]
+    phi_m[3:6] = jr @ xm[9:12]
+    phi_m[6:] = phi[7:]
+    theta_m[0:3] = theta[0:3]
+    theta_m[3:6] = 0.0
+    theta_m[6:] = theta[7:]
+
+
+@_compiled
+def minimal_jacobian(xm, u, step, mass, inertia, inv_inertia, gravity, kinds, params, rho,
+                     anchor, state_start, state_count, damper_of, rigid_rho, rigid_anchor,
+                     rigid_length, force_amp, force_hz, torque_amp, torque_hz, baumgarte,
+                     a, phi_m, theta_m):
+    """Write A = d(Phi + Theta u)/dx (A.9) by central differences, and Phi, Theta at xm."""
+    nx = xm.size
+    nd = u.size
+    ph = np.empty(nx)
+    th = np.empty((nx, nd))
+    xp = xm.copy()
+    for i in range(nx):
+        xp[i] = xm[i] + step
+        minimal_rates(xp, u, mass, inertia, inv_inertia, gravity, kinds, params, rho,
+                      anchor, state_start, state_count, damper_of, rigid_rho, rigid_anchor,
+                      rigid_length, force_amp, force_hz, torque_amp, torque_hz, baumgarte,
+                      ph, th)
+        fp = ph + th @ u
+        xp[i] = xm[i] - step
+        minimal_rates(xp, u, mass, inertia, inv_inertia, gravity, kinds, params, rho,
+                      anchor, state_start, state_count, damper_of, rigid_rho, rigid_anchor,
+                      rigid_length, force_amp, force_hz, torque_amp, torque_hz, baumgarte,
+                      ph, th)
+        a[:, i] = (fp - (ph + th @ u)) / (2.0 * step)
+        xp[i] = xm[i]
+    minimal_rates(xm, u, mass, inertia, inv_inertia, gravity, kinds, params, rho, anchor,
+                  state_start, state_count, damper_of, rigid_rho, rigid_anchor, rigid_length,
+                  force_amp, force_hz, torque_amp, torque_hz, baumgarte, phi_m, theta_m)

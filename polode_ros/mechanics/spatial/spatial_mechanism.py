@@ -159,20 +159,25 @@ class SpatialDynamics:
         Return the successive LQR's linear problem at x (A.9, A.10, A.16).
 
         (a, b scaled by ``scale``, ybar without B u_r, drift, x~ = x - x_r, the controlled
-        dampers' largest stroke speed, ok): A by central differences of (A.1).
+        dampers' largest stroke speed, ok): A by central differences of (A.1), compiled
+        (:func:`.spatial_kernel.minimal_jacobian`).
         """
-        x = np.asarray(x, float)
-        phi, theta, xf = self._phi_theta(x)
-        u = np.asarray(u_last, float)
+        from polode_ros.mechanics.spatial import spatial_kernel as kern
+        x = np.ascontiguousarray(x, float)
+        u = np.ascontiguousarray(u_last, float)
+        m = self.model
         a = np.empty((x.size, x.size))
-        for i in range(x.size):
-            e = np.zeros(x.size)
-            e[i] = STEP
-            a[:, i] = (self.f(x + e, u) - self.f(x - e, u)) / (2.0 * STEP)
+        phi = np.empty(x.size)
+        theta = np.empty((x.size, u.size))
+        fa, fh, ta, th = m.load_terms()
+        kern.minimal_jacobian(x, u, STEP, m.mass, m.inertia, m.inv_inertia, m.gravity,
+                              m.kind_index, m.params, m.rho, m.anchor, m.state_start,
+                              m.state_count, m.damper_of, m.rigid_rho, m.rigid_anchor,
+                              m.rigid_length, fa, fh, ta, th, dyn.BAUMGARTE, a, phi, theta)
         b = theta[:, ctrl] * scale
         drift = phi + theta[:, fixed] @ u[fixed]
-        model = self.model
-        speed = max((abs(dyn.link_rate(model.rho[model.damper_index[j]],
-                                       model.anchor[model.damper_index[j]], xf)[2])
-                     for j in ctrl), default=0.0)
+        # the controlled dampers' stroke speeds: w_j . nu (eq. 31)
+        xf = self.mech.full_state(x)
+        speed = max((abs(dyn.link_rate(m.rho[m.damper_index[j]], m.anchor[m.damper_index[j]],
+                                       xf)[2]) for j in ctrl), default=0.0)
         return a, b, drift - xdot_r + a @ (x_r - x), drift, x - x_r, speed, True
