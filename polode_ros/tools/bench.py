@@ -7,6 +7,7 @@ Usage::
 
     bench [--repeat N] [--out DIR]
     bench --sweep [--spec SPEC] [--tasks N] [--external] [--out DIR]   (tools/sweep_bench.py)
+    bench --spatial [--repeat N] [--out DIR]                  (tools/spatial_bench.py)
 
 Pins the process to one CPU and BLAS to one thread, runs each 15 s scenario N times after a
 warm-up (numba's compiled kernels are loaded from cache, not timed), and writes
@@ -433,6 +434,10 @@ def main(argv=None):
     if rest[:1] == ['--sweep']:              # the runner's benchmark: both cores, its own args
         from polode_ros.tools import sweep_bench
         return sweep_bench.main(rest[1:])
+    if rest[:1] == ['--spatial']:            # the 3D engine's
+        from polode_ros.tools import spatial_bench
+        pin_one_thread(rest)
+        return spatial_bench.main(rest[1:])
     parser = argparse.ArgumentParser(prog='bench', description=__doc__.split('\n')[0])
     parser.add_argument('--repeat', type=int, default=5)
     parser.add_argument('--out', default=os.path.join('results', 'bench'))
