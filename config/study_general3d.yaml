@@ -14,7 +14,16 @@ cases:
     v_g: [0.05, 0.02, 0.0]
     omega: [0.3, -0.2, 0.1]
   car_body_8:
+    # a combined roll-and-pitch excitation: a harmonic torque about x and y at the body's
+    # roll-pitch frequency, the paper's LQR against passive max
     model: spatial_car_body_8
-    duration: 4.0
-    v_g: [0.0, 0.0, 0.0]
-    omega: [0.3, 0.15, 0.0]      # roll and pitch together
+    duration: 6.0
+    control_period: 0.005
+    loads:
+      torque: {amplitude: [1500.0, 2500.0, 0.0], frequency_hz: 1.2}
+    controllers:
+      passive max: {type: passive, u: max}
+      skyhook: {type: skyhook}
+      polode LQR: {type: lqr, q_weights: {phi: 1.0e+6, theta: 1.0e+6, phi_dot: 4.0e+4,
+                                          theta_dot: 4.0e+4}, r_weight: 1.0,
+                   riccati: care_warm}

@@ -54,3 +54,20 @@ def test_the_command_runs_one_case_and_refuses_an_unknown_one(tmp_path):
                          env=env, timeout=300)
     assert bad.returncode == 2 and 'Traceback' not in bad.stderr
     assert "no case 'nosuch'" in bad.stderr
+
+
+def test_a_case_with_controllers_runs_each_and_their_commands_stay_in_bounds(tmp_path):
+    case = {'model': 'spatial_car_body_8', 'duration': 0.3, 'omega': [0.3, 0.15, 0.0],
+            'loads': {'torque': {'amplitude': [1500.0, 2500.0, 0.0], 'frequency_hz': 1.2}},
+            'controllers': {'passive max': {'type': 'passive', 'u': 'max'},
+                            'polode LQR': {'type': 'lqr', 'q_weights': {'phi': 1e4,
+                                                                        'theta': 1e4}}}}
+    res = general3d_study.run_case('car', case, 0.001, str(tmp_path))
+    assert set(res['controllers']) == {'passive max', 'polode LQR'}
+    head, traj = _table(tmp_path / 'polode_LQR' / 'trajectory.csv')
+    u = traj[:, [i for i, h in enumerate(head) if h.startswith('u_')]]
+    assert u.shape[1] == 8 and np.all(u >= 200.0 - 1e-9) and np.all(u <= 3.0e4 + 1e-9)
+    assert np.ptp(u) > 0.0                               # the LQR varies its commands
+    assert (tmp_path / 'summary.json').exists()
+    assert (tmp_path / 'passive_max' / 'axode.csv').exists()
+    assert 'car: polode LQR' in general3d_study.describe(res)

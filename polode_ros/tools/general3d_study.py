@@ -45,13 +45,63 @@ def linear_modes(model, u=None, h=1e-7):
     return [(float(abs(v) / (2 * np.pi)), float(-v.real / abs(v))) for v in osc]
 
 
-def run_case(name, case, step, out):
-    """Run one case; write its files into ``out``; return its summary."""
-    model = load_body3d(case['model'])
+def _controlled(model, case, cname, spec, step, source):
+    """Return (t, X, U) of a case under a controller of the factory (None: the nominal)."""
+    if spec is None:
+        x0 = _start(model, case)
+        return dyn.simulate(model, x0, float(case['duration']), float(step))
+    from polode_ros.control.factory import build_controller
+    from polode_ros.mechanics.spatial.spatial_mechanism import SpatialMechanism
+    mech = SpatialMechanism(model)
+    ctl = build_controller(mech, dict(spec), source)
+    period = float(case.get('control_period', 0.005))
+    held = {'t': -1.0, 'u': model.u_nominal}
+
+    def policy(t, xf):
+        if t - held['t'] >= period - 1e-12:
+            held['t'] = t
+            held['u'] = ctl.step(t, mech.minimal_state(xf), np.zeros(0)).u
+        return held['u']
+    return dyn.simulate(model, _start(model, case), float(case['duration']), float(step),
+                        policy=policy)
+
+
+def _start(model, case):
     x0 = dyn.initial_state(model)
     x0[7:10] = case.get('v_g', [0.0, 0.0, 0.0])
     x0[10:13] = case.get('omega', [0.0, 0.0, 0.0])
-    t, xs, us = dyn.simulate(model, x0, float(case['duration']), float(step))
+    return x0
+
+
+def run_case(name, case, step, out, source='study_general3d'):
+    """
+    Run one case (under each of its controllers, if it lists any); write its files.
+
+    A case with ``controllers`` writes each one's files into ``out/<controller>/`` and
+    compares them in its summary; ``loads`` replace the model's (a harmonic force and
+    torque, world axes).
+    """
+    model = load_body3d(case['model'])
+    for key, load in (case.get('loads') or {}).items():
+        model.loads[key] = (np.asarray(load['amplitude'], float),
+                            float(load['frequency_hz']))
+    controllers = case.get('controllers')
+    if not controllers:
+        t, xs, us = _controlled(model, case, None, None, step, source)
+        return _write(name, model, t, xs, us, step, out)
+    runs = {}
+    for cname, spec in controllers.items():
+        t, xs, us = _controlled(model, case, cname, spec, step, source)
+        runs[cname] = _write(f'{name}: {cname}', model, t, xs, us, step,
+                             os.path.join(out, cname.replace(' ', '_')))
+    summary = {'case': name, 'model': model.name, 'controllers': runs}
+    with open(os.path.join(out, 'summary.json'), 'w', encoding='utf-8') as f:
+        json.dump(summary, f, indent=1)
+    return summary
+
+
+def _write(name, model, t, xs, us, step, out):
+    """Write a run's trajectory, axode, summary and plot into ``out``; return its summary."""
     os.makedirs(out, exist_ok=True)
     names = model.element_names + model.rigid_names
     ends = [(model.rho[e], model.anchor[e]) for e in range(model.n_elements)] + [
@@ -59,11 +109,12 @@ def run_case(name, case, step, out):
     with open(os.path.join(out, 'trajectory.csv'), 'w', newline='', encoding='utf-8') as f:
         w = csv.writer(f)
         w.writerow(['t', 'x_G', 'y_G', 'z_G', 'qw', 'qx', 'qy', 'qz', 'vx_G', 'vy_G', 'vz_G',
-                    'wx', 'wy', 'wz'] + [f's_{n}' for n in names])
-        for tk, x in zip(t, xs):
+                    'wx', 'wy', 'wz'] + [f's_{n}' for n in names]
+                   + [f'u_{d}' for d in model.dampers])
+        for tk, x, u in zip(t, xs, us):
             lengths = [dyn.link_rate(rho, a, x)[1] for rho, a in ends]
             w.writerow([f'{tk:.6f}'] + [f'{v:.12g}' for v in x[:13]]
-                       + [f'{v:.12g}' for v in lengths])
+                       + [f'{v:.12g}' for v in lengths] + [f'{v:.6g}' for v in u])
     axes = [screw_axis(x, model.mass, model.inertia) for x in xs]
     with open(os.path.join(out, 'axode.csv'), 'w', newline='', encoding='utf-8') as f:
         w = csv.writer(f)
@@ -74,15 +125,25 @@ def run_case(name, case, step, out):
                                                               a['pitch'], a['j_axis'])])
     energy = np.array([sum(dyn.energy(model, x)) for x in xs])
     modes = linear_modes(model)
+    euler = np.array([attitude.euler(x[3:7]) for x in xs])
+    ic = np.array([a['x_ic'] for a in axes])
+    d_ic = np.linalg.norm(ic - xs[:, 0:3], axis=1)
+    near = np.isfinite(d_ic) & (d_ic < 5.0)
     summary = {'case': name, 'model': model.name, 'duration_s': float(t[-1]),
                'step_s': float(step), 'dampers': model.dampers,
-               'u_nominal': model.u_nominal.tolist(),
+               'u_mean': us.mean(0).tolist(),
                'energy_J': {'start': float(energy[0]), 'end': float(energy[-1])},
-               'euler_end_rad': list(attitude.euler(xs[-1, 3:7])),
+               'roll_rms_rad': float(np.sqrt(np.mean(euler[:, 0] ** 2))),
+               'pitch_rms_rad': float(np.sqrt(np.mean(euler[:, 1] ** 2))),
+               'axode': {'share_within_5m_of_G': float(near.mean()),
+                         'distance_to_G_median_m': float(np.nanmedian(d_ic)),
+                         'z_ic_median_m': float(np.nanmedian(ic[near, 2])) if near.any()
+                         else None},
                'linear_modes': [{'hz': f, 'zeta': z} for f, z in modes],
                'static_stiffness_eigenvalues': np.linalg.eigvalsh(
                    dyn.potential_hessian(model)).tolist(),
                'j_axis_kg_m2': {'min': float(np.nanmin([a['j_axis'] for a in axes])),
+                                'median': float(np.nanmedian([a['j_axis'] for a in axes])),
                                 'max': float(np.nanmax([a['j_axis'] for a in axes]))}}
     with open(os.path.join(out, 'summary.json'), 'w', encoding='utf-8') as f:
         json.dump(summary, f, indent=1)
@@ -114,6 +175,21 @@ def _plot(model, xs, axes, path, title):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def describe(summary):
+    """Return the lines the command prints for a case's summary."""
+    if 'controllers' in summary:
+        return '\n'.join(f"{summary['case']}: {c}: " + describe(r).split(': ', 2)[-1]
+                         for c, r in summary['controllers'].items())
+    modes = ', '.join(f"{m['hz']:.3f} Hz (zeta {m['zeta']:.3f})"
+                      for m in summary['linear_modes'])
+    ax = summary['axode']
+    roll, pitch = summary['roll_rms_rad'] * 1e3, summary['pitch_rms_rad'] * 1e3
+    return (f"{summary['case']}: {summary['model']}: {summary['duration_s']:g} s; "
+            f'roll RMS {roll:.3f} mrad, pitch RMS {pitch:.3f} mrad; axis point '
+            f"{ax['distance_to_G_median_m']:.3f} m from G (median); modes at rest, nominal "
+            f'damping {modes}')
 
 
 def run_general3d(out, case=None, name='study_general3d'):

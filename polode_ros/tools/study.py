@@ -308,12 +308,9 @@ def main(argv=None):
             print(table)
         elif args.command == 'general3d':
             from polode_ros.tools.general3d_study import run_general3d
+            from polode_ros.tools.general3d_study import describe
             for res in run_general3d(args.out, args.case):
-                modes = ', '.join(f"{m['hz']:.3f} Hz (zeta {m['zeta']:.3f})"
-                                  for m in res['linear_modes'])
-                energy = res['energy_J']
-                print(f"{res['case']}: {res['model']}, {res['duration_s']:g} s; energy "
-                      f"{energy['start']:.4g} -> {energy['end']:.4g} J; modes {modes}")
+                print(describe(res))
         elif args.command == 'sweep':
             from polode_ros.tools import sweep
             res = sweep.run_sweep(args.spec, args.out, args.scheduler, args.workers,
