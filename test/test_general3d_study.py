@@ -59,6 +59,8 @@ def test_the_command_runs_one_case_and_refuses_an_unknown_one(tmp_path):
 def test_a_case_with_controllers_runs_each_and_their_commands_stay_in_bounds(tmp_path):
     case = {'model': 'spatial_car_body_8', 'duration': 0.3, 'omega': [0.3, 0.15, 0.0],
             'loads': {'torque': {'amplitude': [1500.0, 2500.0, 0.0], 'frequency_hz': 1.2}},
+            'axis_reference': {'point': [0.0, 0.0, 0.9], 'direction': [1.0, 0.6, 0.0],
+                               'amplitude': 0.003, 'frequency_hz': 1.2},
             'controllers': {'passive max': {'type': 'passive', 'u': 'max'},
                             'polode LQR': {'type': 'lqr', 'q_weights': {'phi': 1e4,
                                                                         'theta': 1e4}}}}
@@ -71,3 +73,5 @@ def test_a_case_with_controllers_runs_each_and_their_commands_stay_in_bounds(tmp
     assert (tmp_path / 'summary.json').exists()
     assert (tmp_path / 'passive_max' / 'axode.csv').exists()
     assert 'car: polode LQR' in general3d_study.describe(res)
+    err = res['controllers']['polode LQR']['axis_target_error']
+    assert err['distance_median_m'] >= 0.0 and 0.0 <= err['tilt_median_deg'] <= 90.0

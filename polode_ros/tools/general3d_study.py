@@ -54,6 +54,12 @@ def _controlled(model, case, cname, spec, step, source):
     from polode_ros.mechanics.spatial.spatial_mechanism import SpatialMechanism
     mech = SpatialMechanism(model)
     ctl = build_controller(mech, dict(spec), source)
+    target = case.get('axis_reference')
+    if target and spec.get('type') == 'lqr':
+        # the paper's controller tracks the swing about the target axis (§3 in 3D)
+        from polode_ros.mechanics.spatial.axis_reference import AxisReference
+        ctl.reference = AxisReference(model.x_g0, target['point'], target['direction'],
+                                      target['amplitude'], target['frequency_hz'], mech.nx)
     period = float(case.get('control_period', 0.005))
     held = {'t': -1.0, 'u': model.u_nominal}
 
@@ -93,14 +99,15 @@ def run_case(name, case, step, out, source='study_general3d'):
     for cname, spec in controllers.items():
         t, xs, us = _controlled(model, case, cname, spec, step, source)
         runs[cname] = _write(f'{name}: {cname}', model, t, xs, us, step,
-                             os.path.join(out, cname.replace(' ', '_')))
+                             os.path.join(out, cname.replace(' ', '_')),
+                             case.get('axis_reference'))
     summary = {'case': name, 'model': model.name, 'controllers': runs}
     with open(os.path.join(out, 'summary.json'), 'w', encoding='utf-8') as f:
         json.dump(summary, f, indent=1)
     return summary
 
 
-def _write(name, model, t, xs, us, step, out):
+def _write(name, model, t, xs, us, step, out, target=None):
     """Write a run's trajectory, axode, summary and plot into ``out``; return its summary."""
     os.makedirs(out, exist_ok=True)
     names = model.element_names + model.rigid_names
@@ -129,6 +136,16 @@ def _write(name, model, t, xs, us, step, out):
     ic = np.array([a['x_ic'] for a in axes])
     d_ic = np.linalg.norm(ic - xs[:, 0:3], axis=1)
     near = np.isfinite(d_ic) & (d_ic < 5.0)
+    axis_error = None
+    if target is not None:
+        p, e = np.asarray(target['point'], float), np.asarray(target['direction'], float)
+        e = e / np.linalg.norm(e)
+        d = ic[near] - p
+        off = np.linalg.norm(d - np.outer(d @ e, e), axis=1)
+        tilt = np.degrees(np.arccos(np.clip(np.abs(np.array(
+            [a['direction'] for a, k in zip(axes, near) if k]) @ e), 0.0, 1.0)))
+        axis_error = {'distance_median_m': float(np.median(off)),
+                      'tilt_median_deg': float(np.median(tilt))}
     summary = {'case': name, 'model': model.name, 'duration_s': float(t[-1]),
                'step_s': float(step), 'dampers': model.dampers,
                'u_mean': us.mean(0).tolist(),
@@ -139,6 +156,7 @@ def _write(name, model, t, xs, us, step, out):
                          'distance_to_G_median_m': float(np.nanmedian(d_ic)),
                          'z_ic_median_m': float(np.nanmedian(ic[near, 2])) if near.any()
                          else None},
+               'axis_target_error': axis_error,
                'linear_modes': [{'hz': f, 'zeta': z} for f, z in modes],
                'static_stiffness_eigenvalues': np.linalg.eigvalsh(
                    dyn.potential_hessian(model)).tolist(),
