@@ -3,10 +3,10 @@
 """The screw-axis target: its own axis is the target line, its rates its derivatives."""
 
 import numpy as np
+from polode_ros.mechanics.spatial import attitude
 from polode_ros.mechanics.spatial.axis_reference import AxisReference
 from polode_ros.mechanics.spatial.screw_axis import screw_axis
 from polode_ros.mechanics.spatial.spatial_mechanism import rate_map
-from polode_ros.mechanics.spatial import attitude
 
 
 def test_the_targets_screw_axis_is_the_target_line_and_xdot_r_its_derivative():
