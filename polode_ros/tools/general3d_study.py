@@ -25,14 +25,16 @@ from polode_ros.mechanics.spatial.screw_axis import screw_axis
 from polode_ros.models import load_body3d, read_config
 
 
-def linear_modes(model, u=None, h=1e-7):
+def linear_modes(model, u=None, x=None, h=1e-7):
     """
-    Return the oscillatory modes of the linearization at the reference pose: (Hz, zeta).
+    Return the oscillatory modes of the linearization at state x: (Hz, zeta) pairs.
 
-    A central-difference Jacobian of (A.1) at rest; the quaternion's norm direction and
-    the rigid links' Baumgarte modes are real and left out.
+    A central-difference Jacobian of (A.1) at x (the reference pose at rest by default)
+    and damping u (nominal by default): at a moving state, the instantaneous natural
+    frequencies and damping ratios.  The quaternion's norm direction and the rigid links'
+    Baumgarte modes are not the body's and are left out.
     """
-    x0 = dyn.initial_state(model)
+    x0 = dyn.initial_state(model) if x is None else np.asarray(x, float)
     u = model.u_nominal if u is None else np.asarray(u, float)
     jac = np.column_stack([(dyn.xdot(model, x0 + h * e, u) - dyn.xdot(model, x0 - h * e, u))
                            / (2 * h) for e in np.eye(x0.size)])
@@ -157,6 +159,10 @@ def _write(name, model, t, xs, us, step, out, target=None):
                          'z_ic_median_m': float(np.nanmedian(ic[near, 2])) if near.any()
                          else None},
                'axis_target_error': axis_error,
+               'instantaneous_modes': [
+                   {'t': float(t[k]), 'modes': [{'hz': f, 'zeta': z} for f, z in
+                                                linear_modes(model, us[k], xs[k])]}
+                   for k in np.linspace(0, len(t) - 1, 5).astype(int)],
                'linear_modes': [{'hz': f, 'zeta': z} for f, z in modes],
                'static_stiffness_eigenvalues': np.linalg.eigvalsh(
                    dyn.potential_hessian(model)).tolist(),
