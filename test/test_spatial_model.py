@@ -75,3 +75,20 @@ def test_the_static_stiffness_of_a_body_on_three_orthogonal_springs_is_theirs():
                         for a, s in (('X', 100.0), ('Y', 200.0), ('Z', 300.0))]}
     hess = dyn.potential_hessian(parse_body(data, 'three springs'))
     assert np.allclose(hess, np.diag([100.0, 200.0, 300.0, 0.0, 0.0, 0.0]), atol=1e-4)
+
+
+def test_study_stability_takes_a_3d_model():
+    import json
+    import os
+    import subprocess
+    import sys
+    from conftest import ROOT
+    env = dict(os.environ, PYTHONPATH=ROOT, OPENBLAS_NUM_THREADS='1')
+    out = subprocess.run([sys.executable, '-m', 'polode_ros.study', 'stability',
+                          'spatial_car_body_8', '--json'], capture_output=True, text=True,
+                         env=env, timeout=300)
+    assert out.returncode == 0, out.stderr
+    res = json.loads(out.stdout)
+    assert res['stable'] and len(res['eigenvalues']) == 6
+    assert np.isclose(sum(v for k, v in res['spring_preload_N'].items() if k.startswith('k_')),
+                      1400.0 * 9.81 * np.sqrt(0.5 ** 2 + 0.0375 ** 2) / 0.5, rtol=1e-6)

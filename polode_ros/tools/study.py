@@ -140,12 +140,33 @@ def stability(model, mount_b=None):
 
     """
     from polode_ros.mechanics.stability import stability as figures
+    from polode_ros.models import read_config
+    _, data = read_config(model)
+    if 'body' in data:                   # a 3D body model (mechanics/spatial)
+        return _stability_3d(model, mount_b)
     mech = model_with_mount(model, mount_b)
     res = figures(mech)
     b_l = mech.spec.points.get('B_L')
     res['mount_B_L'] = None if b_l is None else [float(v) for v in b_l.at]
     res['spring_preload_N'] = dict(zip(mech.springs, mech.spring_preload.tolist()))
     return res
+
+
+def _stability_3d(model, mount_b):
+    """Return the potential Hessian's eigenvalues of a 3D body model at its pose."""
+    from polode_ros.errors import ConfigError
+    from polode_ros.mechanics.spatial import spatial_dynamics
+    from polode_ros.models import load_body3d
+    if mount_b is not None:
+        raise ConfigError(model, '--mount-B', "moves a half car's top mounts; a 3D model "
+                          'has none')
+    body = load_body3d(model)
+    lam = np.linalg.eigvalsh(spatial_dynamics.potential_hessian(body))
+    return {'model': body.name, 'independent': ['x_G', 'y_G', 'z_G', 'rx', 'ry', 'rz'],
+            'eigenvalues': lam.tolist(), 'stable': bool(lam.min() > 0.0),
+            'spring_preload_N': {body.element_names[e]: float(
+                body.params[e, 2] - body.params[e, 0] * body.params[e, 1])
+                for e, k in enumerate(body.kinds) if getattr(k, 'PRELOADED', False)}}
 
 
 def _print_stability(res):
