@@ -47,7 +47,7 @@ def linear_modes(model, u=None, x=None, h=1e-7):
     return [(float(abs(v) / (2 * np.pi)), float(-v.real / abs(v))) for v in osc]
 
 
-def _controlled(model, case, cname, spec, step, source):
+def _controlled(model, case, spec, step, source):
     """Return (t, X, U) of a case under a controller of the factory (None: the nominal)."""
     if spec is None:
         x0 = _start(model, case)
@@ -95,11 +95,11 @@ def run_case(name, case, step, out, source='study_general3d'):
                             float(load['frequency_hz']))
     controllers = case.get('controllers')
     if not controllers:
-        t, xs, us = _controlled(model, case, None, None, step, source)
+        t, xs, us = _controlled(model, case, None, step, source)
         return _write(name, model, t, xs, us, step, out)
     runs = {}
     for cname, spec in controllers.items():
-        t, xs, us = _controlled(model, case, cname, spec, step, source)
+        t, xs, us = _controlled(model, case, spec, step, source)
         runs[cname] = _write(f'{name}: {cname}', model, t, xs, us, step,
                              os.path.join(out, cname.replace(' ', '_')),
                              case.get('axis_reference'))

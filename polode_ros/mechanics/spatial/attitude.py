@@ -13,10 +13,8 @@ import numpy as np
 
 def matrix(q):
     """Return the rotation matrix R (body to world) of the unit quaternion q = (w, x, y, z)."""
-    w, x, y, z = q
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    from polode_ros.mechanics.spatial.spatial_kernel import matrix as compiled
+    return compiled(np.ascontiguousarray(q, float))
 
 
 def product(a, b):
@@ -36,12 +34,10 @@ def rate(q, omega_body):
 
 def exp_map(rotation_vector):
     """Return the unit quaternion of a rotation vector (axis times angle, rad)."""
-    v = np.asarray(rotation_vector, float)
-    angle = float(np.linalg.norm(v))
-    if angle < 1e-12:
-        return np.array([1.0, *(0.5 * v)]) / np.sqrt(1.0 + 0.25 * angle * angle)
-    half = 0.5 * angle
-    return np.array([np.cos(half), *(np.sin(half) * v / angle)])
+    from polode_ros.mechanics.spatial.spatial_kernel import exp_map_into
+    q = np.empty(4)
+    exp_map_into(np.ascontiguousarray(rotation_vector, float), q)
+    return q
 
 
 def from_euler(phi, theta, psi):

@@ -140,12 +140,10 @@ def constraint_rows(model, x):
 
 def project(model, x, iterations=4):
     """Return x with the rigid links' lengths and rates restored (position, then velocity)."""
-    if model.rigid_length.size == 0:
-        x = x.copy()
-        x[3:7] = rotation.normalized(x[3:7])
-        return x
     x = x.copy()
     x[3:7] = rotation.normalized(x[3:7])
+    if model.rigid_length.size == 0:
+        return x
     for _ in range(iterations):
         g, resid = constraint_rows(model, x)
         if np.max(np.abs(resid)) < 1e-14:

@@ -232,7 +232,7 @@ def run(x0, n, h, u, mass, inertia, inv_inertia, gravity, kinds, params, rho, an
 
 
 @_compiled
-def _exp_map(v, q):
+def exp_map_into(v, q):
     """Write the unit quaternion of the rotation vector v into q."""
     angle = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
     if angle < 1e-12:
@@ -248,7 +248,7 @@ def _exp_map(v, q):
 
 
 @_compiled
-def _rate_map(v, out):
+def rate_map_into(v, out):
     """Write J_r(v)^-1 (d rotation vector / dt = J_r^-1 omega) into out (3x3)."""
     angle = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
     k = np.zeros((3, 3))
@@ -279,7 +279,7 @@ def minimal_rates(xm, u, mass, inertia, inv_inertia, gravity, kinds, params, rho
     xf = np.empty(13 + nz)
     xf[0:3] = xm[0:3]
     q = np.empty(4)
-    _exp_map(xm[3:6], q)
+    exp_map_into(xm[3:6], q)
     xf[3:7] = q
     xf[7:13] = xm[6:12]
     xf[13:] = xm[12:]
@@ -289,7 +289,7 @@ def minimal_rates(xm, u, mass, inertia, inv_inertia, gravity, kinds, params, rho
              state_start, state_count, damper_of, rigid_rho, rigid_anchor, rigid_length,
              force_amp, force_hz, torque_amp, torque_hz, baumgarte, phi, theta)
     jr = np.empty((3, 3))
-    _rate_map(xm[3:6], jr)
+    rate_map_into(xm[3:6], jr)
     phi_m[0:3] = phi[0:3]
     phi_m[3:6] = jr @ xm[9:12]
     phi_m[6:] = phi[7:]

@@ -37,12 +37,10 @@ def rotation_vector(q):
 
 def rate_map(v):
     """Return J_r(v)^-1: d(rotation vector)/dt = J_r^-1 omega_body."""
-    angle = float(np.linalg.norm(v))
-    k = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-    if angle < 1e-8:
-        return np.eye(3) + 0.5 * k + k @ k / 12.0
-    c = 1.0 / angle ** 2 - (1.0 + np.cos(angle)) / (2.0 * angle * np.sin(angle))
-    return np.eye(3) + 0.5 * k + c * (k @ k)
+    from polode_ros.mechanics.spatial.spatial_kernel import rate_map_into
+    out = np.empty((3, 3))
+    rate_map_into(np.ascontiguousarray(v, float), out)
+    return out
 
 
 class SpatialMechanism:
