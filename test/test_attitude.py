@@ -9,7 +9,7 @@ from polode_ros.mechanics.spatial import attitude
 angles = st.floats(-3.0, 3.0)
 
 
-@settings(max_examples=60)
+@settings(max_examples=60, deadline=None)
 @given(angles, st.floats(-1.4, 1.4), angles)
 def test_euler_round_trip_and_the_matrix_is_a_rotation(phi, theta, psi):
     q = attitude.from_euler(phi, theta, psi)
@@ -23,6 +23,7 @@ def test_euler_round_trip_and_the_matrix_is_a_rotation(phi, theta, psi):
     assert np.allclose(attitude.euler(q), (phi, theta, psi), atol=1e-9)
 
 
+@settings(deadline=None)      # the first example loads (or compiles) the kernels
 @given(st.lists(st.floats(-2.0, 2.0), min_size=3, max_size=3),
        st.lists(st.floats(-2.0, 2.0), min_size=3, max_size=3))
 def test_the_product_composes_rotations_and_the_rate_is_the_derivative(a, w):

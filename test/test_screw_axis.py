@@ -15,7 +15,7 @@ def _state(x_g, q, v_g, omega_world):
     return np.concatenate([x_g, q, v_g, r.T @ omega_world])
 
 
-@settings(max_examples=50)
+@settings(max_examples=50, deadline=None)
 @given(vec, vec, vec, st.floats(0.3, 3.0), st.floats(-0.5, 0.5))
 def test_a_screw_motion_about_a_known_axis_is_found_with_its_pitch(point, axis, att, rate,
                                                                    pitch):
@@ -34,7 +34,7 @@ def test_a_screw_motion_about_a_known_axis_is_found_with_its_pitch(point, axis, 
     assert np.allclose(s['direction'], e, atol=1e-12)
 
 
-@settings(max_examples=30)
+@settings(max_examples=30, deadline=None)
 @given(st.lists(st.floats(0.1, 2.0), min_size=6, max_size=6), vec, vec, vec)
 def test_the_equivalent_inertia_tensor_is_the_sum_over_point_masses(masses, att, w, v):
     # a body of six point masses, G at their centre: its tensor about x_IC by direct sum

@@ -10,7 +10,7 @@ from polode_ros.models import load_body3d
 vec = st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3)
 
 
-@settings(max_examples=60)
+@settings(max_examples=60, deadline=None)
 @given(vec, vec, vec, vec, vec)
 def test_w_is_the_gradient_of_the_length_and_s_dot_its_rate(rho, att, x_g, v_g, omega):
     rho, x_g, v_g, omega = (np.asarray(v, float) for v in (rho, x_g, v_g, omega))

@@ -14,7 +14,7 @@ import pytest
 vec = st.lists(st.floats(-1.5, 1.5), min_size=3, max_size=3)
 
 
-@settings(max_examples=50)
+@settings(max_examples=50, deadline=None)
 @given(vec, vec)
 def test_the_rotation_vector_round_trips_and_its_rate_is_j_r_inverse_omega(v, w):
     v, w = np.asarray(v), np.asarray(w)

@@ -21,5 +21,5 @@ def test_the_estimate_is_bound_by_the_cases_until_the_scheduler_or_the_writer_is
 
 
 def test_empty_tasks_measure_a_positive_overhead_per_task():
-    res = sweep_bench.task_overhead(n_tasks=40, workers=1)
-    assert res['tasks'] == 40 and 0.0 < res['per_task_ms'] < 1e3
+    res = sweep_bench.task_overhead(n_tasks=400, workers=1)
+    assert res['tasks'] == 400 and 0.0 < res['per_task_ms'] < 1e3
