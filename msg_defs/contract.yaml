@@ -11,6 +11,10 @@ qos:
   sensor_data: {reliability: best_effort, durability: volatile, history: keep_last, depth: 5}
   reliable:    {reliability: reliable, durability: volatile, history: keep_last, depth: 10}
   command:     {reliability: reliable, durability: volatile, history: keep_last, depth: 1}
+  # command_qos best_effort (both nodes): no acknowledgements, a lost command is the previous
+  # one applied over that period (bench --ros-loop measures what it buys)
+  command_best_effort: {reliability: best_effort, durability: volatile, history: keep_last,
+                        depth: 1}
   diagnostics: {reliability: reliable, durability: volatile, history: keep_last, depth: 10}
   clock:       {reliability: reliable, durability: volatile, history: keep_last, depth: 10}
 # The bound inputs (states at the controller, commands and force at the plant and controller)

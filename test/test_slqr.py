@@ -85,3 +85,42 @@ def test_held_dampers_stay_held(mdss):
     cmd = ctl.step(0.0, x, np.array([800.0]))
     assert cmd.u[0] == 1e8 and cmd.u[1] == 1e8
     assert np.all((cmd.u[2:] >= 1e3) & (cmd.u[2:] <= 5e4))
+
+
+def _trajectory_states(n=40):
+    """States along a rolling motion, 1 ms apart: what a 1 kHz loop feeds the controller."""
+    t = np.arange(n) * 1e-3
+    return [(tk, np.array([0.03 * np.sin(4.4 * tk + 0.3), 0.13 * np.cos(4.4 * tk + 0.3)]))
+            for tk in t]
+
+
+def test_step_budget_uses_the_last_good_gain_and_counts_each_miss(dass):
+    """A step without room for a solve reuses the last S on the new linearization, counted."""
+    force = np.array([1500.0])
+    tight = SuccessiveLQR(dass, Q_DASS, riccati='care_warm', step_budget=1e-12)
+    free = SuccessiveLQR(dass, Q_DASS, riccati='care_warm')
+    paths = []
+    for t, x in _trajectory_states():
+        cmd = tight.step(t, x, force)
+        ref = free.step(t, x, force)
+        assert cmd.fallback is None and np.all(np.isfinite(cmd.u))
+        assert np.all((tight.u_min <= cmd.u) & (cmd.u <= tight.u_max))
+        paths.append(cmd.info['riccati_path'])
+        # the last good gain's command is close to the solved one 1 ms later
+        assert np.allclose(cmd.u, ref.u, rtol=0.05, atol=0.01 * dass.u_max.max())
+    # the first step has no last gain: it solves; then three misses and one full solve
+    assert paths[0] != 'last_gain'
+    assert paths[1:5] == ['last_gain'] * 3 + [paths[4]] and paths[4] != 'last_gain'
+    assert tight.deadline_misses == paths.count('last_gain') > 0
+    assert free.deadline_misses == 0
+
+
+def test_a_generous_budget_changes_no_command(dass):
+    """Within its budget the step is the warm solve: the same commands as without one."""
+    force = np.array([1500.0])
+    roomy = SuccessiveLQR(dass, Q_DASS, riccati='care_warm', step_budget=1.0)
+    free = SuccessiveLQR(dass, Q_DASS, riccati='care_warm')
+    for t, x in _trajectory_states(20):
+        a, b = roomy.step(t, x, force), free.step(t, x, force)
+        assert np.allclose(a.u, b.u, rtol=1e-9, atol=1e-6)
+    assert roomy.deadline_misses == 0

@@ -136,7 +136,7 @@ class Controller:
         applied damping on the decision (``info['wanted']``) at the period's end; the
         fallback and the pre-control damping are sent as they are.
         """
-        start = time.perf_counter()
+        start = self.t_step_start = time.perf_counter()
         cmd = self._step(t, x, force)
         if self.actuator is not None:
             cmd.info['wanted'] = cmd.u

@@ -17,7 +17,8 @@ shared keys::
                                             (:mod:`polode_ros.control.actuator`)
 
 ``lqr``: ``q_weights`` {state: weight}, ``r_weight``, ``riccati`` (care | care_warm |
-finite), ``horizon``, ``reference_hold`` [coordinates], ``stroke_velocity_min``.
+finite), ``horizon``, ``reference_hold`` [coordinates], ``stroke_velocity_min``,
+``step_budget`` (s; 0: none).
 ``passive``: ``u`` (nominal | max | min | {damper: value}).  ``skyhook``: ``mode``
 (on_off | continuous), ``c_sky``.  ``clipped_lqr``: ``q_weights``, ``r_force``,
 ``force_scale``.  ``groundhook``, ``add``: no keys.  ``sh_add``: ``alpha`` (rad/s).
@@ -102,4 +103,4 @@ def _build(mech, spec, source):
                          riccati=spec.get('riccati', 'care_warm'),
                          horizon=float(spec.get('horizon', 1.0)),
                          stroke_velocity_min=float(spec.get('stroke_velocity_min', 1e-4)),
-                         **common)
+                         step_budget=float(spec.get('step_budget', 0.0)), **common)

@@ -302,6 +302,24 @@ def care_warm(a, b, q, r, s_prev, tol=1e-11, max_iter=15, b_prev=None, r_inv=Non
     return care(a, b, q, r), 'scipy'
 
 
+def warm_only(a, b, q, r_inv, s_prev, b_prev=None, tol=1e-11, max_iter=8):
+    """
+    Run the warm Newton-Kleinman path of :func:`care_warm` alone; return (S, converged).
+
+    No sign function, no scipy: what a step within its time budget can afford (each
+    iteration one Lyapunov solve; ``max_iter`` bounds the step).
+    """
+    shrink = 1.0
+    if b_prev is not None:
+        bp, bn = b_prev.ravel(), b.ravel()
+        shrink = float(bp @ bp) / max(float(bn @ bn), 1e-300)
+    try:
+        s, ok, _ = newton_kleinman(a, b, q, r_inv, s_prev * max(shrink, 1.0), tol, max_iter)
+    except np.linalg.LinAlgError:
+        return s_prev, False
+    return s, bool(ok)
+
+
 def steady_costate(a, b, r_inv, s, ybar):
     """Steady complementary term p = -(A - B R^-1 B^T S)^-T S ybar (A.14 with p' = 0)."""
     zero = np.zeros(a.shape[0])

@@ -24,13 +24,14 @@ import time
 import numpy as np
 
 from polode_ros.control.base import Controller, FallbackRequest
-from polode_ros.control.riccati import care, care_warm, feedback, finite_horizon
+from polode_ros.control.riccati import care, care_warm, feedback, finite_horizon, warm_only
 from polode_ros.errors import ConfigError
 from scipy.optimize import lsq_linear
 
 RICCATI_MODES = ('care', 'care_warm', 'finite')
 REFERENCE_CONTROLS = ('pinv', 'bounded')
 REFERENCE_AT = ('target', 'measured')
+MISSES_BEFORE_REPAIR = 3      # deadline misses in a row before a full (slow) solve
 
 
 def weight_matrix(mech, weights, source='controller', key='q_weights'):
@@ -112,6 +113,13 @@ class SuccessiveLQR(Controller):
     stroke_velocity_min : float
         Below this largest stroke speed of the controlled dampers (m/s) the damping has no
         authority (B ~ 0): the fallback damping is commanded.
+    step_budget : float
+        ``care_warm``: the time a step may take, s (0: none).  Where the linearization
+        leaves less than a warm Newton-Kleinman solve takes (its running median), or the warm
+        solve does not converge, the step does not solve: it applies the last good S to this
+        linearization (the last good gain's command, ``riccati_path`` ``last_gain``) and
+        counts a deadline miss.  The sign function and scipy's CARE, each slower than the
+        budget, run only after ``MISSES_BEFORE_REPAIR`` misses in a row.
     **kwargs
         Bounds, fallback, window and pre-control damping: see :class:`Controller`.
 
@@ -121,7 +129,7 @@ class SuccessiveLQR(Controller):
 
     def __init__(self, mech, q_weights, r_weight=1.0, reference=None, riccati='care_warm',
                  horizon=1.0, stroke_velocity_min=1e-4, reference_control='pinv',
-                 reference_at='target', **kwargs):
+                 reference_at='target', step_budget=0.0, **kwargs):
         super().__init__(mech, **kwargs)
         if riccati not in RICCATI_MODES:
             raise ConfigError('controller', 'riccati', f'expected one of {RICCATI_MODES}')
@@ -152,6 +160,11 @@ class SuccessiveLQR(Controller):
         self.reference_at = reference_at
         self.dyn = mech.dynamics()
         self._zero_v = np.zeros(self.ctrl.size)
+        if not step_budget >= 0:
+            raise ConfigError('controller', 'step_budget', 'must be >= 0')
+        self.step_budget = float(step_budget)
+        self.nk_time = 0.0              # running median estimate of a warm solve, s
+        self.deadline_misses = 0
         self.reset()
 
     def reset(self):
@@ -160,6 +173,7 @@ class SuccessiveLQR(Controller):
         self.u_last = self.pre_damping.copy()
         self.s_prev = None
         self.b_prev = None
+        self.misses_in_row = 0
         self.dyn.reset()
 
     def carry_over(self, old):
@@ -177,6 +191,7 @@ class SuccessiveLQR(Controller):
             # B is kept scaled by u_max: the last B in this controller's scale
             self.b_prev = None if old.b_prev is None else old.b_prev / old.scale * self.scale
             self.dyn.carry_from(old.dyn)
+            self.deadline_misses, self.nk_time = old.deadline_misses, old.nk_time
 
     def decide(self, t, x, force):
         """One successive-linearization step; see the module docstring."""
@@ -211,17 +226,43 @@ class SuccessiveLQR(Controller):
             path = 'finite'
         else:
             if self.riccati == 'care_warm':
-                s, path = care_warm(a_mat, b_mat, self.q, self.r, self.s_prev,
-                                    b_prev=self.b_prev, r_inv=self.r_inv)
+                s, path = self._warm_within_budget(a_mat, b_mat,
+                                                   t1 - getattr(self, 't_step_start', t0))
             else:
                 s, path = care(a_mat, b_mat, self.q, self.r), 'scipy'
             v, p = feedback(a_mat, b_mat, self.r_inv, s, ybar, x_err, v_r)  # (A.17)
-            self.s_prev, self.b_prev = s, b_mat
+            if path != 'last_gain':
+                self.s_prev, self.b_prev = s, b_mat
         t2 = time.perf_counter()
         u = self.u_last.copy()
         u[ctrl] = v * self.scale
         u[fixed] = self.u_min[fixed]
         return u, {'riccati_path': path, 't_linearize': t1 - t0, 't_riccati': t2 - t1}
+
+    def _warm_within_budget(self, a_mat, b_mat, elapsed):
+        """
+        S by the warm path, or the last good S where the budget has no room (a miss).
+
+        ``elapsed``: the step's time so far, s.  See ``step_budget``.
+        """
+        budget, prev = self.step_budget, self.s_prev
+        if not budget or prev is None or self.misses_in_row >= MISSES_BEFORE_REPAIR:
+            s, path = care_warm(a_mat, b_mat, self.q, self.r, prev, b_prev=self.b_prev,
+                                r_inv=self.r_inv)
+            self.misses_in_row = 0
+            return s, path
+        if elapsed + self.nk_time <= budget:
+            start = time.perf_counter()
+            s, ok = warm_only(a_mat, b_mat, self.q, self.r_inv, prev, self.b_prev)
+            took = time.perf_counter() - start
+            # a running median: a step up or down by 1/16 of the estimate
+            self.nk_time += (1 if took > self.nk_time else -1) * max(self.nk_time, 1e-6) / 16
+            if ok:
+                self.misses_in_row = 0
+                return s, 'warm'
+        self.deadline_misses += 1
+        self.misses_in_row += 1
+        return prev, 'last_gain'
 
     def _reference_control(self, b_r, drift_r, xdot_r):
         """

@@ -77,6 +77,7 @@ class StateGate:
         self.state_timeout = float(state_timeout)
         self.names = list(mech.coordinates) + list(mech.state_labels)
         self.own = set(self.names)
+        self.known_names, self.known_order = None, None     # the last names parsed
         self.dampers = set(mech.dampers)
         self.last_ns = None         # stamp of the last state acted on
         self.prev = None            # (ns, q, qdot) of the last well-formed state
@@ -127,10 +128,15 @@ class StateGate:
         """Return (x, q, qdot) from a JointState's entries, or the rejection's count."""
         mech = self.mech
         names = list(names)
-        if (len(set(names)) != len(names) or not set(self.names) <= set(names)
-                or any(n not in self.own and n.split('.', 1)[0] not in self.dampers
-                       for n in names)):
-            return 'rejected_names'
+        if names == self.known_names:       # the same names as the last state: same order
+            order = self.known_order
+        else:
+            if (len(set(names)) != len(names) or not set(self.names) <= set(names)
+                    or any(n not in self.own and n.split('.', 1)[0] not in self.dampers
+                           for n in names)):
+                return 'rejected_names'
+            order = [names.index(c) for c in self.names]
+            self.known_names, self.known_order = names, order
         k = len(names)
         if len(position) != k or len(velocity) != k:
             return 'rejected_sizes'
@@ -138,7 +144,6 @@ class StateGate:
         vel = np.asarray(velocity, float)
         if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel))):
             return 'rejected_nonfinite'
-        order = [names.index(c) for c in self.names]
         n = mech.n
         q, qdot, z = pos[order[:n]], vel[order[:n]], pos[order[n:]]
         if (np.any(q < mech.q_lo) or np.any(q > mech.q_hi)
@@ -154,6 +159,22 @@ def joint_state_entries(mech, q, qdot, x):
     The coordinates with their rates, then each internal state named ``<element>.<state>``
     in ``position`` with ``velocity`` 0: what :meth:`StateGate.parse` reads.
     """
-    z = np.asarray(x, float)[2 * mech.ni:]
-    return (list(mech.coordinates) + list(mech.state_labels),
-            np.concatenate([q, z]).tolist(), np.concatenate([qdot, np.zeros(z.size)]).tolist())
+    position = np.zeros(mech.n + len(mech.state_labels))
+    velocity = np.zeros(position.size)
+    write_joint_state(mech, q, qdot, x, position, velocity)
+    return (list(mech.coordinates) + list(mech.state_labels), position.tolist(),
+            velocity.tolist())
+
+
+def write_joint_state(mech, q, qdot, x, position, velocity):
+    """
+    Write a state into a JointState's ``position`` and ``velocity`` in place.
+
+    Both are arrays of the message's length (numpy views of its own ``array.array``
+    fields: a publisher that reuses one message allocates nothing per state).  The layout is
+    :func:`joint_state_entries`'s; ``velocity`` beyond the coordinates stays as it is (0).
+    """
+    n = mech.n
+    position[:n] = q
+    position[n:] = x[2 * mech.ni:]
+    velocity[:n] = qdot

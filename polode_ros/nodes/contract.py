@@ -78,16 +78,17 @@ def qos_name(key, mode='realtime'):
     return entry[mode] if isinstance(entry, dict) else entry
 
 
-def qos_profile(key, mode='realtime', bound_reader=False):
+def qos_profile(key, mode='realtime', bound_reader=False, name=None):
     """
     Build the rclpy QoSProfile of a topic's contract entry in a timing mode.
 
     ``bound_reader``: the profile of a node's bound input (states at the controller,
-    commands at the plant), whose queue is ``bound_reader_depth`` deep.
+    commands at the plant), whose queue is ``bound_reader_depth`` deep.  ``name``: one of
+    the contract's profiles instead of the topic's own (a node's QoS parameter).
     """
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
     data = load_contract()
-    spec = dict(data['qos'][qos_name(key, mode)])
+    spec = dict(data['qos'][name or qos_name(key, mode)])
     if bound_reader:
         spec['depth'] = int(data['bound_reader_depth'])
     return QoSProfile(
@@ -101,6 +102,7 @@ def qos_profile(key, mode='realtime', bound_reader=False):
 
 
 FALLBACK_LABEL = 'damper;fallback'
+COMMAND_QOS = {'reliable': 'command', 'best_effort': 'command_best_effort'}
 
 
 def max_message_bytes(key, size):

@@ -44,7 +44,7 @@ from polode_ros.nodes import contract
 from polode_ros.nodes.bound_input import BoundInput
 from polode_ros.nodes.lifecycle import Managed
 from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
-                                         report_params_files, run_node)
+                                         report_params_files, run_node, warn_every)
 from polode_ros.nodes.settings import CONTROLLER, controller_spec, inapplicable
 from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
@@ -90,7 +90,10 @@ class DampingController(Managed):
         self.frame = contract.load_contract()['frame_id']
         self.pub_cmd = self.create_publisher(Float64MultiArray,
                                              contract.topic('damping_command')['name'],
-                                             contract.qos_profile('damping_command'))
+                                             contract.qos_profile(
+                                                 'damping_command',
+                                                 name=contract.COMMAND_QOS[
+                                                     self.values['command_qos']]))
         self.pub_rc = self.create_publisher(PointStamped, contract.topic('roll_centre')['name'],
                                             contract.qos_profile('roll_centre'))
         self.pub_diag = self.create_publisher(DiagnosticArray,
@@ -123,10 +126,13 @@ class DampingController(Managed):
         self.state_rate = WindowedRate()
         self.gate = StateGate(mech, self.values['state_timeout'])
         self.skipped = 0          # superseded states since the last one handled
-        self.cmd_msg = Float64MultiArray()
+        self.cmd_msg = Float64MultiArray(data=[0.0] * len(mech.dampers))
+        self.cmd_view = np.frombuffer(self.cmd_msg.data, float)     # written in place
         self.cmd_msg.layout.dim = [MultiArrayDimension(label='damper', size=len(mech.dampers),
                                                        stride=len(mech.dampers))]
         self.force = np.zeros(len(mech.forces))
+        self.rc_msg = PointStamped()
+        self.rc_msg.header.frame_id = self.frame
         self.pending = None
         self.t0_ns = None
         self.last_wall = None
@@ -137,6 +143,7 @@ class DampingController(Managed):
         self.step_us_max = 0.0
         self.period_ns = None
         self.intervals = deque(maxlen=PERIOD_WINDOW)
+        self.n_intervals = 0        # intervals seen in this run (the window holds the last)
         self.counts = {'states_received': 0, 'commands_sent': 0, 'roll_centres_sent': 0,
                        'rejected_names': 0, 'rejected_sizes': 0, 'rejected_nonfinite': 0,
                        'rejected_time': 0, 'rejected_range': 0, 'rejected_future': 0,
@@ -177,6 +184,7 @@ class DampingController(Managed):
             self.ctl.reset()
             self.period_ns = self.t0_ns = self.last_wall = None
             self.intervals.clear()
+            self.n_intervals = 0
             self.gate.reset()
         return super().on_activate(state)
 
@@ -252,8 +260,9 @@ class DampingController(Managed):
         # exist (a newer state releases it with the latest inputs).  States are handled in
         # stamp order: an older one still waiting goes first.
         older = self.pending
-        if any(e['ns'] != ns and e['bound'].sub.get_publisher_count() > 0
-               for e in self.inputs):
+        if self.values['input_wait'] == 'stamp' and any(
+                e['ns'] != ns and e['bound'].sub.get_publisher_count() > 0
+                for e in self.inputs):
             self.pending = (msg, source)
             if older is not None:
                 self._handle(*older)
@@ -279,13 +288,14 @@ class DampingController(Managed):
                                    'reset')
             self.period_ns = self.t0_ns = None
             self.intervals.clear()
+            self.n_intervals = 0
             self.ctl.reset()
         if adm.verdict != 'ok':
             self.counts[adm.verdict] += 1
             why = REJECTED.get(adm.verdict, adm.verdict[9:])
             if adm.verdict == 'rejected_stale':
                 why = why.format(age=(now_ns - ns) / 1e9)
-            self.get_logger().warn(f'state rejected: {why}', throttle_duration_sec=2.0)
+            warn_every(self, 'rejected', f'state rejected: {why}')
             return
         x, q, qdot = adm.x, adm.q, adm.qdot
         now = time.monotonic()
@@ -312,12 +322,14 @@ class DampingController(Managed):
             self.solve_us.append(cmd.solve_time * 1e6)
         self._publish_command(cmd.u, ns)
         self._time_step(t_in)
+        every = self.values['roll_centre_every']
+        if not every or self.counts['commands_sent'] % every:
+            return
         x_g, v_g, _, omega = diag.body_motion(self.mech, q, qdot)
         point, valid = diag.dynamic_instant_centre(x_g, v_g, omega)
         if valid:
-            rc = PointStamped()
+            rc = self.rc_msg
             rc.header.stamp = msg.header.stamp
-            rc.header.frame_id = self.frame
             rc.point.x, rc.point.y = float(point[0]), float(point[1])
             self.pub_rc.publish(rc)
             self.counts['roll_centres_sent'] += 1
@@ -334,10 +346,10 @@ class DampingController(Managed):
             return
         delta = ns - self.gate.last_ns
         self.intervals.append(delta)
-        n = len(self.intervals)
-        if n < 8:                   # the first intervals: the shortest one
+        self.n_intervals += 1
+        if self.n_intervals < 8:    # the first intervals: the shortest one
             self.period_ns = min(self.intervals)
-        elif n % 8 == 0:            # then re-estimated every 8 states
+        elif self.n_intervals % 8 == 0:     # then re-estimated every 8 states
             self.period_ns = float(np.percentile(self.intervals, 20))
         skipped, self.skipped = self.skipped, 0
         if delta > 1.5 * self.period_ns:
@@ -359,13 +371,12 @@ class DampingController(Managed):
         deadline = self.values['step_deadline'] * self.period_ns / 1e9
         if us > deadline * 1e6:
             self.counts['late_steps'] += 1
-            self.get_logger().warn(f'late command: {us / 1e3:.2f} ms from state to command '
-                                   f'(deadline {deadline * 1e3:.2f} ms)',
-                                   throttle_duration_sec=2.0)
+            warn_every(self, 'late', f'late command: {us / 1e3:.2f} ms from state to command '
+                       f'(deadline {deadline * 1e3:.2f} ms)')
 
     def _publish_command(self, u, ns=None, fallback=False):
         self.cmd_msg.layout.dim[0].label = contract.command_label(ns, fallback)
-        self.cmd_msg.data = [float(v) for v in u]
+        self.cmd_view[:] = u
         self.pub_cmd.publish(self.cmd_msg)
         self.counts['commands_sent'] += 1
 
@@ -375,8 +386,7 @@ class DampingController(Managed):
         if time.monotonic() - self.last_wall > self.values['state_timeout']:
             self.gate.mark_stale()
             self.counts['stale_timeouts'] += 1
-            self.get_logger().warn('state is stale: publishing the fallback damping',
-                                   throttle_duration_sec=2.0)
+            warn_every(self, 'stale', 'state is stale: publishing the fallback damping')
             self._publish_fallback()
             self._publish_diagnostics()
 
@@ -391,6 +401,7 @@ class DampingController(Managed):
         self.counts['states_other_publisher'] = self.state_in.binding.dropped
         self.counts['states_oversize'] = sum(b.oversize for b in self._bound_inputs())
         self.counts['states_superseded'] = self.state_in.superseded
+        self.counts['deadline_misses'] = getattr(self.ctl, 'deadline_misses', 0)
         return dict(self.counts)
 
     def _publish_diagnostics(self):

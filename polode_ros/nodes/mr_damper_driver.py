@@ -33,7 +33,7 @@ from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.lifecycle import Managed
 from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
-                                         report_params_files, run_node)
+                                         report_params_files, run_node, warn_every)
 from polode_ros.nodes.settings import check_actuator, check_dampers, DRIVER
 from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
@@ -228,9 +228,8 @@ class MRDamperDriver(Managed):
                                                or now - self.t_fail_safe > timeout):
             if self.t_fail_safe is None:
                 self.counts['stale_timeouts'] += 1
-                self.get_logger().warn('no damping command within command_timeout: fail-safe '
-                                       f"current ({self.values['fail_safe']})",
-                                       throttle_duration_sec=2.0)
+                warn_every(self, 'stale', 'no damping command within command_timeout: fail-safe '
+                           f"current ({self.values['fail_safe']})")
             self.t_fail_safe = now
             self.fail_safe()
 

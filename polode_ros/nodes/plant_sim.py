@@ -31,7 +31,6 @@ active), duplicate and stale ones are refused and counted; no command for
 every case and its diagnostics key.
 """
 
-from collections import deque
 import sys
 import time
 
@@ -41,14 +40,15 @@ from polode_ros.control.mr_driver import equivalent_damping
 from polode_ros.errors import ConstraintError, PolodeError
 from polode_ros.inputs.binding import SourceBinding
 from polode_ros.inputs.command_gate import CommandGate
+from polode_ros.inputs.latency import LatencyHistogram
 from polode_ros.inputs.rate import WindowedRate
-from polode_ros.inputs.state_gate import joint_state_entries
+from polode_ros.inputs.state_gate import joint_state_entries, write_joint_state
 from polode_ros.mechanics.dynamics import report
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.bound_input import BoundInput
 from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
-                                         report_params_files, run_node)
+                                         report_params_files, run_node, warn_every)
 from polode_ros.nodes.settings import check_actuator, PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.simulate import HeldPlant, Plant
@@ -63,7 +63,6 @@ from std_srvs.srv import Trigger
 
 
 REALTIME_BLOCK = 10.0      # s of plant history kept in realtime mode
-LATENCY_WINDOW = 10000     # round trips kept for the diagnostics' median and p99
 DRAIN = 0.25               # s after the run's end: commands still in flight are counted
 RESYNC = 0.1               # s: realtime stamps follow the clock again beyond this lag
 
@@ -79,6 +78,9 @@ class PlantSim(Node):
         v = self.values
         self.lockstep = v['timing_mode'] == 'lockstep'
         mode = v['timing_mode']
+        # the measured topics' profile: the contract's of realtime (best effort) or lockstep
+        # (reliable), as state_qos says
+        measured = 'realtime' if v['state_qos'] == 'sensor_data' else 'lockstep'
         if not self.lockstep and self.get_parameter('use_sim_time').value:
             raise PolodeError('use_sim_time: a realtime plant stamps with the wall clock; '
                               'simulated time (/clock) needs timing_mode lockstep')
@@ -110,15 +112,21 @@ class PlantSim(Node):
         guard(self, PLANT, self.values, self._validate, self._apply)
         frame = contract.load_contract()['frame_id']
         self.names = list(self.mech.coordinates) + list(self.mech.state_labels)
-        self.state_msg = JointState(name=self.names)
+        _, pos0, vel0 = joint_state_entries(mech, mech.q0, np.zeros(mech.n),
+                                            np.concatenate([mech.q0[mech.ind],
+                                                            np.zeros(mech.ni), mech.z0]))
+        self.state_msg = JointState(name=self.names, position=pos0, velocity=vel0)
         self.state_msg.header.frame_id = frame
+        # numpy views of the message's own arrays: each state is written in place
+        self.pos_view = np.frombuffer(self.state_msg.position, float)
+        self.vel_view = np.frombuffer(self.state_msg.velocity, float)
         nw = len(mech.roads)
         self.road_msg = Float64MultiArray()
         self.road_msg.layout.dim = [
             MultiArrayDimension(label='height,rate', size=2, stride=2 * nw),
             MultiArrayDimension(label=','.join(mech.roads), size=nw, stride=nw)]
         self.pub_state = self.create_publisher(JointState, contract.topic('state')['name'],
-                                               contract.qos_profile('state', mode))
+                                               contract.qos_profile('state', measured))
         # the inputs the model has, each on its contract topic: (publisher, index, message,
         # the message's vector)
         self.input_pubs = []
@@ -127,7 +135,8 @@ class PlantSim(Node):
             msg = mtype()
             msg.header.frame_id = frame
             self.input_pubs.append((self.create_publisher(
-                mtype, contract.topic(key)['name'], contract.qos_profile(key, mode)), index, msg,
+                mtype, contract.topic(key)['name'], contract.qos_profile(key, measured)), index,
+                msg,
                 contract.input_vector(key, msg)))
         self.pub_road = None
         if nw:
@@ -137,17 +146,18 @@ class PlantSim(Node):
         self.pub_applied = self.create_publisher(
             Float64MultiArray, contract.topic('applied_damping')['name'],
             contract.qos_profile('applied_damping', mode))
-        self.applied_msg = Float64MultiArray()
-        self.applied_msg.layout.dim = [MultiArrayDimension(
-            label='damper', size=len(self.mech.dampers), stride=len(self.mech.dampers))]
+        nd = len(self.mech.dampers)
+        self.applied_msg = Float64MultiArray(data=[0.0] * nd)
+        self.applied_msg.layout.dim = [MultiArrayDimension(label='damper', size=nd, stride=nd)]
+        self.applied_view = np.frombuffer(self.applied_msg.data, float)
         # MR dampers: their force and T / l_dot from the element report (only there: the
         # ideal damper's applied damping is its command)
         self.pub_force = (self.create_publisher(
             Float64MultiArray, contract.topic('damper_force')['name'],
             contract.qos_profile('damper_force', mode)) if self.mr else None)
-        self.force_msg = Float64MultiArray()
-        self.force_msg.layout.dim = [MultiArrayDimension(
-            label='damper', size=len(self.mech.dampers), stride=len(self.mech.dampers))]
+        self.force_msg = Float64MultiArray(data=[0.0] * nd)
+        self.force_msg.layout.dim = [MultiArrayDimension(label='damper', size=nd, stride=nd)]
+        self.force_view = np.frombuffer(self.force_msg.data, float)
         self.q_now = self.qdot_now = None
         self.pub_diag = self.create_publisher(DiagnosticArray,
                                               contract.topic('diagnostics')['name'],
@@ -157,7 +167,8 @@ class PlantSim(Node):
                           if self.lockstep else None)
         self.cmd_in = BoundInput(self, Float64MultiArray,
                                  contract.topic(self.cmd_key)['name'],
-                                 contract.qos_profile(self.cmd_key, mode, True),
+                                 contract.qos_profile(self.cmd_key, mode, True,
+                                                      contract.COMMAND_QOS[v['command_qos']]),
                                  self._on_command, SourceBinding(v['command_timeout']),
                                  contract.max_message_bytes(self.cmd_key,
                                                             len(self.mech.dampers)))
@@ -170,9 +181,10 @@ class PlantSim(Node):
                        'commands_duplicate': 0, 'commands_foreign': 0, 'commands_late': 0,
                        'commands_after_end': 0, 'applied_published': 0, 'timeouts': 0,
                        'missed_periods': 0, 'command_publishers_max': 0, 'divergences': 0,
-                       'clock_resyncs': 0, 'commands_fallback': 0, 'source_releases': 0}
+                       'clock_resyncs': 0, 'commands_fallback': 0, 'source_releases': 0,
+                       'answered_in_period': 0}
         self.anchor_ns = None
-        self.latency_ns = deque(maxlen=LATENCY_WINDOW)   # memory stays flat in a long run
+        self.latency = LatencyHistogram()       # the whole run's, in fixed memory
         self.last_seq = None
         self.sent_wall = {}
         self.gate = CommandGate(self.cfg['u_min'], self.cfg['u_max'], self.cfg['passive'],
@@ -295,8 +307,7 @@ class PlantSim(Node):
         q, qdot = self.plant.full_state()
         self.q_now, self.qdot_now = q, qdot
         contract.ns_to_stamp(ns, self.state_msg.header.stamp)
-        _, self.state_msg.position, self.state_msg.velocity = joint_state_entries(
-            self.mech, q, qdot, self.plant.x)
+        write_joint_state(self.mech, q, qdot, self.plant.x, self.pos_view, self.vel_view)
         self.pub_state.publish(self.state_msg)
         self.counts['states_published'] += 1
         self.state_rate.add(time.monotonic())
@@ -351,14 +362,16 @@ class PlantSim(Node):
         u = self._applied_damping(u)
         label = contract.command_label(self.gate.published_ns)
         force, applied = self._damper_forces(u)
-        self.applied_msg.layout.dim[0].label = label
-        self.applied_msg.data = [float(v) for v in applied]
-        self.pub_applied.publish(self.applied_msg)
-        if force is not None:
-            self.force_msg.layout.dim[0].label = label
-            self.force_msg.data = [float(v) for v in force]
-            self.pub_force.publish(self.force_msg)
-        self.counts['applied_published'] += 1
+        every = self.values['applied_every']
+        if every and self.counts['states_published'] % every == 0:
+            self.applied_msg.layout.dim[0].label = label
+            self.applied_view[:] = applied
+            self.pub_applied.publish(self.applied_msg)
+            if force is not None:
+                self.force_msg.layout.dim[0].label = label
+                self.force_view[:] = force
+                self.pub_force.publish(self.force_msg)
+            self.counts['applied_published'] += 1
         t_last = self.plant.t_ns
         if not self.plant.advance(u):
             self._diverged(t_last)
@@ -429,17 +442,19 @@ class PlantSim(Node):
                             env.source is None or bound is None or env.source == bound, now)
         if d.verdict == 'commands_rejected':
             u = np.asarray(msg.data, float)
-            self.get_logger().warn(f'command rejected: {u.size} values (want '
-                                   f'{len(self.mech.dampers)}), finite: '
-                                   f'{bool(np.all(np.isfinite(u)))}', throttle_duration_sec=2.0)
+            warn_every(self, 'rejected', f'command rejected: {u.size} values (want '
+                       f'{len(self.mech.dampers)}), finite: {bool(np.all(np.isfinite(u)))}')
         elif d.verdict == 'commands_foreign' and not fallback:
-            self.get_logger().warn('command ignored: it answers no state this plant published '
-                                   '(a second command publisher?)', throttle_duration_sec=2.0)
+            warn_every(self, 'foreign', 'command ignored: it answers no state this plant '
+                       'published (a second command publisher?)')
         if d.binds:
             self.cmd_in.binding.accept(env.source, now)
             sent = self.sent_wall.get(d.stamp) if d.stamp is not None else None
             if sent is not None:
-                self.latency_ns.append(time.monotonic_ns() - sent)
+                lat = time.monotonic_ns() - sent
+                self.latency.add(lat)
+                if lat <= self.period_ns:
+                    self.counts['answered_in_period'] += 1
         if d.verdict == 'step':
             self._step_lockstep(d.u)
 
@@ -479,8 +494,7 @@ class PlantSim(Node):
         return ready
 
     def _lockstep_timeout(self):
-        self.get_logger().warn('no command within command_timeout: passive damping',
-                               throttle_duration_sec=2.0)
+        warn_every(self, 'timeout', 'no command within command_timeout: passive damping')
         self._step_lockstep(self.cfg['passive'])
 
     def _step_lockstep(self, u):
@@ -520,7 +534,6 @@ class PlantSim(Node):
 
     def _publish_diagnostics(self):
         st = DiagnosticStatus(name='polode plant_sim: loop', hardware_id=self.mech.name)
-        lat = np.array(self.latency_ns, float) / 1e6
         publishers = self.get_publishers_info_by_topic(self.sub_cmd.topic_name)
         self.counts['command_publishers_max'] = max(self.counts['command_publishers_max'],
                                                     len(publishers))
@@ -565,9 +578,9 @@ class PlantSim(Node):
         values['scenario'] = self.values['scenario'] or 'none'
         if self.first_divergence_s is not None:
             values['first_divergence_s'] = f'{self.first_divergence_s:.6f}'
-        if lat.size:
-            values['latency_ms_median'] = f'{np.median(lat):.4f}'
-            values['latency_ms_p99'] = f'{np.percentile(lat, 99):.4f}'
+        if self.latency.count:
+            for key, value in self.latency.summary().items():
+                values[key] = f'{value:.4f}' if key != 'latency_count' else value
         publish_status(self, self.pub_diag, st, values)
 
 

@@ -84,6 +84,11 @@ def run_node(name, factory, args=None, stop=None):
             raise KeyboardInterrupt
         node = factory()
         building[0] = False
+        # what start-up made (modules, kernels, the model) moves out of the collector's
+        # generations: a full collection in the loop then walks only what the loop makes
+        import gc
+        gc.collect()
+        gc.freeze()
         spin(node, stop)
     except SystemExit as done:
         code = int(done.code or 0)
@@ -124,6 +129,22 @@ def publish_status(node, publisher, status, values):
     arr = DiagnosticArray(status=[status])
     arr.header.stamp = node.get_clock().now().to_msg()
     publisher.publish(arr)
+
+
+def warn_every(node, key, text, seconds=2.0):
+    """
+    Log ``text`` as a WARN line at most once every ``seconds`` per ``key``.
+
+    rclpy's own ``throttle_duration_sec`` finds its caller through ``inspect`` on every
+    call, throttled or not: about 0.5 ms each here, which a loop at 1 kHz that warns of
+    each late step cannot afford.  This checks the clock first.
+    """
+    import time
+    now = time.monotonic()
+    last = node.__dict__.setdefault('_polode_warned', {})
+    if now - last.get(key, -float('inf')) >= seconds:
+        last[key] = now
+        node.get_logger().warn(text)
 
 
 def flush(*publishers, timeout=1.0):
@@ -252,14 +273,24 @@ def check_params_files(argv):
 
 def spin(node, stop=()):
     """
-    Spin ``node`` on a :class:`BoundExecutor` until ``stop`` holds something (a signal).
+    Spin ``node`` until ``stop`` holds something (a signal), on the executor it asks for.
 
     Raises KeyboardInterrupt then, between callbacks, so the node stops the Ctrl-C way.
-    (rclpy's experimental EventsExecutor was tried: in this Jazzy build it neither fired the
-    nodes' timers nor delivered their subscriptions, so it is not offered.)
+    ``executor`` ``events``: rclpy's experimental EventsExecutor (C++), driven by
+    ``spin_once`` on this thread -- its ``spin()`` delivered nothing in this Jazzy build,
+    busy-looped a core and ignored SIGTERM, while ``spin_once`` delivers every timer and
+    message; its bound inputs take the rclpy way (publishers not told apart).  ``single``:
+    the :class:`BoundExecutor`, which drops another publisher's message before it is
+    deserialized.  A node without the parameter spins on the latter.
     """
     from polode_ros.nodes.bound_input import BoundExecutor
-    executor = BoundExecutor()
+    values = getattr(node, 'values', {})
+    pin_cpu(values.get('cpu_affinity', -1))
+    if values.get('executor', 'single') == 'events':
+        from rclpy.experimental import EventsExecutor
+        executor = EventsExecutor()
+    else:
+        executor = BoundExecutor()
     executor.add_node(node)
     try:
         while not stop:
@@ -267,6 +298,26 @@ def spin(node, stop=()):
         raise KeyboardInterrupt
     finally:
         executor.shutdown()
+
+
+def pin_cpu(cpu):
+    """
+    Pin this process to CPU ``cpu`` (``cpu_affinity``; -1 leaves it as it is).
+
+    Raises
+    ------
+    PolodeError
+        If ``cpu`` is not one this process may run on.
+
+    """
+    import os
+    if cpu < 0 or not hasattr(os, 'sched_setaffinity'):
+        return
+    allowed = sorted(os.sched_getaffinity(0))
+    if cpu not in allowed:
+        raise PolodeError(f'cpu_affinity: CPU {cpu} is not available (this process may run '
+                          f'on {allowed})')
+    os.sched_setaffinity(0, {cpu})
 
 
 _TYPES = {'bool': 'BOOL', 'integer': 'INTEGER', 'double': 'DOUBLE', 'string': 'STRING',

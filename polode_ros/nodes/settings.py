@@ -96,6 +96,19 @@ def check_actuator(mech, actuator):
 # parameters every polode node has (the lifecycle nodes also AUTOSTART)
 DIAGNOSTICS_RATE = Param('diagnostics_rate', 2.0, 'diagnostics per second of wall time (0: '
                          'none)', False, 0.0, 100.0)
+EXECUTOR = Param('executor', None, "how the node takes its callbacks: events (rclpy's "
+                 'EventsExecutor, driven by spin_once: the fastest measured, bench --ros-loop) '
+                 'or single (the single-threaded executor, which tells the publishers of the '
+                 'bound inputs apart: another publisher is dropped unseen)', True,
+                 kind='string', choices=('events', 'single'),
+                 derive=lambda v: 'events' if v['state_qos'] == 'sensor_data' else 'single',
+                 default_text='events with sensor_data states (realtime), single with '
+                 'reliable ones (lockstep)')
+COMMAND_QOS = Param('command_qos', 'reliable', 'QoS of the damping command: reliable (the '
+                    "contract's, keep the last one) or best_effort (no acknowledgements; both "
+                    'ends must agree)', True, choices=('reliable', 'best_effort'))
+CPU_AFFINITY = Param('cpu_affinity', -1, 'pin the process to this CPU (-1: leave it to the '
+                     'operating system)', True, -1, 1023)
 STRICT_PARAMS = Param('strict_params', False, 'refuse to start when a params file sets an '
                       'unknown parameter or has a section that matches no polode node (else '
                       'one WARN line)', True)
@@ -157,8 +170,18 @@ PLANT = (
           derive=lambda v: 1 if v['timing_mode'] == 'lockstep' else 0,
           default_text='1 in lockstep, 0 in realtime'),
     Param('start_timeout', 60.0, 'wall time to wait for them, s', True, 0.0, 3600.0),
+    Param('applied_every', 1, 'publish the applied damping (with MR dampers also their '
+          'forces) every this many periods; 0: never (fewer messages per period)', False, 0,
+          1000000),
+    Param('state_qos', None, 'QoS of the state and input publishers: sensor_data (best effort) '
+          'or reliable', True, kind='string', choices=('sensor_data', 'reliable'),
+          derive=lambda v: 'sensor_data' if v['timing_mode'] == 'realtime' else 'reliable',
+          default_text='sensor_data in realtime, reliable in lockstep'),
+    COMMAND_QOS,
     Param('exit_when_done', True, 'shut the node down at the end of a finite duration', True),
     DIAGNOSTICS_RATE,
+    EXECUTOR,
+    CPU_AFFINITY,
     STRICT_PARAMS,
 )
 
@@ -203,6 +226,21 @@ CONTROLLER = (
     Param('state_qos', 'sensor_data', 'QoS of the state and force subscriptions: sensor_data '
           '(best effort, a realtime plant) or reliable (a lockstep plant)', True,
           choices=('sensor_data', 'reliable')),
+    COMMAND_QOS,
+    Param('step_budget', None, 'riccati = care_warm: the time a step may take, s (0: none); '
+          'where the linearization leaves no room for a warm Newton-Kleinman solve, or it '
+          'does not converge, the last good gain acts on this linearization and a deadline '
+          'miss is counted', False, 0.0, 1.0, kind='double',
+          derive=lambda v: 1.75e-4 if v['state_qos'] == 'sensor_data' else 0.0,
+          default_text='175 us with sensor_data states (a realtime plant); 0 with reliable '
+          'ones (a lockstep plant: its runs reproduce exactly)'),
+    Param('roll_centre_every', 1, 'publish the roll centre with every this many commands; 0: '
+          'never (fewer messages per period; the diagnostics still report it)', False, 0,
+          1000000),
+    Param('input_wait', 'stamp', "how a state meets the model's known inputs (force, frame "
+          'acceleration): stamp (it waits for the inputs of its own stamp, while they have '
+          'publishers) or latest (it is answered at once with the newest inputs received)',
+          False, choices=('stamp', 'latest')),
     Param('start_subscribers', 0, 'commands begin once the command topic has this many '
           'subscribers (the plant or damper driver, plus any recorder); a state before that is '
           'counted unanswered', True, 0, 100),
@@ -221,6 +259,8 @@ CONTROLLER = (
           choices=('none', 'applied', 'expected')),
     AUTOSTART,
     DIAGNOSTICS_RATE,
+    EXECUTOR,
+    CPU_AFFINITY,
     STRICT_PARAMS,
 )
 
@@ -250,6 +290,8 @@ DRIVER = (
           choices=('sensor_data', 'reliable')),
     AUTOSTART,
     DIAGNOSTICS_RATE,
+    EXECUTOR,
+    CPU_AFFINITY,
     STRICT_PARAMS,
 )
 
@@ -418,7 +460,8 @@ def controller_spec(mech, v):
             'riccati': v['riccati'], 'horizon': float(v['horizon']),
             'reference_hold': list(v['reference_hold']),
             'stroke_velocity_min': float(v['stroke_velocity_min']),
-            'u': v['passive_u'], 'mode': v['skyhook_mode'], 'c_sky': float(v['c_sky']),
+            'step_budget': float(v['step_budget']), 'u': v['passive_u'],
+            'mode': v['skyhook_mode'], 'c_sky': float(v['c_sky']),
             'alpha': float(v['sh_add_alpha'])} | actuator_spec(v)
 
 

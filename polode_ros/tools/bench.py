@@ -8,6 +8,8 @@ Usage::
     bench [--repeat N] [--out DIR]
     bench --sweep [--spec SPEC] [--tasks N] [--external] [--out DIR]   (tools/sweep_bench.py)
     bench --spatial [--repeat N] [--out DIR]                  (tools/spatial_bench.py)
+    bench --ros-loop [--rate HZ ...] [--seconds S] [--executor events|single ...]
+                                                              (tools/ros_loop_bench.py)
 
 Pins the process to one CPU and BLAS to one thread, runs each 15 s scenario N times after a
 warm-up (numba's compiled kernels are loaded from cache, not timed), and writes
@@ -24,11 +26,12 @@ import sys
 import time
 
 import numpy as np
+from polode_ros.tools.controller_steps import (CONTROLLER_CASES, stats as _stats,
+                                               time_controller_steps)
 
 THREAD_VARS = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
 
 SCENARIOS = ['scenario_free', 'scenario_mdss_locked']
-CONTROLLER_CASES = ('DASS', 'MDSS_2D', 'MDSS_4D')
 
 
 def pin_one_thread(argv):
@@ -164,72 +167,6 @@ def time_closed_loops(rates=(200, 1000)):
                          'simulated_s': float(traj.t[-1]), 'wall_s': wall,
                          'real_time_factor': float(traj.t[-1]) / wall,
                          'completed': traj.failure is None})
-    return rows
-
-
-def _stats(values_s):
-    us = np.asarray(values_s, float) * 1e6
-    return float(np.median(us)), float(np.percentile(us, 99))
-
-
-def time_controller_steps(repeat=1):
-    """
-    Time controller steps (us) on the states of the study's closed loops, both modes.
-
-    The states come from the closed-loop runs of ``study paper`` (MDSS_4D up to where it
-    leaves its range); each is fed to a fresh controller in order, so warm starts see what
-    they would see on line.  Returns one row per case and Riccati mode, with the split into
-    linearization, Riccati solve and the rest, and one plain scipy CARE solve of the same
-    size on the same linearizations for comparison.
-    """
-    import scipy.linalg
-    from polode_ros.control.factory import build_controller
-    from polode_ros.mechanics.diagnostics import roll_frequency
-    from polode_ros.models import load_model
-    from polode_ros.simulation.excitation import SineForce
-    from polode_ros.tools.paper_study import load_study, run_case
-    source, study = load_study()
-    models = {'half_car_dass': load_model('half_car_dass')}
-    freq, _ = roll_frequency(models['half_car_dass'])
-    force = SineForce(1, 0, float(study['excitation']['amplitude']), freq)
-    rows = []
-    for case in study['scenarios']:
-        if case['name'] not in CONTROLLER_CASES:
-            continue
-        run = run_case(case, study, force, source, models)
-        states = [(t, x) for t, x in zip(run['traj'].t, run['traj'].x)
-                  if study['window'][0] <= t and (run['traj'].failure is None
-                                                  or t < run['traj'].t[-1] - 0.05)]
-        states = states[::int(round(study['control_period'] / study['step']))]
-        for mode in ('care', 'care_warm'):
-            spec = dict(case['controller'], riccati=mode)
-            ctl = build_controller(run['mech'], spec)
-            total, lin, ric, plain = [], [], [], []
-            for _ in range(repeat):
-                ctl.reset()
-                for t, x in states:
-                    cmd = ctl.step(t, x, force(t))
-                    if cmd.fallback:
-                        continue
-                    total.append(cmd.solve_time)
-                    lin.append(cmd.info['t_linearize'])
-                    ric.append(cmd.info['t_riccati'])
-                    if mode == 'care' and len(plain) < 300:
-                        start = time.perf_counter()
-                        scipy.linalg.solve_continuous_are(ctl.last_a, ctl.b_prev, ctl.q, ctl.r)
-                        plain.append(time.perf_counter() - start)
-            med, p99 = _stats(total)
-            row = {'case': case['name'], 'states': run['mech'].nx,
-                   'dampers_controlled': int(ctl.ctrl.size), 'riccati': mode,
-                   'steps': len(total), 'step_us_median': med, 'step_us_p99': p99,
-                   'linearize_us_median': _stats(lin)[0], 'linearize_us_p99': _stats(lin)[1],
-                   'riccati_us_median': _stats(ric)[0], 'riccati_us_p99': _stats(ric)[1],
-                   'rest_us_median': _stats(np.array(total) - np.array(lin)
-                                            - np.array(ric))[0]}
-            if plain:
-                row['plain_scipy_care_us_median'], row['plain_scipy_care_us_p99'] = \
-                    _stats(plain)
-            rows.append(row)
     return rows
 
 
@@ -434,6 +371,10 @@ def main(argv=None):
     if rest[:1] == ['--sweep']:              # the runner's benchmark: both cores, its own args
         from polode_ros.tools import sweep_bench
         return sweep_bench.main(rest[1:])
+    if rest[:1] == ['--ros-loop']:           # the realtime ROS loop against the floor
+        from polode_ros.tools import ros_loop_bench
+        pin_one_thread(rest)
+        return ros_loop_bench.main(rest[1:], machine_info)
     if rest[:1] == ['--spatial']:            # the 3D engine's
         from polode_ros.tools import spatial_bench
         pin_one_thread(rest)

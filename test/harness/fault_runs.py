@@ -65,12 +65,13 @@ def plant_args(duration, period=PERIOD, subscribers=2, mode='realtime',
             '-p', f'use_sim_time:={str(mode == "lockstep").lower()}',
             '-p', f'control_period:={float(period)}', '-p', f'step:={min(0.001, period)}',
             '-p', f'command_timeout:={float(timeout)}', '-p',
-            f'start_subscribers:={subscribers}', '-p', 'diagnostics_rate:=4.0']
+            f'start_subscribers:={subscribers}', '-p', 'diagnostics_rate:=4.0',
+            '-p', 'executor:=single']     # the executor that tells publishers apart
 
 
 # commands begin when the plant and the recorder hear them, so the bag misses none
 CONTROLLER_ARGS = ['-p', 'window:=[0.0, 1000000000.0]', '-p', 'diagnostics_rate:=4.0',
-                   '-p', 'start_subscribers:=2']
+                   '-p', 'start_subscribers:=2', '-p', 'executor:=single']
 
 
 class Harness:
