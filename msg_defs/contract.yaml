@@ -49,7 +49,11 @@ topics:
       name: every generalized coordinate of the model, in model order (half car x_G, y_G, phi, chi, psi), then each internal state of its force elements as <element>.<state> (a lagged damper u_L's applied coefficient u_L.c; an MR damper's u_L.z, u_L.e, u_L.i); a controller takes the internal states of its own model and ignores those of a plant's dampers it models as ideal
       position: coordinate values [m for x_G, y_G; rad for angles], then the internal states' values [their units, N s/m for a coefficient]
       velocity: the coordinates' rates [m/s; rad/s], then 0 for each internal state
-      effort: empty
+      effort: >-
+        empty; with the plant's inputs_on state (or both) each known input of the same stamp
+        is one more entry after those above, named by its key (external_force,
+        frame_acceleration; position and velocity 0), and effort holds 0 for every entry but
+        these, whose effort is the input's magnitude along the model's direction [N; m/s^2]
   external_force:
     name: polode/external_force
     type: geometry_msgs/msg/WrenchStamped

@@ -27,9 +27,9 @@ def loop():
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
-    from geometry_msgs.msg import WrenchStamped
     from rcl_interfaces.srv import SetParameters
     from rclpy.node import Node
+    from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
 
     from polode_ros.nodes.bound_input import BoundExecutor
@@ -42,9 +42,12 @@ def loop():
 
     def keep(key, value):
         got[key].append((time.monotonic(), value))
-    probe.create_subscription(WrenchStamped, contract.topic('external_force')['name'],
-                              lambda m: keep('force', m.wrench.force.x),
-                              contract.qos_profile('external_force'))
+    # the realtime plant sends its force on the state (inputs_on state): the magnitude
+    # along the model's direction, which is x for the DASS's lateral force
+    probe.create_subscription(
+        JointState, contract.topic('state')['name'],
+        lambda m: keep('force', contract.state_inputs(m.name, m.effort)['external_force']),
+        contract.qos_profile('state'))
     probe.create_subscription(Float64MultiArray, contract.topic('applied_damping')['name'],
                               lambda m: keep('applied', np.array(m.data)),
                               contract.qos_profile('applied_damping'))

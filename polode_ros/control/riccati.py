@@ -207,12 +207,12 @@ def sign_function_care(a, b, q, r_inv, tol, max_iter):
 
 @follow_laws
 @nb.njit(**JIT)
-def warm_solve(a, b, q, r_inv, s_prev, shrink, tol, max_iter):
+def warm_solve(a, b, q, r_inv, s_prev, shrink, tol, max_iter, sign):
     """
     Run the compiled path of :func:`care_warm`; return (S, path).
 
     Path 0: warm Newton-Kleinman; 1: sign function + Newton-Kleinman; 2: neither converged
-    (use scipy).
+    (use scipy), or the warm start did not and ``sign`` is false (:func:`warm_only`).
 
     ``s_prev`` with a non-finite first entry means "no previous solution".
     """
@@ -220,6 +220,8 @@ def warm_solve(a, b, q, r_inv, s_prev, shrink, tol, max_iter):
         s, ok, _ = newton_kleinman(a, b, q, r_inv, s_prev * max(shrink, 1.0), tol, max_iter)
         if ok:
             return s, 0
+        if not sign:
+            return s, 2
     start, ok = sign_function_care(a, b, q, r_inv, 1e-10, 60)
     if ok:
         s, ok, _ = newton_kleinman(a, b, q, r_inv, start, tol, max_iter)
@@ -294,7 +296,7 @@ def care_warm(a, b, q, r, s_prev, tol=1e-11, max_iter=15, b_prev=None, r_inv=Non
         shrink = float(bp @ bp) / max(float(bn @ bn), 1e-300)
     prev = np.full_like(a, np.nan) if s_prev is None else np.asarray(s_prev, float)
     try:
-        s, code = warm_solve(a, b, q, r_inv, prev, shrink, tol, max_iter)
+        s, code = warm_solve(a, b, q, r_inv, prev, shrink, tol, max_iter, True)
     except np.linalg.LinAlgError:       # a singular Lyapunov or sign-function step
         code = 2
     if code < 2:
@@ -307,17 +309,19 @@ def warm_only(a, b, q, r_inv, s_prev, b_prev=None, tol=1e-11, max_iter=8):
     Run the warm Newton-Kleinman path of :func:`care_warm` alone; return (S, converged).
 
     No sign function, no scipy: what a step within its time budget can afford (each
-    iteration one Lyapunov solve; ``max_iter`` bounds the step).
+    iteration one Lyapunov solve; ``max_iter`` bounds the step).  Compiled as
+    :func:`warm_solve` is, so its first call in a node loads, not compiles.
     """
     shrink = 1.0
     if b_prev is not None:
         bp, bn = b_prev.ravel(), b.ravel()
         shrink = float(bp @ bp) / max(float(bn @ bn), 1e-300)
     try:
-        s, ok, _ = newton_kleinman(a, b, q, r_inv, s_prev * max(shrink, 1.0), tol, max_iter)
+        s, code = warm_solve(a, b, q, r_inv, np.asarray(s_prev, float), shrink, tol,
+                             max_iter, False)
     except np.linalg.LinAlgError:
         return s_prev, False
-    return s, bool(ok)
+    return s, code == 0
 
 
 def steady_costate(a, b, r_inv, s, ybar):

@@ -69,14 +69,18 @@ class StateGate:
         The model: its coordinates, limits and internal states.
     state_timeout : float
         s.
+    extra : sequence of str, optional
+        Further entry names a state may carry and the gate ignores (the known inputs a
+        plant sends on its state: ``contract.INPUT_KEYS``).
 
     """
 
-    def __init__(self, mech, state_timeout):
+    def __init__(self, mech, state_timeout, extra=()):
         self.mech = mech
         self.state_timeout = float(state_timeout)
         self.names = list(mech.coordinates) + list(mech.state_labels)
         self.own = set(self.names)
+        self.extra = set(extra)
         self.known_names, self.known_order = None, None     # the last names parsed
         self.dampers = set(mech.dampers)
         self.last_ns = None         # stamp of the last state acted on
@@ -132,8 +136,8 @@ class StateGate:
             order = self.known_order
         else:
             if (len(set(names)) != len(names) or not set(self.names) <= set(names)
-                    or any(n not in self.own and n.split('.', 1)[0] not in self.dampers
-                           for n in names)):
+                    or any(n not in self.own and n not in self.extra
+                           and n.split('.', 1)[0] not in self.dampers for n in names)):
                 return 'rejected_names'
             order = [names.index(c) for c in self.names]
             self.known_names, self.known_order = names, order
@@ -172,9 +176,11 @@ def write_joint_state(mech, q, qdot, x, position, velocity):
 
     Both are arrays of the message's length (numpy views of its own ``array.array``
     fields: a publisher that reuses one message allocates nothing per state).  The layout is
-    :func:`joint_state_entries`'s; ``velocity`` beyond the coordinates stays as it is (0).
+    :func:`joint_state_entries`'s; entries after it (the inputs a state may carry) and
+    ``velocity`` beyond the coordinates stay as they are (0).
     """
     n = mech.n
+    z = x[2 * mech.ni:]
     position[:n] = q
-    position[n:] = x[2 * mech.ni:]
+    position[n:n + z.size] = z
     velocity[:n] = qdot

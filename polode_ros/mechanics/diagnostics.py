@@ -12,6 +12,8 @@ What makes the paper different: instant centres, equivalent inertia, instant fre
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 
 OMEGA_MIN = 1e-3     # rad/s below which eq. 1 is reported undefined
@@ -40,6 +42,13 @@ def dynamic_instant_centre(x_g, v_g, omega, omega_min=OMEGA_MIN):
     valid : ndarray of bool, shape (...)
 
     """
+    if np.ndim(omega) == 0 and len(x_g) == 2:       # one instant: the same law on scalars
+        w, (x, y), (vx, vy) = float(omega), x_g, v_g
+        ok = (math.isfinite(w) and abs(w) >= omega_min
+              and all(math.isfinite(c) for c in (x, y, vx, vy)))
+        if ok:
+            return np.array([x - vy / w, y + vx / w]), np.True_
+        return np.nan_to_num(np.array([x, y], float)), np.False_
     x_g = np.asarray(x_g, float)
     v_g = np.asarray(v_g, float)
     omega = np.asarray(omega, float)

@@ -4,6 +4,7 @@
 
 import functools
 import importlib
+import math
 import os
 
 from polode_ros import yaml_loader
@@ -138,6 +139,29 @@ def model_inputs(mech):
                               f'it has {names}')
         if names:
             out.append((key, mech.forces.index(names[0])))
+    return out
+
+
+INPUT_KEYS = tuple(k for k, _, _ in INPUTS)
+
+
+def state_inputs(names, effort, keys=INPUT_KEYS):
+    """
+    Return {key: value} of the known inputs a state carries (plant ``inputs_on`` state).
+
+    A state may carry each of the model's known inputs as one more JointState entry, named
+    by its contract key (``external_force``, ``frame_acceleration``), whose ``effort`` is the
+    input's magnitude along the model's direction (N; m/s^2) and whose position and velocity
+    are 0: the input of the state's own stamp, in the same message.  Entries without a
+    finite effort are left out.
+    """
+    out = {}
+    names = list(names)
+    for key in keys:
+        if key in names:
+            k = names.index(key)
+            if k < len(effort) and math.isfinite(effort[k]):
+                out[key] = float(effort[k])
     return out
 
 

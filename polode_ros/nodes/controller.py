@@ -124,7 +124,8 @@ class DampingController(Managed):
                                      self._on_damping, contract.qos_profile(key))
         self.create_service(Trigger, '~/release_source', self._release_source)
         self.state_rate = WindowedRate()
-        self.gate = StateGate(mech, self.values['state_timeout'])
+        self.gate = StateGate(mech, self.values['state_timeout'], contract.INPUT_KEYS)
+        self.input_keys = tuple(e['key'] for e in self.inputs)
         self.skipped = 0          # superseded states since the last one handled
         self.cmd_msg = Float64MultiArray(data=[0.0] * len(mech.dampers))
         self.cmd_view = np.frombuffer(self.cmd_msg.data, float)     # written in place
@@ -253,8 +254,20 @@ class DampingController(Managed):
         self.skipped += env.info.get('superseded', 0)
         self._route(env.message(), env.source)
 
+    def _take_carried(self, msg, ns):
+        """Take the inputs a state carries (plant ``inputs_on`` state): no wait for them."""
+        if not msg.effort:
+            return
+        carried = contract.state_inputs(msg.name, msg.effort, self.input_keys)
+        for entry in self.inputs:
+            if entry['key'] in carried:
+                self.force[entry['index']] = carried[entry['key']]
+                entry['ns'] = ns
+
     def _route(self, msg, source):
         ns = contract.stamp_to_ns(msg.header.stamp)
+        if self.inputs:
+            self._take_carried(msg, ns)
         # The inputs of the same stamp are the paper's known y at this instant; topics may
         # arrive in either order, so a state waits for its inputs while publishers of them
         # exist (a newer state releases it with the latest inputs).  States are handled in
@@ -470,17 +483,28 @@ class DampingController(Managed):
 
 
 def warm_up(ctl):
-    """Run one decision on a moving state so compiled code is loaded before the loop."""
+    """
+    Run decisions on a moving state so compiled code is loaded before the loop.
+
+    Three: the first solves from nothing, the next ones warm (within a step budget, the
+    budget's own path): each path's kernels load here, not in the loop's first periods.
+    """
     mech = ctl.mech
     x = np.concatenate([mech.q0[mech.ind], np.full(mech.ni, 0.05)])
     window = ctl.window
     ctl.window = (-np.inf, np.inf)
+    budget = getattr(ctl, 'step_budget', None)
+    if budget:
+        ctl.step_budget = 1.0       # room for the budget's warm solve, whatever a cold load takes
     try:
-        ctl.step(0.0, x, np.zeros(len(mech.forces)))
+        for k in range(3):
+            ctl.step(0.001 * k, x * (1.0 + 0.01 * k), np.zeros(len(mech.forces)))
     finally:
         ctl.window = window
         ctl.reset()
         ctl.commands = ctl.fallback_count = 0
+        if budget:
+            ctl.step_budget, ctl.nk_time, ctl.deadline_misses = budget, 0.0, 0
 
 
 def main(args=None, stop=None):

@@ -63,7 +63,7 @@ class MRDamperDriver(Managed):
         check_actuator(mech, 'mr')
         check_dampers(mech, v['damper_names'])
         self.driver = self._prepare(v)
-        self.gate = StateGate(mech, 1e9)
+        self.gate = StateGate(mech, 1e9, contract.INPUT_KEYS)
         n = len(mech.dampers)
         # load the compiled code now, not in the loop's first period (a lockstep plant and
         # controller would wait for it)

@@ -115,11 +115,21 @@ class PlantSim(Node):
         _, pos0, vel0 = joint_state_entries(mech, mech.q0, np.zeros(mech.n),
                                             np.concatenate([mech.q0[mech.ind],
                                                             np.zeros(mech.ni), mech.z0]))
-        self.state_msg = JointState(name=self.names, position=pos0, velocity=vel0)
+        # inputs_on state: each known input one more entry, its magnitude as the effort
+        # (contract.state_inputs), after the state's own entries
+        on_state = v['inputs_on'] != 'topics'
+        self.carried = ([(len(self.names) + k, index)
+                         for k, (_, index) in enumerate(self.input_keys)] if on_state else [])
+        extra = [key for key, _ in self.input_keys] if on_state else []
+        zeros = [0.0] * len(extra)
+        self.state_msg = JointState(name=self.names + extra, position=pos0 + zeros,
+                                    velocity=vel0 + zeros,
+                                    effort=[0.0] * (len(pos0) + len(extra)) if extra else [])
         self.state_msg.header.frame_id = frame
         # numpy views of the message's own arrays: each state is written in place
         self.pos_view = np.frombuffer(self.state_msg.position, float)
         self.vel_view = np.frombuffer(self.state_msg.velocity, float)
+        self.effort_view = np.frombuffer(self.state_msg.effort, float)
         nw = len(mech.roads)
         self.road_msg = Float64MultiArray()
         self.road_msg.layout.dim = [
@@ -130,7 +140,7 @@ class PlantSim(Node):
         # the inputs the model has, each on its contract topic: (publisher, index, message,
         # the message's vector)
         self.input_pubs = []
-        for key, index in self.input_keys:
+        for key, index in (self.input_keys if v['inputs_on'] != 'state' else ()):
             mtype = contract.message_class(contract.topic(key)['type'])
             msg = mtype()
             msg.header.frame_id = frame
@@ -308,6 +318,9 @@ class PlantSim(Node):
         self.q_now, self.qdot_now = q, qdot
         contract.ns_to_stamp(ns, self.state_msg.header.stamp)
         write_joint_state(self.mech, q, qdot, self.plant.x, self.pos_view, self.vel_view)
+        y = self.plant.force
+        for k, index in self.carried:
+            self.effort_view[k] = y[index] if index < y.size else 0.0
         self.pub_state.publish(self.state_msg)
         self.counts['states_published'] += 1
         self.state_rate.add(time.monotonic())

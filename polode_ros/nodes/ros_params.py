@@ -292,12 +292,34 @@ def spin(node, stop=()):
     else:
         executor = BoundExecutor()
     executor.add_node(node)
+    realtime_priority(values.get('realtime_priority', 0))    # the executor's threads too
     try:
         while not stop:
             executor.spin_once(timeout_sec=0.1)
         raise KeyboardInterrupt
     finally:
         executor.shutdown()
+
+
+def realtime_priority(priority):
+    """
+    Put every thread of this process under SCHED_FIFO at ``priority`` (0: leave them).
+
+    Raises
+    ------
+    PolodeError
+        If the system does not allow it (no CAP_SYS_NICE, no rtprio limit).
+
+    """
+    import os
+    if priority <= 0:
+        return
+    try:
+        for tid in os.listdir('/proc/self/task'):
+            os.sched_setscheduler(int(tid), os.SCHED_FIFO, os.sched_param(priority))
+    except (OSError, AttributeError) as err:
+        raise PolodeError(f'realtime_priority {priority}: {err} (needs CAP_SYS_NICE or an '
+                          'rtprio limit: ulimit -r)') from None
 
 
 def pin_cpu(cpu):

@@ -109,6 +109,10 @@ COMMAND_QOS = Param('command_qos', 'reliable', 'QoS of the damping command: reli
                     'ends must agree)', True, choices=('reliable', 'best_effort'))
 CPU_AFFINITY = Param('cpu_affinity', -1, 'pin the process to this CPU (-1: leave it to the '
                      'operating system)', True, -1, 1023)
+REALTIME_PRIORITY = Param('realtime_priority', 0, "run every thread of the process (rclpy's and "
+                          "the middleware's) under SCHED_FIFO at this priority, 1-99 (0: the "
+                          'normal scheduler; needs CAP_SYS_NICE or an rtprio limit, ulimit -r)',
+                          True, 0, 99)
 STRICT_PARAMS = Param('strict_params', False, 'refuse to start when a params file sets an '
                       'unknown parameter or has a section that matches no polode node (else '
                       'one WARN line)', True)
@@ -170,8 +174,15 @@ PLANT = (
           derive=lambda v: 1 if v['timing_mode'] == 'lockstep' else 0,
           default_text='1 in lockstep, 0 in realtime'),
     Param('start_timeout', 60.0, 'wall time to wait for them, s', True, 0.0, 3600.0),
+    Param('inputs_on', None, "where the model's known inputs (the force, a frame "
+          "acceleration) travel: topics (the contract's external_force, frame_acceleration), "
+          "state (as entries of the state's JointState named by those keys, the magnitude "
+          'as effort: one message fewer per period) or both', True, kind='string',
+          choices=('topics', 'state', 'both'),
+          derive=lambda v: 'state' if v['timing_mode'] == 'realtime' else 'topics',
+          default_text='state in realtime (bench --ros-loop), topics in lockstep'),
     Param('applied_every', 1, 'publish the applied damping (with MR dampers also their '
-          'forces) every this many periods; 0: never (fewer messages per period)', False, 0,
+          'forces) every this many periods; 0: never (fewer messages per period)', True, 0,
           1000000),
     Param('state_qos', None, 'QoS of the state and input publishers: sensor_data (best effort) '
           'or reliable', True, kind='string', choices=('sensor_data', 'reliable'),
@@ -182,6 +193,7 @@ PLANT = (
     DIAGNOSTICS_RATE,
     EXECUTOR,
     CPU_AFFINITY,
+    REALTIME_PRIORITY,
     STRICT_PARAMS,
 )
 
@@ -230,17 +242,17 @@ CONTROLLER = (
     Param('step_budget', None, 'riccati = care_warm: the time a step may take, s (0: none); '
           'where the linearization leaves no room for a warm Newton-Kleinman solve, or it '
           'does not converge, the last good gain acts on this linearization and a deadline '
-          'miss is counted', False, 0.0, 1.0, kind='double',
+          'miss is counted', True, 0.0, 1.0, kind='double',
           derive=lambda v: 1.75e-4 if v['state_qos'] == 'sensor_data' else 0.0,
           default_text='175 us with sensor_data states (a realtime plant); 0 with reliable '
           'ones (a lockstep plant: its runs reproduce exactly)'),
     Param('roll_centre_every', 1, 'publish the roll centre with every this many commands; 0: '
-          'never (fewer messages per period; the diagnostics still report it)', False, 0,
+          'never (fewer messages per period; the diagnostics still report it)', True, 0,
           1000000),
     Param('input_wait', 'stamp', "how a state meets the model's known inputs (force, frame "
           'acceleration): stamp (it waits for the inputs of its own stamp, while they have '
           'publishers) or latest (it is answered at once with the newest inputs received)',
-          False, choices=('stamp', 'latest')),
+          True, choices=('stamp', 'latest')),
     Param('start_subscribers', 0, 'commands begin once the command topic has this many '
           'subscribers (the plant or damper driver, plus any recorder); a state before that is '
           'counted unanswered', True, 0, 100),
@@ -261,6 +273,7 @@ CONTROLLER = (
     DIAGNOSTICS_RATE,
     EXECUTOR,
     CPU_AFFINITY,
+    REALTIME_PRIORITY,
     STRICT_PARAMS,
 )
 
@@ -292,6 +305,7 @@ DRIVER = (
     DIAGNOSTICS_RATE,
     EXECUTOR,
     CPU_AFFINITY,
+    REALTIME_PRIORITY,
     STRICT_PARAMS,
 )
 

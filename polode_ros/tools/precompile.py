@@ -94,8 +94,9 @@ def compile_all():
         mech.solve_dependent(mech.q0[mech.ind][None], mech.q0[mech.dep])
         x = mech.state_at(mech.q0[mech.ind], np.full(mech.ni, 0.05))
         specs = [{'type': 'lqr', 'riccati': r, 'reference_hold': hold,
-                  'q_weights': {'phi': 1e4, 'phi_dot': 400.0}}
-                 for r in ('care_warm', 'care', 'finite')]
+                  'q_weights': {'phi': 1e4, 'phi_dot': 400.0}, 'step_budget': budget}
+                 for r, budget in (('care_warm', 0.0), ('care_warm', 1.0), ('care', 0.0),
+                                   ('finite', 0.0))]
         specs += [{'type': 'skyhook'}, {'type': 'clipped_lqr', 'q_weights': {'phi': 1.0}},
                   {'type': 'passive'}]
         for spec in specs:

@@ -88,6 +88,10 @@ def trajectory_from_bag(msgs, model=None):
         for _, m in msgs.get(key, []):
             v = contract.input_vector(key, m)
             put(contract.stamp_to_ns(m.header.stamp), k, v.x * d[0] + v.y * d[1])
+    keys = dict(contract.model_inputs(mech))
+    for _, m in msgs['state']:          # inputs a state carries (plant inputs_on state)
+        for key, value in contract.state_inputs(m.name, m.effort, tuple(keys)).items():
+            put(contract.stamp_to_ns(m.header.stamp), keys[key], value)
     nf, nw = len(mech.forces), len(mech.roads)
     for _, m in msgs.get('road', []):
         ns = contract.parse_command_label(m.layout.dim[0].label) if m.layout.dim else None

@@ -22,10 +22,10 @@ Each row: the fraction of states answered within their own period, latency media
 p99.9, late commands (the plant applied the previous command over a period: its answer
 had not come), CPU % of each process over the run, and the same figures of the floor, the
 loop's p99 as a multiple of the floor's.  At the highest rate, with the first executor and
-QoS given, the **variants** show what fewer messages per period (no applied damping, no
-roll centre; the state answered with the newest force instead of waiting for its own) and
-one CPU per process buy.  The **controller step** table times the controller's steps on
-the study's closed-loop states at the highest rate's period, the step p99 beside a plain
+QoS given, the **variants** show what the messages per period (the force on its own topic,
+the applied damping and the roll centre) cost and what one CPU per process, realtime
+scheduling and the step budget buy.  The **controller step** table times the controller's
+steps on the study's closed-loop states at the highest rate's period, the step p99 beside a plain
 scipy CARE's p99 on the same linearizations, in the same run.  Writes ``bench.json`` and
 ``bench.md`` into DIR (``results/bench_ros_loop``).
 """
@@ -44,13 +44,16 @@ QOS_PARAMS = {   # node parameters of each QoS choice (both nodes take them)
     'best_effort': {'state_qos': 'sensor_data', 'command_qos': 'best_effort'},
     'reliable': {'state_qos': 'reliable', 'command_qos': 'reliable'},
 }
-VARIANTS = (   # (name, plant parameters, controller parameters)
-    ('five messages (as the matrix)', {}, {}),
-    ('one CPU each (cpu_affinity 0 / 1)', {'cpu_affinity': 0}, {'cpu_affinity': 1}),
-    ('three messages: no applied damping, no roll centre', {'applied_every': 0},
+VARIANTS = (   # (name, plant parameters, controller parameters), at the highest rate
+    ('the defaults (as the matrix)', {}, {}),
+    ('the force on its own topic (inputs_on topics: five messages)', {'inputs_on': 'topics'},
+     {}),
+    ('two messages fewer: no applied damping, no roll centre', {'applied_every': 0},
      {'roll_centre_every': 0}),
-    ('three messages, newest force (input_wait latest)', {'applied_every': 0},
-     {'roll_centre_every': 0, 'input_wait': 'latest'}),
+    ('one CPU each (cpu_affinity 0 / 1)', {'cpu_affinity': 0}, {'cpu_affinity': 1}),
+    ('SCHED_FIFO 50, both (realtime_priority)', {'realtime_priority': 50},
+     {'realtime_priority': 50}),
+    ('no step budget (step_budget 0)', {}, {'step_budget': 0.0}),
 )
 
 

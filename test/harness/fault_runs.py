@@ -66,7 +66,8 @@ def plant_args(duration, period=PERIOD, subscribers=2, mode='realtime',
             '-p', f'control_period:={float(period)}', '-p', f'step:={min(0.001, period)}',
             '-p', f'command_timeout:={float(timeout)}', '-p',
             f'start_subscribers:={subscribers}', '-p', 'diagnostics_rate:=4.0',
-            '-p', 'executor:=single']     # the executor that tells publishers apart
+            '-p', 'executor:=single',     # the executor that tells publishers apart
+            '-p', 'inputs_on:=topics']    # every contract topic, counted
 
 
 # commands begin when the plant and the recorder hear them, so the bag misses none
