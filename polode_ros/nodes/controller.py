@@ -362,7 +362,7 @@ class DampingController(Managed):
         self.n_intervals += 1
         if self.n_intervals < 8:    # the first intervals: the shortest one
             self.period_ns = min(self.intervals)
-        elif self.n_intervals % 8 == 0:     # then re-estimated every 8 states
+        elif self.n_intervals % 32 == 0:    # then re-estimated every 32 states
             self.period_ns = float(np.percentile(self.intervals, 20))
         skipped, self.skipped = self.skipped, 0
         if delta > 1.5 * self.period_ns:
