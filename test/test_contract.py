@@ -33,3 +33,20 @@ def test_each_model_input_has_its_topic_and_vector():
     assert contract.input_vector('frame_acceleration', accel) is accel.accel.linear
     ns = 1_765_000_000_123_456_789
     assert contract.parse_command_label(contract.stamped_label('height,rate', ns)) == ns
+
+
+def test_inputs_a_state_carries_are_read_by_name_from_effort():
+    names = ['x_G', 'y_G', 'phi', 'external_force']
+    assert contract.state_inputs(names, [0.0, 0.0, 0.0, -1234.5]) == {'external_force': -1234.5}
+    assert contract.state_inputs(names, []) == {}                      # no effort: none
+    assert contract.state_inputs(names, [0.0, 0.0, 0.0, float('nan')]) == {}
+    assert contract.state_inputs(names[:3], [0.0] * 3) == {}
+    assert set(contract.INPUT_KEYS) == {'external_force', 'frame_acceleration'}
+
+
+def test_each_qos_name_a_parameter_picks_is_a_contract_profile():
+    from rclpy.qos import ReliabilityPolicy
+    for choice, name in contract.COMMAND_QOS.items():
+        prof = contract.qos_profile('damping_command', name=name)
+        assert prof.depth == 1
+        assert (prof.reliability == ReliabilityPolicy.RELIABLE) == (choice == 'reliable')

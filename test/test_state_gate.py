@@ -87,3 +87,28 @@ def test_reset_forgets_the_run_so_an_earlier_stamp_starts_a_new_one():
     assert gate.admit(1_000_000_000, 0, names, pos, vel).verdict == 'rejected_time'
     gate.reset()
     assert gate.admit(1_000_000_000, 0, names, pos, vel).verdict == 'ok'
+
+
+def test_entries_a_state_may_carry_are_taken_only_when_named(dass):
+    """The inputs a plant sends on its state pass the names check only where expected."""
+    names, pos, vel = _entries(dass)
+    names, pos, vel = names + ['external_force'], pos + [0.0], vel + [0.0]
+    assert StateGate(dass, 0.5).admit(1, 0, names, pos, vel).verdict == 'rejected_names'
+    g = StateGate(dass, 0.5, extra=('external_force',))
+    adm = g.admit(1, 0, names, pos, vel)
+    assert adm.verdict == 'ok' and np.array_equal(adm.q, np.array(pos[:dass.n]))
+    # the names' order is cached: a state with other names is checked again
+    assert g.admit(2, 0, names[::-1], pos[::-1], vel[::-1]).verdict == 'ok'
+    assert g.admit(3, 0, names + ['bogus'], pos + [0.0], vel + [0.0]).verdict == 'rejected_names'
+
+
+def test_write_joint_state_in_place_matches_the_entries(dass):
+    from polode_ros.inputs.state_gate import write_joint_state
+    q = dass.solve_dependent(np.array([[0.02]]), dass.q0[dass.dep])[0]
+    qdot = np.arange(dass.n) * 0.1
+    x = dass.state_at([0.02], [0.3])
+    names, pos, vel = joint_state_entries(dass, q, qdot, x)
+    position, velocity = np.full(len(pos) + 1, 7.0), np.zeros(len(pos) + 1)
+    write_joint_state(dass, q, qdot, x, position, velocity)
+    assert np.array_equal(position[:-1], pos) and position[-1] == 7.0     # beyond: untouched
+    assert np.array_equal(velocity[:-1], vel)

@@ -54,6 +54,8 @@ VARIANTS = (   # (name, plant parameters, controller parameters), at the highest
     ('SCHED_FIFO 50, both (realtime_priority)', {'realtime_priority': 50},
      {'realtime_priority': 50}),
     ('no step budget (step_budget 0)', {}, {'step_budget': 0.0}),
+    ('commands read best effort (plant command_qos best_effort; the controller reliable)',
+     {'command_qos': 'best_effort'}, {}),
 )
 
 
@@ -84,7 +86,11 @@ def floor(rate, seconds, executor, qos, domain):
         except subprocess.TimeoutExpired:
             echo.kill()
             out, _ = echo.communicate()
-    row = json.loads(ping.stdout.strip().splitlines()[-1]) if ping.stdout.strip() else {}
+    try:
+        row = json.loads(ping.stdout.strip().splitlines()[-1])
+    except (ValueError, IndexError):       # the ping did not report: say why, go on
+        tail = (ping.stderr or '').strip().splitlines()
+        return {'error': tail[-1] if tail else f'ping exited with {ping.returncode}'}
     try:
         row['echo_cpu_percent'] = json.loads(out.strip().splitlines()[-1])['cpu_percent']
     except (ValueError, IndexError, KeyError):
@@ -148,21 +154,31 @@ def controller_steps(rate):
         os.sched_setaffinity(0, allowed)
 
 
-def run(rates, seconds, executors, qoses, floor_seconds, variants, out, log=print):
-    """Run the whole bench; returns its JSON-ready result."""
-    rows, domain = [], 120
+def run(rates, seconds, executors, qoses, floor_seconds, variants, out, log=print,
+        save=None):
+    """
+    Run the whole bench; returns its JSON-ready result.
+
+    ``save(result)`` is called after every run with what is there so far (a long bench
+    that stops keeps its rows).  Each loop and each floor has a ROS domain of its own
+    (100 + k and 150 + k: Fast DDS's ports allow domains up to 232).
+    """
+    rows, var_rows, domain = [], [], 100
+    result = {'seconds': seconds, 'floor_seconds': floor_seconds, 'matrix': rows,
+              'variants': var_rows, 'controller_step': []}
+    save = save or (lambda r: None)
     for rate in rates:
         for ex in executors:
             for qos in qoses:
                 domain += 1
                 row = loop(rate, seconds, ex, qos, domain,
                            os.path.join(out, f'loop_{rate}hz_{ex}_{qos}'))
-                row['floor'] = floor(rate, floor_seconds, ex, qos, domain + 100)
+                row['floor'] = floor(rate, floor_seconds, ex, qos, domain + 50)
                 row['p99_over_floor'] = row['latency_ms_p99'] / row['floor'].get(
                     'latency_ms_p99', float('nan'))
                 rows.append(row)
                 log(line(row))
-    var_rows = []
+                save(result)
     if variants:
         rate, ex, qos = max(rates), executors[0], qoses[0]
         for name, plant, ctl in VARIANTS:
@@ -172,9 +188,9 @@ def run(rates, seconds, executors, qoses, floor_seconds, variants, out, log=prin
             row['variant'] = name
             var_rows.append(row)
             log(f'{name}: ' + line(row))
-    steps = controller_steps(max(rates))
-    return {'seconds': seconds, 'floor_seconds': floor_seconds, 'matrix': rows,
-            'variants': var_rows, 'controller_step': steps}
+            save(result)
+    result['controller_step'] = controller_steps(max(rates))
+    return result
 
 
 def line(r):
@@ -254,13 +270,18 @@ def main(argv=None, machine_info=None):
         parser.error('--rate, --seconds and --floor-seconds must be positive')
     os.makedirs(args.out, exist_ok=True)
     start = time.monotonic()
+    machine = machine_info() if machine_info else {}
+
+    def save(result):
+        result['machine'], result['wall_s'] = machine, time.monotonic() - start
+        part = os.path.join(args.out, 'bench.json.part')
+        with open(part, 'w', encoding='utf-8') as stream:
+            json.dump(result, stream, indent=2)
+        os.replace(part, os.path.join(args.out, 'bench.json'))
     result = run(args.rate, args.seconds, args.executor, args.qos, args.floor_seconds,
                  not args.no_variants, args.out,
-                 log=lambda s: print(s, file=sys.stderr, flush=True))
-    result['machine'] = machine_info() if machine_info else {}
-    result['wall_s'] = time.monotonic() - start
-    with open(os.path.join(args.out, 'bench.json'), 'w', encoding='utf-8') as stream:
-        json.dump(result, stream, indent=2)
+                 log=lambda s: print(s, file=sys.stderr, flush=True), save=save)
+    save(result)
     text = table(result) + '\nmachine: ' + ', '.join(
         f'{k} {v}' for k, v in result['machine'].items()) + '\n'
     with open(os.path.join(args.out, 'bench.md'), 'w', encoding='utf-8') as stream:
