@@ -38,7 +38,7 @@ def test_destabilizing_warm_start_still_gives_the_stabilizing_solution():
     s, path = riccati.care_warm(a, b, q, r, s_bad)
     assert path != 'scipy'
     assert np.allclose(s, control.lqr(a, b, q, r)[1], rtol=1e-8, atol=1e-10)
-    _, path = riccati.warm_solve(a, b, q, np.linalg.inv(r), s_bad, 1.0, 1e-11, 15)
+    _, path = riccati.warm_solve(a, b, q, np.linalg.inv(r), s_bad, 1.0, 1e-11, 15, True)
     assert path == 1
     closed = a - b @ np.linalg.solve(r, b.T @ s)
     assert np.max(np.linalg.eigvals(closed).real) < 0
