@@ -104,9 +104,10 @@ EXECUTOR = Param('executor', None, "how the node takes its callbacks: events (rc
                  derive=lambda v: 'events' if v['state_qos'] == 'sensor_data' else 'single',
                  default_text='events with sensor_data states (realtime), single with '
                  'reliable ones (lockstep)')
-COMMAND_QOS = Param('command_qos', 'reliable', 'QoS of the damping command: reliable (the '
-                    "contract's, keep the last one) or best_effort (no acknowledgements; both "
-                    'ends must agree)', True, choices=('reliable', 'best_effort'))
+COMMAND_QOS = Param('command_qos', 'reliable', 'QoS the damping command is written with: '
+                    "reliable (the contract's, keep the last one: reliable and best-effort "
+                    'readers match it) or best_effort (no acknowledgements; only best-effort '
+                    'readers match)', True, choices=('reliable', 'best_effort'))
 CPU_AFFINITY = Param('cpu_affinity', -1, 'pin the process to this CPU (-1: leave it to the '
                      'operating system)', True, -1, 1023)
 REALTIME_PRIORITY = Param('realtime_priority', 0, "run every thread of the process (rclpy's and "
@@ -188,7 +189,12 @@ PLANT = (
           'or reliable', True, kind='string', choices=('sensor_data', 'reliable'),
           derive=lambda v: 'sensor_data' if v['timing_mode'] == 'realtime' else 'reliable',
           default_text='sensor_data in realtime, reliable in lockstep'),
-    COMMAND_QOS,
+    Param('command_qos', None, 'QoS the command is read with: reliable or best_effort (it '
+          'matches a reliable or a best-effort writer; a lost command is the previous one '
+          'applied over that period, counted late)', True, kind='string',
+          choices=('reliable', 'best_effort'),
+          derive=lambda v: 'best_effort' if v['timing_mode'] == 'realtime' else 'reliable',
+          default_text='best_effort in realtime (bench --ros-loop), reliable in lockstep'),
     Param('exit_when_done', True, 'shut the node down at the end of a finite duration', True),
     DIAGNOSTICS_RATE,
     EXECUTOR,

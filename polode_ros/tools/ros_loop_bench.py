@@ -39,13 +39,13 @@ import time
 
 import numpy as np
 
-QOS_PARAMS = {   # node parameters of each QoS choice (both nodes take them)
+QOS_PARAMS = {   # node parameters of each QoS choice (both nodes take them, set explicitly)
     'sensor_data': {'state_qos': 'sensor_data', 'command_qos': 'reliable'},
     'best_effort': {'state_qos': 'sensor_data', 'command_qos': 'best_effort'},
     'reliable': {'state_qos': 'reliable', 'command_qos': 'reliable'},
 }
 VARIANTS = (   # (name, plant parameters, controller parameters), at the highest rate
-    ('the defaults (as the matrix)', {}, {}),
+    ('as the matrix (the plant reads commands reliably)', {}, {}),
     ('the force on its own topic (inputs_on topics: five messages)', {'inputs_on': 'topics'},
      {}),
     ('two messages fewer: no applied damping, no roll centre', {'applied_every': 0},
@@ -54,8 +54,8 @@ VARIANTS = (   # (name, plant parameters, controller parameters), at the highest
     ('SCHED_FIFO 50, both (realtime_priority)', {'realtime_priority': 50},
      {'realtime_priority': 50}),
     ('no step budget (step_budget 0)', {}, {'step_budget': 0.0}),
-    ('commands read best effort (plant command_qos best_effort; the controller reliable)',
-     {'command_qos': 'best_effort'}, {}),
+    ('commands read best effort (plant command_qos best_effort, the realtime default; the '
+     'controller writes reliably)', {'command_qos': 'best_effort'}, {}),
 )
 
 

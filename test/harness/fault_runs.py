@@ -67,7 +67,8 @@ def plant_args(duration, period=PERIOD, subscribers=2, mode='realtime',
             '-p', f'command_timeout:={float(timeout)}', '-p',
             f'start_subscribers:={subscribers}', '-p', 'diagnostics_rate:=4.0',
             '-p', 'executor:=single',     # the executor that tells publishers apart
-            '-p', 'inputs_on:=topics']    # every contract topic, counted
+            '-p', 'inputs_on:=topics',    # every contract topic, counted
+            '-p', 'command_qos:=reliable']    # each command's loss is the checks' to see
 
 
 # commands begin when the plant and the recorder hear them, so the bag misses none
