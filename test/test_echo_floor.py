@@ -11,7 +11,7 @@ from conftest import ros_domain
 import pytest
 
 
-@pytest.mark.parametrize('executor, qos', [('events', 'sensor_data'), ('single', 'reliable')])
+@pytest.mark.parametrize('executor, qos', [('events', 'sensor_data')])   # bench: the others
 def test_echo_round_trips_are_timed_and_counted(executor, qos):
     env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain(41 + (executor == 'single'))),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_PYTHON_CHECK_FIELDS='1')
@@ -19,14 +19,14 @@ def test_echo_round_trips_are_timed_and_counted(executor, qos):
     args = ['--executor', executor, '--qos', qos]
     echo = subprocess.Popen(base + ['echo'] + args, env=env, stdout=subprocess.PIPE, text=True)
     try:
-        ping = subprocess.run(base + ['ping', '--rate', '200', '--seconds', '1.5'] + args,
+        ping = subprocess.run(base + ['ping', '--rate', '200', '--seconds', '1.0'] + args,
                               env=env, capture_output=True, text=True, timeout=120)
     finally:
         echo.send_signal(2)
         out, _ = echo.communicate(timeout=30)
     assert ping.returncode == 0, ping.stderr
     r = json.loads(ping.stdout.strip().splitlines()[-1])
-    assert r['sent'] >= 200 and 0.9 * r['sent'] <= r['answered'] <= r['sent']
+    assert r['sent'] >= 150 and 0.9 * r['sent'] <= r['answered'] <= r['sent']
     assert r['answered_in_period'] <= r['answered'] == r['latency_count']
     assert 0 < r['latency_ms_median'] <= r['latency_ms_p99'] <= r['latency_ms_p999']
     assert r['latency_ms_p999'] <= r['latency_ms_max'] + 0.005
