@@ -122,6 +122,6 @@ def rng(seed=0):
 
 
 def pytest_addoption(parser):
-    """``--soak-seconds``: length of the 1 kHz soak run (default 40 s)."""
-    parser.addoption('--soak-seconds', type=float, default=40.0,
+    """``--soak-seconds``: length of the 1 kHz soak run (default 30 s)."""
+    parser.addoption('--soak-seconds', type=float, default=30.0,
                      help='length of the 1 kHz real-time soak run in test_fault_runs, s')

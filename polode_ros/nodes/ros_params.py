@@ -86,8 +86,8 @@ def run_node(name, factory, args=None, stop=None):
         building[0] = False
         # what start-up made (modules, kernels, the model) moves out of the collector's
         # generations: a full collection in the loop then walks only what the loop makes
+        # (no collection first: it costs 0.13 s of every start)
         import gc
-        gc.collect()
         gc.freeze()
         spin(node, stop)
     except SystemExit as done:
