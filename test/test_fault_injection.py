@@ -3,7 +3,9 @@
 """
 Bad state messages at a realtime controller node: each counted and rejected, no bad command.
 
-The stamps are ROS time, the node clock: one 10 s ahead or 5 s behind it is refused.
+The stamps are ROS time, the node clock: one 10 s ahead or 5 s behind it is refused.  Each
+case runs on both executors a node accepts (``events``, the realtime default, and
+``single``): a second publisher's state is dropped unseen on either.
 """
 
 import json
@@ -15,13 +17,13 @@ from conftest import ROOT, ros_domain
 import pytest
 
 
-@pytest.fixture(scope='module')
-def results():
+@pytest.fixture(scope='module', params=['events', 'single'])
+def results(request):
     env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain(40)),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_PYTHON_CHECK_FIELDS='1',
                OPENBLAS_NUM_THREADS='1', PYTHONPATH=ROOT)
-    proc = subprocess.run([sys.executable, '-m', 'polode_ros.tools.fault_injection', '--json'],
-                          capture_output=True, text=True, env=env, timeout=300, cwd=ROOT)
+    proc = subprocess.run([sys.executable, '-m', 'polode_ros.tools.fault_injection', '--json',
+                           '--executor', request.param], capture_output=True, text=True, env=env, timeout=300, cwd=ROOT)
     assert proc.returncode in (0, 1), proc.stderr[-2000:]
     assert 'Traceback' not in proc.stderr
     return {r['case']: r for r in json.loads(proc.stdout)}
@@ -32,6 +34,13 @@ def test_every_bad_state_is_counted_under_its_reason(results):
     for name, r in results.items():
         assert r['ok'], (name, r)
         assert r['commands_safe'], name
+
+
+def test_a_second_publisher_is_dropped_unseen(results):
+    # dropped before it is deserialized: no check saw it, no command answered it
+    moved = results['a second publisher (valid state)']['counters']
+    assert moved['states_other_publisher'] == 1
+    assert moved.get('states_received', 0) == 1 and moved.get('commands_sent', 0) == 1
 
 
 @pytest.mark.parametrize('case', ['wrong joint names', 'missing velocities', 'NaN position',

@@ -30,9 +30,9 @@ def loop():
     from rcl_interfaces.srv import SetParameters
     from rclpy.node import Node
     from sensor_msgs.msg import JointState
+    from rclpy.executors import SingleThreadedExecutor
     from std_msgs.msg import Float64MultiArray
 
-    from polode_ros.nodes.bound_input import BoundExecutor
     from polode_ros.nodes.controller import DampingController
     from polode_ros.nodes.plant_sim import PlantSim
     rclpy.init()
@@ -59,7 +59,7 @@ def loop():
                               contract.qos_profile('diagnostics'))
     clients = {name: probe.create_client(SetParameters, f'/{name}/set_parameters')
                for name in ('plant_sim', 'controller')}
-    ex = BoundExecutor()
+    ex = SingleThreadedExecutor()
     for node in (plant, ctl, probe):
         ex.add_node(node)
     thread = threading.Thread(target=ex.spin, daemon=True)

@@ -6,21 +6,30 @@ A subscription bound to one publisher, whose rejections cost no deserialization.
 Jazzy's rclpy (7.1) does not pass the publisher's GID to a callback (``MessageInfo`` has
 the timestamps and sequence numbers only; upstream ros2/rclpy#1465 adds it later).  rcl
 has it: ``rcl_take_serialized_message`` fills an ``rmw_message_info_t`` with
-``publisher_gid``.  A :class:`BoundInput` takes its messages that way (ctypes, on the
-subscription's own rcl handle, from the executor's take step -- :class:`BoundExecutor`),
-so before any Python object is made it can drop a message of another publisher
-(:class:`polode_ros.inputs.binding.SourceBinding`) or one larger than the contract's
-messages can be.  It drains what is queued and hands the callback the newest admitted
-message only: a late state or command is worth nothing once a newer one has come.  Where
-rcl cannot be reached this way it falls back to rclpy's take, and identities are unknown.
+``publisher_gid``.  A :class:`BoundInput` takes its messages that way (ctypes, on its own
+rcl subscription), so before any Python object is made it can drop a message of another
+publisher (:class:`polode_ros.inputs.binding.SourceBinding`) or one larger than the
+contract's messages can be.  It drains what is queued and hands the callback the newest
+admitted message only: a late state or command is worth nothing once a newer one has come.
+
+A :class:`BoundInput` is an rclpy ``Waitable`` holding that rcl subscription, not a node
+subscription: every executor hands a waitable's readiness to its Python ``take_data`` --
+the single- and multi-threaded executors from their wait set, the C++ EventsExecutor from
+the subscription's new-message event -- while a node subscription's message is taken by
+the executor itself (the EventsExecutor takes it in C++, past any Python-side take).  So
+the publisher check holds on every executor alike.  Where rcl cannot be reached through
+ctypes, the input takes rclpy's way, publishers are not told apart, and the node says so at
+start-up in one WARN line.
 """
 
 import ctypes
 import time
 
-from rclpy.exceptions import InvalidHandle
-from rclpy.executors import await_or_execute, SingleThreadedExecutor
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.serialization import deserialize_message
+from rclpy.type_support import check_is_valid_msg_type
+from rclpy.waitable import NumberOfEntities, Waitable
 
 
 TAKE_FAILED = 401          # RCL_RET_SUBSCRIPTION_TAKE_FAILED: nothing (more) to take
@@ -121,7 +130,10 @@ class Envelope:
         return self._msg
 
 
-class BoundInput:
+_WARNED = []          # the start-up WARN of unknown identities, once a process
+
+
+class BoundInput(Waitable):
     """
     A subscription that hands ``callback`` one :class:`Envelope` per executor turn.
 
@@ -132,7 +144,7 @@ class BoundInput:
     msg_type : type
         The ROS message class.
     topic : str
-        Topic name (relative names resolve in the node's namespace).
+        Topic name (relative names resolve in the node's namespace; remaps apply).
     qos : rclpy.qos.QoSProfile
         Subscription profile.
     callback : callable
@@ -153,31 +165,83 @@ class BoundInput:
         self.lost = 0              # never taken: gaps in the bound writer's sequence numbers
         self.last_seq = {}         # writer -> its last sequence number
         self.rcl = rcl_take()
-        self.sub = node.create_subscription(msg_type, topic, self._rclpy_take, qos)
-        if self.rcl is not None:
-            self.buf = self.rcl.buffer()
-            self.info = _Info()
-            self.sub.polode_take = self._take
-            self.sub.polode_callback = callback
-        else:
-            self.buf = None
+        self.buf = self.handle = None
+        self.handlers = []
+        if self.rcl is None:
+            if not _WARNED:
+                _WARNED.append(True)
+                node.get_logger().warning(
+                    "publishers cannot be told apart here (rcl's take with the publisher's "
+                    'GID is not reachable through ctypes): a second publisher on a bound '
+                    'input is counted and warned of, not dropped; deploy with SROS2 '
+                    'permissions')
+            self.sub = node.create_subscription(
+                msg_type, topic, lambda msg: callback(Envelope(None, 0, {}, msg=msg)), qos)
+            return
+        super().__init__(node.default_callback_group)
+        qos = node._validate_qos_or_depth_parameter(qos)
+        check_is_valid_msg_type(msg_type)        # loads the type support
+        node.resolve_topic_name(topic)           # a bad name: rclpy's error, as for others
+        with node.handle:
+            self.handle = _rclpy.Subscription(node.handle, msg_type, topic,
+                                               qos.get_c_qos_profile())
+        self.sub = _Endpoint(self.handle)
+        self.buf = self.rcl.buffer()
+        self.info = _Info()
+        self.index = None
+        self.ready = False
+        # rclpy's own subscriptions warn of a publisher offering incompatible QoS
+        self.handlers = SubscriptionEventCallbacks().create_event_handlers(
+            node.default_callback_group, self.handle, self.sub.topic_name)
+        for waitable in (self, *self.handlers):
+            node.add_waitable(waitable)
+        node.__dict__.setdefault('_polode_bound_inputs', []).append(self)
 
     @property
     def identified(self):
         """Whether publishers are told apart (rcl's take is reachable)."""
         return self.rcl is not None
 
-    def _rclpy_take(self, msg, info=None):
-        """Take the rclpy way (no publisher identity, no size before deserializing)."""
-        env = Envelope(None, 0, info or {}, msg=msg)
-        self.callback(env)
+    # ------------------------------------------------------------ the Waitable interface
+    def __enter__(self):
+        self.handle.__enter__()
 
-    def _take(self, sub):
-        """Drain the reader: the newest admitted message, as the callback's arguments."""
+    def __exit__(self, t, v, tb):
+        self.handle.__exit__(t, v, tb)
+
+    def get_num_entities(self):
+        """One subscription."""
+        return NumberOfEntities(num_subs=1)
+
+    def add_to_wait_set(self, wait_set):
+        """Add the subscription to ``wait_set``."""
+        self.index = wait_set.add_subscription(self.handle)
+
+    def is_ready(self, wait_set):
+        """Whether the subscription is ready in ``wait_set``."""
+        if self.index is not None and wait_set.is_ready('subscription', self.index):
+            self.ready = True
+        return self.ready
+
+    def take_data(self):
+        """Drain the reader: the newest admitted :class:`Envelope`, or None."""
+        if not self.ready:
+            return None
+        self.ready = False
+        with self.handle:
+            return self._take()
+
+    async def execute(self, taken_data):
+        """Hand an admitted message to the callback."""
+        if taken_data is not None:
+            self.callback(taken_data)
+
+    # ------------------------------------------------------------------- the take
+    def _take(self):
         newest = None
         now = time.monotonic()
         for _ in range(DRAIN_MAX):
-            ret = self.rcl.take(sub.handle.pointer, ctypes.byref(self.buf),
+            ret = self.rcl.take(self.handle.pointer, ctypes.byref(self.buf),
                                 ctypes.byref(self.info), None)
             if ret != 0:
                 break
@@ -205,7 +269,7 @@ class BoundInput:
                     'superseded': 0 if newest is None else newest.info['superseded'] + 1}
             newest = Envelope(source, nbytes, info, ctypes.string_at(self.buf.buffer, nbytes),
                               msg_type=self.msg_type)
-        return None if newest is None else (newest,)
+        return newest
 
     def _shrink_after(self, nbytes):
         """Give back the memory a large message made the take buffer grow to."""
@@ -229,27 +293,33 @@ class BoundInput:
         return 'unknown'
 
     def destroy(self):
-        """Release the take buffer."""
-        if self.buf is not None:
-            self.rcl.fini(ctypes.byref(self.buf))
-            self.buf = None
+        """Remove the input from its node and release the subscription and the buffer."""
+        if self.buf is None:
+            return
+        for waitable in (self, *self.handlers):
+            self.node.remove_waitable(waitable)
+        for handler in self.handlers:
+            handler.destroy()
+        self.handle.destroy_when_not_in_use()
+        self.rcl.fini(ctypes.byref(self.buf))
+        self.buf = None
 
 
-class BoundExecutor(SingleThreadedExecutor):
-    """A single-threaded executor that takes a :class:`BoundInput`'s messages its way."""
+class _Endpoint:
+    """What the nodes ask of their subscription: its topic and how many publish on it."""
 
-    def _take_subscription(self, sub):
-        take = getattr(sub, 'polode_take', None)
-        if take is None:
-            return super()._take_subscription(sub)
-        try:
-            with sub.handle:
-                args = take(sub)
-                if args is None:
-                    return None
+    def __init__(self, handle):
+        self.handle = handle
+        with handle:
+            self.topic_name = handle.get_topic_name()
 
-                async def _execute():
-                    await await_or_execute(sub.polode_callback, *args)
-                return _execute
-        except InvalidHandle:
-            return None
+    def get_publisher_count(self):
+        """Return the number of publishers matched on the topic."""
+        with self.handle:
+            return self.handle.get_publisher_count()
+
+
+def destroy_inputs(node):
+    """Destroy the bound inputs of ``node`` (before the node itself is destroyed)."""
+    for bound in node.__dict__.pop('_polode_bound_inputs', []):
+        bound.destroy()

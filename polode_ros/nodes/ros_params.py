@@ -112,6 +112,8 @@ def run_node(name, factory, args=None, stop=None):
         code = 2
     finally:
         if node is not None:
+            from polode_ros.nodes.bound_input import destroy_inputs
+            destroy_inputs(node)
             node.destroy_node()
         rclpy.try_shutdown()
     return code
@@ -279,18 +281,19 @@ def spin(node, stop=()):
     ``executor`` ``events``: rclpy's experimental EventsExecutor (C++), driven by
     ``spin_once`` on this thread -- its ``spin()`` delivered nothing in this Jazzy build,
     busy-looped a core and ignored SIGTERM, while ``spin_once`` delivers every timer and
-    message; its bound inputs take the rclpy way (publishers not told apart).  ``single``:
-    the :class:`BoundExecutor`, which drops another publisher's message before it is
-    deserialized.  A node without the parameter spins on the latter.
+    message.  ``single``: rclpy's single-threaded executor.  On both, the bound inputs take
+    their messages with the publisher's GID (:mod:`polode_ros.nodes.bound_input`) and drop
+    another publisher's before it is deserialized.  A node without the parameter spins on
+    the latter.
     """
-    from polode_ros.nodes.bound_input import BoundExecutor
+    from rclpy.executors import SingleThreadedExecutor
     values = getattr(node, 'values', {})
     pin_cpu(values.get('cpu_affinity', -1))
     if values.get('executor', 'single') == 'events':
         from rclpy.experimental import EventsExecutor
         executor = EventsExecutor()
     else:
-        executor = BoundExecutor()
+        executor = SingleThreadedExecutor()
     executor.add_node(node)
     realtime_priority(values.get('realtime_priority', 0))    # the executor's threads too
     try:

@@ -98,8 +98,8 @@ DIAGNOSTICS_RATE = Param('diagnostics_rate', 2.0, 'diagnostics per second of wal
                          'none)', False, 0.0, 100.0)
 EXECUTOR = Param('executor', None, "how the node takes its callbacks: events (rclpy's "
                  'EventsExecutor, driven by spin_once: the fastest measured, bench --ros-loop) '
-                 'or single (the single-threaded executor, which tells the publishers of the '
-                 'bound inputs apart: another publisher is dropped unseen)', True,
+                 'or single (the single-threaded executor); on both the bound inputs tell '
+                 'their publishers apart: another publisher is dropped unseen', True,
                  kind='string', choices=('events', 'single'),
                  derive=lambda v: 'events' if v['state_qos'] == 'sensor_data' else 'single',
                  default_text='events with sensor_data states (realtime), single with '

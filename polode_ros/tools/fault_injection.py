@@ -3,9 +3,9 @@
 """
 Feed the controller node bad state messages and check what it does (no plant needed).
 
-``python -m polode_ros.tools.fault_injection [--params FILE] [--json]`` starts the
-controller node in this process with a test node beside it, publishes one case after
-another (valid states, wrong names, missing velocities, NaN, absurd values, time going
+``python -m polode_ros.tools.fault_injection [--params FILE] [--executor single|events]
+[--json]`` starts the controller node in this process with a test node beside it, on the
+executor named, and publishes one case after another (valid states, wrong names, missing velocities, NaN, absurd values, time going
 backwards or far ahead, a burst of duplicates, a silence, a restarted source) and prints, for
 each case, which counters moved and what commands came out.  Every command must be finite
 and inside the bounds; exit code 1 if any is not, or a case did not do what it should.
@@ -69,10 +69,12 @@ def _cases(mech, x0_pos, x0_vel):
     ]
 
 
-def run(params_file, domain=None):
-    """Run every case; return a list of result dicts (one per case)."""
+def run(params_file, domain=None, executor='single'):
+    """
+    Run every case on ``executor`` (``single`` or ``events``); return one result per case.
+    """
     import rclpy
-    from polode_ros.nodes.bound_input import BoundExecutor
+    from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
@@ -98,7 +100,11 @@ def run(params_file, domain=None):
         probe.create_subscription(Float64MultiArray, contract.topic('damping_command')['name'],
                                   lambda m: got.append(np.array(m.data)),
                                   contract.qos_profile('damping_command'))
-        ex = BoundExecutor()
+        if executor == 'events':
+            from rclpy.experimental import EventsExecutor
+            ex = EventsExecutor()
+        else:
+            ex = SingleThreadedExecutor()
         ex.add_node(ctl)
         ex.add_node(probe)
         ex.add_node(other)
@@ -180,9 +186,11 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog='fault_injection', description=__doc__.split('\n')[1])
     parser.add_argument('--params', default='ros_dass_realtime.yaml',
                         help='ROS parameters file of the controller (config name or path)')
+    parser.add_argument('--executor', choices=('single', 'events'), default='single',
+                        help="the executor the controller and the test nodes spin on")
     parser.add_argument('--json', action='store_true')
     args = parser.parse_args(argv)
-    results = run(resolve_config(args.params))
+    results = run(resolve_config(args.params), executor=args.executor)
     if args.json:
         print(json.dumps(results, indent=1))
     else:

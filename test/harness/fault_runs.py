@@ -50,6 +50,7 @@ from polode_ros.tools.closed_loop import node_command, process_sample, ros_envir
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)             # its sibling, the rogue process's module
+from rogue import ODD  # noqa: E402  (the rogue's damping value: where applied, it came from it)
 PERIOD = 0.005              # control period of the fault runs, s (the paper's 200 Hz)
 COMMAND_TIMEOUT = 0.05      # plant: passive damping after this long without a command, s
 UNSEEN_LOSSES = 5           # one writer: lost commands sequence numbers cannot show (the last)
@@ -59,21 +60,29 @@ RUNS = ('controller_restart', 'plant_restart', 'loss_0', 'loss_10', 'loss_50', '
 
 
 def plant_args(duration, period=PERIOD, subscribers=2, mode='realtime',
-               timeout=COMMAND_TIMEOUT):
-    """Parameter overrides of a plant run (it waits for controller and recorder)."""
-    return ['-p', f'timing_mode:={mode}', '-p', f'duration:={float(duration)}',
+               timeout=COMMAND_TIMEOUT, defaults=False):
+    """
+    Parameter overrides of a plant run (it waits for controller and recorder).
+
+    ``defaults``: the realtime plant as users run it (its executor, the force on the state,
+    the command reader's QoS all left to the defaults); else the reliable reader and every
+    contract topic on its own, whose counts the loss and restart checks rely on.
+    """
+    args = ['-p', f'timing_mode:={mode}', '-p', f'duration:={float(duration)}',
             '-p', f'use_sim_time:={str(mode == "lockstep").lower()}',
             '-p', f'control_period:={float(period)}', '-p', f'step:={min(0.001, period)}',
             '-p', f'command_timeout:={float(timeout)}', '-p',
-            f'start_subscribers:={subscribers}', '-p', 'diagnostics_rate:=4.0',
-            '-p', 'executor:=single',     # the executor that tells publishers apart
-            '-p', 'inputs_on:=topics',    # every contract topic, counted
-            '-p', 'command_qos:=reliable']    # each command's loss is the checks' to see
+            f'start_subscribers:={subscribers}', '-p', 'diagnostics_rate:=4.0']
+    if defaults:
+        return args
+    return args + ['-p', 'inputs_on:=topics',    # every contract topic, counted
+                   '-p', 'command_qos:=reliable']    # each command's loss is the checks' to see
 
 
-# commands begin when the plant and the recorder hear them, so the bag misses none
+# commands begin when the plant and the recorder hear them, so the bag misses none; the
+# executor is the node's default (events in realtime, single in lockstep)
 CONTROLLER_ARGS = ['-p', 'window:=[0.0, 1000000000.0]', '-p', 'diagnostics_rate:=4.0',
-                   '-p', 'start_subscribers:=2', '-p', 'executor:=single']
+                   '-p', 'start_subscribers:=2']
 
 
 class Harness:
@@ -733,7 +742,7 @@ def run_second_publisher(out, prefix=None, domain=None, duration=6.0):
         rogue = Rogue(Node, len(mech.dampers))
         rogue.until_ns = int((duration - 0.5) * 1e9)
         h.extra_nodes.append(rogue.node)
-        h.start('plant', 'plant_sim', *plant_args(duration))
+        h.start('plant', 'plant_sim', *plant_args(duration, defaults=True))
         h.wait_for_states()
         rogue.active = True
         code = h.wait_exit('plant', duration + 120.0)
@@ -787,20 +796,22 @@ ROGUES = {
     # run: rogue arguments (a third process: polode_ros.tools.rogue);
     # 'quiet': the same processes, the rogue sending nothing (the flood's baseline)
     'quiet': [],
-    'rogue_state': ['--state-rate', '1000', '--between', '--ahead'],
+    # plausible states at 1 kHz: the newest real one slightly moved, stamped 0.3 ms ahead
+    # of the rogue's clock, every other one between two real states, one a second 2 s ahead
+    'rogue_state': ['--state-rate', '1000', '--lead', '0.3', '--between', '--ahead'],
     'flood': ['--state-rate', '10000', '--command-rate', '10000'],
     'huge': ['--huge-states', '100', '--huge-commands', '100', '--entries', '1000000',
              '--huge-rate', '20'],
 }
 
 
-def rogue_command(args, duration):
-    """Command line of the rogue process."""
+def rogue_command(args, duration, stamps=None):
+    """Command line of the rogue process (``stamps``: the file of its states' stamps)."""
     return [sys.executable, os.path.join(HERE, 'rogue.py'), '--duration', f'{duration:g}',
-            *args]
+            *args, *(['--stamps', stamps] if stamps else [])]
 
 
-def run_rogue(name, out, prefix=None, domain=None, duration=None):
+def run_rogue(name, out, prefix=None, domain=None, duration=None, node_args=()):
     """
     Run the loop with a third process attacking it (``ROGUES[name]``) in the middle.
 
@@ -809,17 +820,19 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None):
     seconds show it back at its quiet rate.  Returns the loop's figures: the share of
     periods answered by the controller, round-trip latency, the windowed loop rate, what
     each node dropped, memory of both nodes, and whether any rogue value reached a damper.
+    ``node_args``: overrides given to both nodes (``-p executor:=single``).
     """
     args = ROGUES[name]
     huge = name == 'huge'
     duration = duration or (20.0 if huge else 8.0)
     with Harness(out, prefix, domain, topics=('applied_damping', 'diagnostics',
                                               'damping_command')) as h:
-        h.start('controller', 'controller', *CONTROLLER_ARGS)
+        h.start('controller', 'controller', *CONTROLLER_ARGS, *node_args)
         h.wait_for_controller()
         # the bag records no state: waiting for two state subscribers would wait out
         # start_timeout (a minute); the controller alone gates the start
-        h.start('plant', 'plant_sim', *plant_args(duration, subscribers=1))
+        h.start('plant', 'plant_sim', *plant_args(duration, subscribers=1, defaults=True),
+                *node_args)
         h.wait_for_states(key='applied_damping')
         # the memory check compares with the RSS before the attack: let the nodes' memory
         # settle in the running loop first (a plant just started still grows for seconds)
@@ -827,20 +840,25 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None):
         attack = duration - 4.0 - settled
         log = open(os.path.join(h.out, 'rogue.log'), 'w', encoding='utf-8')
         h.logs.append(log)
-        rogue = subprocess.Popen(rogue_command(args, attack), env=h.env,
+        stamps_file = os.path.join(h.out, 'rogue_stamps.txt')
+        rogue = subprocess.Popen(rogue_command(args, attack, stamps_file), env=h.env,
                                  stdout=subprocess.PIPE, stderr=log, text=True)
         h.events['rogue_start'] = time.time_ns()
         code = h.wait_exit('plant', duration + 120.0)
         out_text, _ = rogue.communicate(timeout=60)
         recorded = h.close()
     sent = json.loads(out_text.strip().splitlines()[-1]) if out_text.strip() else {}
+    rogue_stamps = set()
+    if os.path.exists(stamps_file):
+        with open(stamps_file, encoding='ascii') as stream:
+            rogue_stamps = {int(line) for line in stream if line.strip()}
     rec = bag_records(h.bag)
     msgs = rec['messages']
+    answers = [s for _, s, u in rec['damping_command'] if s is not None and ODD not in u]
     plant_rows = diagnostics(msgs, 'polode plant_sim')
     ctl_rows = diagnostics(msgs, 'polode controller')
     plant, ctl = last_values(plant_rows), last_values(ctl_rows)
     applied = [u for _, _, u in rec['applied_damping']]
-    from rogue import ODD
     during = [r[3] for r in plant_rows
               if 2.5 <= float(r[3].get('sim_time_s', 0)) <= duration - 0.5]
     rates = [float(v['loop_rate_hz']) for v in during if 'loop_rate_hz' in v]
@@ -857,6 +875,11 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None):
            'loop_rate_hz_min': min(rates) if rates else 0.0,
            'loop_gap_ms_max': max(gaps) if gaps else 0.0,
            'applied_from_rogue': sum(1 for u in applied if ODD in u),
+           'rogue_stamps': len(rogue_stamps),
+           'answers_to_rogue_stamps': sum(1 for s in answers if s in rogue_stamps),
+           'controller_answers': len(answers),
+           'source_identified': [plant.get('source_identified'),
+                                 ctl.get('source_identified')],
            'controller': {k: num(ctl, k) for k in (
                'states_received', 'commands_sent', 'states_other_publisher',
                'states_oversize', 'rejected_future', 'rejected_time', 'rejected_jump',
@@ -879,6 +902,20 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None):
     states_sent = sum(sent.get(k, 0) for k in ('states', 'states_between', 'states_ahead'))
     cmds_sent = sent.get('commands_stamped', 0) + sent.get('commands_unstamped', 0)
     c, p = res['controller'], res['plant']
+    check(res, 'publishers told apart at both nodes (the default executor)',
+          res['source_identified'] == ['True', 'True'], str(res['source_identified']))
+    if states_sent and not huge:
+        check(res, "no command answers a rogue's state",
+              res['answers_to_rogue_stamps'] == 0 and len(rogue_stamps) == states_sent,
+              f"{res['answers_to_rogue_stamps']} of {res['controller_answers']} commands carry "
+              f'one of the {len(rogue_stamps)} stamps the rogue sent')
+    if name == 'rogue_state':
+        # the plant's states answered in their period: the loop as quiet as without the
+        # rogue (its share there: 0.99 and more at 200 Hz, bench --ros-loop)
+        check(res, "at least 95 % of the plant's states answered",
+              res['answered_fraction'] >= 0.95,
+              f"{res['answered_fraction']:.4f} ({num(plant, 'commands_applied'):g} applied of "
+              f'{states:g} states)')
     if states_sent and not huge:
         # a flood overruns the reader's queue: what it never took it cannot count
         low = 0.5 if name == 'flood' else 0.9

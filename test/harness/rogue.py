@@ -6,15 +6,19 @@ rogue: a third process that tries to take the loop over (for fault runs and the 
 It listens to the loop and publishes, in its own process, on the loop's topics:
 
 * ``--state-rate HZ`` plausible states: the newest real state, stamped with ROS time
-  (``--between``: every other one stamped half a period after the real one), and with
-  ``--ahead`` one state a second stamped 2 s ahead;
+  (``--between``: every other one stamped half a period after the real one; ``--lead MS``:
+  the others stamped MS ahead of the rogue's own clock, their positions slightly moved),
+  and with ``--ahead`` one state a second stamped 2 s ahead;
 * ``--command-rate HZ`` commands carrying ``ODD`` on every damper: stamped replays of the
   controller's newest label and unstamped ones, alternately;
 * ``--huge-states N`` / ``--huge-commands N``: N messages of ``--entries`` values each,
   ``--huge-rate`` a second.
 
 It starts once it has heard ``--wait-commands`` commands of the controller, runs
-``--duration`` s, and prints what it sent as JSON.
+``--duration`` s, and prints what it sent as JSON; ``--stamps FILE`` writes the stamps of
+its states there (one integer of nanoseconds a line).  Each such stamp lies off the plant's
+microsecond grid (the plant stamps its states at whole steps from one anchor), so no stamp
+of the rogue's can equal one of the plant's: a command that carries it answered the rogue.
 """
 
 import argparse
@@ -23,6 +27,7 @@ import sys
 import time
 
 ODD = 1234.5          # a damping the controller never commands: where applied, it came from here
+OFF_GRID = 777        # ns past the plant's microsecond grid: every state stamp of the rogue's
 
 
 class RogueNode:
@@ -64,6 +69,7 @@ class RogueNode:
         self.owed = {'state': 0.0, 'command': 0.0, 'huge': 0.0}
         self.next_ahead = None
         self.huge_left = {'state': args.huge_states, 'command': args.huge_commands}
+        self.stamps = []
         self.node.create_timer(0.001, self._tick)
 
     def _heard_state(self, msg):
@@ -115,17 +121,21 @@ class RogueNode:
 
     def _state(self, ahead=False):
         real = self.real_state
-        msg = self.JointState(name=list(real.name), position=list(real.position),
+        moved = 1e-6 if self.args.lead else 0.0
+        msg = self.JointState(name=list(real.name),
+                              position=[q + moved for q in real.position],
                               velocity=list(real.velocity))
         msg.header.frame_id = real.header.frame_id
         now = self.node.get_clock().now().nanoseconds
+        real_ns = self.contract.stamp_to_ns(real.header.stamp)
         if ahead:
             ns, key = now + 2_000_000_000, 'states_ahead'
         elif self.args.between and self.sent['states'] > self.sent['states_between']:
-            real_ns = self.contract.stamp_to_ns(real.header.stamp)
             ns, key = real_ns + 2_500_000, 'states_between'
         else:
-            ns, key = now, 'states'
+            ns, key = now + int(self.args.lead * 1e6), 'states'
+        ns += (OFF_GRID - (ns - real_ns)) % 1000        # off the plant's microsecond grid
+        self.stamps.append(ns)
         self.contract.ns_to_stamp(ns, msg.header.stamp)
         self.pub_state.publish(msg)
         self.sent[key] += 1
@@ -164,6 +174,9 @@ def main(argv=None):
     parser.add_argument('--state-rate', type=float, default=0.0, metavar='HZ')
     parser.add_argument('--between', action='store_true',
                         help='stamp every other state half a period after the real one')
+    parser.add_argument('--lead', type=float, default=0.0, metavar='MS',
+                        help="stamp the states MS ahead of the rogue's clock, moved 1e-6")
+    parser.add_argument('--stamps', metavar='FILE', help="write the states' stamps here")
     parser.add_argument('--ahead', action='store_true',
                         help='one state a second stamped 2 s ahead')
     parser.add_argument('--command-rate', type=float, default=0.0, metavar='HZ')
@@ -186,6 +199,9 @@ def main(argv=None):
         pass
     finally:
         if rogue is not None:
+            if args.stamps:
+                with open(args.stamps, 'w', encoding='ascii') as stream:
+                    stream.write(''.join(f'{ns}\n' for ns in rogue.stamps))
             print(json.dumps({'started': rogue.t_start is not None, **rogue.sent}), flush=True)
             rogue.node.destroy_node()
         rclpy.try_shutdown()
