@@ -125,3 +125,26 @@ def pytest_addoption(parser):
     """``--soak-seconds``: length of the 1 kHz soak run (default 30 s)."""
     parser.addoption('--soak-seconds', type=float, default=30.0,
                      help='length of the 1 kHz real-time soak run in test_fault_runs, s')
+
+
+# The tiers.  ``ros``: a test that starts ROS nodes or processes (in this process or as
+# ros2 run would), the colcon build included; ``fault``: the fault runs (the closed loop as
+# processes under faults); ``study``: a whole study or benchmark run.  The fast tier
+# (``scripts/test --fast``) is the library's tests: none of these.
+ROS_MODULES = {'test_bound_input', 'test_echo_floor', 'test_fault_injection',
+               'test_front_door', 'test_mr_damper_driver', 'test_nodes', 'test_package_build',
+               'test_runtime_params', 'test_sros2_policy', 'test_stops', 'test_fault_runs',
+               'test_take_bench'}
+FAULT_MODULES = {'test_fault_runs'}
+
+
+@pytest.hookimpl(tryfirst=True)        # before -m deselects by these marks
+def pytest_collection_modifyitems(config, items):
+    """Mark each test with its tier (``ros``, ``fault``) from its module and fixtures."""
+    for item in items:
+        module = item.module.__name__.rsplit('.', 1)[-1] if item.module else ''
+        fixtures = set(getattr(item, 'fixturenames', ()))
+        if module in ROS_MODULES or {'workspace', 'install_prefix'} & fixtures:
+            item.add_marker(pytest.mark.ros)
+        if module in FAULT_MODULES:
+            item.add_marker(pytest.mark.fault)

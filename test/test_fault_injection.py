@@ -23,7 +23,8 @@ def results(request):
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_PYTHON_CHECK_FIELDS='1',
                OPENBLAS_NUM_THREADS='1', PYTHONPATH=ROOT)
     proc = subprocess.run([sys.executable, '-m', 'polode_ros.tools.fault_injection', '--json',
-                           '--executor', request.param], capture_output=True, text=True, env=env, timeout=300, cwd=ROOT)
+                           '--executor', request.param], capture_output=True, text=True,
+                          env=env, timeout=300, cwd=ROOT)
     assert proc.returncode in (0, 1), proc.stderr[-2000:]
     assert 'Traceback' not in proc.stderr
     return {r['case']: r for r in json.loads(proc.stdout)}

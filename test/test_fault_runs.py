@@ -100,6 +100,11 @@ def test_a_rogue_state_publisher_takes_nothing_over(runs):
     # the rogue's states never reached the checks: none counted future or out of order
     assert c['rejected_future'] == 0 and c['rejected_time'] == 0
     assert r['applied_from_rogue'] == 0
+    # the default realtime pair (EventsExecutor): no command answers a rogue's stamp, and
+    # the plant's own states are answered
+    assert r['source_identified'] == ['True', 'True']
+    assert r['answers_to_rogue_stamps'] == 0 and r['controller_answers'] > 1000
+    assert r['plant_states_answered_fraction'] >= 0.95
     # the plant ran on the controller's commands, not on its passive fallback
     assert r['passive_periods'] < 0.05 * r['states_published']
 

@@ -3,7 +3,9 @@
 """The standard ROS 2 Python lint tests (flake8, pep257 at 99 columns) and license headers."""
 
 import os
+import re
 import subprocess
+import sys
 
 from conftest import ROOT
 import pytest
@@ -26,9 +28,16 @@ def _python_files():
 
 @pytest.mark.linter
 def test_flake8():
-    from ament_flake8.main import main_with_errors
-    rc, errors = main_with_errors(argv=[os.path.join(ROOT, p) for p in LINT_PATHS])
-    assert rc == 0, 'Found %d code style errors / warnings:\n' % len(errors) + \
+    # in a process of its own: flake8 forks its workers, and a fork of this process, where
+    # earlier tests ran rclpy (its middleware threads), can hang in the child
+    code = ('import sys\nfrom ament_flake8.main import main_with_errors\n'
+            'rc, errors = main_with_errors(argv=sys.argv[1:])\n'
+            'print("\\n".join(errors))\nsys.exit(rc)')
+    paths = [os.path.join(ROOT, p) for p in LINT_PATHS]
+    proc = subprocess.run([sys.executable, '-c', code, *paths], capture_output=True,
+                          text=True, timeout=600)
+    errors = [line for line in proc.stdout.splitlines() if re.search(r'\.py:\d+:\d+: ', line)]
+    assert proc.returncode == 0, f'{len(errors)} code style errors / warnings:\n' + \
         '\n'.join(errors)
 
 

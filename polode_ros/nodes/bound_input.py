@@ -184,10 +184,13 @@ class BoundInput(Waitable):
         node.resolve_topic_name(topic)           # a bad name: rclpy's error, as for others
         with node.handle:
             self.handle = _rclpy.Subscription(node.handle, msg_type, topic,
-                                               qos.get_c_qos_profile())
+                                              qos.get_c_qos_profile())
         self.sub = _Endpoint(self.handle)
         self.buf = self.rcl.buffer()
         self.info = _Info()
+        # made once: the take is on every message's path (bench: 5000 rounds, bench notes)
+        self._take_args = (self.handle.pointer, ctypes.byref(self.buf), ctypes.byref(self.info),
+                           None)
         self.index = None
         self.ready = False
         # rclpy's own subscriptions warn of a publisher offering incompatible QoS
@@ -195,7 +198,7 @@ class BoundInput(Waitable):
             node.default_callback_group, self.handle, self.sub.topic_name)
         for waitable in (self, *self.handlers):
             node.add_waitable(waitable)
-        node.__dict__.setdefault('_polode_bound_inputs', []).append(self)
+        bound_inputs(node).append(self)
 
     @property
     def identified(self):
@@ -240,10 +243,9 @@ class BoundInput(Waitable):
     def _take(self):
         newest = None
         now = time.monotonic()
+        take = self.rcl.take
         for _ in range(DRAIN_MAX):
-            ret = self.rcl.take(self.handle.pointer, ctypes.byref(self.buf),
-                                ctypes.byref(self.info), None)
-            if ret != 0:
+            if take(*self._take_args) != 0:
                 break
             source = bytes(self.info.publisher_gid.data)
             nbytes = int(self.buf.buffer_length)
@@ -276,6 +278,8 @@ class BoundInput(Waitable):
         if self.buf.buffer_capacity > 4 * max(self.max_bytes, SMALL):
             self.rcl.fini(ctypes.byref(self.buf))
             self.buf = self.rcl.buffer()
+            self._take_args = (self._take_args[0], ctypes.byref(self.buf),
+                               *self._take_args[2:])
 
     def release(self):
         """Forget the bound publisher (and the writers' sequence numbers): the next binds."""
@@ -319,7 +323,14 @@ class _Endpoint:
             return self.handle.get_publisher_count()
 
 
-def destroy_inputs(node):
-    """Destroy the bound inputs of ``node`` (before the node itself is destroyed)."""
-    for bound in node.__dict__.pop('_polode_bound_inputs', []):
+def bound_inputs(node):
+    """Return the bound inputs of ``node`` (a list, oldest first)."""
+    return node.__dict__.setdefault('_polode_bound_inputs', [])
+
+
+def destroy_inputs(node, keep=()):
+    """Destroy the bound inputs of ``node`` but those in ``keep`` (a lifecycle cleanup)."""
+    inputs = bound_inputs(node)
+    for bound in [b for b in inputs if b not in keep]:
+        inputs.remove(bound)
         bound.destroy()

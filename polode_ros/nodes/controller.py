@@ -250,9 +250,10 @@ class DampingController(Managed):
             self.counts['damping_measured'] += 1
 
     def _on_state(self, env):
-        # states a newer one overtook in the reader's queue: received, not missing
-        self.skipped += env.info.get('superseded', 0)
-        self._route(env.message(), env.source)
+        # the states a newer one overtook in the reader's queue (received, not missing) lie
+        # before this one: they go with it, also when it waits for its inputs and an older
+        # state is handled first
+        self._route(env.message(), env.source, env.info.get('superseded', 0))
 
     def _take_carried(self, msg, ns):
         """Take the inputs a state carries (plant ``inputs_on`` state): no wait for them."""
@@ -264,7 +265,7 @@ class DampingController(Managed):
                 self.force[entry['index']] = carried[entry['key']]
                 entry['ns'] = ns
 
-    def _route(self, msg, source):
+    def _route(self, msg, source, skipped=0):
         ns = contract.stamp_to_ns(msg.header.stamp)
         if self.inputs:
             self._take_carried(msg, ns)
@@ -276,16 +277,17 @@ class DampingController(Managed):
         if self.values['input_wait'] == 'stamp' and any(
                 e['ns'] != ns and e['bound'].sub.get_publisher_count() > 0
                 for e in self.inputs):
-            self.pending = (msg, source)
+            self.pending = (msg, source, skipped)
             if older is not None:
                 self._handle(*older)
             return
         if older is not None and contract.stamp_to_ns(older[0].header.stamp) <= ns:
             self.pending = None
             self._handle(*older)
-        self._handle(msg, source)
+        self._handle(msg, source, skipped)
 
-    def _handle(self, msg, source=None):
+    def _handle(self, msg, source=None, skipped=0):
+        self.skipped += skipped
         if not self.active:
             self.counts['states_inactive'] += 1
             return

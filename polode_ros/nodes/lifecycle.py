@@ -12,7 +12,8 @@ nodes") says:
   ERROR line, and the node stays unconfigured;
 - activate: commands start (``self.active``);
 - deactivate: the fail-safe command once (:meth:`fail_safe`), then silence;
-- cleanup: the topics and timers of configure are destroyed, back to unconfigured;
+- cleanup: the topics and timers of configure are destroyed (the bound inputs too),
+  back to unconfigured;
 - shutdown: the fail-safe if it was active, then as cleanup.
 
 With ``autostart`` (default true) the constructor configures and activates, so ``ros2 run``
@@ -21,6 +22,7 @@ reason as one line.
 """
 
 from polode_ros.errors import ConfigError, PolodeError
+from polode_ros.nodes.bound_input import bound_inputs, destroy_inputs
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 
 ENTITIES = (('publishers', 'destroy_publisher'), ('subscriptions', 'destroy_subscription'),
@@ -58,9 +60,12 @@ class Managed(LifecycleNode):
         self.trigger_activate()
 
     def _snapshot(self):
-        return {kind: set(getattr(self, kind)) for kind, _ in ENTITIES}
+        snap = {kind: set(getattr(self, kind)) for kind, _ in ENTITIES}
+        snap['bound_inputs'] = set(bound_inputs(self))     # waitables, not subscriptions
+        return snap
 
     def _destroy_since(self, before):
+        destroy_inputs(self, keep=before['bound_inputs'])
         for kind, destroy in ENTITIES:
             for entity in set(getattr(self, kind)) - before[kind]:
                 getattr(self, destroy)(entity)

@@ -28,9 +28,11 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
 from polode_ros.control.actuated import damper_rates
 from polode_ros.control.mr_driver import MRDriver
+from polode_ros.inputs.binding import SourceBinding
 from polode_ros.inputs.state_gate import StateGate
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
+from polode_ros.nodes.bound_input import BoundInput
 from polode_ros.nodes.lifecycle import Managed
 from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
                                          report_params_files, run_node, warn_every)
@@ -86,20 +88,32 @@ class MRDamperDriver(Managed):
         self.current_msg.layout.dim = [MultiArrayDimension(label='damper', size=n, stride=n)]
         self.expected_msg = Float64MultiArray()
         self.expected_msg.layout.dim = [MultiArrayDimension(label='damper', size=n, stride=n)]
-        self.create_subscription(Float64MultiArray, contract.topic('damping_command')['name'],
-                                 self._on_command, contract.qos_profile('damping_command'))
+        # bound inputs, as the plant's and the controller's: commands from one controller,
+        # rates from one source; another publisher's message is dropped unread, and so is
+        # one larger than the contract's (its label too: no label of any size is copied on)
+        timeout = v['command_timeout']
+        self.cmd_in = BoundInput(self, Float64MultiArray,
+                                 contract.topic('damping_command')['name'],
+                                 contract.qos_profile('damping_command'), self._on_command_env,
+                                 SourceBinding(timeout),
+                                 contract.max_message_bytes('damping_command', n))
         if v['rate_source'] == 'state':
-            self.create_subscription(JointState, contract.topic('state')['name'],
-                                     self._on_state, contract.qos_profile('state', mode, True))
+            self.rates_in = BoundInput(self, JointState, contract.topic('state')['name'],
+                                       contract.qos_profile('state', mode, True),
+                                       self._on_state_env, SourceBinding(timeout),
+                                       contract.max_message_bytes('state', mech.n))
         else:
-            self.create_subscription(Float64MultiArray, contract.topic('damper_rates')['name'],
-                                     self._on_rates, contract.qos_profile('damper_rates', mode,
-                                                                          True))
+            self.rates_in = BoundInput(self, Float64MultiArray,
+                                       contract.topic('damper_rates')['name'],
+                                       contract.qos_profile('damper_rates', mode, True),
+                                       self._on_rates_env, SourceBinding(timeout),
+                                       contract.max_message_bytes('damper_rates', n))
         self.rates = OrderedDict()          # stamp (ns, or None) -> elongation rates
         self.pending = None                 # a command whose state has not come yet
         self.t_command = None
         self.t_fail_safe = None
         self.last = None
+        self.others_reported = 0
         self.counts = {'commands': 0, 'currents_sent': 0, 'stale_timeouts': 0,
                        'no_rates': 0, 'rates_rejected': 0, 'rates_received': 0,
                        'matched_stamp': 0, 'commands_superseded': 0}
@@ -154,11 +168,13 @@ class MRDamperDriver(Managed):
         while len(self.rates) > KEPT_STATES:
             self.rates.popitem(last=False)
 
-    def _on_state(self, msg):
+    def _on_state_env(self, env):
+        msg = env.message()
         res = self.gate.parse(msg.name, msg.position, msg.velocity)
         if isinstance(res, str):
             self.counts['rates_rejected'] += 1
             return
+        self.rates_in.binding.accept(env.source, time.monotonic())
         _, q, qdot = res
         self.counts['rates_received'] += 1
         ns = contract.stamp_to_ns(msg.header.stamp)
@@ -167,14 +183,23 @@ class MRDamperDriver(Managed):
         if pending is not None:          # a command that came before its state
             self._on_command(pending)
 
-    def _on_rates(self, msg):
+    def _on_rates_env(self, env):
+        msg = env.message()
         data = np.asarray(msg.data, float)
         if data.size != len(self.mech.dampers) or not np.all(np.isfinite(data)):
             self.counts['rates_rejected'] += 1
             return
+        self.rates_in.binding.accept(env.source, time.monotonic())
         self.counts['rates_received'] += 1
         label = msg.layout.dim[0].label if msg.layout.dim else ''
         self._keep(contract.parse_command_label(label), data)
+
+    def _on_command_env(self, env):
+        msg = env.message()
+        data = np.asarray(msg.data, float)
+        if data.size == len(self.mech.dampers) and np.all(np.isfinite(data)):
+            self.cmd_in.binding.accept(env.source, time.monotonic())    # a command binds
+        self._on_command(msg)
 
     def _on_command(self, msg):
         if not self.active:
@@ -184,6 +209,9 @@ class MRDamperDriver(Managed):
             self.counts['commands_superseded'] += 1
         label = msg.layout.dim[0].label if msg.layout.dim else 'damper'
         stamp = contract.parse_command_label(label)
+        # the label passed on is made here from what it says (its stamp, or the fallback),
+        # not copied: nothing else a publisher wrote reaches the coil currents
+        label = contract.command_label(stamp, label == contract.FALLBACK_LABEL)
         newest = next(reversed(self.rates), None) if self.rates else None
         if (stamp is not None and stamp not in self.rates and self.pending is None
                 and self.values['rate_source'] == 'state'
@@ -241,7 +269,18 @@ class MRDamperDriver(Managed):
         # (invalid commands, staleness, deactivation) and every one with a damper saturated
         values['fail_safe'] = self.driver.counts['fail_safe']
         values['saturated_periods'] = self.driver.counts['saturated']
+        values['commands_other_publisher'] = self.cmd_in.binding.dropped
+        values['rates_other_publisher'] = self.rates_in.binding.dropped
+        values['inputs_oversize'] = self.cmd_in.oversize + self.rates_in.oversize
+        values['command_source'] = self.cmd_in.source_name()
+        values['source_identified'] = self.cmd_in.identified
         st.level, st.message = DiagnosticStatus.OK, 'driving' if self.active else 'inactive'
+        others = values['commands_other_publisher'] + values['rates_other_publisher']
+        if others > self.others_reported:
+            st.level = DiagnosticStatus.WARN
+            st.message = (f'{others - self.others_reported} messages of another publisher '
+                          'dropped')
+        self.others_reported = others
         if self.t_command is None:
             st.level, st.message = DiagnosticStatus.WARN, 'no damping command yet'
         elif self.t_fail_safe is not None:

@@ -10,6 +10,7 @@ Usage::
     bench --spatial [--repeat N] [--out DIR]                  (tools/spatial_bench.py)
     bench --ros-loop [--rate HZ ...] [--seconds S] [--executor events|single ...]
                                                               (tools/ros_loop_bench.py)
+    bench --take [--rounds N] [--out DIR]                     (tools/take_bench.py)
 
 Pins the process to one CPU and BLAS to one thread, runs each 15 s scenario N times after a
 warm-up (numba's compiled kernels are loaded from cache, not timed), and writes
@@ -375,6 +376,10 @@ def main(argv=None):
         from polode_ros.tools import ros_loop_bench
         pin_one_thread(rest)
         return ros_loop_bench.main(rest[1:], machine_info)
+    if rest[:1] == ['--take']:               # what the publisher check costs a message
+        from polode_ros.tools import take_bench
+        pin_one_thread(rest)
+        return take_bench.main(rest[1:], machine_info)
     if rest[:1] == ['--spatial']:            # the 3D engine's
         from polode_ros.tools import spatial_bench
         pin_one_thread(rest)

@@ -5,9 +5,10 @@ Feed the controller node bad state messages and check what it does (no plant nee
 
 ``python -m polode_ros.tools.fault_injection [--params FILE] [--executor single|events]
 [--json]`` starts the controller node in this process with a test node beside it, on the
-executor named, and publishes one case after another (valid states, wrong names, missing velocities, NaN, absurd values, time going
-backwards or far ahead, a burst of duplicates, a silence, a restarted source) and prints, for
-each case, which counters moved and what commands came out.  Every command must be finite
+executor named, and publishes one case after another (valid states, wrong names, missing
+velocities, NaN, absurd values, time going backwards or far ahead, a burst of duplicates, a
+silence, a restarted source) and prints, for each case, which counters moved and what
+commands came out.  Every command must be finite
 and inside the bounds; exit code 1 if any is not, or a case did not do what it should.
 """
 
@@ -70,9 +71,7 @@ def _cases(mech, x0_pos, x0_vel):
 
 
 def run(params_file, domain=None, executor='single'):
-    """
-    Run every case on ``executor`` (``single`` or ``events``); return one result per case.
-    """
+    """Run every case on ``executor`` (``single`` or ``events``); one result per case."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
@@ -187,7 +186,7 @@ def main(argv=None):
     parser.add_argument('--params', default='ros_dass_realtime.yaml',
                         help='ROS parameters file of the controller (config name or path)')
     parser.add_argument('--executor', choices=('single', 'events'), default='single',
-                        help="the executor the controller and the test nodes spin on")
+                        help='the executor the controller and the test nodes spin on')
     parser.add_argument('--json', action='store_true')
     args = parser.parse_args(argv)
     results = run(resolve_config(args.params), executor=args.executor)

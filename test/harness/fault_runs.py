@@ -848,10 +848,11 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None, node_args=()):
         out_text, _ = rogue.communicate(timeout=60)
         recorded = h.close()
     sent = json.loads(out_text.strip().splitlines()[-1]) if out_text.strip() else {}
-    rogue_stamps = set()
+    stamps_sent = []             # one a state (the between ones repeat while no state came)
     if os.path.exists(stamps_file):
         with open(stamps_file, encoding='ascii') as stream:
-            rogue_stamps = {int(line) for line in stream if line.strip()}
+            stamps_sent = [int(line) for line in stream if line.strip()]
+    rogue_stamps = set(stamps_sent)
     rec = bag_records(h.bag)
     msgs = rec['messages']
     answers = [s for _, s, u in rec['damping_command'] if s is not None and ODD not in u]
@@ -878,6 +879,9 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None, node_args=()):
            'rogue_stamps': len(rogue_stamps),
            'answers_to_rogue_stamps': sum(1 for s in answers if s in rogue_stamps),
            'controller_answers': len(answers),
+           # the plant's states the controller answered: the stamps it answered that are not
+           # the rogue's (the plant stamps each state once)
+           'plant_states_answered': len({s for s in answers if s not in rogue_stamps}),
            'source_identified': [plant.get('source_identified'),
                                  ctl.get('source_identified')],
            'controller': {k: num(ctl, k) for k in (
@@ -906,16 +910,17 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None, node_args=()):
           res['source_identified'] == ['True', 'True'], str(res['source_identified']))
     if states_sent and not huge:
         check(res, "no command answers a rogue's state",
-              res['answers_to_rogue_stamps'] == 0 and len(rogue_stamps) == states_sent,
+              res['answers_to_rogue_stamps'] == 0 and len(stamps_sent) == states_sent,
               f"{res['answers_to_rogue_stamps']} of {res['controller_answers']} commands carry "
-              f'one of the {len(rogue_stamps)} stamps the rogue sent')
+              f'one of the {len(rogue_stamps)} stamps of the {len(stamps_sent)} states the '
+              'rogue sent')
     if name == 'rogue_state':
         # the plant's states answered in their period: the loop as quiet as without the
         # rogue (its share there: 0.99 and more at 200 Hz, bench --ros-loop)
-        check(res, "at least 95 % of the plant's states answered",
-              res['answered_fraction'] >= 0.95,
-              f"{res['answered_fraction']:.4f} ({num(plant, 'commands_applied'):g} applied of "
-              f'{states:g} states)')
+        share = res['plant_states_answered'] / max(states, 1)
+        res['plant_states_answered_fraction'] = share
+        check(res, "at least 95 % of the plant's states answered", share >= 0.95,
+              f"{share:.4f} ({res['plant_states_answered']} of {states:g} states answered)")
     if states_sent and not huge:
         # a flood overruns the reader's queue: what it never took it cannot count
         low = 0.5 if name == 'flood' else 0.9
