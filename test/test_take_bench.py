@@ -22,4 +22,4 @@ def test_the_take_bench_times_each_executor_and_take(tmp_path):
         ('events', 'subscription'), ('events', 'bound input'),
         ('single', 'subscription'), ('single', 'bound input')]
     assert all(r['rounds'] == 50 and r['wall_us'] > 0 and r['cpu_us'] > 0 for r in rows)
-    assert (tmp_path / 'bench.md').read_text().count('\n| ') == 5
+    assert (tmp_path / 'bench.md').read_text().count('\n| ') == 4     # a row each

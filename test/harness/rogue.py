@@ -70,6 +70,7 @@ class RogueNode:
         self.next_ahead = None
         self.huge_left = {'state': args.huge_states, 'command': args.huge_commands}
         self.stamps = []
+        self.huge_bytes = None
         self.node.create_timer(0.001, self._tick)
 
     def _heard_state(self, msg):
@@ -151,18 +152,23 @@ class RogueNode:
         self.sent['commands_stamped' if stamped else 'commands_unstamped'] += 1
 
     def _huge(self):
-        import array
-        n = int(self.args.entries)
-        values = array.array('d', bytes(8 * n))
+        # serialized once and published as bytes: building and serializing a message of 10^6
+        # entries each time took the rogue tens of ms on a loaded machine, and it fell short
+        # of its count in its time
+        if self.huge_bytes is None:
+            import array
+            from rclpy.serialization import serialize_message
+            values = array.array('d', bytes(8 * int(self.args.entries)))
+            self.huge_bytes = (
+                serialize_message(self.JointState(position=values, velocity=values)),
+                serialize_message(self.Float64MultiArray(data=values)))
         if self.huge_left['state'] > 0:
             self.huge_left['state'] -= 1
-            msg = self.JointState(position=values, velocity=values)
-            self.pub_big_state.publish(msg)
+            self.pub_big_state.publish(self.huge_bytes[0])
             self.sent['huge_states'] += 1
         if self.huge_left['command'] > 0:
             self.huge_left['command'] -= 1
-            msg = self.Float64MultiArray(data=values)
-            self.pub_big_cmd.publish(msg)
+            self.pub_big_cmd.publish(self.huge_bytes[1])
             self.sent['huge_commands'] += 1
 
 
