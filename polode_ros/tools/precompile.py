@@ -70,9 +70,11 @@ def cached(names=None):
     return all(_has_cache(found[n]) for n in (names or node_kernels()))
 
 
-def compile_all():
+def compile_all(log=None):
     """
     Run every path the nodes compile: plant blocks and each controller's step.
+
+    ``log(text)`` is told of each part as it starts (the set-up's progress lines).
 
     Returns
     -------
@@ -85,7 +87,12 @@ def compile_all():
     from polode_ros.models import load_model
     from polode_ros.simulation.excitation import SineForce
     from polode_ros.simulation.simulate import Plant
-    for model, hold in (('half_car_dass', []), ('half_car_mdss', ['x_G', 'y_G'])):
+    say = log or (lambda text: None)
+    start = time.perf_counter()
+    for part, (model, hold) in enumerate((('half_car_dass', []),
+                                          ('half_car_mdss', ['x_G', 'y_G']))):
+        say(f'[{part + 1}/3] {model}: the plant and the controllers '
+            f'({time.perf_counter() - start:.0f} s so far)')
         mech = load_model(model)
         force = SineForce(1, 0, 2000.0, 0.7)
         plant = Plant(mech, 0.02, 0.001, force, 0.005)
@@ -108,6 +115,8 @@ def compile_all():
     from polode_ros.control.actuated import damper_rates
     from polode_ros.control.mr_driver import equivalent_damping, MRDriver
     from polode_ros.mechanics.dynamics import report
+    say(f'[3/3] half_car_dass_tires_mr: the MR plant and driver '
+        f'({time.perf_counter() - start:.0f} s so far)')
     mech = load_model('half_car_dass_tires_mr')
     q, qdot = mech.q0, np.full(mech.n, 0.01)
     x = mech.state_at(mech.q0[mech.ind], np.full(mech.ni, 0.01))
@@ -125,8 +134,12 @@ def main(argv=None):
     args = parser.parse_args(argv)
     start = time.perf_counter()
     warm = cached()
+
+    def log(text):
+        if not warm and not args.quiet:
+            print(f'precompile: {text}', file=sys.stderr, flush=True)
     try:
-        done = compile_all()
+        done = compile_all(log)
     except Exception as err:   # noqa: BLE001 - an install step: one line, never a traceback
         print(f'precompile: error: {type(err).__name__}: {err}', file=sys.stderr)
         return 1
