@@ -201,6 +201,7 @@ class PlantSim(Node):
                                 v['command_timeout'], self.lockstep, self.counts)
         self.started = False
         self.reported = False
+        self.exit_code = None      # set when the run is over: the spin loop exits with it
         self.reported_counts = {}
         self.divergence = None
         self.first_divergence_s = None
@@ -524,9 +525,11 @@ class PlantSim(Node):
             self._publish_diagnostics()
             self.get_logger().info('run finished: ' + ', '.join(
                 f'{k} {v}' for k, v in self.counts.items()))
-        if self.values['exit_when_done']:
+        if self.values['exit_when_done'] and self.exit_code is None:
             time.sleep(0.05)           # let the report leave before the node goes
-            raise SystemExit(0)
+            # the spin loop ends the process with it (ros_params.spin): an exception raised
+            # here would end up in the EventsExecutor's C++ handler, a FATAL and a traceback
+            self.exit_code = 0
         return True
 
     def _tick_realtime(self):

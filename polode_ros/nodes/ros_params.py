@@ -277,7 +277,9 @@ def spin(node, stop=()):
     """
     Spin ``node`` until ``stop`` holds something (a signal), on the executor it asks for.
 
-    Raises KeyboardInterrupt then, between callbacks, so the node stops the Ctrl-C way.
+    Raises KeyboardInterrupt then, between callbacks, so the node stops the Ctrl-C way, and
+    SystemExit once the node sets ``exit_code`` (a callback must not raise it: on the
+    EventsExecutor an exception from a callback is logged FATAL with its traceback).
     ``executor`` ``events``: rclpy's experimental EventsExecutor (C++), driven by
     ``spin_once`` on this thread -- its ``spin()`` delivered nothing in this Jazzy build,
     busy-looped a core and ignored SIGTERM, while ``spin_once`` delivers every timer and
@@ -299,6 +301,9 @@ def spin(node, stop=()):
     try:
         while not stop:
             executor.spin_once(timeout_sec=0.1)
+            code = getattr(node, 'exit_code', None)
+            if code is not None:        # the node ended its run (a finite duration)
+                raise SystemExit(code)
         raise KeyboardInterrupt
     finally:
         executor.shutdown()

@@ -91,8 +91,7 @@ def compile_all(log=None):
     start = time.perf_counter()
     for part, (model, hold) in enumerate((('half_car_dass', []),
                                           ('half_car_mdss', ['x_G', 'y_G']))):
-        say(f'[{part + 1}/3] {model}: the plant and the controllers '
-            f'({time.perf_counter() - start:.0f} s so far)')
+        say(f'[{part + 1}/3] {model}: the plant ({time.perf_counter() - start:.0f} s so far)')
         mech = load_model(model)
         force = SineForce(1, 0, 2000.0, 0.7)
         plant = Plant(mech, 0.02, 0.001, force, 0.005)
@@ -107,6 +106,8 @@ def compile_all(log=None):
         specs += [{'type': 'skyhook'}, {'type': 'clipped_lqr', 'q_weights': {'phi': 1.0}},
                   {'type': 'passive'}]
         for spec in specs:
+            name = ' '.join(str(spec[k]) for k in ('type', 'riccati') if k in spec)
+            say(f'[{part + 1}/3] {model}: {name} ({time.perf_counter() - start:.0f} s so far)')
             ctl = build_controller(mech, spec)
             for k in range(3):
                 ctl.step(0.005 * k, x * (1 + 0.1 * k), np.array([100.0]))

@@ -519,13 +519,27 @@ class Relay:
         if keep:
             self.pub.publish(data)
 
-    def dropped_inside(self):
-        """States dropped between the first and the last forwarded one."""
+    def dropped_inside(self, counted_only=False):
+        """
+        States dropped between the first and the last forwarded one, and their runs.
+
+        ``counted_only``: those the controller can count.  It estimates the period from the
+        stamp intervals it sees (the shortest of its first eight), so a run of drops before
+        its first one-period interval -- two forwarded states in a row -- is measured
+        against a longer period and is not a gap to it (at 50 % loss the first k intervals
+        are all gaps with probability 0.5^k; a CI run had two such runs, 3 states).
+        """
         kept = np.array(self.kept, bool)
         idx = np.flatnonzero(kept)
         if idx.size < 2:
             return 0, 0
-        inner = ~kept[idx[0]:idx[-1] + 1]
+        start = idx[0]
+        if counted_only:
+            pairs = np.flatnonzero(kept[:-1] & kept[1:])
+            if pairs.size == 0:
+                return 0, 0
+            start = pairs[0]
+        inner = ~kept[start:idx[-1] + 1]
         runs = int(np.sum(inner[1:] & ~inner[:-1]) + (1 if inner[0] else 0))
         return int(inner.sum()), runs
 
@@ -546,12 +560,14 @@ def run_loss(out, drop, prefix=None, domain=None, duration=6.0):
     ctl = last_values(diagnostics(msgs, 'polode controller'))
     plant = last_values(diagnostics(msgs, 'polode plant_sim'))
     missed, gaps = relay.dropped_inside()
+    counted, counted_gaps = relay.dropped_inside(counted_only=True)
     t, phi = roll_series(rec['state'], mech)
     late = t >= 1.0
     oob, nonfinite = bounds_ok(rec['applied_damping'], mech)
     res = {'run': f'loss_{int(round(drop * 100))}', 'drop': drop, 'checks': [],
            'plant_code': code, 'states_seen_by_relay': len(relay.kept),
            'dropped_inside': missed, 'drop_runs': gaps, 'unheard_by_relay': relay.unheard,
+           'dropped_countable': counted, 'drop_runs_countable': counted_gaps,
            'controller_states_missed': num(ctl, 'states_missed'),
            'controller_state_gaps': num(ctl, 'state_gaps'),
            'plant_commands_late': num(plant, 'commands_late'),
@@ -560,11 +576,12 @@ def run_loss(out, drop, prefix=None, domain=None, duration=6.0):
            'roll_rms_mrad': float(np.sqrt(np.mean(phi[late] ** 2)) * 1e3),
            'applied_out_of_bounds': oob, 'applied_nonfinite': nonfinite, 'recorded': recorded}
     check(res, 'plant ran to its end', code == 0, f'exit code {code}')
-    check(res, 'controller counted every dropped state',
-          res['controller_states_missed'] == missed
-          and res['controller_state_gaps'] == gaps,
-          f"missed {res['controller_states_missed']:g} of {missed}, gaps "
-          f"{res['controller_state_gaps']:g} of {gaps}")
+    check(res, 'controller counted every dropped state once it knew the period',
+          res['controller_states_missed'] == counted
+          and res['controller_state_gaps'] == counted_gaps,
+          f"missed {res['controller_states_missed']:g} of {counted}, gaps "
+          f"{res['controller_state_gaps']:g} of {counted_gaps} (before its first one-period "
+          f'interval: {missed - counted} states in {gaps - counted_gaps} runs)')
     free = free_roll(mech, t[late][0], duration)
     res.update({'free_roll_peak_mrad': free[0], 'free_roll_rms_mrad': free[1]})
     check(res, 'applied damping finite and in bounds', oob == 0 and nonfinite == 0,
