@@ -19,6 +19,7 @@ Usage::
 
 import argparse
 import sys
+import threading
 import time
 
 
@@ -136,14 +137,30 @@ def main(argv=None):
     start = time.perf_counter()
     warm = cached()
 
+    last = [start, 'starting']
+
     def log(text):
+        last[:] = [time.perf_counter(), text.split(' (')[0]]
         if not warm and not args.quiet:
             print(f'precompile: {text}', file=sys.stderr, flush=True)
+    # one part (the DASS plant's kernels) compiles for two minutes: a line every 30 s says
+    # it is still at it, so the set-up is never silent for a minute
+    beat = threading.Event()
+
+    def heartbeat():
+        while not beat.wait(30.0):
+            if not warm and not args.quiet and time.perf_counter() - last[0] >= 29.0:
+                print(f'precompile: {last[1]}: still compiling '
+                      f'({time.perf_counter() - start:.0f} s so far)', file=sys.stderr,
+                      flush=True)
+    threading.Thread(target=heartbeat, daemon=True).start()
     try:
         done = compile_all(log)
     except Exception as err:   # noqa: BLE001 - an install step: one line, never a traceback
         print(f'precompile: error: {type(err).__name__}: {err}', file=sys.stderr)
         return 1
+    finally:
+        beat.set()
     if not args.quiet:
         state = 'already cached' if warm else 'compiled'
         print(f'precompile: {len(done)} kernels {state} in {time.perf_counter() - start:.1f} s')

@@ -668,9 +668,13 @@ def run_slow_step(out, prefix=None, domain=None, duration=6.0, delay=0.02, every
            'plant_timeouts': num(plant, 'timeouts'),
            'applied_out_of_bounds': oob, 'applied_nonfinite': nonfinite, 'recorded': recorded}
     check(res, 'plant ran to its end', code == 0, f'exit code {code}')
+    # every injected delay (20 ms, four periods) is a late step by construction; the other
+    # late steps are real ones too -- the controller shares the harness's process (the
+    # recorder, the relay) and the machine: a CI run under load had 91 against 19 injected,
+    # where a quiet run has a few.  They are reported, not bounded: no mechanism bounds them
+    res['late_steps_not_injected'] = counts['late_steps'] - slow.injected
     check(res, 'controller counted each injected delay as a late step',
-          # others (the controller shares the harness's process): under 5 % of the steps
-          slow.injected <= counts['late_steps'] <= slow.injected + max(5, slow.calls // 20),
+          counts['late_steps'] >= slow.injected and slow.injected > 5,
           f"{counts['late_steps']} late steps, {slow.injected} delays injected, "
           f'{slow.calls} steps')
     if lockstep:
