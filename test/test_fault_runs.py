@@ -120,8 +120,8 @@ def test_a_flood_reaches_no_damper_and_the_loop_goes_on(runs):
     # not starved: the loop's slowest 1 s window at a quarter of its 200 Hz or more.  Under
     # the flood the two cores are shared by four busy processes (the rogue publishing 20 000
     # messages a second, the plant, the controller, the harness recording); every flooded
-    # message costs its reader about 60-70 us whatever its executor (bench: a plain
-    # subscription 64 us, a bound input 71 us a message at 10 kHz, tools notes), so the
+    # message costs its reader about 60-70 us whatever its executor (measured: a plain
+    # subscription 64 us, a bound input 71 us a message at 10 kHz; README, Performance), so the
     # windowed rate falls to about half (97.8 Hz measured) but not towards zero
     assert r['loop_rate_hz_min'] > 50.0
 
