@@ -62,7 +62,9 @@ def test_message_loss_is_counted_and_the_roll_stays_bounded(runs):
         assert abs(r['dropped_inside'] / seen - share) < 0.05
         # exact from the controller's first one-period interval on (Relay.dropped_inside)
         assert r['controller_states_missed'] == r['dropped_countable']
-        assert r['controller_state_gaps'] == r['drop_runs_countable']
+        # a superseded state can join two drop runs into one gap (fault_runs.run_loss)
+        assert (r['drop_runs_countable'] - r['controller_states_superseded']
+                <= r['controller_state_gaps'] <= r['drop_runs_countable'])
         assert r['dropped_inside'] - r['dropped_countable'] < 0.05 * r['dropped_inside']
         # every lost state costs the plant a period on the previous command
         assert r['plant_commands_late'] >= r['dropped_inside']

@@ -570,15 +570,21 @@ def run_loss(out, drop, prefix=None, domain=None, duration=6.0):
            'dropped_countable': counted, 'drop_runs_countable': counted_gaps,
            'controller_states_missed': num(ctl, 'states_missed'),
            'controller_state_gaps': num(ctl, 'state_gaps'),
+           'controller_states_superseded': num(ctl, 'states_superseded'),
            'plant_commands_late': num(plant, 'commands_late'),
            'plant_timeouts': num(plant, 'timeouts'),
            'roll_peak_mrad': float(np.max(np.abs(phi[late])) * 1e3),
            'roll_rms_mrad': float(np.sqrt(np.mean(phi[late] ** 2)) * 1e3),
            'applied_out_of_bounds': oob, 'applied_nonfinite': nonfinite, 'recorded': recorded}
     check(res, 'plant ran to its end', code == 0, f'exit code {code}')
+    # the missed states are exact; a gap count is not where the controller's queue held two
+    # states and it took the newer (superseded): a superseded state between two drop runs
+    # joins them into one gap to it, so the gaps may fall short by at most that many
+    # (a loaded CI run: 852 of 852 states, 310 of 316 gaps)
+    superseded = res['controller_states_superseded']
     check(res, 'controller counted every dropped state once it knew the period',
           res['controller_states_missed'] == counted
-          and res['controller_state_gaps'] == counted_gaps,
+          and counted_gaps - superseded <= res['controller_state_gaps'] <= counted_gaps,
           f"missed {res['controller_states_missed']:g} of {counted}, gaps "
           f"{res['controller_state_gaps']:g} of {counted_gaps} (before its first one-period "
           f'interval: {missed - counted} states in {gaps - counted_gaps} runs)')
