@@ -188,7 +188,7 @@ class BoundInput(Waitable):
         self.sub = _Endpoint(self.handle)
         self.buf = self.rcl.buffer()
         self.info = _Info()
-        # made once: the take is on every message's path (bench: 5000 rounds, bench notes)
+        # made once: the take is on every message's path (its cost: bench --take)
         self._take_args = (self.handle.pointer, ctypes.byref(self.buf), ctypes.byref(self.info),
                            None)
         self.index = None
