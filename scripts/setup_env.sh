@@ -20,22 +20,42 @@ stamp="$venv/.polode-requirements"
 if [ -x "$venv/bin/python" ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
   exit 0
 fi
-echo "setup: creating $venv (pinned requirements; a few minutes the first time)" >&2
+echo "setup: creating $venv (pinned requirements; about 2.5 minutes the first time)" >&2
 t0=$SECONDS
 stage() { echo "setup: $1 ($((SECONDS - t0)) s so far)" >&2; }
-stage "[1/3] the pinned packages (pip)"
+stage "[1/3] the pinned packages (uv; pip where uv cannot be had)"
+rm -f "$stamp"
 "$py" -m venv "$venv"
-# (pip's notes about absent local index folders of this machine's pip config are dropped)
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
-  -r "$top/requirements.txt" -c "$top/constraints.txt" 2>&1 | grep -v 'is ignored: it is neither' >&2 || true
-[ "${PIPESTATUS[0]}" -eq 0 ] || { echo "setup: error: pip install failed" >&2; exit 1; }
-# the real Jazzy command line (ros2 run/topic/param/...), for the tests and for users
-stage "[2/3] the ros2 command line"
-cli="$top/../shared/tools/install_ros2cli.sh"
-[ -f "$cli" ] || cli="$top/scripts/vendor/install_ros2cli.sh"
-bash "$cli" "$venv" >/dev/null || { echo "setup: error: installing the ros2 command line failed" >&2; exit 1; }
+# uv (pinned in constraints.txt) resolves and installs the same pins as pip in about 10 s
+# against pip's 78 to 123 s (measured on this project's machine); pip's notes about absent
+# local index folders of this machine's pip config are dropped
+quiet() { grep -v 'is ignored: it is neither' >&2 || true; }
+if "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
+     -c "$top/constraints.txt" uv 2>&1 | quiet && [ -x "$venv/bin/uv" ]; then
+  # uv reads no pip config: the certificate pip is told of is uv's too
+  [ -z "${PIP_CERT:-}" ] || [ -n "${SSL_CERT_FILE:-}" ] || export SSL_CERT_FILE="$PIP_CERT"
+  "$venv/bin/uv" pip install --quiet --python "$venv/bin/python" \
+    -r "$top/requirements.txt" -c "$top/constraints.txt" \
+    || { echo "setup: error: uv pip install failed" >&2; exit 1; }
+else
+  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
+    -r "$top/requirements.txt" -c "$top/constraints.txt" 2>&1 | quiet \
+    || { echo "setup: error: pip install failed" >&2; exit 1; }
+fi
+# the real Jazzy command line (ros2 run/topic/param/...), for the tests and for users: it
+# installs beside the kernels' compile (it is I/O, they are CPU)
+stage "[2/3] the ros2 command line, in the background"
+cli_log="$(mktemp)"
+bash "$top/scripts/vendor/install_ros2cli.sh" "$venv" >"$cli_log" 2>&1 &
+cli_pid=$!
 # the numba kernels, compiled once into the source tree's cache (the nodes then start fast)
-stage "[3/3] compiling the numerical kernels (about 3 minutes the first time; a line a part)"
+stage "[3/3] compiling the numerical kernels (two workers, about 2 minutes; a line a part)"
 "$venv/bin/python" -m polode_ros.tools.precompile || { echo "setup: error: precompile failed" >&2; exit 1; }
+if ! wait "$cli_pid"; then
+  echo "setup: error: installing the ros2 command line failed:" >&2
+  tail -n 5 "$cli_log" >&2
+  exit 1
+fi
+rm -f "$cli_log"
 echo "$want" > "$stamp"
 stage "done"

@@ -4,20 +4,25 @@
 ``precompile``: compile the numerical kernels once, into numba's on-disk cache.
 
 The plant's integrator and the controller's linearization and Riccati steps are compiled
-with numba (``cache=True``).  Compiling them takes about half a minute; loading them from the
-cache a fraction of a second.  ``scripts/setup_env.sh`` and the package's install step (so
-``colcon build``) run this module, so the first ``ros2 run`` loads instead of compiling.  The
-cache sits beside the installed sources (``__pycache__``); where that folder cannot be
-written numba uses the user's cache folder instead (``NUMBA_CACHE_DIR`` or
-``~/.cache/numba``).  A node that finds the cache cold says so in one log line before it
-compiles (:func:`cached`).
+with numba (``cache=True``).  Compiling them takes about three minutes on one core (under two
+on two, :func:`compile_parallel`); loading them from the cache a fraction of a second.
+``scripts/setup_env.sh`` and the package's install step (so ``colcon build``) run this
+module, so the first ``ros2 run`` loads instead of compiling.  The cache sits beside the
+installed sources (``__pycache__``); where that folder cannot be written numba uses the
+user's cache folder instead (``NUMBA_CACHE_DIR`` or ``~/.cache/numba``).  A node that finds
+the cache cold says so in one log line before it compiles (:func:`cached`).
+
+It compiles in two worker processes side by side (:data:`PARTS`: the plants, the
+controllers), both cores of a 2-core machine; ``--jobs 1`` compiles in this process.
 
 Usage::
 
-    python -m polode_ros.tools.precompile [--quiet]
+    python -m polode_ros.tools.precompile [--quiet] [--jobs N]
 """
 
 import argparse
+import os
+import subprocess
 import sys
 import threading
 import time
@@ -71,54 +76,37 @@ def cached(names=None):
     return all(_has_cache(found[n]) for n in (names or node_kernels()))
 
 
-def compile_all(log=None):
-    """
-    Run every path the nodes compile: plant blocks and each controller's step.
+def _controller_specs(hold):
+    specs = [{'type': 'lqr', 'riccati': r, 'reference_hold': hold,
+              'q_weights': {'phi': 1e4, 'phi_dot': 400.0}, 'step_budget': budget}
+             for r, budget in (('care_warm', 0.0), ('care_warm', 1.0), ('care', 0.0),
+                               ('finite', 0.0))]
+    return specs + [{'type': 'skyhook'}, {'type': 'clipped_lqr', 'q_weights': {'phi': 1.0}},
+                    {'type': 'passive'}]
 
-    ``log(text)`` is told of each part as it starts (the set-up's progress lines).
 
-    Returns
-    -------
-    list of str
-        The functions that are compiled and cached afterwards.
+MODELS = (('half_car_dass', []), ('half_car_mdss', ['x_G', 'y_G']))
 
-    """
+
+def compile_plants(say):
+    """Compile the plants' paths: the DASS and MDSS integrators, then the MR plant and driver."""
     import numpy as np
-    from polode_ros.control.factory import build_controller
-    from polode_ros.models import load_model
-    from polode_ros.simulation.excitation import SineForce
-    from polode_ros.simulation.simulate import Plant
-    say = log or (lambda text: None)
-    start = time.perf_counter()
-    for part, (model, hold) in enumerate((('half_car_dass', []),
-                                          ('half_car_mdss', ['x_G', 'y_G']))):
-        say(f'[{part + 1}/3] {model}: the plant ({time.perf_counter() - start:.0f} s so far)')
-        mech = load_model(model)
-        force = SineForce(1, 0, 2000.0, 0.7)
-        plant = Plant(mech, 0.02, 0.001, force, 0.005)
-        plant.advance(mech.u_nominal)
-        plant.full_state()
-        mech.solve_dependent(mech.q0[mech.ind][None], mech.q0[mech.dep])
-        x = mech.state_at(mech.q0[mech.ind], np.full(mech.ni, 0.05))
-        specs = [{'type': 'lqr', 'riccati': r, 'reference_hold': hold,
-                  'q_weights': {'phi': 1e4, 'phi_dot': 400.0}, 'step_budget': budget}
-                 for r, budget in (('care_warm', 0.0), ('care_warm', 1.0), ('care', 0.0),
-                                   ('finite', 0.0))]
-        specs += [{'type': 'skyhook'}, {'type': 'clipped_lqr', 'q_weights': {'phi': 1.0}},
-                  {'type': 'passive'}]
-        for spec in specs:
-            name = ' '.join(str(spec[k]) for k in ('type', 'riccati') if k in spec)
-            say(f'[{part + 1}/3] {model}: {name} ({time.perf_counter() - start:.0f} s so far)')
-            ctl = build_controller(mech, spec)
-            for k in range(3):
-                ctl.step(0.005 * k, x * (1 + 0.1 * k), np.array([100.0]))
-    # the MR loop: the element report (plant_sim's damper forces, the driver's rates) and the
-    # driver's inverse model and observer
     from polode_ros.control.actuated import damper_rates
     from polode_ros.control.mr_driver import equivalent_damping, MRDriver
     from polode_ros.mechanics.dynamics import report
-    say(f'[3/3] half_car_dass_tires_mr: the MR plant and driver '
-        f'({time.perf_counter() - start:.0f} s so far)')
+    from polode_ros.models import load_model
+    from polode_ros.simulation.excitation import SineForce
+    from polode_ros.simulation.simulate import Plant
+    for model, _ in MODELS:
+        say(f'plants: {model}')
+        mech = load_model(model)
+        plant = Plant(mech, 0.02, 0.001, SineForce(1, 0, 2000.0, 0.7), 0.005)
+        plant.advance(mech.u_nominal)
+        plant.full_state()
+        mech.solve_dependent(mech.q0[mech.ind][None], mech.q0[mech.dep])
+    # the MR loop: the element report (plant_sim's damper forces, the driver's rates) and the
+    # driver's inverse model and observer
+    say('plants: half_car_dass_tires_mr, the MR plant and driver')
     mech = load_model('half_car_dass_tires_mr')
     q, qdot = mech.q0, np.full(mech.n, 0.01)
     x = mech.state_at(mech.q0[mech.ind], np.full(mech.ni, 0.01))
@@ -126,41 +114,142 @@ def compile_all(log=None):
     equivalent_damping(mech, x, damper_rates(mech, q, qdot))
     MRDriver(mech).step(np.full(len(mech.dampers), 1e4), np.full(len(mech.dampers), 0.1),
                         0.005)
+
+
+def compile_controllers(say):
+    """Each controller's step (every Riccati variant) on the DASS and the MDSS."""
+    import numpy as np
+    from polode_ros.control.factory import build_controller
+    from polode_ros.models import load_model
+    for model, hold in MODELS:
+        mech = load_model(model)
+        x = mech.state_at(mech.q0[mech.ind], np.full(mech.ni, 0.05))
+        for spec in _controller_specs(hold):
+            name = ' '.join(str(spec[k]) for k in ('type', 'riccati') if k in spec)
+            say(f'controllers: {model} {name}')
+            ctl = build_controller(mech, spec)
+            for k in range(3):
+                ctl.step(0.005 * k, x * (1 + 0.1 * k), np.array([100.0]))
+
+
+# the two halves of the work, each run by one worker; the main job (plant_sim and the LQR
+# controller on the DASS) needs both.  TYPICAL_S: what each took from an empty cache on this
+# project's 2-core machine, the two side by side (precompile's own lines, 2026-12-21); the
+# progress lines say what remains against it.
+PARTS = {'plants': compile_plants, 'controllers': compile_controllers}
+TYPICAL_S = {'plants': 95.0, 'controllers': 105.0}
+
+
+def compile_all(log=None, parts=tuple(PARTS)):
+    """
+    Run every path the nodes compile: plant blocks and each controller's step.
+
+    ``log(text)`` is told of each part as it starts (the set-up's progress lines); ``parts``
+    selects among :data:`PARTS` (all by default, one after the other, in this process).
+
+    Returns
+    -------
+    list of str
+        The functions that are compiled and cached afterwards.
+
+    """
+    say = log or (lambda text: None)
+    for part in parts:
+        PARTS[part](say)
     return sorted(n for n, d in dispatchers().items() if _has_cache(d))
+
+
+def _worker(part):
+    """Start a worker: this module on the same sources, one part."""
+    import polode_ros
+    root = os.path.dirname(os.path.dirname(os.path.abspath(polode_ros.__file__)))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [root] + [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep) if p]))
+    return subprocess.Popen([sys.executable, '-m', 'polode_ros.tools.precompile',
+                             '--part', part], env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, bufsize=1)
+
+
+def compile_parallel(jobs, say):
+    """
+    Compile :data:`PARTS` in ``jobs`` worker processes (two: both halves side by side).
+
+    Each worker's progress lines reach ``say``; every 30 s a line gives the time so far and
+    what remains.  The cache's writes are locked (:mod:`polode_ros.mechanics.jit`), so the
+    workers may both compile a function they share.  Returns the failed parts.
+    """
+    start = time.perf_counter()
+    queue = list(PARTS)
+    running, failed, lines = {}, [], []
+    lock = threading.Lock()
+
+    def pump(part, stream):
+        for line in stream:
+            with lock:
+                lines.append(line.rstrip())
+    threads = []
+    next_beat = start + 30.0
+    while queue or running:
+        while queue and len(running) < jobs:
+            part = queue.pop(0)
+            proc = _worker(part)
+            running[part] = (proc, time.perf_counter())
+            threads.append(threading.Thread(target=pump, args=(part, proc.stderr),
+                                            daemon=True))
+            threads[-1].start()
+        time.sleep(0.2)
+        with lock:
+            for line in lines:
+                say(line.removeprefix('precompile: '))
+            lines.clear()
+        for part, (proc, began) in list(running.items()):
+            if proc.poll() is not None:
+                del running[part]
+                took = time.perf_counter() - began
+                if proc.returncode:
+                    failed.append(part)
+                say(f'{part}: {"failed" if proc.returncode else "done"} in {took:.0f} s')
+        now = time.perf_counter()
+        if now >= next_beat and running:
+            next_beat = now + 30.0
+            left = max([TYPICAL_S[p] - (now - began) for p, (_, began) in running.items()]
+                       + [TYPICAL_S[p] for p in queue])
+            say(f'still compiling {" and ".join(running)}: about {max(left, 10.0):.0f} s '
+                f'left on a 2-core machine')
+    for thread in threads:
+        thread.join()
+    return failed
 
 
 def main(argv=None):
     """Entry point: compile into the cache, print what and how long."""
     parser = argparse.ArgumentParser(prog='precompile', description=__doc__.split('\n')[1])
     parser.add_argument('--quiet', action='store_true', help='print nothing on success')
+    parser.add_argument('--jobs', type=int, default=min(2, os.cpu_count() or 1),
+                        help='worker processes (default: 2 where the machine has 2 cores)')
+    parser.add_argument('--part', choices=sorted(PARTS), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     start = time.perf_counter()
     warm = cached()
 
-    last = [start, 'starting']
-
     def log(text):
-        last[:] = [time.perf_counter(), text.split(' (')[0]]
         if not warm and not args.quiet:
-            print(f'precompile: {text}', file=sys.stderr, flush=True)
-    # one part (the DASS plant's kernels) compiles for two minutes: a line every 30 s says
-    # it is still at it, so the set-up is never silent for a minute
-    beat = threading.Event()
-
-    def heartbeat():
-        while not beat.wait(30.0):
-            if not warm and not args.quiet and time.perf_counter() - last[0] >= 29.0:
-                print(f'precompile: {last[1]}: still compiling '
-                      f'({time.perf_counter() - start:.0f} s so far)', file=sys.stderr,
-                      flush=True)
-    threading.Thread(target=heartbeat, daemon=True).start()
+            print(f'precompile: {text} ({time.perf_counter() - start:.0f} s so far)',
+                  file=sys.stderr, flush=True)
     try:
-        done = compile_all(log)
+        if args.part:               # one worker of compile_parallel
+            compile_all(lambda text: print(f'precompile: {text}', file=sys.stderr,
+                                           flush=True), parts=[args.part])
+            return 0
+        if not warm and args.jobs > 1:
+            failed = compile_parallel(args.jobs, log)
+            if failed:
+                raise RuntimeError(f'the {" and ".join(failed)} worker failed')
+        # in this process: loads what the workers compiled, compiles any miss
+        done = compile_all(None if not warm and args.jobs > 1 else log)
     except Exception as err:   # noqa: BLE001 - an install step: one line, never a traceback
         print(f'precompile: error: {type(err).__name__}: {err}', file=sys.stderr)
         return 1
-    finally:
-        beat.set()
     if not args.quiet:
         state = 'already cached' if warm else 'compiled'
         print(f'precompile: {len(done)} kernels {state} in {time.perf_counter() - start:.1f} s')
