@@ -26,6 +26,9 @@ from polode_ros.mechanics.jit import follow_laws, JIT
 MAX_BRANCH_JUMP = 0.05     # rad or m of a dependent coordinate in one step
 NEWTON_TOL = 1e-12         # constraint residual in metres
 NEWTON_MAX_ITER = 25       # then a residual below 1e3 NEWTON_TOL is accepted (near a toggle)
+# ``iterations`` 0 (iterate to the tolerance) as a typed int64: a literal 0 or 2 at a call
+# would compile a specialization of evaluate_one per literal (about 15 s each, precompile)
+ITERATE = np.int64(0)
 
 
 def _compiled(fn):
@@ -343,7 +346,7 @@ def close_links(m, qi, qd0, tol):
     if dep.size:
         gam = np.zeros(dep.size, dtype=qi.dtype)
         jac = np.zeros((dep.size, pn), dtype=qi.dtype)
-        ok = _close_links(m, q, 0, tol, gam, jac)
+        ok = _close_links(m, q, ITERATE, tol, gam, jac)
     return q, ok
 
 
@@ -569,7 +572,8 @@ def stroke_hessian_along(m, x, qd, h):
     for i in range(ni):
         xc[i] += 1j * h * x[ni + i]
     _, _, _, _, grad_c, _, _, _, _, _ = evaluate_one(
-        m, xc, np.zeros(m.nf, dtype=np.complex128), qd.astype(np.complex128), 2, 0.0)
+        m, xc, np.zeros(m.nf, dtype=np.complex128), qd.astype(np.complex128), np.int64(2),
+        0.0)
     return grad_c.imag / h
 
 
@@ -643,7 +647,7 @@ def ros2_step(m, x, u, f0, f1, ft, h, gamma, qd, tol, stiff):
     dep = m.dep
     nx = x.size
     phi, theta, ypf, mass_r, grad_e, lens, ldots, q, _, ok1 = evaluate_one(
-        m, x, f0, qd, 0, tol)
+        m, x, f0, qd, ITERATE, tol)
     gh = gamma * h
     qd1 = np.empty(dep.size)
     for i in range(dep.size):
@@ -652,7 +656,8 @@ def ros2_step(m, x, u, f0, f1, ft, h, gamma, qd, tol, stiff):
     w = np.eye(nx) - gh * jw
     yt = _mv(ypf, ft)
     k1 = _solve1(w, _rhs(phi, theta, u, ypf, f0) + gh * yt)
-    phi2, theta2, ypf2, _, _, _, _, q2, _, ok2 = evaluate_one(m, x + h * k1, f1, qd1, 0, tol)
+    phi2, theta2, ypf2, _, _, _, _, q2, _, ok2 = evaluate_one(m, x + h * k1, f1, qd1,
+                                                              ITERATE, tol)
     k2 = _solve1(w, _rhs(phi2, theta2, u, ypf2, f1) - 2.0 * k1 - gh * yt)
     for i in range(dep.size):
         qd1[i] = q2[dep[i]]
@@ -714,7 +719,7 @@ def linearize_one(m, x, u, force, qd, tol, h):
 
     """
     dep = m.dep
-    phi, theta, ypf, _, grad_e, _, _, q, qdot, ok = evaluate_one(m, x, force, qd, 0, tol)
+    phi, theta, ypf, _, grad_e, _, _, q, qdot, ok = evaluate_one(m, x, force, qd, ITERATE, tol)
     qd1 = np.empty(dep.size)
     for i in range(dep.size):
         qd1[i] = q[dep[i]]
