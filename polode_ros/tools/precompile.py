@@ -12,8 +12,9 @@ installed sources (``__pycache__``); where that folder cannot be written numba u
 user's cache folder instead (``NUMBA_CACHE_DIR`` or ``~/.cache/numba``).  A node that finds
 the cache cold says so in one log line before it compiles (:func:`cached`).
 
-It compiles in two worker processes side by side (:data:`PARTS`: the plants, the
-controllers), both cores of a 2-core machine; ``--jobs 1`` compiles in this process.
+It compiles in two worker processes side by side, both cores of a 2-core machine
+(:data:`PARTS`: the engine beside the solvers, then the plants beside the controllers);
+``--jobs 1`` compiles in this process.
 
 Usage::
 
@@ -88,12 +89,36 @@ def _controller_specs(hold):
 MODELS = (('half_car_dass', []), ('half_car_mdss', ['x_G', 'y_G']))
 
 
-def compile_plants(say):
-    """Compile the plants' paths: the DASS and MDSS integrators, then the MR plant and driver."""
+def compile_engine(say):
+    """Compile the reduced dynamics (A.1) at one state, real and complex (complex step)."""
     import numpy as np
-    from polode_ros.control.actuated import damper_rates
-    from polode_ros.control.mr_driver import equivalent_damping, MRDriver
-    from polode_ros.mechanics.dynamics import report
+    from polode_ros.mechanics import kernel
+    from polode_ros.models import load_model
+    say('engine: the reduced dynamics, real and complex')
+    mech = load_model('half_car_dass')
+    x = mech.state_at(mech.q0[mech.ind], np.full(mech.ni, 0.05))
+    force, qd = np.zeros(mech.model.nf), np.ascontiguousarray(mech.q0[mech.dep])
+    kernel.evaluate_one(mech.model, x, force, qd, 0, 1e-12)
+    kernel.evaluate_one(mech.model, x.astype(complex), force.astype(complex),
+                        qd.astype(complex), 2, 0.0)
+
+
+def compile_solvers(say):
+    """Compile the Riccati solvers and the feedback law on a small stabilizable system."""
+    import numpy as np
+    from polode_ros.control import riccati
+    say('solvers: the Riccati equation and the feedback')
+    rng = np.random.default_rng(0)
+    a = rng.normal(size=(6, 6)) - 3.0 * np.eye(6)
+    b, q, r = rng.normal(size=(6, 2)), np.eye(6), np.eye(2)
+    s, _ = riccati.care_warm(a, b, q, r, None)
+    riccati.care_warm(a, b, q, r, s)
+    riccati.warm_only(a, b, q, np.linalg.inv(r), s)
+    riccati.feedback(a, b, np.linalg.inv(r), s, np.zeros(6), np.zeros(6), np.zeros(2))
+
+
+def compile_plants(say):
+    """Compile the plants' paths: the DASS and MDSS integrators."""
     from polode_ros.models import load_model
     from polode_ros.simulation.excitation import SineForce
     from polode_ros.simulation.simulate import Plant
@@ -104,9 +129,20 @@ def compile_plants(say):
         plant.advance(mech.u_nominal)
         plant.full_state()
         mech.solve_dependent(mech.q0[mech.ind][None], mech.q0[mech.dep])
-    # the MR loop: the element report (plant_sim's damper forces, the driver's rates) and the
-    # driver's inverse model and observer
-    say('plants: half_car_dass_tires_mr, the MR plant and driver')
+
+
+def compile_mr(say):
+    """
+    Compile the MR loop: the element report and the driver's inverse model and observer.
+
+    plant_sim reports its damper forces and the driver its rates through the element report.
+    """
+    import numpy as np
+    from polode_ros.control.actuated import damper_rates
+    from polode_ros.control.mr_driver import equivalent_damping, MRDriver
+    from polode_ros.mechanics.dynamics import report
+    from polode_ros.models import load_model
+    say('mr: half_car_dass_tires_mr, the MR plant and driver')
     mech = load_model('half_car_dass_tires_mr')
     q, qdot = mech.q0, np.full(mech.n, 0.01)
     x = mech.state_at(mech.q0[mech.ind], np.full(mech.ni, 0.01))
@@ -132,12 +168,16 @@ def compile_controllers(say):
                 ctl.step(0.005 * k, x * (1 + 0.1 * k), np.array([100.0]))
 
 
-# the two halves of the work, each run by one worker; the main job (plant_sim and the LQR
-# controller on the DASS) needs both.  TYPICAL_S: what each took from an empty cache on this
-# project's 2-core machine, the two side by side (precompile's own lines, 2026-12-21); the
-# progress lines say what remains against it.
-PARTS = {'plants': compile_plants, 'controllers': compile_controllers}
-TYPICAL_S = {'plants': 95.0, 'controllers': 105.0}
+# the work in five parts, each a worker's, and what each must find in the cache first: the
+# engine (the reduced dynamics every path calls) compiles once while the solvers compile
+# beside it, then the plants beside the controllers, and the MR loop.  TYPICAL_S: what each took
+# from an empty cache on this project's 2-core machine with two workers (precompile's own
+# lines, 2026-12-21); the progress lines say what remains against it.
+PARTS = {'engine': compile_engine, 'solvers': compile_solvers, 'plants': compile_plants,
+         'controllers': compile_controllers, 'mr': compile_mr}
+AFTER = {'engine': (), 'solvers': (), 'plants': ('engine',),
+         'controllers': ('engine', 'solvers'), 'mr': ('engine',)}
+TYPICAL_S = {'engine': 45.0, 'solvers': 26.0, 'plants': 28.0, 'controllers': 17.0, 'mr': 10.0}
 
 
 def compile_all(log=None, parts=tuple(PARTS)):
@@ -172,32 +212,33 @@ def _worker(part):
 
 def compile_parallel(jobs, say):
     """
-    Compile :data:`PARTS` in ``jobs`` worker processes (two: both halves side by side).
+    Compile :data:`PARTS` in up to ``jobs`` worker processes, each part after its :data:`AFTER`.
 
-    Each worker's progress lines reach ``say``; every 30 s a line gives the time so far and
-    what remains.  The cache's writes are locked (:mod:`polode_ros.mechanics.jit`), so the
-    workers may both compile a function they share.  Returns the failed parts.
+    Each worker's progress lines reach ``say``; every 30 s a line gives what is compiling and
+    about how long remains.  The cache's writes are locked (:mod:`polode_ros.mechanics.jit`),
+    so two workers may both compile a function they share.  Returns the failed parts (a part
+    after a failed one still runs: it compiles what it misses itself).
     """
     start = time.perf_counter()
-    queue = list(PARTS)
+    queue, done = list(PARTS), set()
     running, failed, lines = {}, [], []
     lock = threading.Lock()
 
-    def pump(part, stream):
+    def pump(stream):
         for line in stream:
             with lock:
                 lines.append(line.rstrip())
     threads = []
     next_beat = start + 30.0
     while queue or running:
-        while queue and len(running) < jobs:
-            part = queue.pop(0)
+        ready = [p for p in queue if set(AFTER[p]) <= done]
+        for part in ready[:max(jobs - len(running), 0)]:
+            queue.remove(part)
             proc = _worker(part)
             running[part] = (proc, time.perf_counter())
-            threads.append(threading.Thread(target=pump, args=(part, proc.stderr),
-                                            daemon=True))
+            threads.append(threading.Thread(target=pump, args=(proc.stderr,), daemon=True))
             threads[-1].start()
-        time.sleep(0.2)
+        time.sleep(0.1)
         with lock:
             for line in lines:
                 say(line.removeprefix('precompile: '))
@@ -205,17 +246,19 @@ def compile_parallel(jobs, say):
         for part, (proc, began) in list(running.items()):
             if proc.poll() is not None:
                 del running[part]
-                took = time.perf_counter() - began
+                done.add(part)
                 if proc.returncode:
                     failed.append(part)
+                took = time.perf_counter() - began
                 say(f'{part}: {"failed" if proc.returncode else "done"} in {took:.0f} s')
         now = time.perf_counter()
         if now >= next_beat and running:
             next_beat = now + 30.0
-            left = max([TYPICAL_S[p] - (now - began) for p, (_, began) in running.items()]
-                       + [TYPICAL_S[p] for p in queue])
-            say(f'still compiling {" and ".join(running)}: about {max(left, 10.0):.0f} s '
-                f'left on a 2-core machine')
+            left = (max(TYPICAL_S[p] - (now - began) for p, (_, began) in running.items())
+                    + max([TYPICAL_S[p] for p in queue], default=0.0))
+            waiting = f'; then {" and ".join(queue)}' if queue else ''
+            say(f'compiling {" and ".join(running)}{waiting}: about {max(left, 10.0):.0f} s '
+                'left on a 2-core machine')
     for thread in threads:
         thread.join()
     return failed
