@@ -34,7 +34,10 @@ if "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
      -c "$top/constraints.txt" uv 2>&1 | quiet && [ -x "$venv/bin/uv" ]; then
   # uv reads no pip config: the certificate pip is told of is uv's too
   [ -z "${PIP_CERT:-}" ] || [ -n "${SSL_CERT_FILE:-}" ] || export SSL_CERT_FILE="$PIP_CERT"
-  "$venv/bin/uv" pip install --quiet --python "$venv/bin/python" \
+  # --compile-bytecode: this machine's environment sets PYTHONDONTWRITEBYTECODE, so a module
+  # without a .pyc is compiled again at every import of every process (pip writes them at
+  # install; uv only when asked)
+  "$venv/bin/uv" pip install --quiet --compile-bytecode --python "$venv/bin/python" \
     -r "$top/requirements.txt" -c "$top/constraints.txt" \
     || { echo "setup: error: uv pip install failed" >&2; exit 1; }
 else
@@ -48,7 +51,10 @@ stage "[2/3] the ros2 command line, in the background"
 cli_log="$(mktemp)"
 bash "$top/scripts/vendor/install_ros2cli.sh" "$venv" >"$cli_log" 2>&1 &
 cli_pid=$!
-# the numba kernels, compiled once into the source tree's cache (the nodes then start fast)
+# the package's own bytecode, for the same reason (a few seconds); then the numba kernels,
+# compiled once into the source tree's cache (the nodes then start fast)
+"$venv/bin/python" -m compileall -q "$top/polode_ros" "$top/test" >/dev/null \
+  || echo "setup: the package's bytecode was not written (imports compile it each time)" >&2
 stage "[3/3] compiling the numerical kernels (two workers, about 2 minutes; a line a part)"
 "$venv/bin/python" -m polode_ros.tools.precompile || { echo "setup: error: precompile failed" >&2; exit 1; }
 if ! wait "$cli_pid"; then
