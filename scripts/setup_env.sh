@@ -20,7 +20,7 @@ stamp="$venv/.polode-requirements"
 if [ -x "$venv/bin/python" ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
   exit 0
 fi
-echo "setup: creating $venv (pinned requirements; about 2.5 minutes the first time)" >&2
+echo "setup: creating $venv (pinned requirements; about 2 minutes the first time)" >&2
 t0=$SECONDS
 stage() { echo "setup: $1 ($((SECONDS - t0)) s so far)" >&2; }
 stage "[1/3] the pinned packages (uv; pip where uv cannot be had)"

@@ -502,6 +502,7 @@ class Relay:
         self.rng = np.random.default_rng(seed)
         self.drop = float(drop)
         self.kept = []            # True/False per state of the plant, in order
+        self.heard = []           # True per state the relay heard, False per inferred one
         self.unheard = 0          # states the relay itself never heard (best effort)
         self.last_ns = None
         self.msg_class = JointState
@@ -513,11 +514,29 @@ class Relay:
             missing = max(int(round((ns - self.last_ns) / (PERIOD * 1e9))) - 1, 0)
             self.unheard += missing
             self.kept.extend([False] * missing)   # the controller cannot have them either
+            self.heard.extend([False] * missing)
         self.last_ns = ns
         keep = self.rng.random() >= self.drop
         self.kept.append(bool(keep))
+        self.heard.append(True)
         if keep:
             self.pub.publish(data)
+
+    def drawn(self):
+        """
+        (heard, dropped, inside): the states the relay heard, those its draw dropped, and
+        those of them between the first and the last state it forwarded.
+
+        A stamp gap is not always a lost state: a realtime plant that falls behind
+        re-anchors its clock and skips stamps it never publishes (a loaded CI run: 1305
+        inferred of 1201 published).  The drop share is the seeded draw's, over the
+        states heard; an inferred state was never drawn.
+        """
+        heard, kept = np.array(self.heard, bool), np.array(self.kept, bool)
+        dropped = heard & ~kept
+        idx = np.flatnonzero(kept)
+        inside = dropped[idx[0]:idx[-1] + 1].sum() if idx.size else 0
+        return int(heard.sum()), int(dropped.sum()), int(inside)
 
     def dropped_inside(self, counted_only=False):
         """
@@ -561,12 +580,15 @@ def run_loss(out, drop, prefix=None, domain=None, duration=6.0):
     plant = last_values(diagnostics(msgs, 'polode plant_sim'))
     missed, gaps = relay.dropped_inside()
     counted, counted_gaps = relay.dropped_inside(counted_only=True)
+    heard, drawn, drawn_inside = relay.drawn()
     t, phi = roll_series(rec['state'], mech)
     late = t >= 1.0
     oob, nonfinite = bounds_ok(rec['applied_damping'], mech)
     res = {'run': f'loss_{int(round(drop * 100))}', 'drop': drop, 'checks': [],
            'plant_code': code, 'states_seen_by_relay': len(relay.kept),
            'dropped_inside': missed, 'drop_runs': gaps, 'unheard_by_relay': relay.unheard,
+           'heard_by_relay': heard, 'dropped_by_draw': drawn,
+           'dropped_by_draw_inside': drawn_inside,
            'dropped_countable': counted, 'drop_runs_countable': counted_gaps,
            'controller_states_missed': num(ctl, 'states_missed'),
            'controller_state_gaps': num(ctl, 'state_gaps'),
@@ -819,6 +841,11 @@ def run_second_publisher(out, prefix=None, domain=None, duration=6.0):
     return res
 
 
+# the liveness floors of the realtime attacks (run_rogue): what separates a loop the attack
+# took over or starved from one the machine slowed (each figure's reason where it is used)
+ANSWERED_FLOOR = 0.5
+FLOOD_RATE_FLOOR_HZ = 20.0
+
 ROGUES = {
     # run: rogue arguments (a third process: polode_ros.tools.rogue);
     # 'quiet': the same processes, the rogue sending nothing (the flood's baseline)
@@ -942,12 +969,21 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None, node_args=()):
               f'one of the {len(rogue_stamps)} stamps of the {len(stamps_sent)} states the '
               'rogue sent')
     if name == 'rogue_state':
-        # the plant's states answered in their period: the loop as quiet as without the
-        # rogue (its share there: 0.99 and more at 200 Hz, bench --ros-loop)
+        # the plant's states are answered, not the rogue's: a controller the rogue took over
+        # answered 17.2 % of them (main at 3f50cdd, the EventsExecutor), a quiet machine
+        # 99.65 %, a loaded one 78.4 % (a CI run: four busy processes on two cores, the
+        # states the controller got no CPU for superseded by newer ones).  How much of the
+        # machine the controller gets is not the code's; the floor, half, parts the two
+        # mechanisms with room on both sides, and the exact check is the one above
         share = res['plant_states_answered'] / max(states, 1)
         res['plant_states_answered_fraction'] = share
-        check(res, "at least 95 % of the plant's states answered", share >= 0.95,
+        check(res, "at least half of the plant's states answered", share >= ANSWERED_FLOOR,
               f"{share:.4f} ({res['plant_states_answered']} of {states:g} states answered)")
+    if name == 'flood':
+        # liveness, not a rate: the machine's share is not the code's (test_fault_runs)
+        check(res, 'the loop not starved (its slowest 1 s window above a tenth of 200 Hz)',
+              res['loop_rate_hz_min'] > FLOOD_RATE_FLOOR_HZ,
+              f"slowest window {res['loop_rate_hz_min']:.1f} Hz")
     if states_sent and not huge:
         # a flood overruns the reader's queue: what it never took it cannot count
         low = 0.5 if name == 'flood' else 0.9

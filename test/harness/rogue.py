@@ -69,6 +69,8 @@ class RogueNode:
         self.owed = {'state': 0.0, 'command': 0.0, 'huge': 0.0}
         self.next_ahead = None
         self.huge_left = {'state': args.huge_states, 'command': args.huge_commands}
+        self.huge_only = (any(self.huge_left.values()) and not args.state_rate
+                          and not args.command_rate)
         self.stamps = []
         self.huge_bytes = None
         self.node.create_timer(0.001, self._tick)
@@ -89,9 +91,18 @@ class RogueNode:
 
     @property
     def done(self):
-        """Whether the rogue's run is over."""
-        return (self.t_start is not None
-                and time.monotonic() - self.t_start > self.args.duration)
+        """
+        Whether the rogue's run is over: its duration, or, sending huge messages only, all.
+
+        A huge message takes its publisher milliseconds; on a loaded machine the rate falls
+        behind and a duration would cut the count short (a CI run: 96 of 100), so a rogue of
+        huge messages alone sends its count, however long it takes.
+        """
+        if self.t_start is None:
+            return False
+        if self.huge_only:
+            return not any(self.huge_left.values())
+        return time.monotonic() - self.t_start > self.args.duration
 
     def _tick(self):
         now = time.monotonic()
