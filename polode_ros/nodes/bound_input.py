@@ -159,6 +159,8 @@ class BoundInput(Waitable):
     def __init__(self, node, msg_type, topic, qos, callback, binding, max_bytes):
         self.node, self.msg_type, self.callback = node, msg_type, callback
         self.binding = binding
+        if binding.present is None:     # a silent publisher still on the graph is held
+            binding.present = self.present
         self.max_bytes = int(max_bytes)
         self.oversize = 0          # dropped for their size
         self.superseded = 0        # admitted, but a newer one came in the same turn
@@ -285,6 +287,14 @@ class BoundInput(Waitable):
         """Forget the bound publisher (and the writers' sequence numbers): the next binds."""
         self.binding.release()
         self.last_seq.clear()
+
+    def present(self, gid):
+        """Whether publisher ``gid`` is on the graph of this input's topic (None: unknown)."""
+        try:
+            infos = self.node.get_publishers_info_by_topic(self.sub.topic_name)
+        except Exception:   # noqa: BLE001 - a graph query that fails tells nothing
+            return None
+        return any(bytes(info.endpoint_gid[:len(gid)]) == gid for info in infos)
 
     def source_name(self):
         """Return the node name of the bound publisher, 'none' or 'unknown'."""

@@ -414,6 +414,7 @@ class DampingController(Managed):
     def counts_now(self):
         """Return the counters, with those the bound inputs keep (what they dropped unseen)."""
         self.counts['states_other_publisher'] = self.state_in.binding.dropped
+        self.counts['state_source_held'] = self.state_in.binding.held
         self.counts['states_oversize'] = sum(b.oversize for b in self._bound_inputs())
         self.counts['states_superseded'] = self.state_in.superseded
         self.counts['deadline_misses'] = getattr(self.ctl, 'deadline_misses', 0)

@@ -556,6 +556,7 @@ class PlantSim(Node):
         self.counts['commands_lost'] = self.cmd_in.lost
         self.counts['commands_superseded'] = self.cmd_in.superseded
         self.counts['commands_other_publisher'] = self.cmd_in.binding.dropped
+        self.counts['command_source_held'] = self.cmd_in.binding.held
         self.counts['commands_oversize'] = self.cmd_in.oversize
         # WARN for what happened since the last report (or holds now), ERROR for a failure
         since = {k: v - self.reported_counts.get(k, 0) for k, v in self.counts.items()}

@@ -338,8 +338,15 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
     """Kill the controller mid-run, start it again; the plant goes passive, then resumes."""
     mech = load_model('half_car_dass')
     with Harness(out, prefix, domain) as h:
+        began = time.monotonic()
         h.start('controller_1', 'controller', *CONTROLLER_ARGS)
         h.wait_for_controller()
+        # the restarted controller starts up while the plant runs on (realtime): the plant
+        # runs long enough for twice the first start-up, measured here on the same machine
+        # state, and 3 s more (600 periods) of the restarted loop -- a loaded CI run took
+        # 4.8 s to restart and a fixed 9 s left it 33 commands
+        startup = time.monotonic() - began
+        duration = max(duration, kill_at + down_for + 2.0 * startup + 3.0)
         h.start('plant', 'plant_sim', *plant_args(duration))
         h.wait_for_states()
         h.spin(kill_at)
@@ -378,6 +385,7 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
     plant = last_values(diagnostics(msgs, 'polode plant_sim'))
     ctl2 = last_values(diagnostics(msgs, 'polode controller', after=ev['controller_2_start']))
     res = {'run': 'controller_restart', 'plant_code': code, 'checks': [],
+           'controller_startup_s': startup, 'duration_s': duration,
            'commands_before_kill': len(c1), 'commands_after_restart': len(c2),
            'fallback_after_s': fallback_s, 'plant_stall_s': stall_s,
            'last_command_lag_s': (last1_rx - last1) / 1e9,
