@@ -144,7 +144,7 @@ def test_huge_messages_leave_memory_where_it_was(runs):
 def test_soak_commands_in_bounds_and_memory_flat(runs):
     r = runs['soak']
     assert r['out_of_bounds'] == 0 and r['nonfinite'] == 0
-    assert r['commands_in_bag'] > 0.5 * r['seconds'] * 1000
+    assert r['commands_in_bag'] > fault_runs.SOAK_SHARE_FLOOR * r['seconds'] * 1000
     for m in r['memory'].values():
         assert m['growth_kb'] < 1024
 
