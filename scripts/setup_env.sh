@@ -23,13 +23,19 @@ fi
 echo "setup: creating $venv (pinned requirements; about 2 minutes the first time)" >&2
 t0=$SECONDS
 stage() { echo "setup: $1 ($((SECONDS - t0)) s so far)" >&2; }
-stage "[1/3] the pinned packages (uv; pip where uv cannot be had)"
+stage "[1/3] the numerical core (uv; pip where uv cannot be had)"
 rm -f "$stamp"
 "$py" -m venv "$venv"
-# uv (pinned in constraints.txt) resolves and installs the same pins as pip in about 10 s
+# uv (pinned in constraints.txt) resolves and installs the same pins as pip in 20 to 45 s
 # against pip's 78 to 123 s (measured on this project's machine); pip's notes about absent
 # local index folders of this machine's pip config are dropped
 quiet() { grep -v 'is ignored: it is neither' >&2 || true; }
+# the packages the kernels' compile imports: installed first, so it starts while the rest
+# install beside it (a test checks they are among requirements.txt's pins)
+core=(numpy scipy numba PyYAML)
+# the other packages and the real Jazzy command line (ros2 run/topic/param/...), for the tests
+# and for users, install in the background, niced: the compile is the long part
+rest_log="$(mktemp)"
 if "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
      -c "$top/constraints.txt" uv 2>&1 | quiet && [ -x "$venv/bin/uv" ]; then
   # uv reads no pip config: the certificate pip is told of is uv's too
@@ -37,31 +43,37 @@ if "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
   # --compile-bytecode: this machine's environment sets PYTHONDONTWRITEBYTECODE, so a module
   # without a .pyc is compiled again at every import of every process (pip writes them at
   # install; uv only when asked)
-  "$venv/bin/uv" pip install --quiet --compile-bytecode --python "$venv/bin/python" \
-    -r "$top/requirements.txt" -c "$top/constraints.txt" \
-    || { echo "setup: error: uv pip install failed" >&2; exit 1; }
+  uvi() { "$venv/bin/uv" pip install --quiet --compile-bytecode --python "$venv/bin/python" \
+            -c "$top/constraints.txt" "$@"; }
+  uvi "${core[@]}" || { echo "setup: error: uv pip install failed" >&2; exit 1; }
+  stage "[2/3] the other packages and the ros2 command line, in the background"
+  ( nice -n 10 "$venv/bin/uv" pip install --quiet --compile-bytecode \
+      --python "$venv/bin/python" -r "$top/requirements.txt" -c "$top/constraints.txt" \
+    && nice -n 10 bash "$top/scripts/vendor/install_ros2cli.sh" "$venv" ) >"$rest_log" 2>&1 &
 else
   "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
     -r "$top/requirements.txt" -c "$top/constraints.txt" 2>&1 | quiet \
     || { echo "setup: error: pip install failed" >&2; exit 1; }
+  stage "[2/3] the ros2 command line, in the background"
+  bash "$top/scripts/vendor/install_ros2cli.sh" "$venv" >"$rest_log" 2>&1 &
 fi
-# the real Jazzy command line (ros2 run/topic/param/...), for the tests and for users: it
-# installs beside the kernels' compile (it is I/O, they are CPU)
-stage "[2/3] the ros2 command line, in the background"
-cli_log="$(mktemp)"
-bash "$top/scripts/vendor/install_ros2cli.sh" "$venv" >"$cli_log" 2>&1 &
-cli_pid=$!
+rest_pid=$!
 # the package's own bytecode, for the same reason (a few seconds); then the numba kernels,
 # compiled once into the source tree's cache (the nodes then start fast)
 "$venv/bin/python" -m compileall -q "$top/polode_ros" "$top/test" >/dev/null \
   || echo "setup: the package's bytecode was not written (imports compile it each time)" >&2
 stage "[3/3] compiling the numerical kernels (two workers, about 2 minutes; a line a part)"
-"$venv/bin/python" -m polode_ros.tools.precompile || { echo "setup: error: precompile failed" >&2; exit 1; }
-if ! wait "$cli_pid"; then
-  echo "setup: error: installing the ros2 command line failed:" >&2
-  tail -n 5 "$cli_log" >&2
+if ! "$venv/bin/python" -m polode_ros.tools.precompile; then
+  echo "setup: error: precompile failed" >&2
+  kill "$rest_pid" 2>/dev/null || true
   exit 1
 fi
-rm -f "$cli_log"
+stage "waiting for the packages and the command line"
+if ! wait "$rest_pid"; then
+  echo "setup: error: installing the packages or the ros2 command line failed:" >&2
+  tail -n 5 "$rest_log" >&2
+  exit 1
+fi
+rm -f "$rest_log"
 echo "$want" > "$stamp"
 stage "done"

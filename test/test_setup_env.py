@@ -1,0 +1,57 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The set-up script installs what requirements.txt pins, the kernels' core first."""
+
+import os
+import re
+import subprocess
+import sys
+import tarfile
+
+from conftest import ROOT
+
+
+def _pins(name):
+    with open(os.path.join(ROOT, name), encoding='utf-8') as stream:
+        return {m.group(1).lower(): m.group(2) for m in
+                (re.match(r'([A-Za-z0-9_.\-]+)(?:\[[^\]]*\])?==([^\s#]+)', line.strip())
+                 for line in stream) if m}
+
+
+def _script(name):
+    with open(os.path.join(ROOT, 'scripts', *name.split('/')), encoding='utf-8') as stream:
+        return stream.read()
+
+
+def test_the_core_installed_first_is_pinned_and_is_what_the_compile_imports():
+    core = re.search(r'^core=\(([^)]*)\)', _script('setup_env.sh'), re.M).group(1).split()
+    pins = _pins('requirements.txt')
+    assert core and all(name.lower() in pins for name in core), core
+    # the compile's imports need nothing beyond the core: a module a part imports that is not
+    # installed yet would fail the set-up (checked in the test venv, which has all: every
+    # top-level package the compile loads is the core's, the stdlib's or polode_ros)
+    listing = 'print(" ".join(sorted({m.split(".")[0] for m in sys.modules})))'
+    code = ('import sys; from polode_ros.tools import precompile; precompile.dispatchers(); '
+            'import polode_ros.control.factory, polode_ros.simulation.simulate, '
+            'polode_ros.control.actuated, polode_ros.control.riccati; ' + listing)
+    python = os.path.join(ROOT, '.venv', 'bin', 'python')
+
+    def loaded(text):
+        return set(subprocess.run([python, '-c', text], cwd=ROOT, capture_output=True,
+                                  text=True, check=True).stdout.split())
+    # what the interpreter loads before any import (the venv's .pth hooks) is not the compile's
+    third = {m for m in loaded(code) - loaded('import sys; ' + listing)
+             if m not in sys.stdlib_module_names and not m.startswith('_')
+             and m not in ('polode_ros', 'cython_runtime')}
+    # (numba imports coverage where it is installed, for its own support, and goes on without)
+    assert third <= {'numpy', 'scipy', 'numba', 'llvmlite', 'yaml', 'coverage'}, third
+
+
+def test_uv_is_pinned_and_the_command_line_installs_every_vendored_package():
+    assert 'uv' in _pins('constraints.txt')
+    listed = re.search(r'^pkgs=\(([^)]*)\)', _script('vendor/install_ros2cli.sh'),
+                       re.M).group(1).split()
+    with tarfile.open(os.path.join(ROOT, 'scripts', 'vendor', 'ros2cli-jazzy.tar.gz')) as tar:
+        shipped = {n.removeprefix('./').split('/')[0] for n in tar.getnames()
+                   if n.endswith('/setup.py')}
+    assert set(listed) == shipped, (set(listed) ^ shipped)
