@@ -532,8 +532,10 @@ class Relay:
 
     def drawn(self):
         """
-        (heard, dropped, inside): the states the relay heard, those its draw dropped, and
-        those of them between the first and the last state it forwarded.
+        Return (heard, dropped, inside): the states heard, dropped, dropped inside.
+
+        The states the relay heard, those its draw dropped, and those of them between the
+        first and the last state it forwarded.
 
         A stamp gap is not always a lost state: a realtime plant that falls behind
         re-anchors its clock and skips stamps it never publishes (a loaded CI run: 1305
