@@ -48,3 +48,31 @@ def test_the_parts_run_after_what_they_need_and_never_more_than_jobs_at_once(mon
         assert f'{part}: working' in said
         assert any(s.startswith(f'{part}: done in ') or s.startswith(f'{part}: failed in ')
                    for s in said), part
+
+
+def test_the_python_entry_points_reuse_the_precompiled_kernels():
+    """Read-only and broadcast rows (a report's, a bag's) need no version precompile lacks."""
+    import subprocess
+    import sys
+    code = '''
+import numpy as np
+from polode_ros.tools import precompile
+precompile.compile_all()                 # loads, or compiles where the cache is cold
+made = {name: set(d.signatures) for name, d in precompile.dispatchers().items()}
+from polode_ros.mechanics import dynamics
+from polode_ros.models import load_model
+mech = load_model('half_car_dass')
+x = np.broadcast_to(mech.state_at(mech.q0[mech.ind], np.full(mech.ni, 0.05)), (3, mech.nx))
+force = np.zeros(len(mech.forces))
+force.setflags(write=False)              # as np.frombuffer gives a message's arrays
+qd = np.broadcast_to(mech.q0[mech.dep], (3, mech.dep.size))
+dynamics.evaluate(mech, x, force, qd)
+q = mech.solve_dependent(x[:, :mech.ni], qd)
+dynamics.report(mech, q, np.zeros_like(q), mech.u_nominal, x, force)
+new = {name: [str(s) for s in set(d.signatures) - made[name]]
+       for name, d in precompile.dispatchers().items() if set(d.signatures) - made[name]}
+print(new)
+'''
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         check=True).stdout.strip().splitlines()[-1]
+    assert out == '{}', out

@@ -120,9 +120,9 @@ def evaluate(mech, x, force, qd_guess):
     guess = np.broadcast_to(np.asarray(qd_guess, float), (x.shape[0], mech.dep.size))
     rows = []
     for k in range(x.shape[0]):
-        res = kernel.evaluate_one(mech.model, np.ascontiguousarray(x[k]),
-                                  np.ascontiguousarray(forces[k]),
-                                  np.ascontiguousarray(guess[k]), 0, NEWTON_TOL)
+        res = kernel.evaluate_one(mech.model, kernel.as_row(x[k]),
+                                  kernel.as_row(forces[k]),
+                                  kernel.as_row(guess[k]), 0, NEWTON_TOL)
         if not res[-1]:
             raise ConstraintError('the rigid links cannot be closed at this state')
         rows.append(res)
@@ -226,8 +226,7 @@ class Dynamics:
             If the rigid links cannot be closed at ``x``.
 
         """
-        x = np.asarray(x, float)
-        force = np.asarray(force, float)
+        x, force = kernel.as_row(x), kernel.as_row(force)
         res = kernel.evaluate_one(self.model, x, force, self.qd_last, 0, self.tol)
         if not res[-1]:
             raise ConstraintError('the rigid links cannot be closed at this state')
@@ -253,8 +252,8 @@ class Dynamics:
 
         """
         ev = self.evaluate(x, force)
-        a_mat = kernel.jacobian_one(self.model, np.asarray(x, float), np.asarray(u, float),
-                                    np.asarray(force, float), self.qd_last, COMPLEX_STEP)
+        a_mat = kernel.jacobian_one(self.model, kernel.as_row(x), kernel.as_row(u),
+                                    kernel.as_row(force), self.qd_last, COMPLEX_STEP)
         return a_mat, ev
 
 
@@ -309,9 +308,9 @@ def report(mech, q, qdot, u, x, force):
     u = np.broadcast_to(np.asarray(u, float), (batch, len(mech.dampers)))
     x = np.broadcast_to(np.asarray(x, float), (batch, mech.nx))
     forces = _forces(mech, force, batch)
-    rows = [kernel.report_one(mech.model, np.ascontiguousarray(q[k]),
-                              np.ascontiguousarray(qdot[k]), np.ascontiguousarray(u[k]),
-                              np.ascontiguousarray(x[k]), np.ascontiguousarray(forces[k]))
+    rows = [kernel.report_one(mech.model, kernel.as_row(q[k]),
+                              kernel.as_row(qdot[k]), kernel.as_row(u[k]),
+                              kernel.as_row(x[k]), kernel.as_row(forces[k]))
             for k in range(batch)]
     lens, rates, tension, energy, diss, gravity, speed = (np.array(v) for v in zip(*rows))
     kinetic = 0.5 * np.sum(mech.mass_diag * qdot * qdot, axis=1)

@@ -31,6 +31,17 @@ NEWTON_MAX_ITER = 25       # then a residual below 1e3 NEWTON_TOL is accepted (n
 ITERATE = np.int64(0)
 
 
+def as_row(a):
+    """
+    Return a writable, contiguous float copy of ``a``, for a call from Python.
+
+    numba compiles one version per argument's layout and writability: a row of a broadcast
+    (read-only) array would compile another at run time, after precompile (a report's rows
+    did, about 20 s, in the main job's first run).
+    """
+    return np.array(a, dtype=float)
+
+
 def _compiled(fn):
     return follow_laws(nb.njit(**JIT)(fn))
 

@@ -287,7 +287,7 @@ class Mechanism:
         gam = np.zeros((q.shape[0], self.link_a.size), dtype=q.dtype)
         jac = np.zeros((q.shape[0], self.link_a.size, self.n), dtype=q.dtype)
         for k in range(q.shape[0]):
-            kernel.constraints(self.model, np.ascontiguousarray(q[k]), gam[k], jac[k])
+            kernel.constraints(self.model, kernel.as_row(q[k]), gam[k], jac[k])
         return gam, jac
 
     def length_residual(self, q):
@@ -321,8 +321,8 @@ class Mechanism:
                                 (qi.shape[0], self.dep.size))
         out = np.empty((qi.shape[0], self.n))
         for k in range(qi.shape[0]):
-            out[k], ok = kernel.close_links(self.model, np.ascontiguousarray(qi[k]),
-                                            np.ascontiguousarray(guess[k]), NEWTON_TOL)
+            out[k], ok = kernel.close_links(self.model, kernel.as_row(qi[k]),
+                                            kernel.as_row(guess[k]), NEWTON_TOL)
             if not ok:
                 raise ConstraintError('the rigid links cannot be closed at this state '
                                       f'(Newton did not converge in {NEWTON_MAX_ITER} '
