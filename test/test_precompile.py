@@ -54,7 +54,7 @@ def test_the_python_entry_points_reuse_the_precompiled_kernels():
     """Read-only and broadcast rows (a report's, a bag's) need no version precompile lacks."""
     import subprocess
     import sys
-    code = '''
+    code = """
 import numpy as np
 from polode_ros.tools import precompile
 precompile.compile_all()                 # loads, or compiles where the cache is cold
@@ -72,7 +72,7 @@ dynamics.report(mech, q, np.zeros_like(q), mech.u_nominal, x, force)
 new = {name: [str(s) for s in set(d.signatures) - made[name]]
        for name, d in precompile.dispatchers().items() if set(d.signatures) - made[name]}
 print(new)
-'''
+"""
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          check=True).stdout.strip().splitlines()[-1]
     assert out == '{}', out
