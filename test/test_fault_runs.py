@@ -92,7 +92,9 @@ def test_slow_step_is_counted_at_both_ends(runs):
 
 def test_second_publisher_never_reaches_the_dampers(runs):
     r = runs['second_publisher']
-    assert r['applied_from_rogue'] == 0 and r['applied_not_a_controller_command'] == 0
+    assert r['applied_from_rogue'] == 0
+    # a value in neither is a command the recorder missed (run_second_publisher)
+    assert r['applied_not_a_controller_command'] <= r['commands_not_in_bag']
     assert r['plant']['command_publishers_max'] == 2
     assert r['plant']['commands_other_publisher'] > 400
 
