@@ -101,9 +101,9 @@ class SourceBinding:
         A source still present (``present``) is held up to ``hold_factor`` timeouts; the
         graph is asked at most once a timeout while it is held.
         """
-        if self.bound is None or now_s - self.last_s <= self.timeout_s:
+        silent = None if self.bound is None else now_s - self.last_s
+        if silent is None or silent <= self.timeout_s:
             return False
-        silent = now_s - self.last_s
         if self.present is not None and silent <= self.hold_factor * self.timeout_s:
             if self.checked_s is not None and now_s - self.checked_s < self.timeout_s:
                 return False

@@ -288,23 +288,29 @@ class BoundInput(Waitable):
         self.binding.release()
         self.last_seq.clear()
 
+    def _publisher(self, gid):
+        """Return the graph's endpoint info of publisher ``gid`` on this topic, or None."""
+        for info in self.node.get_publishers_info_by_topic(self.sub.topic_name):
+            if bytes(info.endpoint_gid[:len(gid)]) == gid:
+                return info
+        return None
+
     def present(self, gid):
         """Whether publisher ``gid`` is on the graph of this input's topic (None: unknown)."""
         try:
-            infos = self.node.get_publishers_info_by_topic(self.sub.topic_name)
+            return self._publisher(gid) is not None
         except Exception:   # noqa: BLE001 - a graph query that fails tells nothing
             return None
-        return any(bytes(info.endpoint_gid[:len(gid)]) == gid for info in infos)
 
     def source_name(self):
         """Return the node name of the bound publisher, 'none' or 'unknown'."""
         gid = self.binding.bound
         if gid is None:
             return 'none'
-        for info in self.node.get_publishers_info_by_topic(self.sub.topic_name):
-            if bytes(info.endpoint_gid[:len(gid)]) == gid:
-                return f'{info.node_namespace.rstrip("/")}/{info.node_name}'
-        return 'unknown'
+        info = self._publisher(gid)
+        if info is None:
+            return 'unknown'
+        return f'{info.node_namespace.rstrip("/")}/{info.node_name}'
 
     def destroy(self):
         """Remove the input from its node and release the subscription and the buffer."""
