@@ -83,6 +83,7 @@ setup(
             'plant_sim = polode_ros.nodes.entry:plant_sim',
             'controller = polode_ros.nodes.entry:controller',
             'mr_damper_driver = polode_ros.nodes.entry:mr_damper_driver',
+            'state_estimator = polode_ros.nodes.entry:state_estimator',
             'report = polode_ros.tools.report:main',
             'closed_loop = polode_ros.tools.closed_loop:main',
             'fault_injection = polode_ros.tools.fault_injection:main',

@@ -92,6 +92,76 @@ topics:
         size: tracks, stride: tracks}
       header: none; the stamp of the state it belongs to is layout.dim[0].label's
         ';stamp=<sec>.<nanosec>' suffix, as the commands carry it
+  imu:
+    name: polode/imu
+    type: sensor_msgs/msg/Imu
+    publisher: plant_sim (with a sensors file, its sensors parameter)
+    qos: {realtime: sensor_data, lockstep: reliable}
+    rate: the IMU's own rate (sensors file), each sample once its latency has passed
+    layout:
+      header.stamp: the sample's own time (as the state's time base), not its delivery
+      header.frame_id: imu, the car body's axes at the IMU's point (x lateral, y up, as the
+        plane's; z = x cross y, out of the plane)
+      orientation: zero
+      orientation_covariance: element 0 is -1 (no orientation estimate)
+      angular_velocity: z the body's roll rate [rad/s]; x, y = 0 (the plane's motion)
+      angular_velocity_covariance: >-
+        elements 0 and 4 are 0 (no axis), 8 the gyroscope's noise variance per sample
+        [rad^2/s^2], off-diagonal 0
+      linear_acceleration: >-
+        x, y the specific force along the body's axes [m/s^2] (what an accelerometer
+        reads, acceleration less gravity: +9.81 up at rest); z = 0
+      linear_acceleration_covariance: >-
+        elements 0 and 4 the channels' noise variance per sample [m^2/s^4], 8 is 0
+  strut_travel:
+    name: polode/strut_travel
+    type: sensor_msgs/msg/JointState
+    publisher: plant_sim (with a sensors file, its sensors parameter)
+    qos: {realtime: sensor_data, lockstep: reliable}
+    rate: the travel sensors' own rate, each sample once its latency has passed
+    layout:
+      header.stamp: the sample's own time
+      name: the dampers measured, in the sensors file's order (e.g. u_L, u_R)
+      position: each strut's length between its mounts [m]
+      velocity: empty
+      effort: empty
+  wheel_acceleration:
+    name: polode/wheel_acceleration
+    type: sensor_msgs/msg/Imu
+    publisher: plant_sim (with accelerometers in its sensors file)
+    qos: {realtime: sensor_data, lockstep: reliable}
+    rate: each accelerometer's own rate, each sample once its latency has passed
+    layout:
+      header.stamp: the sample's own time
+      header.frame_id: the accelerometer's name (sensors file), its body's axes
+      orientation_covariance: element 0 is -1 (no orientation)
+      angular_velocity_covariance: element 0 is -1 (no gyroscope)
+      linear_acceleration: x, y the specific force along the body's axes [m/s^2]; z = 0
+      linear_acceleration_covariance: as polode/imu's
+  state_estimate:
+    name: polode/state_estimate
+    type: sensor_msgs/msg/JointState
+    publisher: state_estimator
+    qos: {realtime: sensor_data, lockstep: reliable}
+    rate: one message per measurement taken (realtime) or per state stamp (lockstep)
+    layout:
+      header.stamp: the stamp of the newest measurement the estimate used, predicted to it
+      header.frame_id: world
+      name, position, velocity, effort: exactly polode/state's layout, so a controller takes
+        it in place of the state (-r polode/state:=polode/state_estimate)
+  state_covariance:
+    name: polode/state_covariance
+    type: std_msgs/msg/Float64MultiArray
+    publisher: state_estimator
+    qos: {realtime: sensor_data, lockstep: reliable}
+    rate: with each estimate
+    layout:
+      data: the estimate's covariance P, row-major, over the estimator's state
+      layout.dim[0]: {label: 'row;stamp=<sec>.<nanosec> of the estimate', size: n,
+        stride: n * n}
+      layout.dim[1]: {label: 'the state entries, comma-separated (q_i, <q_i>_dot,
+        internal states, road.<track>, road_rate.<track>, bias.<sensor>.<axis>)', size: n,
+        stride: n}
   damping_command:
     name: polode/damping_command
     type: std_msgs/msg/Float64MultiArray

@@ -153,11 +153,16 @@ class BoundInput(Waitable):
         Which publisher is admitted; ``binding.timeout_s`` on the steady clock.
     max_bytes : int
         Largest serialized message taken; a larger one is dropped and counted.
+    every : bool
+        Hand the callback every admitted message of the turn, in order (a sensor's
+        readings), not the newest only (a state, a command).
 
     """
 
-    def __init__(self, node, msg_type, topic, qos, callback, binding, max_bytes):
+    def __init__(self, node, msg_type, topic, qos, callback, binding, max_bytes,
+                 every=False):
         self.node, self.msg_type, self.callback = node, msg_type, callback
+        self.every = bool(every)
         self.binding = binding
         if binding.present is None:     # a silent publisher still on the graph is held
             binding.present = self.present
@@ -237,13 +242,15 @@ class BoundInput(Waitable):
             return self._take()
 
     async def execute(self, taken_data):
-        """Hand an admitted message to the callback."""
-        if taken_data is not None:
-            self.callback(taken_data)
+        """Hand an admitted message (with ``every``, each of them) to the callback."""
+        if taken_data is None:
+            return
+        for envelope in (taken_data if self.every else (taken_data,)):
+            self.callback(envelope)
 
     # ------------------------------------------------------------------- the take
     def _take(self):
-        newest = None
+        newest, taken = None, []
         now = time.monotonic()
         take = self.rcl.take
         for _ in range(DRAIN_MAX):
@@ -265,7 +272,7 @@ class BoundInput(Waitable):
             self.last_seq[source] = seq          # the newest writers last
             if len(self.last_seq) > 16:
                 self.last_seq.pop(next(iter(self.last_seq)))
-            if newest is not None:
+            if newest is not None and not self.every:
                 self.superseded += 1
             info = {'source_timestamp': self.info.source_timestamp,
                     'received_timestamp': self.info.received_timestamp,
@@ -273,6 +280,9 @@ class BoundInput(Waitable):
                     'superseded': 0 if newest is None else newest.info['superseded'] + 1}
             newest = Envelope(source, nbytes, info, ctypes.string_at(self.buf.buffer, nbytes),
                               msg_type=self.msg_type)
+            taken.append(newest)
+        if self.every:
+            return taken or None
         return newest
 
     def _shrink_after(self, nbytes):

@@ -115,7 +115,7 @@ def max_message_bytes(key, size):
     cannot be one of the contract's and is dropped before it is deserialized.
     """
     per_entry = {'state': 3 * 8 + 136, 'damping_command': 8, 'coil_current': 8,
-                 'damper_rates': 8}.get(key, 0)
+                 'damper_rates': 8, 'strut_travel': 8 + 136}.get(key, 0)
     return 1024 + per_entry * int(size)
 
 

@@ -45,5 +45,12 @@ def mr_damper_driver(args=None):
     return main(args, stop=STOP)
 
 
+def state_estimator(args=None):
+    """Run the state_estimator node."""
+    _early()
+    from polode_ros.nodes.state_estimator import main
+    return main(args, stop=STOP)
+
+
 if __name__ == '__main__':
     sys.exit({'plant_sim': plant_sim, 'controller': controller}[sys.argv[1]](sys.argv[2:]))

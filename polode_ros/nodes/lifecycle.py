@@ -33,6 +33,7 @@ class Managed(LifecycleNode):
     """A lifecycle node whose configure builds everything (see the module docstring)."""
 
     active = False
+    active_text = 'commanding'
     configured = False
     autostarting = False
     configure_exception = None
@@ -89,7 +90,7 @@ class Managed(LifecycleNode):
     def on_activate(self, state):
         """Start commanding."""
         self.active = True
-        self.get_logger().info('active: commanding')
+        self.get_logger().info(f'active: {self.active_text}')
         return super().on_activate(state)
 
     def on_deactivate(self, state):

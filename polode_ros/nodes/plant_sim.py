@@ -46,11 +46,13 @@ from polode_ros.inputs.state_gate import joint_state_entries, write_joint_state
 from polode_ros.mechanics.dynamics import report
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
+from polode_ros.nodes import sensor_messages
 from polode_ros.nodes.bound_input import BoundInput
 from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
                                          report_params_files, run_node, warn_every)
 from polode_ros.nodes.settings import check_actuator, PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
+from polode_ros.simulation.sensors import load_sensors, SensorSuite
 from polode_ros.simulation.simulate import HeldPlant, Plant
 from polode_ros.simulation.track import build_inputs, scenario_entry
 from polode_ros.tools import precompile
@@ -169,6 +171,7 @@ class PlantSim(Node):
         self.force_msg.layout.dim = [MultiArrayDimension(label='damper', size=nd, stride=nd)]
         self.force_view = np.frombuffer(self.force_msg.data, float)
         self.q_now = self.qdot_now = None
+        self._sensors(v, measured)
         self.pub_diag = self.create_publisher(DiagnosticArray,
                                               contract.topic('diagnostics')['name'],
                                               contract.qos_profile('diagnostics', mode))
@@ -192,7 +195,7 @@ class PlantSim(Node):
                        'commands_after_end': 0, 'applied_published': 0, 'timeouts': 0,
                        'missed_periods': 0, 'command_publishers_max': 0, 'divergences': 0,
                        'clock_resyncs': 0, 'commands_fallback': 0, 'source_releases': 0,
-                       'answered_in_period': 0}
+                       'answered_in_period': 0, 'sensor_readings': 0}
         self.anchor_ns = None
         self.latency = LatencyHistogram()       # the whole run's, in fixed memory
         self.last_seq = None
@@ -225,6 +228,43 @@ class PlantSim(Node):
             f"{mech.name}, {v['timing_mode']}, period {v['control_period']} s, {drive}, "
             f'{runs}; state on {self.pub_state.topic_name}, commands on '
             f'{self.sub_cmd.topic_name}')
+
+    def _sensors(self, v, measured):
+        """The sensors file's suite and a publisher per sensor topic (none without one)."""
+        self.suite, self.sensor_pubs, self.sensor_variances = None, {}, {}
+        if not v['sensors']:
+            return
+        self.suite = SensorSuite(self.mech, load_sensors(self.mech, v['sensors']),
+                                 seed=v['sensor_seed'])
+        for sensor in self.suite.sensors:
+            key = sensor_messages.topic_key(sensor)
+            if key not in self.sensor_pubs:
+                entry = contract.topic(key)
+                self.sensor_pubs[key] = self.create_publisher(
+                    contract.message_class(entry['type']), entry['name'],
+                    contract.qos_profile(key, measured))
+            self.sensor_variances[sensor.name] = self.suite.variances(sensor.name)
+
+    def _sample_sensors(self, k0, u):
+        """Sample the sensors at the plant's steps after ``k0`` (this period's states)."""
+        plant = self.plant
+        if self.suite is None or isinstance(plant, HeldPlant):
+            return
+        for k in range(k0 + 1, plant.k + 1):
+            self.suite.sample(plant.t0_ns + k * plant.step_ns, plant.xs[k], u, plant.forces[k])
+
+    def _publish_sensors(self, ns):
+        """Publish the readings due by now, stamped at their own sample times."""
+        if self.suite is None:
+            return
+        offset = ns - self.plant.t_ns           # plant time to the state's time base
+        by_name = {s.name: s for s in self.suite.sensors}
+        for reading in self.suite.deliver(self.plant.t_ns):
+            sensor = by_name[reading.sensor]
+            self.sensor_pubs[sensor_messages.topic_key(sensor)].publish(
+                sensor_messages.to_message(sensor, reading.stamp_ns + offset, reading.values,
+                                           self.sensor_variances[sensor.name]))
+            self.counts['sensor_readings'] += 1
 
     def _excitation(self, v):
         """
@@ -324,6 +364,7 @@ class PlantSim(Node):
             self.effort_view[k] = y[index] if index < y.size else 0.0
         self.pub_state.publish(self.state_msg)
         self.counts['states_published'] += 1
+        self._publish_sensors(ns)
         self.state_rate.add(time.monotonic())
         self.gate.published(ns, time.monotonic())
         self.sent_wall[ns] = time.monotonic_ns()
@@ -386,11 +427,13 @@ class PlantSim(Node):
                 self.force_view[:] = force
                 self.pub_force.publish(self.force_msg)
             self.counts['applied_published'] += 1
-        t_last = self.plant.t_ns
+        t_last, k_last = self.plant.t_ns, self.plant.k
         if not self.plant.advance(u):
             self._diverged(t_last)
-        elif self.plant.done and (self.end_ns is None or self.plant.t_ns < self.end_ns):
-            self.plant = self.plant.continued(self._block(self.plant.t_ns))
+        else:
+            self._sample_sensors(k_last, u)
+            if self.plant.done and (self.end_ns is None or self.plant.t_ns < self.end_ns):
+                self.plant = self.plant.continued(self._block(self.plant.t_ns))
         try:
             self._publish_current()
         except ConstraintError as err:      # the kernel closed the links, the state cannot

@@ -185,6 +185,12 @@ PLANT = (
     Param('applied_every', 1, 'publish the applied damping (with MR dampers also their '
           'forces) every this many periods; 0: never (fewer messages per period)', True, 0,
           1000000),
+    Param('sensors', '', "the car's sensors, a sensors file (config name or path: sensors, "
+          'sensors_unsprung), sampled from the true state on their own grids with their '
+          'noise and published on polode/imu, polode/strut_travel and '
+          "polode/wheel_acceleration once their latency has passed; '': none", True),
+    Param('sensor_seed', 0, "seed of the sensors' noise, dropouts and bias draws", True, 0,
+          2147483647),
     Param('state_qos', None, 'QoS of the state and input publishers: sensor_data (best effort) '
           'or reliable', True, kind='string', choices=('sensor_data', 'reliable'),
           derive=lambda v: 'sensor_data' if v['timing_mode'] == 'realtime' else 'reliable',
@@ -310,6 +316,43 @@ DRIVER = (
     AUTOSTART,
     DIAGNOSTICS_RATE,
     EXECUTOR,
+    CPU_AFFINITY,
+    REALTIME_PRIORITY,
+    STRICT_PARAMS,
+)
+
+ESTIMATOR = (
+    Param('model', 'half_car_dass', 'mechanism file the estimator runs (the plant\'s)', True),
+    Param('sensors', 'sensors', "the car's sensors, a sensors file (config name or path): "
+          'their layout, rates and noise (the measurement model and its covariances)', True),
+    Param('filter', 'ekf', 'ekf (extended Kalman filter) or ukf (unscented, on filterpy\'s '
+          'sigma points)', True, choices=('ekf', 'ukf')),
+    Param('step', 0.001, "integrator step of the estimator's prediction, s (the plant's)",
+          True, 1e-5, 0.1),
+    Param('timing_mode', 'realtime', 'realtime (an estimate on each reading of publish_on) '
+          'or lockstep (an estimate at each external force stamp, from the readings of the '
+          'periods before it: deterministic)', True, choices=('realtime', 'lockstep')),
+    Param('publish_on', 'strut_travel', 'realtime: the sensor whose readings trigger an '
+          'estimate', True),
+    Param('accel_q', 1e-4, 'white accelerations on each independent coordinate, '
+          '(m/s^2)^2/Hz', True, 0.0, 1e3),
+    Param('road_class', 'C', 'ISO 8608 class of the road model (models with tires)', True,
+          choices=tuple('ABCDEFGH')),
+    Param('road_speed', 16.667, 'speed of the road model, m/s', True, 0.1, 100.0),
+    Param('gate', 0.999, 'probability of the NIS gate (1: no gate)', True, 0.5, 1.0),
+    Param('sensor_timeout', 0.1, 'a sensor silent this long (by the stamps) stops the '
+          'estimates, s', False, 1e-3, 60.0),
+    Param('stuck_after', 20, 'identical readings in a row that make a noisy sensor stuck',
+          False, 2, 1000000),
+    Param('state_qos', 'sensor_data', 'QoS of the sensor inputs and the estimate: sensor_data '
+          '(a realtime plant) or reliable (lockstep)', True,
+          choices=('sensor_data', 'reliable')),
+    AUTOSTART,
+    DIAGNOSTICS_RATE,
+    Param('executor', 'single', "how the node takes its callbacks: single (rclpy's "
+          'single-threaded executor) or events (the EventsExecutor: it ended this node with a '
+          'segmentation fault in spin on this Jazzy build, so it is not the default here)',
+          True, choices=('events', 'single')),
     CPU_AFFINITY,
     REALTIME_PRIORITY,
     STRICT_PARAMS,
@@ -518,7 +561,8 @@ def resolve(table, given, source='parameters', prefix=''):
     return values
 
 
-NODES = {'plant_sim': PLANT, 'controller': CONTROLLER, 'mr_damper_driver': DRIVER}
+NODES = {'plant_sim': PLANT, 'controller': CONTROLLER, 'mr_damper_driver': DRIVER,
+         'state_estimator': ESTIMATOR}
 # parameters every rclpy node has, or that rclpy reads itself
 STANDARD = ('use_sim_time', 'start_type_description_service')
 

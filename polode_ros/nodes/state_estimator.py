@@ -1,0 +1,252 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+state_estimator: the car's state from what it can measure.
+
+Subscribes the sensors of its sensors file -- ``polode/imu`` (sensor_msgs/Imu),
+``polode/strut_travel`` (sensor_msgs/JointState), ``polode/wheel_acceleration``
+(sensor_msgs/Imu, by frame_id) -- and the known inputs, ``polode/applied_damping``
+(std_msgs/Float64MultiArray, the label's stamp) and ``polode/external_force``
+(geometry_msgs/WrenchStamped); every input is a bound input (another publisher's message
+is dropped unread).  Publishes ``polode/state_estimate`` (sensor_msgs/JointState in exactly
+``polode/state``'s layout, so ``controller -r polode/state:=polode/state_estimate`` runs on
+it), ``polode/state_covariance`` (std_msgs/Float64MultiArray, row-major P, labelled) and
+``/diagnostics`` (NIS per sensor, the innovations, the refused readings by reason, the time
+since each sensor was seen).  A lifecycle node (:mod:`polode_ros.nodes.lifecycle`); the logic
+is :class:`polode_ros.estimation.estimator.StateEstimator`; parameters:
+``nodes/settings.py`` (``ESTIMATOR``).
+
+Realtime: an estimate at the stamp of each reading of ``publish_on`` taken.  Lockstep: an
+estimate at each external force's stamp (the plant's state's), from the readings of the
+periods before it, so the chain is deterministic (a reading of the same period may still be
+on its way; it is taken with the next one).
+"""
+
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import WrenchStamped
+import numpy as np
+from polode_ros.estimation.augmented import road_model
+from polode_ros.estimation.estimator import StateEstimator
+from polode_ros.inputs.binding import SourceBinding
+from polode_ros.inputs.state_gate import write_joint_state
+from polode_ros.models import load_model
+from polode_ros.nodes import contract, sensor_messages
+from polode_ros.nodes.bound_input import BoundInput
+from polode_ros.nodes.lifecycle import Managed
+from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
+                                         report_params_files, run_node)
+from polode_ros.nodes.settings import ESTIMATOR
+from polode_ros.simulation.sensors import load_sensors
+from rclpy.clock import Clock, ClockType
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+
+class StateEstimatorNode(Managed):
+    """The state estimator node."""
+
+    def __init__(self, argv=None):
+        super().__init__('state_estimator')
+        self.values = declare(self, ESTIMATOR)
+        self.argv = argv
+        self.est = None
+        guard(self, ESTIMATOR, self.values, lambda v: v, lambda v: None)
+        self.start()
+
+    # ------------------------------------------------------------------ lifecycle
+    def configure_node(self):
+        """Load the model and sensors, build the filter, create the topics (configure)."""
+        v = self.values
+        report_params_files(self, ESTIMATOR, v['strict_params'], self.argv)
+        self.mech = mech = load_model(v['model'])
+        self.sensors = load_sensors(mech, v['sensors'])
+        names = [s.name for s in self.sensors]
+        if v['timing_mode'] == 'realtime' and v['publish_on'] not in names:
+            raise ValueError(f"publish_on: {v['publish_on']!r} is not a sensor of "
+                             f"{v['sensors']} ({', '.join(names)})")
+        road = road_model(v['road_class'], v['road_speed']) if mech.roads else None
+        self.est = StateEstimator(mech, self.sensors, v['filter'], v['step'], v['accel_q'],
+                                  road, v['gate'], v['sensor_timeout'], v['stuck_after'])
+        self.est.model.measure_model.exact(mech.dynamics().initial_state(), mech.u_nominal,
+                                           np.zeros(mech.n_inputs))     # load the kernels now
+        mode = 'realtime' if v['state_qos'] == 'sensor_data' else 'lockstep'
+        self.lockstep = v['timing_mode'] == 'lockstep'
+        timeout = v['sensor_timeout']
+        self.groups, self.inputs = {}, {}
+        for s in self.sensors:
+            self.groups.setdefault(sensor_messages.topic_key(s), []).append(s)
+        for key in self.groups:
+            entry = contract.topic(key)
+            self.inputs[key] = BoundInput(
+                self, contract.message_class(entry['type']), entry['name'],
+                contract.qos_profile(key, mode, True),
+                lambda env, k=key: self._on_sensor(env, k), SourceBinding(timeout),
+                contract.max_message_bytes(key, len(mech.dampers)), every=True)
+        self.inputs['applied_damping'] = BoundInput(
+            self, Float64MultiArray, contract.topic('applied_damping')['name'],
+            contract.qos_profile('applied_damping', mode, True), self._on_applied,
+            SourceBinding(timeout), contract.max_message_bytes('applied_damping',
+                                                               len(mech.dampers)))
+        self.inputs['external_force'] = BoundInput(
+            self, WrenchStamped, contract.topic('external_force')['name'],
+            contract.qos_profile('external_force', mode, True), self._on_force,
+            SourceBinding(timeout), contract.max_message_bytes('external_force', 1))
+        self.pub_est = self.create_publisher(JointState, contract.topic('state_estimate')['name'],
+                                             contract.qos_profile('state_estimate', mode))
+        self.pub_cov = self.create_publisher(
+            Float64MultiArray, contract.topic('state_covariance')['name'],
+            contract.qos_profile('state_covariance', mode))
+        self.pub_diag = self.create_publisher(DiagnosticArray,
+                                              contract.topic('diagnostics')['name'],
+                                              contract.qos_profile('diagnostics'))
+        n = self.est.model.n
+        self.est_msg = JointState(name=list(mech.coordinates) + list(mech.state_labels),
+                                  position=[0.0] * (mech.n + len(mech.state_labels)),
+                                  velocity=[0.0] * (mech.n + len(mech.state_labels)))
+        self.est_msg.header.frame_id = contract.load_contract()['frame_id']
+        self.cov_msg = Float64MultiArray()
+        self.cov_msg.layout.dim = [
+            MultiArrayDimension(label='row', size=n, stride=n * n),
+            MultiArrayDimension(label=','.join(self.est.model.names), size=n, stride=n)]
+        self.buffered, self.older = [], []      # lockstep: this period's readings, the last
+        self.published = 0
+        self.withheld = 0
+        self.bad_messages = 0
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.diag_timer = rate_timer(self, None, v['diagnostics_rate'],
+                                     self._publish_diagnostics, self.steady)
+        self.active_text = ('estimating once the sensors report on '
+                            + ', '.join(contract.topic(k)['name'] for k in self.groups))
+        self.get_logger().info(
+            f"{mech.name}: {v['filter']} on {', '.join(names)} ({v['sensors']}), "
+            f"{v['timing_mode']}; estimate on {self.pub_est.topic_name}")
+
+    def fail_safe(self):
+        """Publish nothing: without an estimate the controller falls back by itself."""
+
+    def final_report(self):
+        """Publish the last diagnostics as it stops."""
+        if self.configured:
+            self._publish_diagnostics()
+            flush(self.pub_diag)
+
+    # ------------------------------------------------------------------ inputs
+    def _on_sensor(self, env, key):
+        msg = env.message()
+        group = self.groups[key]
+        sensor = group[0]
+        if len(group) > 1 or isinstance(msg, Imu):      # Imu topics: by frame_id
+            sensor = next((s for s in group if s.name == msg.header.frame_id), None)
+        if sensor is None:
+            self.bad_messages += 1
+            return
+        try:
+            stamp, values = sensor_messages.from_message(sensor, msg)
+        except ValueError:
+            self.bad_messages += 1
+            return
+        self.inputs[key].binding.accept(env.source, time.monotonic())
+        if self.lockstep:
+            self.buffered.append((stamp, sensor.name, values))
+            return
+        refused = self.est.reading(sensor.name, stamp, values)
+        if not refused and sensor.name == self.values['publish_on']:
+            self._publish(stamp)
+
+    def _on_applied(self, env):
+        msg = env.message()
+        label = msg.layout.dim[0].label if msg.layout.dim else ''
+        stamp = contract.parse_command_label(label)
+        data = np.asarray(msg.data, float)
+        if stamp is None or data.size != len(self.mech.dampers) or not np.isfinite(data).all():
+            self.bad_messages += 1
+            return
+        self.inputs['applied_damping'].binding.accept(env.source, time.monotonic())
+        self.est.set_damping(stamp, data)
+
+    def _on_force(self, env):
+        msg = env.message()
+        stamp = contract.stamp_to_ns(msg.header.stamp)
+        f = msg.wrench.force
+        dirs = self.mech.force_dirs
+        point = [k for k, name in enumerate(self.mech.forces)
+                 if name in self.mech.point_forces]
+        force = np.zeros(len(self.mech.forces))
+        for k in point:              # the magnitude along the force's own direction
+            force[k] = f.x * dirs[k, 0] + f.y * dirs[k, 1]
+        if not np.isfinite(force).all():
+            self.bad_messages += 1
+            return
+        self.inputs['external_force'].binding.accept(env.source, time.monotonic())
+        self.est.set_force(stamp, force)
+        if self.lockstep:
+            for stamp_r, name, values in sorted(self.older, key=lambda r: r[0]):
+                self.est.reading(name, stamp_r, values)
+            self.older, self.buffered = self.buffered, []
+            self._publish(stamp)
+
+    # ------------------------------------------------------------------ output
+    def _publish(self, stamp):
+        if not self.active:
+            return
+        out = self.est.estimate(stamp)
+        if out is None:
+            self.withheld += 1
+            return
+        x, p = out
+        mech = self.mech
+        nx = mech.nx
+        dyn = self.est.model.measure_model.dyn
+        try:
+            ev = dyn.evaluate(x[:nx], self.est.model.inputs(x, np.zeros(len(mech.forces))))
+        except Exception:   # noqa: BLE001 - links that cannot close: no estimate this time
+            self.withheld += 1
+            return
+        pos = np.zeros(len(self.est_msg.position))
+        vel = np.zeros(len(self.est_msg.velocity))
+        write_joint_state(mech, ev.q[0], ev.qdot[0], x[:nx], pos, vel)
+        self.est_msg.position, self.est_msg.velocity = pos.tolist(), vel.tolist()
+        contract.ns_to_stamp(stamp, self.est_msg.header.stamp)
+        self.pub_est.publish(self.est_msg)
+        self.cov_msg.layout.dim[0].label = contract.stamped_label('row', stamp)
+        self.cov_msg.data = p.ravel().tolist()
+        self.pub_cov.publish(self.cov_msg)
+        self.published += 1
+
+    def _publish_diagnostics(self):
+        st = DiagnosticStatus(name='polode state_estimator: estimate',
+                              hardware_id=self.mech.name)
+        values = dict(self.est.counts)
+        values.update({'estimates_published': self.published,
+                       'estimates_withheld': self.withheld, 'bad_messages': self.bad_messages,
+                       'rewinds': self.est.line.rewinds,
+                       'inputs_other_publisher': sum(i.binding.dropped
+                                                     for i in self.inputs.values())})
+        now = self.est.line.t_ns
+        for name, nis in self.est.nis_per_channel().items():
+            values[f'nis_per_channel.{name}'] = f'{nis:.3f}'
+            seen = self.est.last_seen[name]
+            values[f'since_seen_s.{name}'] = 'never' if seen is None else f'{(now - seen) / 1e9:.3f}'
+            y = self.est.last_innovation.get(name)
+            if y is not None:
+                values[f'innovation.{name}'] = ','.join(f'{v:.4g}' for v in y)
+        missing = self.est.missing(now)
+        st.level, st.message = DiagnosticStatus.OK, 'estimating'
+        if missing:
+            st.level = DiagnosticStatus.ERROR
+            st.message = f"no estimate: {', '.join(missing)} silent past sensor_timeout"
+        elif not self.published:
+            st.level, st.message = DiagnosticStatus.WARN, 'no estimate yet'
+        publish_status(self, self.pub_diag, st, values)
+
+
+def main(args=None, stop=None):
+    """Run the state_estimator node (``ros2 run polode_ros state_estimator``)."""
+    return run_node('state_estimator', StateEstimatorNode, args, stop)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
