@@ -26,6 +26,8 @@ import numpy as np
 from polode_ros.errors import ConstraintError
 from polode_ros.estimation.kalman import KalmanFilter
 
+ITERATIONS = 5
+
 
 class ExtendedKalmanFilter(KalmanFilter):
     """The EKF (see the module); parameters as :class:`.kalman.KalmanFilter`."""

@@ -1,8 +1,7 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
 """
-The state estimator behind ``ros2 run polode_ros state_estimator``: a filter in time and
-what it refuses.
+The state estimator behind ``ros2 run polode_ros state_estimator``: a filter, its refusals.
 
 :class:`StateEstimator` holds a filter (EKF or UKF) in a :class:`.timeline.Timeline`, takes
 the known inputs (the damping applied, the external forces) and the sensors' readings by
@@ -109,10 +108,10 @@ class StateEstimator:
         self.sensor_timeout_ns = int(round(sensor_timeout * 1e9))
         self.stuck_after = int(stuck_after)
         self.t0_ns = int(t0_ns or 0)
-        self.last_seen = {name: None for name in self.sensors}
-        self.repeats = {name: (None, 0) for name in self.sensors}
+        self.last_seen = dict.fromkeys(self.sensors)
+        self.repeats = dict.fromkeys(self.sensors, (None, 0))
         self.counts = {'readings': 0, 'accepted': 0, 'time_jumps': 0, 'resets': 0,
-                       **{r: 0 for r in REASONS}}
+                       **dict.fromkeys(REASONS, 0)}
         self.nis_sum = {name: [0.0, 0] for name in self.sensors}    # NIS, channels
         self.last_innovation = {}
         self.last_force = None
@@ -138,16 +137,16 @@ class StateEstimator:
             held.stamp_ns = stamp_ns
             line.inputs = [held]
             self.t0_ns = stamp_ns
-            self.last_seen = {name: None for name in self.sensors}
+            self.last_seen = dict.fromkeys(self.sensors)
 
     # ------------------------------------------------------------------- inputs
     def set_damping(self, stamp_ns, u):
-        """The damping the plant applies from ``stamp_ns`` on (its applied damping)."""
+        """Take the damping the plant applies from ``stamp_ns`` on (its applied damping)."""
         self._clock(stamp_ns)
         self.line.set_input(stamp_ns, u=np.asarray(u, float))
 
     def set_force(self, stamp_ns, force):
-        """The known external forces at ``stamp_ns``: held along the slope from the last."""
+        """Take the known external forces at ``stamp_ns``, held along the slope from the last."""
         self._clock(stamp_ns)
         force = np.asarray(force, float)
         rate = np.zeros_like(force)
@@ -198,8 +197,9 @@ class StateEstimator:
                 if self.outliers_in_a_row >= self.reset_after:
                     self._reset()
                 return self._refuse(reason)
-            if reason == 'out_of_order':
-                return reason                  # the timeline counted it
+            if reason == 'out_of_order':       # the timeline counts them
+                self.counts['out_of_order'] = self.line.out_of_order
+                return reason
             self.outliers_in_a_row += 1
             if self.outliers_in_a_row >= self.reset_after:
                 self._reset()
