@@ -14,8 +14,11 @@
             <topic>/polode/damper_force</topic>
             <topic>/polode/external_force</topic>
             <topic>/polode/frame_acceleration</topic>
+            <topic>/polode/imu</topic>
             <topic>/polode/road</topic>
             <topic>/polode/state</topic>
+            <topic>/polode/strut_travel</topic>
+            <topic>/polode/wheel_acceleration</topic>
             <topic>/rosout</topic>
           </topics>
           <topics subscribe="ALLOW">
@@ -91,6 +94,43 @@
             <topic>/polode/damper_rates</topic>
             <topic>/polode/damping_command</topic>
             <topic>/polode/state</topic>
+          </topics>
+          <services reply="ALLOW">
+            <service>~/describe_parameters</service>
+            <service>~/get_parameter_types</service>
+            <service>~/get_parameters</service>
+            <service>~/get_type_description</service>
+            <service>~/list_parameters</service>
+            <service>~/set_parameters</service>
+            <service>~/set_parameters_atomically</service>
+            <service>~/release_source</service>
+            <service>~/change_state</service>
+            <service>~/get_state</service>
+            <service>~/get_available_states</service>
+            <service>~/get_available_transitions</service>
+            <service>~/get_transition_graph</service>
+          </services>
+        </profile>
+      </profiles>
+    </enclave>
+    <enclave path="/polode_ros/state_estimator">
+      <profiles>
+        <profile ns="/" node="state_estimator">
+          <topics publish="ALLOW">
+            <topic>/parameter_events</topic>
+            <topic>/polode/state_covariance</topic>
+            <topic>/polode/state_estimate</topic>
+            <topic>/rosout</topic>
+            <topic>~/transition_event</topic>
+          </topics>
+          <topics subscribe="ALLOW">
+            <topic>/clock</topic>
+            <topic>/parameter_events</topic>
+            <topic>/polode/applied_damping</topic>
+            <topic>/polode/external_force</topic>
+            <topic>/polode/imu</topic>
+            <topic>/polode/strut_travel</topic>
+            <topic>/polode/wheel_acceleration</topic>
           </topics>
           <services reply="ALLOW">
             <service>~/describe_parameters</service>

@@ -5,13 +5,15 @@
 import os
 
 from conftest import ROOT
-from polode_ros.nodes.settings import check_value, CONTROLLER, DRIVER, markdown_table, PLANT
+from polode_ros.nodes.settings import (check_value, CONTROLLER, DRIVER, ESTIMATOR,
+                                       markdown_table, PLANT)
 import pytest
 
 
 @pytest.mark.parametrize('head, table', [('### plant_sim parameters', PLANT),
                                          ('### controller parameters', CONTROLLER),
-                                         ('### mr_damper_driver parameters', DRIVER)])
+                                         ('### mr_damper_driver parameters', DRIVER),
+                                         ('### state_estimator parameters', ESTIMATOR)])
 def test_readme_documents_every_parameter_as_declared(head, table):
     with open(os.path.join(ROOT, 'README.md'), encoding='utf-8') as stream:
         text = stream.read()

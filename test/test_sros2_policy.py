@@ -74,6 +74,6 @@ def test_the_lifecycle_nodes_may_serve_ros2_lifecycle():
     for enclave in ET.fromstring(prof).iter('enclave'):
         services = {s.text for s in enclave.iter('service')}
         node = enclave.find('profiles/profile').get('node')
-        managed = node in ('controller', 'mr_damper_driver')
+        managed = node in ('controller', 'mr_damper_driver', 'state_estimator')
         assert ('~/change_state' in services) == managed, node
         assert ('~/get_state' in services) == managed, node

@@ -33,12 +33,13 @@ NODE_SERVICES = ('describe_parameters', 'get_parameter_types', 'get_parameters',
 # the lifecycle nodes' services and topic (rclpy.lifecycle; ros2 lifecycle calls them)
 LIFECYCLE_SERVICES = ('change_state', 'get_state', 'get_available_states',
                       'get_available_transitions', 'get_transition_graph')
-LIFECYCLE_NODES = ('controller', 'mr_damper_driver')
+LIFECYCLE_NODES = ('controller', 'mr_damper_driver', 'state_estimator')
 ROLES = {
     # enclave: (node name, topic keys published, topic keys subscribed)
     'plant_sim': ('plant_sim', None, None),
     'controller': ('controller', None, None),
     'mr_damper_driver': ('mr_damper_driver', None, None),
+    'state_estimator': ('state_estimator', None, None),
 }
 
 
@@ -50,7 +51,9 @@ def role_topics(contract, node):
     sub = {'plant_sim': ['damping_command', 'coil_current'],
            'controller': ['state', 'external_force', 'frame_acceleration',
                           'applied_damping', 'expected_damping'],
-           'mr_damper_driver': ['damping_command', 'state', 'damper_rates']}.get(node, [])
+           'mr_damper_driver': ['damping_command', 'state', 'damper_rates'],
+           'state_estimator': ['imu', 'strut_travel', 'wheel_acceleration', 'applied_damping',
+                               'external_force']}.get(node, [])
     return pub, sub
 
 
