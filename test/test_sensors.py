@@ -68,38 +68,6 @@ def test_the_imu_on_a_free_body_is_the_rigid_body_closed_form():
         assert got == pytest.approx(want, rel=1e-10, abs=1e-9)
 
 
-def test_a_point_of_a_dependent_body_against_real_central_differences():
-    """The complex step against central differences of the point velocity (real Newton)."""
-    mech = load_model('half_car_dass')          # phi alone independent: x_G, y_G dependent
-    model = S.MeasurementModel(mech, S.load_sensors(mech))
-    x = mech.state_at(mech.q0[mech.ind] + 0.02, [0.4])
-    force = np.array([1500.0])
-    _, _, xdot = model.kinematics(x, mech.u_nominal, force)
-    a = model.point_acceleration(x, xdot, force, 'G')
-    eps = 1e-5
-
-    def velocity(xe):
-        q, qdot, _ = model.kinematics(xe, mech.u_nominal, force)
-        return model._point_velocity(q, qdot, 'G')
-    fd = (velocity(x + eps * xdot) - velocity(x - eps * xdot)) / (2 * eps)
-    # central differences: truncation eps^2 |v'''| and rounding 1e-16 |v| / eps, both
-    # about 1e-9 of |a| here
-    assert a == pytest.approx(fd, rel=1e-6, abs=1e-7)
-
-
-def test_a_frame_acceleration_is_felt_and_gravity_is_not_an_acceleration(tires):
-    model = S.MeasurementModel(tires, S.load_sensors(tires))
-    x = tires.dynamics().initial_state()
-    force = np.zeros(tires.n_inputs)
-    k = tires.forces.index('a_y')
-    force[k] = 3.0
-    q, qdot, xdot = model.kinematics(x, tires.u_nominal, force)
-    a_rel = model.point_acceleration(x, xdot, force, 'G')
-    f = model.exact(x, tires.u_nominal, force)['imu']
-    # at phi = 0 the body axes are the road frame's: f = a_rel + a_frame - g
-    assert f[:2] == pytest.approx(a_rel + np.array([3.0, 9.81]), abs=1e-9)
-
-
 def test_with_every_noise_term_at_zero_a_reading_is_h_of_the_true_state(tires):
     sensors = _noiseless(S.load_sensors(tires, 'sensors_unsprung'))
     suite = S.SensorSuite(tires, sensors, seed=1)

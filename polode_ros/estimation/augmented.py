@@ -104,6 +104,7 @@ class AugmentedModel:
         self.bias_index = {c.name: self.nx + self.nr + k
                            for k, c in enumerate(self.bias_channels)}
         self.no_limits = np.full(mech.n, np.inf)
+        self.road_inputs = np.arange(self.nf, self.nf + self.nr)
 
     # ------------------------------------------------------------------- the state
     def prior(self, x0, sigma_x=None):
@@ -167,16 +168,6 @@ class AugmentedModel:
         out[:self.nx] = xs[-1]
         return out, qds[-1], failed < 0 and bool(np.isfinite(xs[-1]).all())
 
-    def _input_derivative(self, x, u, row, index):
-        """Return d f / d(input ``index``) at x by one complex step (links stay closed)."""
-        dyn = self.measure_model.dyn
-        h = COMPLEX_STEP
-        fc = row.astype(np.complex128)
-        fc[index] += 1j * h
-        phi, theta, ypf = kernel.evaluate_one(self.mech.model, x.astype(np.complex128), fc,
-                                              dyn.qd_last.astype(np.complex128), -1, 0.0)[:3]
-        return (phi + theta @ np.asarray(u, complex) + ypf @ fc[:ypf.shape[1]]).imag / h
-
     def jacobian(self, xa, u, force, qd):
         """
         Return A = d xa_dot / d xa (n, n).
@@ -191,8 +182,10 @@ class AugmentedModel:
         a = np.zeros((self.n, self.n))
         x = kernel.as_row(xa[:self.nx])
         a[:self.nx, :self.nx], _ = dyn.jacobian(x, kernel.as_row(u), row)
-        for k in range(self.nr):
-            a[:self.nx, self.nx + k] = self._input_derivative(x, u, row, self.nf + k)
+        if self.nr:
+            a[:self.nx, self.nx:self.nx + self.nr] = kernel.input_jacobian_one(
+                self.mech.model, x, kernel.as_row(u), row, dyn.qd_last, COMPLEX_STEP,
+                self.road_inputs)
         for k in range(self.nw):
             a[self.nx + k, self.nx + self.nw + k] = 1.0
             a[self.nx + self.nw + k, self.nx + self.nw + k] = -self.beta
@@ -229,16 +222,21 @@ class AugmentedModel:
         return z
 
     def measurement_jacobian(self, xa, u, force, sensor, qd):
-        """H = d measure / d xa (channels, n) by central differences (steps of 1e-6)."""
+        """
+        H = d measure / d xa (channels, n): complex steps through the compiled h.
+
+        x's and the road's columns from :meth:`.sensors.MeasurementModel.jacobian` (the road
+        enters through the kernel's inputs: the tires' heights and rates), a bias's 1.  The
+        links are closed at ``xa`` first (from ``qd``), as the complex steps need.
+        """
         s = self.sensors[sensor]
+        mm = self.measure_model
+        row = self.inputs(xa, force)
+        if qd is not None:
+            mm.dyn.qd_last = np.array(qd, float)
+        mm.read(s, xa[:self.nx], u, row)
         hmat = np.zeros((len(s.channels), self.n))
-        for j in range(self.nx + self.nr):
-            eps = 1e-6 * max(1.0, abs(xa[j]))
-            up, down = xa.copy(), xa.copy()
-            up[j] += eps
-            down[j] -= eps
-            hmat[:, j] = (self.measure(up, u, force, sensor, qd)
-                          - self.measure(down, u, force, sensor, qd)) / (2 * eps)
+        hmat[:, :self.nx + self.nr] = mm.jacobian(s, xa[:self.nx], u, row, self.road_inputs)
         for k, c in enumerate(s.channels):
             j = self.bias_index.get(c.name)
             if j is not None:

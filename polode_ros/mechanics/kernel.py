@@ -376,6 +376,57 @@ def _command(eu, u, e):
     return 0.0
 
 
+@_inlined
+def _transform(ind, dep, pn, jac):
+    """
+    Return the velocity transform T (n, ni), q_dot = T q_dot_i, and G_d (nc, nc).
+
+    From the links' Jacobian ``jac`` = dGamma/dq: G_d q_dot_d + G_i q_dot_i = 0.
+    """
+    ni, nc = ind.size, dep.size
+    tm = np.zeros((pn, ni), dtype=jac.dtype)
+    for i in range(ni):
+        tm[ind[i], i] = 1.0
+    gd = np.empty((nc, nc), dtype=jac.dtype)
+    if nc > 0:
+        gi = np.empty((nc, ni), dtype=jac.dtype)
+        for k in range(nc):
+            for j in range(nc):
+                gd[k, j] = jac[k, dep[j]]
+            for j in range(ni):
+                gi[k, j] = jac[k, ind[j]]
+        td = solve(gd, gi)
+        for k in range(nc):
+            for j in range(ni):
+                tm[dep[k], j] = -td[k, j]
+    return tm, gd
+
+
+@_inlined
+def _link_accelerations(pb, pr, ptx, pty, pth, pn, la, lb, dep, q, cq, sq, qdot, gd):
+    """
+    Return q_ddot at q_ddot_i = 0 (n,): the dependent coordinates' share of the links' motion.
+
+    The constraints' quadratic velocity term: G_d q_ddot_d = -gamma(q, q_dot), so that the
+    full accelerations are q_ddot = T q_ddot_i + this.
+    """
+    nc = dep.size
+    acc = np.zeros(pn, dtype=q.dtype)
+    if nc > 0:
+        gv = np.zeros(nc, dtype=q.dtype)
+        for k in range(nc):
+            ax, ay, avx, avy, acx, acy = _point_motion(pb, pr, ptx, pty, pth, pn, q, cq, sq,
+                                                       qdot, la[k])
+            bx, by, bvx, bvy, bcx, bcy = _point_motion(pb, pr, ptx, pty, pth, pn, q, cq, sq,
+                                                       qdot, lb[k])
+            gv[k] = rigid_link.velocity_term(ax - bx, ay - by, avx - bvx, avy - bvy,
+                                             acx - bcx, acy - bcy)
+        sol = _solve1(gd, gv)
+        for k in range(nc):
+            acc[dep[k]] = -sol[k]
+    return acc
+
+
 # --------------------------------------------------------------------------- dynamics
 @_compiled
 def evaluate_one(m, x, force, qd0, iterations, tol):
@@ -440,39 +491,10 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
 
     cq, sq = _trig(pn, q)
 
-    # Velocity transform T (n, ni) and qdot.
-    tm = np.zeros((n, ni), dtype=dt)
-    for i in range(ni):
-        tm[ind[i], i] = 1.0
-    gd = np.empty((nc, nc), dtype=dt)
-    if nc > 0:
-        gi = np.empty((nc, ni), dtype=dt)
-        for k in range(nc):
-            for j in range(nc):
-                gd[k, j] = jac[k, dep[j]]
-            for j in range(ni):
-                gi[k, j] = jac[k, ind[j]]
-        td = solve(gd, gi)
-        for k in range(nc):
-            for j in range(ni):
-                tm[dep[k], j] = -td[k, j]
+    tm, gd = _transform(ind, dep, pn, jac)
     vi = x[ni:2 * ni]
     qdot = _mv(tm, vi)
-
-    # Constraint quadratic velocity term gamma and the dependent accelerations g.
-    acc = np.zeros(n, dtype=dt)
-    if nc > 0:
-        gv = np.zeros(nc, dtype=dt)
-        for k in range(nc):
-            ax, ay, avx, avy, acx, acy = _point_motion(pb, pr, ptx, pty, pth, pn, q, cq, sq,
-                                                       qdot, la[k])
-            bx, by, bvx, bvy, bcx, bcy = _point_motion(pb, pr, ptx, pty, pth, pn, q, cq, sq,
-                                                       qdot, lb[k])
-            gv[k] = rigid_link.velocity_term(ax - bx, ay - by, avx - bvx, avy - bvy,
-                                             acx - bcx, acy - bcy)
-        sol = _solve1(gd, gv)
-        for k in range(nc):
-            acc[dep[k]] = -sol[k]
+    acc = _link_accelerations(pb, pr, ptx, pty, pth, pn, la, lb, dep, q, cq, sq, qdot, gd)
 
     # Generalized forces: gravity, minus M g, then the force elements at u = 0.
     gen = np.zeros(n, dtype=dt)
@@ -566,6 +588,30 @@ def jacobian_one(m, x, u, force, qd, h):
             a[i, k] = fx[i].imag / h
         xc[k] -= 1j * h
     return a
+
+
+@_compiled
+def input_jacobian_one(m, x, u, force, qd, h, inputs):
+    """
+    Complex-step d(Phi + Theta u + y)/d force[inputs] at x (nx, inputs.size).
+
+    The inputs' columns: the road's heights and rates under the tires enter the force
+    elements' lengths (:func:`_road`); the links stay as ``qd`` closes them.
+    """
+    nx = x.size
+    out = np.empty((nx, inputs.size))
+    xc = x.astype(np.complex128)
+    qc = qd.astype(np.complex128)
+    uc = u.astype(np.complex128)
+    fc = force.astype(np.complex128)
+    for k in range(inputs.size):
+        fc[inputs[k]] += 1j * h
+        phi, theta, ypf, _, _, _, _, _, _, _ = evaluate_one(m, xc, fc, qc, -1, 0.0)
+        fx = _rhs(phi, theta, uc, ypf, fc)
+        for i in range(nx):
+            out[i, k] = fx[i].imag / h
+        fc[inputs[k]] -= 1j * h
+    return out
 
 
 @_compiled

@@ -11,12 +11,11 @@ point P of a body reads the specific force in the body's axes and the body's ang
 
 with a_P = d/dt v_P the point's acceleration in the road frame (the frame's own
 acceleration a_frame of a steering manoeuvre added: an accelerometer feels the inertial
-acceleration) and g the model's gravity: at rest it reads +9.81 m/s^2 up.  a_P is exact
-to rounding: v_P(x) (from the engine's full coordinates and rates) differentiated along
-x_dot = f(x, u, F) by one complex step through the engine, so every coordinate, dependent
-ones included, enters through the links' own kinematics.  A strut travel sensor reads the
-damper's length, a wheel accelerometer the specific force at its point (in the wheel's
-axes).
+acceleration) and g the model's gravity: at rest it reads +9.81 m/s^2 up.  a_P comes from
+the full accelerations the engine's links give (every coordinate, dependent ones
+included), compiled in :mod:`.sensor_kernel` with the measurement's Jacobian.  A strut
+travel sensor reads the damper's length, a wheel accelerometer the specific force at its
+point (in the wheel's axes).
 
 :class:`SensorSuite` samples those channels on each sensor's own grid (its ``rate``) and
 adds what a real sensor adds: white noise of a density (sigma = density sqrt(rate), the
@@ -35,8 +34,9 @@ import math
 
 import numpy as np
 
-from polode_ros.errors import ConfigError
+from polode_ros.errors import ConfigError, ConstraintError
 from polode_ros.mechanics import kernel
+from polode_ros.simulation import sensor_kernel as SK
 
 KINDS = ('imu', 'strut_travel', 'accelerometer')
 CHANNEL_KEYS = ('noise_density', 'bias', 'bias_sigma', 'bias_walk', 'quantum', 'limit')
@@ -255,6 +255,10 @@ class MeasurementModel:
     """
     h(x, u, F): every sensor's channels at a state, exactly (no noise).
 
+    The laws are compiled (:mod:`.sensor_kernel`); this class holds each sensor's
+    description for them and the Newton start of the dependent coordinates (``dyn``'s
+    ``qd_last``, the links closed to :data:`MEASURE_TOL`).
+
     Parameters
     ----------
     mech : Mechanism
@@ -269,21 +273,18 @@ class MeasurementModel:
         self.dyn.tol = MEASURE_TOL
         self.gravity = np.asarray(mech.spec.gravity, float)
         frame = [k for k, f in enumerate(mech.spec.forces) if f.frame]
-        self.frame_index = np.array(frame, dtype=int)
-        self.frame_dirs = mech.force_dirs[self.frame_index]
-        self.damper_index = {d: k for k, d in enumerate(mech.dampers)}
+        self.frame_index = np.array(frame, dtype=np.int64)
+        self.frame_dirs = np.ascontiguousarray(mech.force_dirs[self.frame_index], float)
+        self.specs = {s.name: self._spec(s) for s in self.sensors}
 
-    def _point_velocity(self, q, qdot, point):
-        """Velocity of ``point`` (2,) from full coordinates and rates (complex-safe)."""
+    def _spec(self, sensor):
+        """Return the kernel's (kind, point, elements) of ``sensor``."""
         mech = self.mech
-        k = mech.point_index[point]
-        qe = np.concatenate([q, np.zeros(1, q.dtype)])
-        qde = np.concatenate([qdot, np.zeros(1, qdot.dtype)])
-        th = qe[mech.p_th[k]]
-        rx, ry = mech.p_r[k]
-        rot = np.array([np.cos(th) * rx - np.sin(th) * ry, np.sin(th) * rx + np.cos(th) * ry])
-        w = qde[mech.p_th[k]]
-        return np.array([qde[mech.p_tx[k]] - w * rot[1], qde[mech.p_ty[k]] + w * rot[0]])
+        kind = {'imu': SK.IMU, 'accelerometer': SK.ACCELEROMETER,
+                'strut_travel': SK.STRUT_TRAVEL}[sensor.kind]
+        point = mech.point_index[sensor.point] if sensor.kind != 'strut_travel' else 0
+        elems = [mech.elements.index(d) for d in sensor.dampers]
+        return np.int64(kind), np.int64(point), np.array(elems, dtype=np.int64)
 
     def kinematics(self, x, u, force):
         """
@@ -299,34 +300,39 @@ class MeasurementModel:
         ev = self.dyn.evaluate(x, force)
         return ev.q[0], ev.qdot[0], ev.f(np.asarray(u, float))[0]
 
-    def point_acceleration(self, x, xdot, force, point):
+    def read(self, sensor, x, u, force):
         """
-        Acceleration of ``point`` in the road frame (2,): d v_P / dt along x_dot.
+        Return ``sensor``'s channels at the state ``x`` with damping ``u``, input ``force``.
 
-        One complex step of the engine at x + i h x_dot (dependent coordinates by two Newton
-        iterations from the converged real ones, as the engine's own Jacobian does).
+        Raises
+        ------
+        ConstraintError
+            If the rigid links cannot be closed at ``x``.
+
         """
-        h = COMPLEX_STEP
-        xc = np.ascontiguousarray(x, dtype=np.complex128) + 1j * h * np.asarray(xdot, float)
-        fc = np.ascontiguousarray(force, dtype=np.complex128)
-        qd = np.ascontiguousarray(self.dyn.qd_last, dtype=np.complex128)
-        res = kernel.evaluate_one(self.mech.model, xc, fc, qd, 2, 0.0)
-        return self._point_velocity(res[7], res[8], point).imag / h
+        kind, point, elems = self.specs[sensor.name]
+        out, q, ok = SK.read_one(self.mech.model, kernel.as_row(x), kernel.as_row(u),
+                                 kernel.as_row(force), self.dyn.qd_last, kernel.ITERATE,
+                                 MEASURE_TOL, kind, point, elems, self.frame_index,
+                                 self.frame_dirs, self.gravity)
+        if not ok:
+            raise ConstraintError('the rigid links cannot be closed at this state')
+        self.dyn.qd_last = q[self.mech.dep]
+        return out
 
-    def frame_acceleration(self, force):
-        """Return the road frame's acceleration (2,) from the frame forces' magnitudes, m/s^2."""
-        force = np.asarray(force, float)
-        if not self.frame_index.size:
-            return np.zeros(2)
-        return self.frame_dirs.T @ force[self.frame_index]
+    def jacobian(self, sensor, x, u, force, inputs=()):
+        """
+        Return d channels / d(x, force[inputs]) (channels, nx + len(inputs)), complex steps.
 
-    def specific_force(self, q, a_point, force, point):
-        """Return f = R(theta)^T (a_P + a_frame - g) in the axes of ``point``'s body (2,)."""
-        k = self.mech.point_index[point]
-        th = np.concatenate([q, [0.0]])[self.mech.p_th[k]]
-        c, s = math.cos(th), math.sin(th)
-        f = a_point + self.frame_acceleration(force) - self.gravity
-        return np.array([c * f[0] + s * f[1], -s * f[0] + c * f[1]])
+        Taken at the dependent coordinates of the last :meth:`read` (call it at ``x``
+        first).
+        """
+        kind, point, elems = self.specs[sensor.name]
+        return SK.read_jacobian(self.mech.model, kernel.as_row(x), kernel.as_row(u),
+                                kernel.as_row(force), kernel.as_row(self.dyn.qd_last),
+                                COMPLEX_STEP, kind, point, elems, self.frame_index,
+                                self.frame_dirs, self.gravity,
+                                np.asarray(inputs, dtype=np.int64))
 
     def exact(self, x, u, force):
         """
@@ -338,28 +344,11 @@ class MeasurementModel:
             Sensor name -> ndarray of its channels (see :class:`Sensor`).
 
         """
-        x, force = np.asarray(x, float), np.asarray(force, float)
-        kin = self.kinematics(x, u, force)
-        return {s.name: self.channels(s, x, force, kin) for s in self.sensors}
+        return {s.name: self.read(s, x, u, force) for s in self.sensors}
 
     def exact_one(self, x, u, force, sensor):
         """Return one :class:`Sensor`'s channels at ``x`` (as :meth:`exact`)."""
-        x, force = np.asarray(x, float), np.asarray(force, float)
-        return self.channels(sensor, x, force, self.kinematics(x, u, force))
-
-    def channels(self, sensor, x, force, kin):
-        """Return ``sensor``'s channels from the kinematics of :meth:`kinematics` at ``x``."""
-        q, qdot, xdot = kin
-        if sensor.kind == 'strut_travel':
-            idx = [self.damper_index[d] for d in sensor.dampers]
-            return self.mech.lengths(q[None], self.mech.damper_a[idx],
-                                     self.mech.damper_b[idx])[0]
-        a = self.point_acceleration(x, xdot, force, sensor.point)
-        f = self.specific_force(q, a, force, sensor.point)
-        if sensor.kind == 'accelerometer':
-            return f
-        w = np.concatenate([qdot, [0.0]])[self.mech.p_th[self.mech.point_index[sensor.point]]]
-        return np.array([f[0], f[1], w])
+        return self.read(sensor, x, u, force)
 
 
 class SensorSuite:
@@ -407,9 +396,6 @@ class SensorSuite:
         due = self.due(t_ns)
         if not due:
             return []
-        # the state's kinematics once, then the channels of the sensors due only
-        x, force = np.asarray(x, float), np.asarray(force, float)
-        kin = self.model.kinematics(x, u, force)
         taken = []
         for k in due:
             sensor = self.sensors[k]
@@ -420,7 +406,7 @@ class SensorSuite:
             noise = rng.standard_normal(len(channels))
             step = rng.standard_normal(len(channels))
             lost = rng.random() < sensor.dropout      # drawn always: the same stream either way
-            value = (self.model.channels(sensor, x, force, kin) + self.bias[k]
+            value = (self.model.read(sensor, x, u, force) + self.bias[k]
                      + sigma * noise)
             self.bias[k] = self.bias[k] + walk * step
             quantum = np.array([c.quantum for c in channels])

@@ -13,7 +13,8 @@ user's cache folder instead (``NUMBA_CACHE_DIR`` or ``~/.cache/numba``).  A node
 the cache cold says so in one log line before it compiles (:func:`cached`).
 
 It compiles in two worker processes side by side, both cores of a 2-core machine
-(:data:`PARTS`: the engine beside the solvers, then the plants beside the controllers);
+(:data:`PARTS`: the engine beside the solvers, then the plants beside the controllers,
+the MR loop and the sensors);
 ``--jobs 1`` compiles in this process.
 
 Usage::
@@ -34,8 +35,9 @@ def dispatchers():
     from numba.core.registry import CPUDispatcher
     from polode_ros.control import mr_driver, riccati
     from polode_ros.mechanics import dynamics, kernel
+    from polode_ros.simulation import sensor_kernel
     found = {}
-    for module in (kernel, dynamics, riccati, mr_driver):
+    for module in (kernel, dynamics, riccati, mr_driver, sensor_kernel):
         for name, obj in vars(module).items():
             # helpers inlined into their callers are never compiled on their own
             if (isinstance(obj, CPUDispatcher)
@@ -152,6 +154,27 @@ def compile_mr(say):
                         0.005)
 
 
+def compile_sensors(say):
+    """
+    Compile the sensors' h(x) and its Jacobian, and the estimator's road columns.
+
+    plant_sim samples its sensors through them, the state estimator linearizes with them.
+    """
+    import numpy as np
+    from polode_ros.estimation.augmented import AugmentedModel
+    from polode_ros.models import load_model
+    from polode_ros.simulation.sensors import load_sensors
+    say('sensors: half_car_dass_tires, every sensor kind and its Jacobian')
+    mech = load_model('half_car_dass_tires')
+    model = AugmentedModel(mech, load_sensors(mech, 'sensors_unsprung'), 0.001)
+    xa, _ = model.prior(mech.dynamics().initial_state())
+    force, qd = np.zeros(len(mech.forces)), mech.q0[mech.dep]
+    for sensor in model.sensors:
+        model.measure(xa, mech.u_nominal, force, sensor, qd)
+        model.measurement_jacobian(xa, mech.u_nominal, force, sensor, qd)
+    model.jacobian(xa, mech.u_nominal, force, qd)
+
+
 def compile_controllers(say):
     """Each controller's step (every Riccati variant) on the DASS and the MDSS."""
     import numpy as np
@@ -168,16 +191,17 @@ def compile_controllers(say):
                 ctl.step(0.005 * k, x * (1 + 0.1 * k), np.array([100.0]))
 
 
-# the work in five parts, each a worker's, and what each must find in the cache first: the
+# the work in six parts, each a worker's, and what each must find in the cache first: the
 # engine (the reduced dynamics every path calls) compiles once while the solvers compile
-# beside it, then the plants beside the controllers, and the MR loop.  TYPICAL_S: what each took
-# from an empty cache on this project's 2-core machine with two workers (precompile's own
-# lines, 2026-12-21); the progress lines say what remains against it.
+# beside it, then the plants beside the controllers, the MR loop and the sensors.  TYPICAL_S:
+# what each took from an empty cache on this project's 2-core machine with two workers
+# (precompile's own lines, 2026-12-21); the progress lines say what remains against it.
 PARTS = {'engine': compile_engine, 'solvers': compile_solvers, 'plants': compile_plants,
-         'controllers': compile_controllers, 'mr': compile_mr}
+         'controllers': compile_controllers, 'mr': compile_mr, 'sensors': compile_sensors}
 AFTER = {'engine': (), 'solvers': (), 'plants': ('engine',),
-         'controllers': ('engine', 'solvers'), 'mr': ('engine',)}
-TYPICAL_S = {'engine': 45.0, 'solvers': 26.0, 'plants': 28.0, 'controllers': 17.0, 'mr': 10.0}
+         'controllers': ('engine', 'solvers'), 'mr': ('engine',), 'sensors': ('engine',)}
+TYPICAL_S = {'engine': 45.0, 'solvers': 26.0, 'plants': 28.0, 'controllers': 17.0, 'mr': 10.0,
+             'sensors': 15.0}
 
 
 def compile_all(log=None, parts=tuple(PARTS)):

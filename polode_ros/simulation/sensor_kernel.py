@@ -1,0 +1,139 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Compiled h(x, u, F) of one sensor and its Jacobian: the laws of :mod:`.sensors`, once.
+
+An IMU or accelerometer at a point P of a body reads the specific force in the body's axes
+and (an IMU) the body's angular rate::
+
+    f_P = R(theta)^T (a_P + a_frame - g),     omega = theta_dot
+
+with a_P the point's acceleration in the road frame from the full accelerations
+q_ddot = T q_ddot_i + q_ddot_links (the engine's velocity transform and the links'
+quadratic velocity term, :func:`.kernel._transform`, :func:`.kernel._link_accelerations`)
+and q_ddot_i = f(x, u, F) of (A.1): a_P = (x_ddot, y_ddot) of P's body + alpha J R r
+- omega^2 R r.  A strut travel sensor reads its damper's length (the engine's element
+length).  Written in real arithmetic throughout, so one complex step on x gives the
+measurement Jacobian H to rounding (:func:`read_jacobian`), a Newton iteration or two
+carrying the perturbation into the dependent coordinates as the engine's own Jacobian does.
+
+Sensor kinds are integers here: :data:`IMU`, :data:`ACCELEROMETER`, :data:`STRUT_TRAVEL`.
+"""
+
+import numpy as np
+
+from polode_ros.mechanics import kernel as K
+
+IMU, ACCELEROMETER, STRUT_TRAVEL = 0, 1, 2
+
+
+@K._compiled
+def read_one(m, x, u, force, qd0, iterations, tol, kind, point, elems, fidx, fdirs,
+             gravity):
+    """
+    Return (channels, q, ok): what one sensor reads at the state x = (q_i, q_dot_i, z).
+
+    ``iterations`` as :func:`.kernel.evaluate_one` (0: close the links to ``tol``; > 0
+    that many Newton steps from a converged ``qd0``, for a complex step; < 0: ``qd0`` is
+    the solution).  ``point``: the IMU's or accelerometer's point; ``elems``: the damper
+    elements a strut travel sensor reads; ``fidx``, ``fdirs``: the frame accelerations'
+    input indices and directions; ``gravity`` (2,).
+    """
+    pn = m.n
+    dep = m.dep
+    pb = m.base
+    pr = m.r
+    ptx = m.tx
+    pty = m.ty
+    pth = m.th
+    nc = dep.size
+    dt = x.dtype
+    if kind == STRUT_TRAVEL:
+        q = np.zeros(pn, dtype=dt)
+        for i in range(m.ind.size):
+            q[m.ind[i]] = x[i]
+        for i in range(nc):
+            q[dep[i]] = qd0[i]
+        ok = True
+        if nc > 0 and iterations >= 0:
+            gam = np.zeros(nc, dtype=dt)
+            jac = np.zeros((nc, pn), dtype=dt)
+            ok = K._close_links(m, q, iterations, tol, gam, jac)
+        cq, sq = K._trig(pn, q)
+        g = np.zeros(pn, dtype=dt)
+        out = np.zeros(elems.size, dtype=dt)
+        for j in range(elems.size):
+            e = elems[j]
+            out[j] = K._element_length(pb, pr, ptx, pty, pth, pn, q, cq, sq, m.ea[e], m.eb[e],
+                                       m.eaxis[e, 0], m.eaxis[e, 1], g)
+        return out, q, ok
+    res = K.evaluate_one(m, x, force, qd0, iterations, tol)
+    phi, theta, ypf, q, qdot, ok = res[0], res[1], res[2], res[7], res[8], res[9]
+    ni = m.ind.size
+    xdot = K._rhs(phi, theta, u, ypf, force)
+    gam = np.zeros(nc, dtype=dt)
+    jac = np.zeros((nc, pn), dtype=dt)
+    if nc > 0:
+        K._links(pb, pr, ptx, pty, pth, pn, m.la, m.lb, m.llen, q, gam, jac)
+    tm, gd = K._transform(m.ind, dep, pn, jac)
+    cq, sq = K._trig(pn, q)
+    qdd = K._link_accelerations(pb, pr, ptx, pty, pth, pn, m.la, m.lb, dep, q, cq, sq, qdot,
+                                gd)
+    qdd += K._mv(tm, xdot[ni:2 * ni])
+    _, _, rx, ry = K._point(pb, pr, ptx, pty, pth, pn, q, cq, sq, point)
+    zero = 0.0 * x[0]
+    w, alpha, th = zero, zero, zero
+    if pth[point] < pn:
+        w, alpha, th = qdot[pth[point]], qdd[pth[point]], q[pth[point]]
+    fx = -alpha * ry - w * w * rx - gravity[0]
+    fy = alpha * rx - w * w * ry - gravity[1]
+    if ptx[point] < pn:
+        fx += qdd[ptx[point]]
+    if pty[point] < pn:
+        fy += qdd[pty[point]]
+    for j in range(fidx.size):
+        fx += fdirs[j, 0] * force[fidx[j]]
+        fy += fdirs[j, 1] * force[fidx[j]]
+    c, s = np.cos(th), np.sin(th)
+    out = np.zeros(3 if kind == IMU else 2, dtype=dt)
+    out[0] = c * fx + s * fy
+    out[1] = -s * fx + c * fy
+    if kind == IMU:
+        out[2] = w
+    return out, q, ok
+
+
+@K._compiled
+def read_jacobian(m, x, u, force, qd, h, kind, point, elems, fidx, fdirs, gravity, inputs):
+    """
+    Return d channels / d(x, inputs) (channels, nx + inputs.size) by complex steps.
+
+    ``qd``: the dependent coordinates converged at the real x; ``inputs``: the indices of
+    the kernel's inputs to differentiate too (the road's heights and rates under the
+    tires).  A coordinate's step takes two Newton iterations; a rate's, an internal
+    state's or an input's leaves the dependent coordinates as they are.
+    """
+    ni = m.ind.size
+    nx = x.size
+    xc = x.astype(np.complex128)
+    uc = u.astype(np.complex128)
+    fc = force.astype(np.complex128)
+    qc = qd.astype(np.complex128)
+    nch = elems.size if kind == STRUT_TRAVEL else (3 if kind == IMU else 2)
+    out = np.zeros((nch, nx + inputs.size))
+    for k in range(nx + inputs.size):
+        if kind == STRUT_TRAVEL and k >= ni:
+            continue                        # a length is a function of the coordinates
+        if k < nx:
+            xc[k] += 1j * h
+        else:
+            fc[inputs[k - nx]] += 1j * h
+        z, _, _ = read_one(m, xc, uc, fc, qc, 2 if k < ni else -1, 0.0, kind, point, elems,
+                           fidx, fdirs, gravity)
+        for i in range(nch):
+            out[i, k] = z[i].imag / h
+        if k < nx:
+            xc[k] -= 1j * h
+        else:
+            fc[inputs[k - nx]] -= 1j * h
+    return out
