@@ -138,7 +138,8 @@ ROS_MODULES = {'test_bound_input', 'test_echo_floor', 'test_fault_injection',
 FAULT_MODULES = {'test_fault_runs'}
 STUDY_MODULES = {'test_actuator_study', 'test_elemental_study', 'test_general3d_study',
                  'test_paper_study', 'test_polode_study', 'test_runner', 'test_spatial_bench',
-                 'test_study', 'test_sweep', 'test_sweep_bench', 'test_track_study'}
+                 'test_study', 'test_sweep', 'test_sweep_bench', 'test_track_study',
+                 'test_estimator_bench'}
 
 
 @pytest.hookimpl(tryfirst=True)        # before -m deselects by these marks

@@ -7,6 +7,7 @@ import math
 from harness.estimation_runs import chain
 import numpy as np
 from polode_ros.estimation.augmented import road_model
+import pytest
 from scipy.stats import chi2
 
 
@@ -34,10 +35,17 @@ def test_on_the_dass_the_nis_is_in_its_chi_square_bounds():
     assert lo < got < hi, (got, lo, hi)
 
 
-def test_on_a_seeded_road_nees_and_nis_are_consistent():
+@pytest.mark.parametrize('hold', [0.0, 0.005])
+def test_on_a_seeded_road_nees_and_nis_are_consistent(hold):
+    """Linearized at every use, and with A and H held over a 5 ms control period."""
     beta, q = road_model('C', 60 / 3.6)
-    mech, _, _, run = chain('half_car_dass_tires', duration=1.0, road=(beta, q),
-                            sensors='sensors_unsprung', accel_q=1e-8)
+    mech, _, filt, run = chain('half_car_dass_tires', duration=1.0, road=(beta, q),
+                               sensors='sensors_unsprung', accel_q=1e-8, hold=hold)
+    if hold:
+        # per 5 ms: A once in the pass and once more in the period's estimate (a prediction
+        # past the last reading, undone), H once for each of the 4 sensors; 200 periods,
+        # and the few updates whose linear prediction missed
+        assert filt.linearized <= 6 * 200 + 50
     got, lo, hi = _nis_bounds(run)
     assert lo < got < hi, (got, lo, hi)
     _, truth, estimate, sigma, nees, _ = run.arrays()
@@ -65,3 +73,23 @@ def test_the_bias_random_walk_is_tracked():
     # consistent (in 3 sigma), and following the walk: the error a quarter of its travel
     assert abs(filt.x[k] - true) < 3 * sigma
     assert abs(filt.x[k] - true) < 0.25 * abs(true - drawn)
+
+
+def test_a_replay_from_a_snapshot_holds_what_the_first_pass_held():
+    mech, suite, filt, _ = chain('half_car_dass_tires', duration=0.005, sensors='sensors',
+                                 hold=0.005, noisy=False, gate=1.0)
+    u, force = mech.u_nominal, np.zeros(len(mech.forces))
+    steps = [np.vstack([force] * 3), np.vstack([force] * 2)]
+    z = filt.model.measure(filt.x, u, force, 'imu', filt.qd) + [0.05, -0.02, 0.001]
+
+    def go():
+        for forces in steps:
+            filt.predict(u, forces, np.zeros((forces.shape[0] - 1, len(force))))
+            filt.update('imu', z)
+        return filt.x.copy(), filt.P.copy()
+    snap = filt.snapshot()
+    first = go()
+    filt.restore(snap)
+    again = go()
+    np.testing.assert_array_equal(first[0], again[0])
+    np.testing.assert_array_equal(first[1], again[1])

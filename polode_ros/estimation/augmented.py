@@ -199,7 +199,10 @@ class AugmentedModel:
         both (exact for the linearized system; the road's rate decays by beta dt = 0.6 over
         2 ms at 60 km/h, where Q_c dt would be 70 % too large).
         """
-        a = self.jacobian(xa, u, force, qd)
+        return self.discretize(self.jacobian(xa, u, force, qd), dt)
+
+    def discretize(self, a, dt):
+        """Return (Phi, Q_d) of the Jacobian ``a`` over ``dt`` s (see :meth:`transition`)."""
         n = self.n
         block = np.zeros((2 * n, 2 * n))
         block[:n, :n], block[:n, n:], block[n:, n:] = -a, self.q_c, a.T

@@ -17,6 +17,17 @@ than a tenth of its noise (in R's metric) the update is taken again linearized t
 at 0.05 rad, so an estimator that starts at rest on a car rolling 50 mrad took 0.46 m/s^2
 of linearization error into the accelerometer's bias and refused every IMU reading after
 it; iterated, it follows the car from its second reading on.
+
+Held linearizations (``hold`` s, 0 by default: every prediction and update linearizes
+afresh, the textbook EKF): A and each sensor's H are taken again only once they are
+``hold`` old, and the transitions of A are kept per prediction length.  The mean and each
+predicted reading stay exact (the plant's integrator, the compiled h); only the covariance's
+linear maps are held, and an update whose linear prediction misses (the iteration's test
+above) linearizes afresh at once.  A linearization costs most of a step (on the DASS with
+tires: A and its Van Loan exponential 0.7 ms, an accelerometer's H 0.47 ms, against the
+mean's 0.14 ms an integrator step), so a node at sensor rates holds them over a control
+period (``config/ros_estimator.yaml``).  The held maps belong to the filter's state: a
+snapshot keeps them, so a replay linearizes where the first pass did.
 """
 
 import numpy as np
@@ -28,7 +39,50 @@ ITERATIONS = 5
 
 
 class ExtendedKalmanFilter(KalmanFilter):
-    """The EKF (see the module); parameters as :class:`.kalman.KalmanFilter`."""
+    """
+    The EKF (see the module); parameters as :class:`.kalman.KalmanFilter`, and ``hold``.
+
+    Parameters
+    ----------
+    hold : float
+        How long A and each sensor's H are reused, s (0: linearize at every use).
+
+    """
+
+    def __init__(self, model, x0, p0, gate=0.999, hold=0.0):
+        super().__init__(model, x0, p0, gate)
+        self.hold_steps = max(int(round(float(hold) / model.step)), 0)
+        self.steps = 0                  # integrator steps predicted since the start
+        self.held_a = None              # (steps, A, {steps of a prediction: (Phi, Q_d)})
+        self.held_h = {}                # sensor -> (steps, H)
+        self.linearized = 0             # A or H taken afresh (a bench's count)
+
+    def _fresh(self, held):
+        """Whether a held linearization is missing or as old as ``hold`` (always at 0)."""
+        return (held is None or self.hold_steps == 0
+                or self.steps - held[0] >= self.hold_steps)
+
+    def _transition(self, u, force, m):
+        """Return (Phi, Q_d) over ``m`` steps from the held A or a fresh one."""
+        model = self.model
+        if self._fresh(self.held_a):
+            self.held_a = (self.steps, model.jacobian(self.x, u, force, self.qd), {})
+            self.linearized += 1
+        maps = self.held_a[2]
+        if m not in maps:
+            maps[m] = model.discretize(self.held_a[1], m * model.step)
+        return maps[m]
+
+    def snapshot(self):
+        """Return the estimate's snapshot with the held linearizations and the time."""
+        return super().snapshot(), self.steps, self.held_a, dict(self.held_h)
+
+    def restore(self, snap):
+        """Put the filter back to a :meth:`snapshot`."""
+        super().restore(snap[0])
+        self.steps, self.held_a, self.held_h = snap[1], snap[2], dict(snap[3])
+        if self.held_a is not None:
+            self.held_a = (self.held_a[0], self.held_a[1], dict(self.held_a[2]))
 
     def predict(self, u, forces, rates):
         """
@@ -40,9 +94,9 @@ class ExtendedKalmanFilter(KalmanFilter):
         """
         model = self.model
         forces = np.atleast_2d(np.asarray(forces, float))
-        dt = (forces.shape[0] - 1) * model.step
+        m = forces.shape[0] - 1
         try:
-            phi, q_d = model.transition(self.x, u, forces[0], self.qd, dt)
+            phi, q_d = self._transition(u, forces[0], m)
             x, qd, ok = model.propagate(self.x, u, forces, rates, self.qd)
             # a mean whose links close (the engine's own check: a state it cannot close is
             # no car's) before the estimate is taken
@@ -55,6 +109,7 @@ class ExtendedKalmanFilter(KalmanFilter):
             return False
         self.qd = qd
         self.u, self.force = np.array(u, float), forces[-1].copy()
+        self.steps += m
         return True
 
     def update(self, sensor, z):
@@ -73,7 +128,14 @@ class ExtendedKalmanFilter(KalmanFilter):
         for _ in range(ITERATIONS):
             try:
                 zp = model.measure(xi, self.u, self.force, sensor, qd)
-                hmat = model.measurement_jacobian(xi, self.u, self.force, sensor, qd)
+                held = self.held_h.get(sensor)
+                if xi is x0 and not self._fresh(held):
+                    hmat = held[1]
+                else:
+                    hmat = model.measurement_jacobian(xi, self.u, self.force, sensor, qd)
+                    self.linearized += 1
+                    if xi is x0:
+                        self.held_h[sensor] = (self.steps, hmat)
             except ConstraintError:
                 return self.refused(sensor, 'links cannot close at the estimate')
             s = hmat @ self.P @ hmat.T + r

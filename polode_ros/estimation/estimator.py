@@ -78,6 +78,9 @@ class StateEstimator:
         s of stamps after which the filter's time jumps (see :meth:`_clock`).
     reset_after : int
         Outliers in a row after which the estimate starts over from the prior.
+    hold : float
+        The EKF's held linearizations, s (:class:`.ekf.ExtendedKalmanFilter`; 0: fresh at
+        every use; the UKF has none).
     warm_up : int
         Readings taken after a start before the NIS gate judges them.
 
@@ -85,7 +88,7 @@ class StateEstimator:
 
     def __init__(self, mech, sensors, kind='ekf', step=0.001, accel_q=1e-4, road=None,
                  gate=0.999, sensor_timeout=0.1, stuck_after=20, horizon=0.05, t0_ns=None,
-                 x0=None, sigma_x=None, max_gap=1.0, reset_after=20, warm_up=100):
+                 x0=None, sigma_x=None, max_gap=1.0, reset_after=20, warm_up=100, hold=0.0):
         self.mech = mech
         self.model = AugmentedModel(mech, sensors, step, accel_q=accel_q, road=road)
         x0 = mech.dynamics().initial_state() if x0 is None else np.asarray(x0, float)
@@ -99,7 +102,9 @@ class StateEstimator:
         self.gate = float(gate)
         self.warm_up = int(warm_up)
         self.since_start = 0
-        self.filt = FILTERS[kind](self.model, xa, p0, gate=1.0 if self.warm_up else gate)
+        held = {'hold': hold} if kind == 'ekf' else {}
+        self.filt = FILTERS[kind](self.model, xa, p0, gate=1.0 if self.warm_up else gate,
+                                  **held)
         self.line = Timeline(self.filt, int(round(step * 1e9)), t0_ns or 0,
                              int(round(horizon * 1e9)))
         self.started = t0_ns is not None
@@ -222,6 +227,8 @@ class StateEstimator:
         """Start the estimate over from the prior (it lost the car), at the filter's time."""
         self.filt.x, self.filt.P = self.x_prior.copy(), self.p_prior.copy()
         self.filt.qd = self.mech.q0[self.mech.dep].copy()
+        if hasattr(self.filt, 'held_a'):        # linearized where the car was: let go
+            self.filt.held_a, self.filt.held_h = None, {}
         self.line.history.clear()
         self.outliers_in_a_row = 0
         self.since_start = 0

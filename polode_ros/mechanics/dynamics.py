@@ -133,8 +133,8 @@ def _evaluation(mech, x, forces, rows):
     if len(rows) == 1:          # one state (the controllers, every step): views, no copies
         phi, theta, ypf, mass_r, grad_e, _, ldots, q, qdot = (v[None] for v in rows[0][:9])
     else:
-        phi, theta, ypf, mass_r, grad_e, _, ldots, q, qdot, _ = (np.array(v)
-                                                                 for v in zip(*rows))
+        phi, theta, ypf, mass_r, grad_e, _, ldots, q, qdot = (np.array(v) for v in
+                                                              list(zip(*rows))[:9])
     uel = mech.model.uel
     return Evaluation(q, qdot, mass_r, grad_e[:, uel], ldots[:, uel], phi, theta, ypf, forces,
                       grad_e)

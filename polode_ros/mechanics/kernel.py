@@ -440,7 +440,8 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     -------
     phi (nx,), theta (nx, nu), ypf (nx, nf), mass_r (ni, ni), grad_e (E, ni) the reduced
     length gradients of the force elements, lengths (E,), ldots (E,), q (n,), qdot (n,),
-    ok (bool: Newton converged)
+    tm (n, ni) the velocity transform and acc (n,) the links' accelerations (the full
+    accelerations are q_ddot = tm q_ddot_i + acc), ok (bool: Newton converged)
 
     """
     pn = m.n
@@ -563,7 +564,7 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     ypf = np.zeros((nx, nf), dtype=dt)
     ypf[ni:2 * ni, :] = sol[:, 1:1 + nf]
     theta[ni:2 * ni, :] = sol[:, 1 + nf:]
-    return phi, theta, ypf, mass_r, grad_e, lens, ldots, q, qdot, ok
+    return phi, theta, ypf, mass_r, grad_e, lens, ldots, q, qdot, tm, acc, ok
 
 
 @_compiled
@@ -581,8 +582,8 @@ def jacobian_one(m, x, u, force, qd, h):
         xc[k] += 1j * h
         # a velocity or internal-state perturbation leaves the (converged) dependent
         # coordinates as they are
-        phi, theta, ypf, _, _, _, _, _, _, _ = evaluate_one(m, xc, fc, qc,
-                                                            2 if k < ni else -1, 0.0)
+        res = evaluate_one(m, xc, fc, qc, 2 if k < ni else -1, 0.0)
+        phi, theta, ypf = res[0], res[1], res[2]
         fx = _rhs(phi, theta, uc, ypf, fc)
         for i in range(nx):
             a[i, k] = fx[i].imag / h
@@ -606,7 +607,8 @@ def input_jacobian_one(m, x, u, force, qd, h, inputs):
     fc = force.astype(np.complex128)
     for k in range(inputs.size):
         fc[inputs[k]] += 1j * h
-        phi, theta, ypf, _, _, _, _, _, _, _ = evaluate_one(m, xc, fc, qc, -1, 0.0)
+        res = evaluate_one(m, xc, fc, qc, -1, 0.0)
+        phi, theta, ypf = res[0], res[1], res[2]
         fx = _rhs(phi, theta, uc, ypf, fc)
         for i in range(nx):
             out[i, k] = fx[i].imag / h
@@ -628,7 +630,7 @@ def stroke_hessian_along(m, x, qd, h):
     xc = x.astype(np.complex128)
     for i in range(ni):
         xc[i] += 1j * h * x[ni + i]
-    _, _, _, _, grad_c, _, _, _, _, _ = evaluate_one(
+    _, _, _, _, grad_c, _, _, _, _, _, _, _ = evaluate_one(
         m, xc, np.zeros(m.nf, dtype=np.complex128), qd.astype(np.complex128), np.int64(2),
         0.0)
     return grad_c.imag / h
@@ -703,7 +705,7 @@ def ros2_step(m, x, u, f0, f1, ft, h, gamma, qd, tol, stiff):
     """One ROS2 step (see ``simulation.integrator``); returns (x_new, qd_new, ok)."""
     dep = m.dep
     nx = x.size
-    phi, theta, ypf, mass_r, grad_e, lens, ldots, q, _, ok1 = evaluate_one(
+    phi, theta, ypf, mass_r, grad_e, lens, ldots, q, _, _, _, ok1 = evaluate_one(
         m, x, f0, qd, ITERATE, tol)
     gh = gamma * h
     qd1 = np.empty(dep.size)
@@ -713,8 +715,8 @@ def ros2_step(m, x, u, f0, f1, ft, h, gamma, qd, tol, stiff):
     w = np.eye(nx) - gh * jw
     yt = _mv(ypf, ft)
     k1 = _solve1(w, _rhs(phi, theta, u, ypf, f0) + gh * yt)
-    phi2, theta2, ypf2, _, _, _, _, q2, _, ok2 = evaluate_one(m, x + h * k1, f1, qd1,
-                                                              ITERATE, tol)
+    phi2, theta2, ypf2, _, _, _, _, q2, _, _, _, ok2 = evaluate_one(m, x + h * k1, f1,
+                                                                    qd1, ITERATE, tol)
     k2 = _solve1(w, _rhs(phi2, theta2, u, ypf2, f1) - 2.0 * k1 - gh * yt)
     for i in range(dep.size):
         qd1[i] = q2[dep[i]]
@@ -776,7 +778,8 @@ def linearize_one(m, x, u, force, qd, tol, h):
 
     """
     dep = m.dep
-    phi, theta, ypf, _, grad_e, _, _, q, qdot, ok = evaluate_one(m, x, force, qd, ITERATE, tol)
+    res = evaluate_one(m, x, force, qd, ITERATE, tol)
+    phi, theta, ypf, grad_e, q, qdot, ok = res[0], res[1], res[2], res[4], res[7], res[8], res[11]
     qd1 = np.empty(dep.size)
     for i in range(dep.size):
         qd1[i] = q[dep[i]]

@@ -10,8 +10,8 @@ and (an IMU) the body's angular rate::
 
 with a_P the point's acceleration in the road frame from the full accelerations
 q_ddot = T q_ddot_i + q_ddot_links (the engine's velocity transform and the links'
-quadratic velocity term, :func:`.kernel._transform`, :func:`.kernel._link_accelerations`)
-and q_ddot_i = f(x, u, F) of (A.1): a_P = (x_ddot, y_ddot) of P's body + alpha J R r
+quadratic velocity term, as :func:`.kernel.evaluate_one` returns them) and
+q_ddot_i = f(x, u, F) of (A.1): a_P = (x_ddot, y_ddot) of P's body + alpha J R r
 - omega^2 R r.  A strut travel sensor reads its damper's length (the engine's element
 length).  Written in real arithmetic throughout, so one complex step on x gives the
 measurement Jacobian H to rounding (:func:`read_jacobian`), a Newton iteration or two
@@ -68,18 +68,12 @@ def read_one(m, x, u, force, qd0, iterations, tol, kind, point, elems, fidx, fdi
                                        m.eaxis[e, 0], m.eaxis[e, 1], g)
         return out, q, ok
     res = K.evaluate_one(m, x, force, qd0, iterations, tol)
-    phi, theta, ypf, q, qdot, ok = res[0], res[1], res[2], res[7], res[8], res[9]
+    phi, theta, ypf, q, qdot, tm, acc, ok = (res[0], res[1], res[2], res[7], res[8], res[9],
+                                             res[10], res[11])
     ni = m.ind.size
     xdot = K._rhs(phi, theta, u, ypf, force)
-    gam = np.zeros(nc, dtype=dt)
-    jac = np.zeros((nc, pn), dtype=dt)
-    if nc > 0:
-        K._links(pb, pr, ptx, pty, pth, pn, m.la, m.lb, m.llen, q, gam, jac)
-    tm, gd = K._transform(m.ind, dep, pn, jac)
+    qdd = acc + K._mv(tm, xdot[ni:2 * ni])
     cq, sq = K._trig(pn, q)
-    qdd = K._link_accelerations(pb, pr, ptx, pty, pth, pn, m.la, m.lb, dep, q, cq, sq, qdot,
-                                gd)
-    qdd += K._mv(tm, xdot[ni:2 * ni])
     _, _, rx, ry = K._point(pb, pr, ptx, pty, pth, pn, q, cq, sq, point)
     zero = 0.0 * x[0]
     w, alpha, th = zero, zero, zero

@@ -187,11 +187,16 @@ def main(argv=None):
     gc.collect()
     gc.freeze()
     deadline = time.monotonic() + 120.0 + args.seconds     # never waits for ever
+    drain = None            # the ping's last measured pings: their echoes, 1 s at most
     try:
-        while not stop and not getattr(role, 'done', False):
-            executor.spin_once(timeout_sec=0.1)
+        while not stop:
+            executor.spin_once(timeout_sec=0.1 if drain is None else 0.01)
             if args.role == 'ping' and time.monotonic() > deadline:
                 break
+            if getattr(role, 'done', False):
+                drain = drain or time.monotonic() + 1.0
+                if role.answered >= role.sent or time.monotonic() > drain:
+                    break
     finally:
         print(json.dumps(role.report()), flush=True)
         executor.shutdown()

@@ -52,12 +52,13 @@ class OURoad:
 
 
 def chain(name, kind='ekf', duration=1.0, noisy=True, seed=1, road=None, gate=0.999,
-          sensors='sensors', accel_q=1e-4):
+          sensors='sensors', accel_q=1e-4, hold=None):
     """
     Run the plant ``name`` under a 0.7 Hz lateral force (or a ``road``) with a filter on it.
 
     ``sensors``: a sensors file's name, or a function of the mechanism giving the sensors;
-    ``accel_q``: the filter's white accelerations (the plant has none: its forces are known).
+    ``accel_q``: the filter's white accelerations (the plant has none: its forces are known);
+    ``hold``: the EKF's held linearizations, s.
     Returns (mech, suite, filter, run).
     """
     mech = load_model(name)
@@ -73,5 +74,5 @@ def chain(name, kind='ekf', duration=1.0, noisy=True, seed=1, road=None, gate=0.
     if noisy:       # the filter's start drawn from its prior (a consistent start), seeded
         rng = np.random.default_rng(seed + 200)
         x0[:mech.nx] += 1e-3 * rng.standard_normal(mech.nx)
-    filt = FILTERS[kind](model, x0, p0, gate=gate)
+    filt = FILTERS[kind](model, x0, p0, gate=gate, **({} if hold is None else {'hold': hold}))
     return mech, suite, filt, follow(plant, suite, filt)
