@@ -376,6 +376,57 @@ def _command(eu, u, e):
     return 0.0
 
 
+@_inlined
+def _transform(ind, dep, pn, jac):
+    """
+    Return the velocity transform T (n, ni), q_dot = T q_dot_i, and G_d (nc, nc).
+
+    From the links' Jacobian ``jac`` = dGamma/dq: G_d q_dot_d + G_i q_dot_i = 0.
+    """
+    ni, nc = ind.size, dep.size
+    tm = np.zeros((pn, ni), dtype=jac.dtype)
+    for i in range(ni):
+        tm[ind[i], i] = 1.0
+    gd = np.empty((nc, nc), dtype=jac.dtype)
+    if nc > 0:
+        gi = np.empty((nc, ni), dtype=jac.dtype)
+        for k in range(nc):
+            for j in range(nc):
+                gd[k, j] = jac[k, dep[j]]
+            for j in range(ni):
+                gi[k, j] = jac[k, ind[j]]
+        td = solve(gd, gi)
+        for k in range(nc):
+            for j in range(ni):
+                tm[dep[k], j] = -td[k, j]
+    return tm, gd
+
+
+@_inlined
+def _link_accelerations(pb, pr, ptx, pty, pth, pn, la, lb, dep, q, cq, sq, qdot, gd):
+    """
+    Return q_ddot at q_ddot_i = 0 (n,): the dependent coordinates' share of the links' motion.
+
+    The constraints' quadratic velocity term: G_d q_ddot_d = -gamma(q, q_dot), so that the
+    full accelerations are q_ddot = T q_ddot_i + this.
+    """
+    nc = dep.size
+    acc = np.zeros(pn, dtype=q.dtype)
+    if nc > 0:
+        gv = np.zeros(nc, dtype=q.dtype)
+        for k in range(nc):
+            ax, ay, avx, avy, acx, acy = _point_motion(pb, pr, ptx, pty, pth, pn, q, cq, sq,
+                                                       qdot, la[k])
+            bx, by, bvx, bvy, bcx, bcy = _point_motion(pb, pr, ptx, pty, pth, pn, q, cq, sq,
+                                                       qdot, lb[k])
+            gv[k] = rigid_link.velocity_term(ax - bx, ay - by, avx - bvx, avy - bvy,
+                                             acx - bcx, acy - bcy)
+        sol = _solve1(gd, gv)
+        for k in range(nc):
+            acc[dep[k]] = -sol[k]
+    return acc
+
+
 # --------------------------------------------------------------------------- dynamics
 @_compiled
 def evaluate_one(m, x, force, qd0, iterations, tol):
@@ -389,7 +440,8 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     -------
     phi (nx,), theta (nx, nu), ypf (nx, nf), mass_r (ni, ni), grad_e (E, ni) the reduced
     length gradients of the force elements, lengths (E,), ldots (E,), q (n,), qdot (n,),
-    ok (bool: Newton converged)
+    tm (n, ni) the velocity transform and acc (n,) the links' accelerations (the full
+    accelerations are q_ddot = tm q_ddot_i + acc), ok (bool: Newton converged)
 
     """
     pn = m.n
@@ -440,39 +492,10 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
 
     cq, sq = _trig(pn, q)
 
-    # Velocity transform T (n, ni) and qdot.
-    tm = np.zeros((n, ni), dtype=dt)
-    for i in range(ni):
-        tm[ind[i], i] = 1.0
-    gd = np.empty((nc, nc), dtype=dt)
-    if nc > 0:
-        gi = np.empty((nc, ni), dtype=dt)
-        for k in range(nc):
-            for j in range(nc):
-                gd[k, j] = jac[k, dep[j]]
-            for j in range(ni):
-                gi[k, j] = jac[k, ind[j]]
-        td = solve(gd, gi)
-        for k in range(nc):
-            for j in range(ni):
-                tm[dep[k], j] = -td[k, j]
+    tm, gd = _transform(ind, dep, pn, jac)
     vi = x[ni:2 * ni]
     qdot = _mv(tm, vi)
-
-    # Constraint quadratic velocity term gamma and the dependent accelerations g.
-    acc = np.zeros(n, dtype=dt)
-    if nc > 0:
-        gv = np.zeros(nc, dtype=dt)
-        for k in range(nc):
-            ax, ay, avx, avy, acx, acy = _point_motion(pb, pr, ptx, pty, pth, pn, q, cq, sq,
-                                                       qdot, la[k])
-            bx, by, bvx, bvy, bcx, bcy = _point_motion(pb, pr, ptx, pty, pth, pn, q, cq, sq,
-                                                       qdot, lb[k])
-            gv[k] = rigid_link.velocity_term(ax - bx, ay - by, avx - bvx, avy - bvy,
-                                             acx - bcx, acy - bcy)
-        sol = _solve1(gd, gv)
-        for k in range(nc):
-            acc[dep[k]] = -sol[k]
+    acc = _link_accelerations(pb, pr, ptx, pty, pth, pn, la, lb, dep, q, cq, sq, qdot, gd)
 
     # Generalized forces: gravity, minus M g, then the force elements at u = 0.
     gen = np.zeros(n, dtype=dt)
@@ -541,7 +564,7 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     ypf = np.zeros((nx, nf), dtype=dt)
     ypf[ni:2 * ni, :] = sol[:, 1:1 + nf]
     theta[ni:2 * ni, :] = sol[:, 1 + nf:]
-    return phi, theta, ypf, mass_r, grad_e, lens, ldots, q, qdot, ok
+    return phi, theta, ypf, mass_r, grad_e, lens, ldots, q, qdot, tm, acc, ok
 
 
 @_compiled
@@ -559,13 +582,38 @@ def jacobian_one(m, x, u, force, qd, h):
         xc[k] += 1j * h
         # a velocity or internal-state perturbation leaves the (converged) dependent
         # coordinates as they are
-        phi, theta, ypf, _, _, _, _, _, _, _ = evaluate_one(m, xc, fc, qc,
-                                                            2 if k < ni else -1, 0.0)
+        res = evaluate_one(m, xc, fc, qc, 2 if k < ni else -1, 0.0)
+        phi, theta, ypf = res[0], res[1], res[2]
         fx = _rhs(phi, theta, uc, ypf, fc)
         for i in range(nx):
             a[i, k] = fx[i].imag / h
         xc[k] -= 1j * h
     return a
+
+
+@_compiled
+def input_jacobian_one(m, x, u, force, qd, h, inputs):
+    """
+    Complex-step d(Phi + Theta u + y)/d force[inputs] at x (nx, inputs.size).
+
+    The inputs' columns: the road's heights and rates under the tires enter the force
+    elements' lengths (:func:`_road`); the links stay as ``qd`` closes them.
+    """
+    nx = x.size
+    out = np.empty((nx, inputs.size))
+    xc = x.astype(np.complex128)
+    qc = qd.astype(np.complex128)
+    uc = u.astype(np.complex128)
+    fc = force.astype(np.complex128)
+    for k in range(inputs.size):
+        fc[inputs[k]] += 1j * h
+        res = evaluate_one(m, xc, fc, qc, -1, 0.0)
+        phi, theta, ypf = res[0], res[1], res[2]
+        fx = _rhs(phi, theta, uc, ypf, fc)
+        for i in range(nx):
+            out[i, k] = fx[i].imag / h
+        fc[inputs[k]] -= 1j * h
+    return out
 
 
 @_compiled
@@ -582,7 +630,7 @@ def stroke_hessian_along(m, x, qd, h):
     xc = x.astype(np.complex128)
     for i in range(ni):
         xc[i] += 1j * h * x[ni + i]
-    _, _, _, _, grad_c, _, _, _, _, _ = evaluate_one(
+    _, _, _, _, grad_c, _, _, _, _, _, _, _ = evaluate_one(
         m, xc, np.zeros(m.nf, dtype=np.complex128), qd.astype(np.complex128), np.int64(2),
         0.0)
     return grad_c.imag / h
@@ -657,7 +705,7 @@ def ros2_step(m, x, u, f0, f1, ft, h, gamma, qd, tol, stiff):
     """One ROS2 step (see ``simulation.integrator``); returns (x_new, qd_new, ok)."""
     dep = m.dep
     nx = x.size
-    phi, theta, ypf, mass_r, grad_e, lens, ldots, q, _, ok1 = evaluate_one(
+    phi, theta, ypf, mass_r, grad_e, lens, ldots, q, _, _, _, ok1 = evaluate_one(
         m, x, f0, qd, ITERATE, tol)
     gh = gamma * h
     qd1 = np.empty(dep.size)
@@ -667,8 +715,8 @@ def ros2_step(m, x, u, f0, f1, ft, h, gamma, qd, tol, stiff):
     w = np.eye(nx) - gh * jw
     yt = _mv(ypf, ft)
     k1 = _solve1(w, _rhs(phi, theta, u, ypf, f0) + gh * yt)
-    phi2, theta2, ypf2, _, _, _, _, q2, _, ok2 = evaluate_one(m, x + h * k1, f1, qd1,
-                                                              ITERATE, tol)
+    phi2, theta2, ypf2, _, _, _, _, q2, _, _, _, ok2 = evaluate_one(m, x + h * k1, f1,
+                                                                    qd1, ITERATE, tol)
     k2 = _solve1(w, _rhs(phi2, theta2, u, ypf2, f1) - 2.0 * k1 - gh * yt)
     for i in range(dep.size):
         qd1[i] = q2[dep[i]]
@@ -730,7 +778,8 @@ def linearize_one(m, x, u, force, qd, tol, h):
 
     """
     dep = m.dep
-    phi, theta, ypf, _, grad_e, _, _, q, qdot, ok = evaluate_one(m, x, force, qd, ITERATE, tol)
+    res = evaluate_one(m, x, force, qd, ITERATE, tol)
+    phi, theta, ypf, grad_e, q, qdot, ok = res[0], res[1], res[2], res[4], res[7], res[8], res[11]
     qd1 = np.empty(dep.size)
     for i in range(dep.size):
         qd1[i] = q[dep[i]]

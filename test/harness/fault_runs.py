@@ -413,35 +413,55 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
     return res
 
 
+def grid_gaps(stamps):
+    """Stamps missing on the plant's period grid between the first and the last of ``stamps``."""
+    s = np.unique(np.asarray([v for v in stamps if v is not None], np.int64))
+    if s.size < 2:
+        return 0
+    return int(np.sum(np.maximum(np.round(np.diff(s) / (PERIOD * 1e9)) - 1, 0)))
+
+
 def sent_received(msgs, rec, plant, ctl_last, commands_last):
     """
     Sent (as the nodes count them) against received (plant) and recorded, per topic.
 
     The plant's last report comes a moment after its last state, once the commands in
     flight are in; a command recorded after it (the controller's fallback once the state
-    has gone stale) is counted apart.
+    has gone stale) is counted apart.  A periodic topic's recorded messages lie on the
+    plant's period grid: ``gaps`` counts the stamps of that grid the bag lacks.
     """
     until_report = commands_until_report(rec)
+    state_gaps = grid_gaps(contract.stamp_to_ns(m.header.stamp) for _, m in msgs['state'])
+    force_gaps = grid_gaps(contract.stamp_to_ns(m.header.stamp)
+                           for _, m in msgs['external_force'])
+    applied_gaps = grid_gaps(s for _, s, _ in rec['applied_damping'])
     rows = [
-        ('/polode/state', num(plant, 'states_published'), len(msgs['state'])),
+        ('/polode/state', num(plant, 'states_published'), len(msgs['state']), state_gaps),
         ('/polode/external_force', num(plant, 'states_published'),
-         len(msgs['external_force'])),
+         len(msgs['external_force']), force_gaps),
         ('/polode/applied_damping', num(plant, 'applied_published'),
-         len(msgs['applied_damping'])),
+         len(msgs['applied_damping']), applied_gaps),
         ('/polode/damping_command (received by the plant)',
          num(plant, 'commands_received') + num(plant, 'commands_lost')
          + num(plant, 'commands_superseded') + num(plant, 'commands_other_publisher'),
-         until_report),
+         until_report, None),
         ('/polode/damping_command (the last controller)', num(ctl_last, 'commands_sent'),
-         commands_last),
+         commands_last, None),
     ]
-    table = [{'topic': t, 'sent': int(s), 'in_bag': int(b)} for t, s, b in rows]
+    table = [{'topic': t, 'sent': int(s), 'in_bag': int(b), 'gaps': g} for t, s, b, g in rows]
     # the plant's queue keeps the last command only: one superseded before the plant read
     # it is lost by design, counted from the writer's sequence numbers only while one writer
     # publishes -- not while a killed controller lingers in the graph beside its successor --
-    # so the plant can account for no more than the bag holds, and the rest is reported
-    match = [r['sent'] <= r['in_bag'] if 'received' in r['topic']
-             else r['sent'] == r['in_bag'] for r in table]
+    # so the plant can account for no more than the bag holds, and the rest is reported.
+    # A periodic topic: the recorder keeps up on a quiet machine (sent == in_bag, gaps 0);
+    # starved by other work for longer than the writer's history (10 periods, 50 ms) it
+    # loses what was overwritten (49 of 1896 states in a fresh clone's run beside a second
+    # ROS loop): each such loss is a stamp the bag lacks on the grid, so the bag holds what
+    # was sent, less its gaps, and no more (a plant that re-anchored its clock skipped
+    # stamps it never sent: the upper bound only then is loose)
+    match = [r['sent'] <= r['in_bag'] if r['gaps'] is None and 'received' in r['topic']
+             else r['sent'] == r['in_bag'] if r['gaps'] is None
+             else r['in_bag'] <= r['sent'] <= r['in_bag'] + r['gaps'] for r in table]
     unseen = sum(r['in_bag'] - r['sent'] for r in table if 'received' in r['topic'])
     return {'rows': table, 'all_match': all(match), 'commands_lost_unseen': unseen,
             'commands_after_the_plant_ended': len(msgs['damping_command']) - until_report}
@@ -651,12 +671,23 @@ def run_loss(out, drop, prefix=None, domain=None, duration=6.0):
     # differ where the first forwarded pair reached the controller together (one superseded:
     # 116 of 117 in a fresh clone's run with 32 superseded); both equal on a quiet machine
     res['dropped_countable_low'] = counted_low
+    # the controller estimates its period from the intervals of the states it took (the 20th
+    # percentile of each 32): where its queue superseded many (a slow machine), the one-period
+    # intervals thin out and the estimate rises -- to 8 ms for a second in a fresh clone's
+    # loss_50 with 113 superseded -- and a drop of one state is then no gap to it.  Its
+    # diagnostics report the estimate: while every report is the plant's period the count is
+    # bounded below as above; otherwise only above (it never counts a gap that was not one)
+    periods = {r[3].get('state_period_s') for r in diagnostics(msgs, 'polode controller')}
+    res['controller_period_right'] = periods - {None} <= {f'{PERIOD:.6f}'}
+    low = counted_low if res['controller_period_right'] else 0
+    gaps_low = counted_gaps - superseded if res['controller_period_right'] else 0
     check(res, 'controller counted every dropped state once it knew the period',
-          counted_low <= res['controller_states_missed'] <= counted
-          and counted_gaps - superseded <= res['controller_state_gaps'] <= counted_gaps,
+          low <= res['controller_states_missed'] <= counted
+          and gaps_low <= res['controller_state_gaps'] <= counted_gaps,
           f"missed {res['controller_states_missed']:g} of {counted_low} to {counted}, gaps "
           f"{res['controller_state_gaps']:g} of {counted_gaps} (before its first one-period "
-          f'interval: {missed - counted} states in {gaps - counted_gaps} runs)')
+          f'interval: {missed - counted} states in {gaps - counted_gaps} runs; its period '
+          f'estimates {sorted(periods - {None})})')
     free = free_roll(mech, t[late][0], duration)
     res.update({'free_roll_peak_mrad': free[0], 'free_roll_rms_mrad': free[1]})
     check(res, 'applied damping finite and in bounds', oob == 0 and nonfinite == 0,
