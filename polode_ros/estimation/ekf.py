@@ -30,8 +30,6 @@ period (``config/ros_estimator.yaml``).  The held maps belong to the filter's st
 snapshot keeps them, so a replay linearizes where the first pass did.
 """
 
-ITERATIONS = 5
-
 import numpy as np
 
 from polode_ros.errors import ConstraintError
