@@ -340,6 +340,9 @@ ESTIMATOR = (
           choices=tuple('ABCDEFGH')),
     Param('road_speed', 16.667, 'speed of the road model, m/s', True, 0.1, 100.0),
     Param('gate', 0.999, 'probability of the NIS gate (1: no gate)', True, 0.5, 1.0),
+    Param('hold', 0.005, "ekf: how long the covariance's linearizations (A, each sensor's H) "
+          'are reused, s; 0: afresh at every prediction and reading (the mean and each '
+          'predicted reading are exact either way)', True, 0.0, 1.0),
     Param('sensor_timeout', 0.1, 'a sensor silent this long (by the stamps) stops the '
           'estimates, s', False, 1e-3, 60.0),
     Param('stuck_after', 20, 'identical readings in a row that make a noisy sensor stuck',

@@ -69,7 +69,8 @@ class StateEstimatorNode(Managed):
                              f"{v['sensors']} ({', '.join(names)})")
         road = road_model(v['road_class'], v['road_speed']) if mech.roads else None
         self.est = StateEstimator(mech, self.sensors, v['filter'], v['step'], v['accel_q'],
-                                  road, v['gate'], v['sensor_timeout'], v['stuck_after'])
+                                  road, v['gate'], v['sensor_timeout'], v['stuck_after'],
+                                  hold=v['hold'])
         self.est.model.measure_model.exact(mech.dynamics().initial_state(), mech.u_nominal,
                                            np.zeros(mech.n_inputs))     # load the kernels now
         mode = 'realtime' if v['state_qos'] == 'sensor_data' else 'lockstep'
