@@ -80,7 +80,7 @@ def test_the_measurement_jacobian_against_central_differences(tires):
     force[nf:] = [0.01, -0.005, 0.2, -0.1]          # the road's heights and rates
     roads = np.arange(nf, tires.n_inputs)
     u = tires.u_nominal * 1.2
-    eps = 1e-6
+    eps = 1e-5          # not the kernel's own step (1e-6)
     for sensor in sensors:
         model.read(sensor, x, u, force)
         h = model.jacobian(sensor, x, u, force, roads)
@@ -93,7 +93,8 @@ def test_the_measurement_jacobian_against_central_differences(tires):
                 fu[roads[j - tires.nx]] += eps
                 fd[roads[j - tires.nx]] -= eps
             diff = (model.read(sensor, xu, u, fu) - model.read(sensor, xd, u, fd)) / (2 * eps)
-            # central differences: truncation eps^2 |h'''| and rounding 1e-16 |h| / eps
-            # (|h| about 10 m/s^2: 1e-9), the links closed to 1e-14 m, over eps: 1e-8
+            # central differences, both: truncation eps^2 |h'''| (1e-10 here) and rounding
+            # 1e-16 |h| / eps (|h| about 10 m/s^2: 1e-10), the links closed to 1e-14 m
+            # over the step: 1e-8
             np.testing.assert_allclose(h[:, j], diff, rtol=1e-6, atol=1e-6,
                                        err_msg=f'{sensor.name} column {j}')

@@ -168,6 +168,17 @@ class AugmentedModel:
         out[:self.nx] = xs[-1]
         return out, qds[-1], failed < 0 and bool(np.isfinite(xs[-1]).all())
 
+    def _input_derivative(self, x, u, row, index):
+        """Return d f / d(input ``index``) at x by one complex step (links stay closed)."""
+        dyn = self.measure_model.dyn
+        h = COMPLEX_STEP
+        fc = row.astype(np.complex128)
+        fc[index] += 1j * h
+        res = kernel.evaluate_one(self.mech.model, x.astype(np.complex128), fc,
+                                  dyn.qd_last.astype(np.complex128), -1, 0.0)
+        f = res[0] + res[1] @ np.asarray(u, complex) + res[2] @ fc[:res[2].shape[1]]
+        return f.imag / h
+
     def jacobian(self, xa, u, force, qd):
         """
         Return A = d xa_dot / d xa (n, n).
@@ -182,10 +193,8 @@ class AugmentedModel:
         a = np.zeros((self.n, self.n))
         x = kernel.as_row(xa[:self.nx])
         a[:self.nx, :self.nx], _ = dyn.jacobian(x, kernel.as_row(u), row)
-        if self.nr:
-            a[:self.nx, self.nx:self.nx + self.nr] = kernel.input_jacobian_one(
-                self.mech.model, x, kernel.as_row(u), row, dyn.qd_last, COMPLEX_STEP,
-                self.road_inputs)
+        for k in range(self.nr):
+            a[:self.nx, self.nx + k] = self._input_derivative(x, u, row, self.nf + k)
         for k in range(self.nw):
             a[self.nx + k, self.nx + self.nw + k] = 1.0
             a[self.nx + self.nw + k, self.nx + self.nw + k] = -self.beta
@@ -226,7 +235,7 @@ class AugmentedModel:
 
     def measurement_jacobian(self, xa, u, force, sensor, qd):
         """
-        H = d measure / d xa (channels, n): complex steps through the compiled h.
+        H = d measure / d xa (channels, n): central differences of the compiled h.
 
         x's and the road's columns from :meth:`.sensors.MeasurementModel.jacobian` (the road
         enters through the kernel's inputs: the tires' heights and rates), a bias's 1.  The

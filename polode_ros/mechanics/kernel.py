@@ -592,31 +592,6 @@ def jacobian_one(m, x, u, force, qd, h):
 
 
 @_compiled
-def input_jacobian_one(m, x, u, force, qd, h, inputs):
-    """
-    Complex-step d(Phi + Theta u + y)/d force[inputs] at x (nx, inputs.size).
-
-    The inputs' columns: the road's heights and rates under the tires enter the force
-    elements' lengths (:func:`_road`); the links stay as ``qd`` closes them.
-    """
-    nx = x.size
-    out = np.empty((nx, inputs.size))
-    xc = x.astype(np.complex128)
-    qc = qd.astype(np.complex128)
-    uc = u.astype(np.complex128)
-    fc = force.astype(np.complex128)
-    for k in range(inputs.size):
-        fc[inputs[k]] += 1j * h
-        res = evaluate_one(m, xc, fc, qc, -1, 0.0)
-        phi, theta, ypf = res[0], res[1], res[2]
-        fx = _rhs(phi, theta, uc, ypf, fc)
-        for i in range(nx):
-            out[i, k] = fx[i].imag / h
-        fc[inputs[k]] -= 1j * h
-    return out
-
-
-@_compiled
 def stroke_hessian_along(m, x, qd, h):
     """
     H_e = (d^2 l_e / dq_i^2) qdot_i for every force element (E, ni), by one complex step.

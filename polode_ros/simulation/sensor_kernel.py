@@ -13,9 +13,8 @@ q_ddot = T q_ddot_i + q_ddot_links (the engine's velocity transform and the link
 quadratic velocity term, as :func:`.kernel.evaluate_one` returns them) and
 q_ddot_i = f(x, u, F) of (A.1): a_P = (x_ddot, y_ddot) of P's body + alpha J R r
 - omega^2 R r.  A strut travel sensor reads its damper's length (the engine's element
-length).  Written in real arithmetic throughout, so one complex step on x gives the
-measurement Jacobian H to rounding (:func:`read_jacobian`), a Newton iteration or two
-carrying the perturbation into the dependent coordinates as the engine's own Jacobian does.
+length).  The measurement Jacobian H by central differences of the same law
+(:func:`read_jacobian`).
 
 Sensor kinds are integers here: :data:`IMU`, :data:`ACCELEROMETER`, :data:`STRUT_TRAVEL`.
 """
@@ -98,36 +97,41 @@ def read_one(m, x, u, force, qd0, iterations, tol, kind, point, elems, fidx, fdi
 
 
 @K._compiled
-def read_jacobian(m, x, u, force, qd, h, kind, point, elems, fidx, fdirs, gravity, inputs):
+def read_jacobian(m, x, u, force, qd, eps, tol, kind, point, elems, fidx, fdirs, gravity,
+                  inputs):
     """
-    Return d channels / d(x, inputs) (channels, nx + inputs.size) by complex steps.
+    Return d channels / d(x, inputs) (channels, nx + inputs.size) by central differences.
 
-    ``qd``: the dependent coordinates converged at the real x; ``inputs``: the indices of
-    the kernel's inputs to differentiate too (the road's heights and rates under the
-    tires).  A coordinate's step takes two Newton iterations; a rate's, an internal
-    state's or an input's leaves the dependent coordinates as they are.
+    Steps of ``eps`` (times |x_k| where that is larger than 1); ``qd``: the dependent
+    coordinates converged at x, the Newton start of a coordinate's steps (closed to
+    ``tol``); a rate's, an internal state's or an input's step leaves them as they are.
+    ``inputs``: the indices of the kernel's inputs to differentiate too (the road's heights
+    and rates under the tires).  Real differences, not complex steps: the complex version of
+    the sensor law would be a second compile of it (about 25 s of the set-up) for accuracy
+    an H does not need (truncation eps^2, rounding 1e-16 / eps, the links' tol / eps: 1e-8
+    of the channels at eps = 1e-6).
     """
     ni = m.ind.size
     nx = x.size
-    xc = x.astype(np.complex128)
-    uc = u.astype(np.complex128)
-    fc = force.astype(np.complex128)
-    qc = qd.astype(np.complex128)
+    xp = x.copy()
+    fp = force.copy()
     nch = elems.size if kind == STRUT_TRAVEL else (3 if kind == IMU else 2)
     out = np.zeros((nch, nx + inputs.size))
     for k in range(nx + inputs.size):
         if kind == STRUT_TRAVEL and k >= ni:
             continue                        # a length is a function of the coordinates
-        if k < nx:
-            xc[k] += 1j * h
-        else:
-            fc[inputs[k - nx]] += 1j * h
-        z, _, _ = read_one(m, xc, uc, fc, qc, 2 if k < ni else -1, 0.0, kind, point, elems,
-                           fidx, fdirs, gravity)
-        for i in range(nch):
-            out[i, k] = z[i].imag / h
-        if k < nx:
-            xc[k] -= 1j * h
-        else:
-            fc[inputs[k - nx]] -= 1j * h
+        its = K.ITERATE if k < ni else np.int64(-1)
+        for sign in (1.0, -1.0):
+            if k < nx:
+                step = eps * max(1.0, abs(x[k]))
+                xp[k] = x[k] + sign * step
+            else:
+                step = eps * max(1.0, abs(force[inputs[k - nx]]))
+                fp[inputs[k - nx]] = force[inputs[k - nx]] + sign * step
+            z, _, _ = read_one(m, xp, u, fp, qd, its, tol, kind, point, elems, fidx, fdirs,
+                               gravity)
+            for i in range(nch):
+                out[i, k] += sign * z[i] / (2.0 * step)
+        xp[:] = x
+        fp[:] = force
     return out

@@ -42,7 +42,7 @@ KINDS = ('imu', 'strut_travel', 'accelerometer')
 CHANNEL_KEYS = ('noise_density', 'bias', 'bias_sigma', 'bias_walk', 'quantum', 'limit')
 SENSOR_KEYS = ('kind', 'point', 'rate', 'latency', 'dropout', 'accelerometer', 'gyroscope',
                'travel', 'dampers')
-COMPLEX_STEP = 1e-30
+JACOBIAN_STEP = 1e-6         # the measurement Jacobian's central differences (relative)
 # the links closed to 1e-14 m (the engine closes them to 1e-12 m): two evaluations of one
 # state from different Newton starts then agree to rounding, not to 1e-12
 MEASURE_TOL = 1e-14
@@ -322,7 +322,7 @@ class MeasurementModel:
 
     def jacobian(self, sensor, x, u, force, inputs=()):
         """
-        Return d channels / d(x, force[inputs]) (channels, nx + len(inputs)), complex steps.
+        Return d channels / d(x, force[inputs]) (channels, nx + len(inputs)), differences.
 
         Taken at the dependent coordinates of the last :meth:`read` (call it at ``x``
         first).
@@ -330,8 +330,8 @@ class MeasurementModel:
         kind, point, elems = self.specs[sensor.name]
         return SK.read_jacobian(self.mech.model, kernel.as_row(x), kernel.as_row(u),
                                 kernel.as_row(force), kernel.as_row(self.dyn.qd_last),
-                                COMPLEX_STEP, kind, point, elems, self.frame_index,
-                                self.frame_dirs, self.gravity,
+                                JACOBIAN_STEP, MEASURE_TOL, kind, point, elems,
+                                self.frame_index, self.frame_dirs, self.gravity,
                                 np.asarray(inputs, dtype=np.int64))
 
     def exact(self, x, u, force):

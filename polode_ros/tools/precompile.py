@@ -193,15 +193,15 @@ def compile_controllers(say):
 
 # the work in six parts, each a worker's, and what each must find in the cache first: the
 # engine (the reduced dynamics every path calls) compiles once while the solvers compile
-# beside it, then the plants beside the controllers, the MR loop and the sensors.  TYPICAL_S:
+# beside it, then the plants beside the controllers, the sensors and the MR loop.  TYPICAL_S:
 # what each took from an empty cache on this project's 2-core machine with two workers
 # (precompile's own lines, 2026-12-21); the progress lines say what remains against it.
 PARTS = {'engine': compile_engine, 'solvers': compile_solvers, 'plants': compile_plants,
-         'controllers': compile_controllers, 'mr': compile_mr, 'sensors': compile_sensors}
+         'controllers': compile_controllers, 'sensors': compile_sensors, 'mr': compile_mr}
 AFTER = {'engine': (), 'solvers': (), 'plants': ('engine',),
          'controllers': ('engine', 'solvers'), 'mr': ('engine',), 'sensors': ('engine',)}
 TYPICAL_S = {'engine': 45.0, 'solvers': 26.0, 'plants': 28.0, 'controllers': 17.0, 'mr': 10.0,
-             'sensors': 15.0}
+             'sensors': 25.0}
 
 
 def compile_all(log=None, parts=tuple(PARTS)):
