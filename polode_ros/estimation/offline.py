@@ -107,3 +107,61 @@ def follow(plant, suite, filt, policy=None, held_inputs=False, horizon_ns=50_000
         if policy is not None:
             u = np.asarray(policy(plant.t, x[:nx]), float)
     return run
+
+
+def lockstep_chain(plant, suite, est, policy):
+    """
+    Run the ROS lockstep loop plant -> state_estimator -> controller in one process.
+
+    As ``state_estimator`` runs it in lockstep: at each state's stamp t_k the estimator has
+    the force F_k and the damping applied from t_(k-1), takes the readings the plant
+    delivered by t_(k-1) (in stamp order) and estimates at t_k; the command
+    ``policy(t, x_estimate, force)`` (the damping the plant applies) holds from t_k.
+
+    Parameters
+    ----------
+    plant : simulate.Plant
+        The truth, at its start.
+    suite : sensors.SensorSuite
+        The car's sensors on it (the plant's ``sensor_seed``).
+    est : estimator.StateEstimator
+        The node's estimator, not yet started.
+    policy : callable
+        ``policy(t, x_estimate, force) -> damping`` the plant applies.
+
+    Returns
+    -------
+    Run
+        Per period the time, truth, estimate, deviations and the damping applied.
+
+    """
+    mech = plant.mech
+    nx, nf = mech.nx, len(mech.forces)
+    run = Run()
+    delivered, before = [], None
+    while True:
+        t_ns, k = plant.t_ns, plant.k
+        if before is not None:
+            est.set_damping(before[0], before[1])
+        est.set_force(t_ns, plant.forces[k, :nf])
+        if before is not None:
+            for r in sorted(delivered, key=lambda r: r.stamp_ns):
+                est.reading(r.sensor, r.stamp_ns, r.values)
+        delivered = suite.deliver(t_ns)
+        out = est.estimate(t_ns)
+        if out is None:
+            raise RuntimeError(f'no estimate at {t_ns} ns')
+        x, p = out
+        u = np.asarray(policy(plant.t, x[:nx].copy(), plant.forces[k, :nf].copy()), float)
+        run.times.append(plant.t)
+        run.truth.append(plant.x.copy())
+        run.estimate.append(x[:nx].copy())
+        run.sigma.append(np.sqrt(np.clip(np.diag(p)[:nx], 0.0, None)))
+        run.damping.append(u.copy())
+        if plant.done or not plant.advance(u):
+            break
+        for j in range(k + 1, plant.k + 1):
+            suite.sample(plant.t0_ns + j * plant.step_ns, plant.xs[j], plant.us[j],
+                         plant.forces[j])
+        before = (t_ns, u)
+    return run

@@ -17,9 +17,11 @@ is :class:`polode_ros.estimation.estimator.StateEstimator`; parameters:
 ``nodes/settings.py`` (``ESTIMATOR``).
 
 Realtime: an estimate at the stamp of each reading of ``publish_on`` taken.  Lockstep: an
-estimate at each external force's stamp (the plant's state's), from the readings of the
-periods before it, so the chain is deterministic (a reading of the same period may still be
-on its way; it is taken with the next one).
+estimate at each external force's stamp t_k (the plant's state's), once the damping the
+plant applied from the state before it is heard too, from the readings the plant delivered
+by t_(k-1) (those whose stamp plus their sensor's latency is at most t_(k-1): sent a whole
+loop before, so they are here), so the chain is deterministic and equals
+:func:`polode_ros.estimation.offline.lockstep_chain`.
 """
 
 import sys
@@ -112,7 +114,10 @@ class StateEstimatorNode(Managed):
         self.cov_msg.layout.dim = [
             MultiArrayDimension(label='row', size=n, stride=n * n),
             MultiArrayDimension(label=','.join(self.est.model.names), size=n, stride=n)]
-        self.buffered, self.older = [], []      # lockstep: this period's readings, the last
+        self.buffered = []          # lockstep: readings heard, not yet taken
+        self.pending = None         # lockstep: the force stamp whose estimate is due
+        self.force_ns = None        # lockstep: the force stamp before it
+        self.applied_ns = None      # the stamp of the applied damping last heard
         self.published = 0
         self.withheld = 0
         self.bad_messages = 0
@@ -167,6 +172,9 @@ class StateEstimatorNode(Managed):
             return
         self.inputs['applied_damping'].binding.accept(env.source, time.monotonic())
         self.est.set_damping(stamp, data)
+        self.applied_ns = stamp if self.applied_ns is None else max(self.applied_ns, stamp)
+        if self.lockstep:
+            self._lockstep_estimate()
 
     def _on_force(self, env):
         msg = env.message()
@@ -184,10 +192,23 @@ class StateEstimatorNode(Managed):
         self.inputs['external_force'].binding.accept(env.source, time.monotonic())
         self.est.set_force(stamp, force)
         if self.lockstep:
-            for stamp_r, name, values in sorted(self.older, key=lambda r: r[0]):
+            self.pending = stamp
+            self._lockstep_estimate()
+
+    def _lockstep_estimate(self):
+        """Publish the due estimate once the damping of the period before it is heard."""
+        stamp, before = self.pending, self.force_ns
+        if stamp is None or (before is not None and (self.applied_ns is None
+                                                     or self.applied_ns < before)):
+            return
+        if before is not None:
+            latency = {s.name: int(round(s.latency * 1e9)) for s in self.sensors}
+            due = [r for r in self.buffered if r[0] + latency[r[1]] <= before]
+            self.buffered = [r for r in self.buffered if r[0] + latency[r[1]] > before]
+            for stamp_r, name, values in sorted(due, key=lambda r: r[0]):
                 self.est.reading(name, stamp_r, values)
-            self.older, self.buffered = self.buffered, []
-            self._publish(stamp)
+        self.pending, self.force_ns = None, stamp
+        self._publish(stamp)
 
     # ------------------------------------------------------------------ output
     def _publish(self, stamp):
