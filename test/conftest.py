@@ -134,6 +134,7 @@ def pytest_addoption(parser):
 ROS_MODULES = {'test_bound_input', 'test_echo_floor', 'test_fault_injection',
                'test_front_door', 'test_mr_damper_driver', 'test_nodes', 'test_package_build',
                'test_runtime_params', 'test_sros2_policy', 'test_stops', 'test_fault_runs',
+               'test_state_estimator',
                'test_take_bench'}
 FAULT_MODULES = {'test_fault_runs'}
 STUDY_MODULES = {'test_actuator_study', 'test_elemental_study', 'test_general3d_study',

@@ -230,7 +230,7 @@ class PlantSim(Node):
             f'{self.sub_cmd.topic_name}')
 
     def _sensors(self, v, measured):
-        """The sensors file's suite and a publisher per sensor topic (none without one)."""
+        """Build the sensors file's suite and a publisher per sensor topic (none without)."""
         self.suite, self.sensor_pubs, self.sensor_variances = None, {}, {}
         if not v['sensors']:
             return
@@ -545,6 +545,9 @@ class PlantSim(Node):
                 self.pub_road, self.pub_applied, self.pub_force, self.pub_diag, self.pub_clock)
             ready = ready and all(p.get_subscription_count() >= 1 for p in pubs
                                   if p is not None)
+        if need and self.sensor_pubs:      # the sensors' reader (a state estimator) too
+            ready = ready and all(p.get_subscription_count() >= 1
+                                  for p in self.sensor_pubs.values())
         if not ready and now - self.t_start_wall > self.values['start_timeout']:
             self.get_logger().warn('starting without all subscribers')
             return True

@@ -251,7 +251,8 @@ class StateEstimatorNode(Managed):
         for name, nis in self.est.nis_per_channel().items():
             values[f'nis_per_channel.{name}'] = f'{nis:.3f}'
             seen = self.est.last_seen[name]
-            values[f'since_seen_s.{name}'] = 'never' if seen is None else f'{(now - seen) / 1e9:.3f}'
+            values[f'since_seen_s.{name}'] = ('never' if seen is None
+                                              else f'{(now - seen) / 1e9:.3f}')
             y = self.est.last_innovation.get(name)
             if y is not None:
                 values[f'innovation.{name}'] = ','.join(f'{v:.4g}' for v in y)

@@ -36,7 +36,9 @@ import time
 from polode_ros.errors import PolodeError
 from polode_ros.models import resolve_config
 
-SCENARIOS = ('free', 'dass', 'mdss_2d', 'mdss_4d', 'track', 'mr')
+SCENARIOS = ('free', 'dass', 'mdss_2d', 'mdss_4d', 'track', 'mr', 'estimator')
+# the estimator's loop in lockstep (config/ros_estimator.yaml runs it in realtime)
+PARAMS_FILES = {'estimator': 'ros_estimator_lockstep.yaml'}
 
 
 def node_command(name, prefix=None):
@@ -84,7 +86,8 @@ def run_closed_loop(scenario='dass', out=None, prefix=None, domain=None, timeout
     """
     if scenario not in SCENARIOS:
         raise PolodeError(f'unknown scenario {scenario!r}; choose one of {SCENARIOS}')
-    params = resolve_config(f'ros_{scenario}.yaml')
+    params = resolve_config(PARAMS_FILES.get(scenario, f'ros_{scenario}.yaml'))
+    estimator = scenario == 'estimator'
     out = out or os.path.join('results', f'closed_loop_{scenario}')
     bag = os.path.join(out, 'bag')
     if os.path.exists(bag):
@@ -108,7 +111,12 @@ def run_closed_loop(scenario='dass', out=None, prefix=None, domain=None, timeout
     from polode_ros.tools.recorder import RECORDED
     recorder = BagRecorder(node, bag, ('diagnostics',) if diagnostics_only else RECORDED,
                            mode='lockstep', storage=storage)
-    names = ('plant_sim', 'controller') + (('mr_damper_driver',) if scenario == 'mr' else ())
+    names = ('plant_sim', 'controller') + (('mr_damper_driver',) if scenario == 'mr' else ()) \
+        + (('state_estimator',) if estimator else ())
+    if estimator:       # the controller on the estimate (the standard remap)
+        from polode_ros.nodes import contract
+        state = contract.topic('state')['name']
+        extra_controller = ['-r', f'{state}:={state}_estimate', *extra_controller]
     logs = {name: open(os.path.join(out, f'{name}.log'), 'w', encoding='utf-8')
             for name in names}
     ctl = subprocess.Popen(node_command('controller', prefix)
@@ -120,6 +128,11 @@ def run_closed_loop(scenario='dass', out=None, prefix=None, domain=None, timeout
             node_command('mr_damper_driver', prefix)
             + ['--ros-args', '--params-file', params, *extra_driver],
             env=env, stdout=logs['mr_damper_driver'], stderr=subprocess.STDOUT)
+    if estimator:
+        procs['state_estimator'] = subprocess.Popen(
+            node_command('state_estimator', prefix)
+            + ['--ros-args', '--params-file', params],
+            env=env, stdout=logs['state_estimator'], stderr=subprocess.STDOUT)
     # the recorder must hear the controller's (and driver's) topics before the plant starts
     wait = time.monotonic()
     wanted = [recorder.subs[k] for k, key in enumerate(recorder.keys)
@@ -132,7 +145,7 @@ def run_closed_loop(scenario='dass', out=None, prefix=None, domain=None, timeout
         if time.monotonic() - wait > 900.0:     # a first start compiles the kernels
             raise PolodeError('the controller did not come up within 900 s')
     # the state's subscribers: the controller, the driver, the recorder
-    need = 1 if diagnostics_only else len(procs) + 1
+    need = 1 if diagnostics_only else len(procs) + 1 - (2 if estimator else 0)
     plant = subprocess.Popen(node_command('plant_sim', prefix)
                              + ['--ros-args', '--params-file', params, '-p',
                                 f'start_subscribers:={need}',

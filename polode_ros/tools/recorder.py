@@ -15,7 +15,7 @@ from rosbags.typesys import get_typestore, Stores
 
 RECORDED = ('state', 'external_force', 'frame_acceleration', 'road', 'applied_damping',
             'damper_force', 'damping_command', 'coil_current', 'expected_damping',
-            'roll_centre', 'diagnostics', 'clock')
+            'roll_centre', 'state_estimate', 'state_covariance', 'diagnostics', 'clock')
 
 
 STORAGE = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}

@@ -1,0 +1,73 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The estimator's loop in ROS: plant_sim with sensors, state_estimator, controller on it.
+
+In lockstep the three processes reproduce the offline chain of the same loop
+(:func:`polode_ros.estimation.offline.lockstep_chain`) to 1e-9: the plant's states, and
+the damping the controller chose on the estimate.
+"""
+
+from conftest import ros_domain
+import numpy as np
+from polode_ros.control.factory import build_controller
+from polode_ros.estimation.estimator import StateEstimator
+from polode_ros.estimation.offline import lockstep_chain
+from polode_ros.models import load_model, resolve_config
+from polode_ros.nodes.settings import controller_spec, plant_settings, read_params_file
+from polode_ros.simulation.excitation import SineForce
+from polode_ros.simulation.sensors import load_sensors, SensorSuite
+from polode_ros.simulation.simulate import Plant
+from polode_ros.tools.closed_loop import run_closed_loop
+from polode_ros.tools.report import read_bag, trajectory_from_bag
+import pytest
+
+
+def offline_chain():
+    """Return the offline chain of ``config/ros_estimator_lockstep.yaml``'s loop."""
+    path = resolve_config('ros_estimator_lockstep.yaml')
+    pv = read_params_file(path, 'plant_sim')
+    ev = read_params_file(path, 'state_estimator')
+    cv = read_params_file(path, 'controller')
+    mech = load_model(pv['model'])
+    cfg = plant_settings(mech, pv)
+    force = SineForce(1, 0, pv['excitation_amplitude'], pv['excitation_frequency'])
+    plant = Plant(mech, pv['duration'], pv['step'], force, pv['control_period'])
+    suite = SensorSuite(mech, load_sensors(mech, pv['sensors']), seed=pv['sensor_seed'])
+    est = StateEstimator(mech, load_sensors(mech, ev['sensors']), ev['filter'], ev['step'],
+                         ev['accel_q'], None, ev['gate'], ev['sensor_timeout'],
+                         ev['stuck_after'], hold=ev['hold'])
+    ctl = build_controller(load_model(cv['model']), controller_spec(mech, cv))
+
+    def policy(t, x, force):
+        u = np.clip(ctl.step(t, x, force).u, cfg['u_min'], cfg['u_max'])
+        if t < cfg['hold_until']:
+            u[cfg['hold'] > 0] = cfg['hold'][cfg['hold'] > 0]
+        return u
+    return lockstep_chain(plant, suite, est, policy), pv
+
+
+@pytest.fixture(scope='module')
+def est_run(install_prefix, tmp_path_factory):
+    out = tmp_path_factory.mktemp('closed_loop_estimator')
+    return run_closed_loop('estimator', str(out), prefix=str(install_prefix),
+                           domain=ros_domain(43), timeout=600)
+
+
+def test_three_processes_in_lockstep_equal_the_offline_estimator_chain(est_run):
+    run, pv = offline_chain()
+    times, truth, estimate, sigma, _, damping = run.arrays()
+    msgs = read_bag(est_run['bag'])
+    traj, _, _, _ = trajectory_from_bag(msgs)
+    assert traj.t.size == times.size
+    assert np.max(np.abs(traj.x - truth)) < 1e-9
+    applied = np.array([m.data for _, m in msgs['applied_damping']])
+    assert applied.shape[0] >= times.size - 1
+    assert np.max(np.abs(applied[:times.size - 1] - damping[:-1])) < 1e-9
+    # the estimate on the wire is the chain's, and it follows the truth (roll within 3 sigma
+    # after the first 0.2 s: the filter starts from its prior at rest)
+    assert len(msgs['state_estimate']) == times.size and msgs['state_covariance']
+    late = times > 0.2
+    err = np.abs(estimate[late] - truth[late])
+    assert np.all(err[:, 0] <= 3 * sigma[late][:, 0] + 1e-6)
+    assert np.ptp(damping) > 0             # the controller works the dampers on the estimate
