@@ -34,3 +34,5 @@
     r_weight: 1.0
     riccati: care_warm
     window: [0.0, 1.0e+9]
+    state_timeout: 5.0                 # lockstep: the next estimate waits for the loop, it
+                                       # is not stale (a slow one tripped the fallback)
