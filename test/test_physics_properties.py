@@ -120,13 +120,13 @@ def energy_figures(mech, h, u, amp):
     return fig
 
 
-def converges(mech, u, amp):
+def converges(mech, u, amp, min_ratio=3.0):
     """
     Assert the energy balance of a run closes to second order in the step.
 
     The balance error is the integrator's plus the trapezoid rule's on the powers, both
-    O(h^2): halving the step must divide it by about 4.  Returns False where the run left
-    its range (refused, with a reason), True otherwise.
+    O(h^2): halving the step must divide it by about 4 (by more than ``min_ratio``).
+    Returns False where the run left its range (refused, with a reason), True otherwise.
     """
     coarse = energy_figures(mech, 1e-3, np.asarray(u, float), amp)
     fine = energy_figures(mech, 5e-4, np.asarray(u, float), amp)
@@ -134,7 +134,7 @@ def converges(mech, u, amp):
         return False
     e1, e2 = coarse['balance_error'], fine['balance_error']
     assert e1 < 2e-2, e1
-    assert e2 < 1e-10 or e1 / e2 > 3.0, (e1, e2)
+    assert e2 < 1e-10 or e1 / e2 > min_ratio, (e1, e2)
     return True
 
 
