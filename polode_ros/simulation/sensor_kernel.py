@@ -34,30 +34,20 @@ def read_one(m, x, u, force, qd0, iterations, tol, kind, point, elems, fidx, fdi
 
     ``iterations`` as :func:`.kernel.evaluate_one` (0: close the links to ``tol``; > 0
     that many Newton steps from a converged ``qd0``, for a complex step; < 0: ``qd0`` is
-    the solution).  ``point``: the IMU's or accelerometer's point; ``elems``: the damper
-    elements a strut travel sensor reads; ``fidx``, ``fdirs``: the frame accelerations'
-    input indices and directions; ``gravity`` (2,).
+    the solution); a strut travel sensor's links are always closed to ``tol``
+    (:func:`.kernel.close_links`).  ``point``: the IMU's or accelerometer's point;
+    ``elems``: the damper elements a strut travel sensor reads; ``fidx``, ``fdirs``: the
+    frame accelerations' input indices and directions; ``gravity`` (2,).
     """
     pn = m.n
-    dep = m.dep
     pb = m.base
     pr = m.r
     ptx = m.tx
     pty = m.ty
     pth = m.th
-    nc = dep.size
     dt = x.dtype
-    if kind == STRUT_TRAVEL:
-        q = np.zeros(pn, dtype=dt)
-        for i in range(m.ind.size):
-            q[m.ind[i]] = x[i]
-        for i in range(nc):
-            q[dep[i]] = qd0[i]
-        ok = True
-        if nc > 0 and iterations >= 0:
-            gam = np.zeros(nc, dtype=dt)
-            jac = np.zeros((nc, pn), dtype=dt)
-            ok = K._close_links(m, q, iterations, tol, gam, jac)
+    if kind == STRUT_TRAVEL:    # a length: the coordinates alone, the links closed to tol
+        q, ok = K.close_links(m, x[:m.ind.size].copy(), qd0, tol)
         cq, sq = K._trig(pn, q)
         g = np.zeros(pn, dtype=dt)
         out = np.zeros(elems.size, dtype=dt)
