@@ -92,7 +92,11 @@ def test_message_loss_is_counted_and_the_roll_stays_bounded(runs):
 
 def test_slow_step_is_counted_at_both_ends(runs):
     r = runs['slow_step']
-    assert r['injected'] > 10
+    # one delay in every ``every``-th decision the controller took: realtime, it takes the
+    # newest state, so a loaded machine gives fewer decisions (a CI run: 10 delays, so 500
+    # to 549 decisions on 1200 states) -- the count follows the decisions, and a few make
+    # the checks mean something; three need 150 decisions of the run's 1200 states
+    assert r['injected'] == r['controller_steps'] // r['every'] >= 3
     assert r['late_steps'] >= r['injected']
     assert r['plant_commands_late'] >= r['injected']
     lock = runs['slow_step_lockstep']

@@ -768,7 +768,7 @@ def run_slow_step(out, prefix=None, domain=None, duration=6.0, delay=0.02, every
     oob, nonfinite = bounds_ok(rec['applied_damping'], mech)
     res = {'run': 'slow_step_lockstep' if lockstep else 'slow_step', 'checks': [],
            'plant_code': code, 'delay_s': delay, 'every': every, 'injected': slow.injected,
-           'late_steps': counts['late_steps'],
+           'controller_steps': slow.calls, 'late_steps': counts['late_steps'],
            'plant_commands_late': num(plant, 'commands_late'),
            'plant_commands_stale': num(plant, 'commands_stale'),
            'plant_timeouts': num(plant, 'timeouts'),
