@@ -23,6 +23,10 @@
     timing_mode: lockstep
     state_qos: reliable
     use_sim_time: true
+    prior_sigma_q: 1.0e-4              # the plant starts from the model at rest: a known start
+    prior_sigma_qdot: 1.0e-3           # (a wide prior's first updates move the estimate
+                                       # further than its velocities allow, which the
+                                       # controller refuses as a jump)
 /**/controller:
   ros__parameters:
     use_sim_time: true

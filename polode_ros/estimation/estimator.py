@@ -49,6 +49,17 @@ REASONS = ('nonfinite', 'saturated', 'stuck', 'outlier', 'out_of_order', 'unknow
            'unusable')
 
 
+def prior_sigma(mech, sigma_q=0.05, sigma_qdot=0.5):
+    """
+    Return the start's standard deviations: ``sigma_q`` on each independent coordinate.
+
+    ``sigma_qdot`` on each rate, 0 on the force elements' internal states (they start at
+    rest with the model).
+    """
+    return np.concatenate([np.full(mech.ni, float(sigma_q)), np.full(mech.ni, float(sigma_qdot)),
+                           np.zeros(mech.nz)])
+
+
 class StateEstimator:
     """
     A filter on the car's sensors, with its input checks (see the module).
@@ -92,9 +103,7 @@ class StateEstimator:
         self.mech = mech
         self.model = AugmentedModel(mech, sensors, step, accel_q=accel_q, road=road)
         x0 = mech.dynamics().initial_state() if x0 is None else np.asarray(x0, float)
-        if sigma_x is None:
-            sigma_x = np.concatenate([np.full(mech.ni, 0.05), np.full(mech.ni, 0.5),
-                                      np.zeros(mech.nz)])
+        sigma_x = prior_sigma(mech) if sigma_x is None else sigma_x
         xa, p0 = self.model.prior(x0, sigma_x=sigma_x)
         self.x_prior, self.p_prior = xa.copy(), p0.copy()
         self.reset_after = int(reset_after)
@@ -172,6 +181,18 @@ class StateEstimator:
         lively = any(c.noise_density * math.sqrt(sensor.rate) > c.quantum
                      for c in sensor.channels)
         return lively and n >= self.stuck_after
+
+    def readings(self, batch):
+        """
+        Take a batch of ``(stamp_ns, name, values)`` readings in a fixed order; the reasons.
+
+        By stamp, and at equal stamps in the order of the sensors list: sequential updates
+        in another order give another estimate (to rounding), so a batch gathered from
+        topics in the order they arrived gives the same estimate as one gathered offline.
+        """
+        order = {name: k for k, name in enumerate(self.sensors)}
+        return [self.reading(name, stamp, values) for stamp, name, values in
+                sorted(batch, key=lambda r: (r[0], order.get(r[1], len(order))))]
 
     def reading(self, name, stamp_ns, values):
         """

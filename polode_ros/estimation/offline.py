@@ -115,7 +115,7 @@ def lockstep_chain(plant, suite, est, policy):
 
     As ``state_estimator`` runs it in lockstep: at each state's stamp t_k the estimator has
     the force F_k and the damping applied from t_(k-1), takes the readings the plant
-    delivered by t_(k-1) (in stamp order) and estimates at t_k; the command
+    delivered by t_(k-1) (:meth:`.StateEstimator.readings`) and estimates at t_k; the command
     ``policy(t, x_estimate, force)`` (the damping the plant applies) holds from t_k.
 
     Parameters
@@ -145,8 +145,7 @@ def lockstep_chain(plant, suite, est, policy):
             est.set_damping(before[0], before[1])
         est.set_force(t_ns, plant.forces[k, :nf])
         if before is not None:
-            for r in sorted(delivered, key=lambda r: r.stamp_ns):
-                est.reading(r.sensor, r.stamp_ns, r.values)
+            est.readings([(r.stamp_ns, r.sensor, r.values) for r in delivered])
         delivered = suite.deliver(t_ns)
         out = est.estimate(t_ns)
         if out is None:

@@ -322,10 +322,10 @@ DRIVER = (
 )
 
 ESTIMATOR = (
-    Param('model', 'half_car_dass', 'mechanism file the estimator runs (the plant\'s)', True),
+    Param('model', 'half_car_dass', "mechanism file the estimator runs (the plant's)", True),
     Param('sensors', 'sensors', "the car's sensors, a sensors file (config name or path): "
           'their layout, rates and noise (the measurement model and its covariances)', True),
-    Param('filter', 'ekf', 'ekf (extended Kalman filter) or ukf (unscented, on filterpy\'s '
+    Param('filter', 'ekf', "ekf (extended Kalman filter) or ukf (unscented, on filterpy's "
           'sigma points)', True, choices=('ekf', 'ukf')),
     Param('step', 0.001, "integrator step of the estimator's prediction, s (the plant's)",
           True, 1e-5, 0.1),
@@ -340,6 +340,12 @@ ESTIMATOR = (
           choices=tuple('ABCDEFGH')),
     Param('road_speed', 16.667, 'speed of the road model, m/s', True, 0.1, 100.0),
     Param('gate', 0.999, 'probability of the NIS gate (1: no gate)', True, 0.5, 1.0),
+    Param('prior_sigma_q', 0.05, "the start's standard deviation on each independent "
+          "coordinate, m or rad (about the model's initial state at rest); a start known "
+          '(a lockstep run from rest) takes a small one, the first updates then keep the '
+          'estimate where the velocities allow', True, 1e-9, 10.0),
+    Param('prior_sigma_qdot', 0.5, "the start's standard deviation on each independent "
+          'rate, m/s or rad/s', True, 1e-9, 100.0),
     Param('hold', 0.005, "ekf: how long the covariance's linearizations (A, each sensor's H) "
           'are reused, s; 0: afresh at every prediction and reading (the mean and each '
           'predicted reading are exact either way)', True, 0.0, 1.0),

@@ -31,7 +31,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 import numpy as np
 from polode_ros.estimation.augmented import road_model
-from polode_ros.estimation.estimator import StateEstimator
+from polode_ros.estimation.estimator import prior_sigma, StateEstimator
 from polode_ros.inputs.binding import SourceBinding
 from polode_ros.inputs.state_gate import write_joint_state
 from polode_ros.models import load_model
@@ -70,9 +70,10 @@ class StateEstimatorNode(Managed):
             raise ValueError(f"publish_on: {v['publish_on']!r} is not a sensor of "
                              f"{v['sensors']} ({', '.join(names)})")
         road = road_model(v['road_class'], v['road_speed']) if mech.roads else None
+        sigma = prior_sigma(mech, v['prior_sigma_q'], v['prior_sigma_qdot'])
         self.est = StateEstimator(mech, self.sensors, v['filter'], v['step'], v['accel_q'],
                                   road, v['gate'], v['sensor_timeout'], v['stuck_after'],
-                                  hold=v['hold'])
+                                  sigma_x=sigma, hold=v['hold'])
         self.est.model.measure_model.exact(mech.dynamics().initial_state(), mech.u_nominal,
                                            np.zeros(mech.n_inputs))     # load the kernels now
         mode = 'realtime' if v['state_qos'] == 'sensor_data' else 'lockstep'
@@ -205,8 +206,7 @@ class StateEstimatorNode(Managed):
             latency = {s.name: int(round(s.latency * 1e9)) for s in self.sensors}
             due = [r for r in self.buffered if r[0] + latency[r[1]] <= before]
             self.buffered = [r for r in self.buffered if r[0] + latency[r[1]] > before]
-            for stamp_r, name, values in sorted(due, key=lambda r: r[0]):
-                self.est.reading(name, stamp_r, values)
+            self.est.readings(due)
         self.pending, self.force_ns = None, stamp
         self._publish(stamp)
 
