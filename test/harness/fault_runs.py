@@ -825,6 +825,7 @@ class Rogue:
         self.sent = {'nan': 0, 'wrong_length': 0, 'unstamped': 0, 'future': 0,
                      'replay_huge': 0, 'replay_negative': 0, 'replay': 0}
         self.k = 0
+        self.matched, self.waited = False, 0
         self.node.create_timer(0.01, self._tick)
 
     def _heard(self, msg):
@@ -840,9 +841,18 @@ class Rogue:
         # active from the plant's first state to 0.5 s before its end (in its time), so all
         # it sends reaches the plant while it listens
         # after the plant has bound the controller (it heard 20 of its commands)
+        # and once its writer has matched every reader of the topic on the graph (the
+        # plant's among them): a stop-39 fresh clone under load had the plant list the
+        # rogue's writer yet take none of its 538 commands, unmatched or lost
         if (not self.active or self.heard < 20
                 or self.last_stamp - self.first_stamp > self.until_ns):
             return
+        if not self.matched:
+            readers = self.node.count_subscribers(self.pub.topic_name)
+            self.matched = readers >= 3 and self.pub.get_subscription_count() >= readers
+            self.waited += 1
+            if not self.matched:
+                return
         kinds = list(self.sent)
         kind = kinds[self.k % len(kinds)]
         self.k += 1
@@ -891,6 +901,7 @@ def run_second_publisher(out, prefix=None, domain=None, duration=6.0):
         'commands_received', 'commands_rejected', 'commands_clamped', 'commands_foreign',
         'commands_duplicate', 'commands_stale', 'command_publishers_max')}
     res = {'run': 'second_publisher', 'checks': [], 'plant_code': code, 'rogue_sent': sent,
+           'rogue_matched': rogue.matched, 'rogue_ticks_waiting_for_readers': rogue.waited,
            'plant': p, 'command_publishers': plant.get('command_publishers'),
            'warn_reports': warned, 'applied_from_rogue': rogue_applied,
            'applied_not_a_controller_command': foreign_applied,
