@@ -4,16 +4,16 @@
 #   ros2 run polode_ros state_estimator --ros-args --params-file config/ros_estimator.yaml
 #   ros2 run polode_ros controller --ros-args --params-file config/ros_estimator.yaml \
 #       -r polode/state:=polode/state_estimate
-plant_sim:
+/**/plant_sim:
   ros__parameters:
     model: half_car_dass
     sensors: sensors
     inputs_on: topics                  # the estimator takes the force from its topic
-state_estimator:
+/**/state_estimator:
   ros__parameters:
     model: half_car_dass
     sensors: sensors
     filter: ekf
-controller:
+/**/controller:
   ros__parameters:
     model: half_car_dass

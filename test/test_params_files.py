@@ -40,7 +40,8 @@ def test_shipped_params_files_work_under_any_namespace():
         with open(path, encoding='utf-8') as stream:
             data = yaml.safe_load(stream)
         nodes = {'plant_sim', 'controller'} | (
-            {'mr_damper_driver'} if path.endswith('ros_mr.yaml') else set())
+            {'mr_damper_driver'} if path.endswith('ros_mr.yaml') else set()) | (
+            {'state_estimator'} if 'ros_estimator' in path else set())
         assert set(data) == {f'/**/{n}' for n in nodes}, path
         for ns in ('', '/car2', '/a/b'):
             for node in nodes:

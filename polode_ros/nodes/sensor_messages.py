@@ -15,9 +15,8 @@ import math
 
 from geometry_msgs.msg import Vector3
 import numpy as np
-from sensor_msgs.msg import Imu, JointState
-
 from polode_ros.nodes import contract
+from sensor_msgs.msg import Imu, JointState
 
 KEYS = {'imu': 'imu', 'strut_travel': 'strut_travel', 'accelerometer': 'wheel_acceleration'}
 
