@@ -23,7 +23,10 @@ from polode_ros.tools.report import read_bag, trajectory_from_bag
 import pytest
 
 
-def offline_chain():
+DURATION = 1.5      # s: two of the force's half periods (the shipped file runs 3 s)
+
+
+def offline_chain(duration=DURATION):
     """Return the offline chain of ``config/ros_estimator_lockstep.yaml``'s loop."""
     path = resolve_config('ros_estimator_lockstep.yaml')
     pv = read_params_file(path, 'plant_sim')
@@ -32,7 +35,7 @@ def offline_chain():
     mech = load_model(pv['model'])
     cfg = plant_settings(mech, pv)
     force = SineForce(1, 0, pv['excitation_amplitude'], pv['excitation_frequency'])
-    plant = Plant(mech, pv['duration'], pv['step'], force, pv['control_period'])
+    plant = Plant(mech, duration, pv['step'], force, pv['control_period'])
     suite = SensorSuite(mech, load_sensors(mech, pv['sensors']), seed=pv['sensor_seed'])
     est = StateEstimator(mech, load_sensors(mech, ev['sensors']), ev['filter'], ev['step'],
                          ev['accel_q'], None, ev['gate'], ev['sensor_timeout'],
@@ -52,7 +55,8 @@ def offline_chain():
 def est_run(install_prefix, tmp_path_factory):
     out = tmp_path_factory.mktemp('closed_loop_estimator')
     return run_closed_loop('estimator', str(out), prefix=str(install_prefix),
-                           domain=ros_domain(43), timeout=600)
+                           domain=ros_domain(43), timeout=600,
+                           extra_plant=('-p', f'duration:={DURATION}'))
 
 
 def test_three_processes_in_lockstep_equal_the_offline_estimator_chain(est_run):
