@@ -79,3 +79,163 @@ def test_three_processes_in_lockstep_equal_the_offline_estimator_chain(est_run):
     err = estimate[late, 0] - truth[late, 0]
     assert np.sqrt(np.mean(err ** 2)) < 0.01 * np.sqrt(np.mean(truth[late, 0] ** 2))
     assert np.ptp(damping) > 0             # the controller works the dampers on the estimate
+
+
+# ---------------------------------------------------------------- bad sensor input
+STUCK_RUN = 25          # identical strut readings in a row; stuck_after (20) refuses 6
+
+
+@pytest.fixture(scope='module')
+def bad_input(tmp_path_factory):
+    """
+    Feed a state_estimator node (in this process) good readings, then each bad one.
+
+    The readings come from the plant's own sensor model on a car at rest; each message is
+    published once the node has taken the one before, so the counts are exact.
+    """
+    import os
+    import time
+
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from sensor_msgs.msg import JointState
+
+    from polode_ros.nodes import contract, sensor_messages
+    from polode_ros.nodes.state_estimator import StateEstimatorNode
+
+    os.environ['ROS_DOMAIN_ID'] = str(ros_domain(44))
+    rclpy.init(args=['--ros-args', '-p', 'state_qos:=reliable'])
+    try:
+        node = StateEstimatorNode()
+        probe, other = Node('sensor_probe'), Node('second_sensor_publisher')
+        by_kind = {s.kind: s for s in node.sensors}
+        imu, strut = by_kind['imu'], by_kind['strut_travel']
+        pubs = {s.name: probe.create_publisher(
+            contract.message_class(contract.topic(sensor_messages.topic_key(s))['type']),
+            contract.topic(sensor_messages.topic_key(s))['name'],
+            contract.qos_profile(sensor_messages.topic_key(s), 'lockstep'))
+            for s in node.sensors}
+        rogue = other.create_publisher(contract.message_class(contract.topic('imu')['type']),
+                                       contract.topic('imu')['name'],
+                                       contract.qos_profile('imu', 'lockstep'))
+        estimates = []
+        probe.create_subscription(JointState, contract.topic('state_estimate')['name'],
+                                  lambda m: estimates.append(
+                                      (contract.stamp_to_ns(m.header.stamp),
+                                       np.array(list(m.position) + list(m.velocity)))),
+                                  contract.qos_profile('state_estimate', 'lockstep'))
+        ex = SingleThreadedExecutor()
+        for n in (node, probe, other):
+            ex.add_node(n)
+        deadline = time.monotonic() + 10.0
+        while (not all(p.get_subscription_count() for p in list(pubs.values()) + [rogue])
+               and time.monotonic() < deadline):
+            ex.spin_once(timeout_sec=0.05)
+
+        def taken():
+            return (node.est.counts['readings'] + node.bad_messages
+                    + sum(i.binding.dropped for i in node.inputs.values()))
+
+        def send(pub, sensor, stamp, values):
+            before = taken()
+            pub.publish(sensor_messages.to_message(sensor, stamp, values,
+                                                   suite.variances(sensor.name)))
+            end = time.monotonic() + 5.0
+            while taken() == before and time.monotonic() < end:
+                ex.spin_once(timeout_sec=0.01)
+            assert taken() == before + 1, 'the node did not take the message'
+
+        mech = node.mech
+        t0 = node.get_clock().now().nanoseconds
+        suite = SensorSuite(mech, node.sensors, seed=5, t0_ns=t0)
+        x = mech.dynamics().initial_state()
+        force = np.zeros(mech.n_inputs)
+        for j in range(1001):                                  # 1 s of readings at rest
+            suite.sample(t0 + j * 1_000_000, x, mech.u_nominal, force)
+        good = suite.deliver(t0 + 2 * 10 ** 9)
+        half = [r for r in good if r.stamp_ns < t0 + 500_000_000]
+        rest = [r for r in good if r.stamp_ns >= t0 + 500_000_000]
+        for r in half:                                         # past the gate's warm-up
+            send(pubs[r.sensor], node.est.sensors[r.sensor], r.stamp_ns, r.values)
+        last_imu = next(r for r in reversed(half) if r.sensor == imu.name)
+        last_strut = next(r for r in reversed(half) if r.sensor == strut.name)
+        now = max(r.stamp_ns for r in half)
+        counts0 = dict(node.est.counts)
+        nan = np.array(last_imu.values, float)
+        nan[0] = np.nan
+        send(pubs[imu.name], imu, now, nan)
+        hot = np.array(last_imu.values, float)
+        hot[2] = 2.0 * imu.channels[2].limit                  # past the gyro's range
+        send(pubs[imu.name], imu, now, hot)
+        send(pubs[imu.name], imu, now - 100_000_000, last_imu.values)   # 0.1 s old
+        off = np.array(last_strut.values, float)
+        off[0] += 0.05                                         # 50 mm: 350 sigma
+        send(pubs[strut.name], strut, now, off)
+        send(rogue, imu, now, last_imu.values)
+        wrong = sensor_messages.to_message(strut, now, last_strut.values,
+                                           suite.variances(strut.name))
+        wrong.name = ['not_a_damper'] * len(wrong.name)
+        before = taken()
+        pubs[strut.name].publish(wrong)
+        end = time.monotonic() + 5.0
+        while taken() == before and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.01)
+        counts1 = dict(node.est.counts)
+        # then the IMU falls silent for 0.2 s of stamps while the struts go on
+        silent_from = rest[0].stamp_ns
+        struts = [r for r in rest if r.sensor == strut.name
+                  and r.stamp_ns < silent_from + 200_000_000]
+        published0, withheld0 = node.published, node.withheld
+        for r in struts:
+            send(pubs[r.sensor], strut, r.stamp_ns, r.values)
+        timeout = {'published': node.published - published0,
+                   'withheld': node.withheld - withheld0,
+                   'struts': [r.stamp_ns for r in struts],
+                   'last_imu_ns': last_imu.stamp_ns}
+        # a stuck strut sensor: the same reading STUCK_RUN times (IMU back first)
+        after = [r for r in rest if r.stamp_ns >= silent_from + 200_000_000]
+        imu_back = [r for r in after if r.sensor == imu.name][:5]
+        for r in imu_back:
+            send(pubs[r.sensor], imu, r.stamp_ns, r.values)
+        t = imu_back[-1].stamp_ns
+        for k in range(STUCK_RUN):
+            send(pubs[strut.name], strut, t + (k + 1) * strut.period_ns, last_strut.values)
+        result = {'before': counts0, 'after': counts1, 'end': dict(node.est.counts),
+                  'bad_messages': node.bad_messages, 'estimates': estimates,
+                  'other': node.inputs['imu'].binding.dropped, 'timeout': timeout}
+        for n in (node, probe, other):
+            n.destroy_node()
+        return result
+    finally:
+        rclpy.try_shutdown()
+
+
+def test_each_bad_reading_is_refused_and_counted_under_its_reason(bad_input):
+    b, a = bad_input['before'], bad_input['after']
+    moved = {k: a[k] - b.get(k, 0) for k in a if a[k] != b.get(k, 0)}
+    # six messages: NaN, saturated, 0.1 s old (past the 0.05 s horizon), an outlier, the
+    # other publisher's (dropped unread), wrong strut names (refused before the filter)
+    assert moved == {'readings': 4, 'nonfinite': 1, 'saturated': 1, 'out_of_order': 1,
+                     'outlier': 1}
+    assert bad_input['other'] == 1 and bad_input['bad_messages'] == 1
+
+
+def test_a_stuck_sensor_is_refused_after_stuck_after_readings(bad_input):
+    # 25 identical readings: the 20th and later (6) are refused; the NIS judges the first 19
+    e = bad_input['end']
+    assert e['stuck'] == STUCK_RUN - 20 + 1
+
+
+def test_a_silent_sensor_stops_the_estimates_past_sensor_timeout(bad_input):
+    # by the stamps: an estimate at a strut reading more than 0.1 s after the IMU's last
+    # taken reading is withheld, every one before it published
+    t = bad_input['timeout']
+    late = sum(1 for s in t['struts'] if s - t['last_imu_ns'] > 100_000_000)
+    assert late > 0 and t['withheld'] == late
+    assert t['published'] == len(t['struts']) - late
+
+
+def test_every_estimate_published_is_finite(bad_input):
+    assert len(bad_input['estimates']) > 50
+    assert all(np.isfinite(v).all() for _, v in bad_input['estimates'])
