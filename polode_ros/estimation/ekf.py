@@ -69,8 +69,18 @@ class ExtendedKalmanFilter(KalmanFilter):
             self.held_a = (self.steps, model.jacobian(self.x, u, force, self.qd), {})
             self.linearized += 1
         maps = self.held_a[2]
+        if 1 not in maps:
+            maps[1] = model.discretize(self.held_a[1], model.step)
         if m not in maps:
-            maps[m] = model.discretize(self.held_a[1], m * model.step)
+            # over m steps of the held (linear, time-invariant) A: Phi_m = Phi_1 Phi_m-1 and
+            # Q_d,m = Phi_1 Q_d,m-1 Phi_1^T + Q_d,1, exactly what expm(A m dt) and Van Loan's
+            # integral give, for two small products instead of an exponential
+            k = max(j for j in maps if j < m)
+            phi1, q1 = maps[1]
+            phi, q_d = maps[k]
+            for j in range(k + 1, m + 1):
+                phi, q_d = phi1 @ phi, phi1 @ q_d @ phi1.T + q1
+                maps[j] = (phi, 0.5 * (q_d + q_d.T))
         return maps[m]
 
     def snapshot(self):
@@ -97,11 +107,10 @@ class ExtendedKalmanFilter(KalmanFilter):
         m = forces.shape[0] - 1
         try:
             phi, q_d = self._transition(u, forces[0], m)
+            # ok: the engine closed the links at every step (a state it cannot close is no
+            # car's), the last with qd, where the next Newton solve starts
             x, qd, ok = model.propagate(self.x, u, forces, rates, self.qd)
-            # a mean whose links close (the engine's own check: a state it cannot close is
-            # no car's) before the estimate is taken
-            if ok:
-                model.measure_model.dyn.evaluate(x[:model.nx], model.inputs(x, forces[-1]))
+            model.measure_model.dyn.qd_last = np.array(qd, float)
         except ConstraintError:
             ok = False
         if not (ok and self.accept(x, phi @ self.P @ phi.T + q_d)):

@@ -91,15 +91,17 @@ class KalmanFilter:
         before the update they would jump, which the integrator takes for a linkage that
         left its assembly branch.  Returns False where the links cannot close there.
         """
-        from polode_ros.errors import ConstraintError
+        from polode_ros.mechanics import kernel
         model = self.model
         dyn = model.measure_model.dyn
-        dyn.qd_last = self.qd.copy()
-        try:
-            dyn.evaluate(self.x[:model.nx], model.inputs(self.x, self.force))
-        except ConstraintError:
+        mech = model.mech
+        # the engine's Newton solve alone (what Dynamics.evaluate runs before the dynamics:
+        # the same iterations from the same start, a tenth of its cost)
+        q, ok = kernel.close_links(mech.model, self.x[:mech.ni].copy(), self.qd, dyn.tol)
+        if not (ok and np.isfinite(q).all()):
             return False
-        self.qd = dyn.qd_last.copy()
+        self.qd = q[mech.dep].copy()
+        dyn.qd_last = self.qd.copy()
         return True
 
     def accept(self, x, p):

@@ -116,6 +116,7 @@ class StateEstimatorNode(Managed):
             MultiArrayDimension(label='row', size=n, stride=n * n),
             MultiArrayDimension(label=','.join(self.est.model.names), size=n, stride=n)]
         self.buffered = []          # lockstep: readings heard, not yet taken
+        self.heard_ns = dict.fromkeys(names)    # lockstep: each sensor's newest stamp heard
         self.pending = None         # lockstep: the force stamp whose estimate is due
         self.force_ns = None        # lockstep: the force stamp before it
         self.applied_ns = None      # the stamp of the applied damping last heard
@@ -158,6 +159,9 @@ class StateEstimatorNode(Managed):
         self.inputs[key].binding.accept(env.source, time.monotonic())
         if self.lockstep:
             self.buffered.append((stamp, sensor.name, values))
+            heard = self.heard_ns[sensor.name]
+            self.heard_ns[sensor.name] = stamp if heard is None else max(heard, stamp)
+            self._lockstep_estimate()          # the reading an estimate waited for
             return
         refused = self.est.reading(sensor.name, stamp, values)
         if not refused and sensor.name == self.values['publish_on']:
@@ -200,7 +204,8 @@ class StateEstimatorNode(Managed):
         """Publish the due estimate once the damping of the period before it is heard."""
         stamp, before = self.pending, self.force_ns
         if stamp is None or (before is not None and (self.applied_ns is None
-                                                     or self.applied_ns < before)):
+                                                     or self.applied_ns < before
+                                                     or not self._readings_in(before))):
             return
         if before is not None:
             latency = {s.name: int(round(s.latency * 1e9)) for s in self.sensors}
@@ -209,6 +214,24 @@ class StateEstimatorNode(Managed):
             self.est.readings(due)
         self.pending, self.force_ns = None, stamp
         self._publish(stamp)
+
+    def _readings_in(self, before):
+        """
+        Lockstep: whether every reading delivered by ``before`` (stamp plus latency) came.
+
+        A sensor without dropouts samples on its grid (multiples of its period, as the
+        plant's suite), so the newest reading due by then is known; the damping applied is
+        no barrier for them (another topic: a reading in flight may come after it).  A
+        sensor with dropouts cannot be waited for: its readings are taken as they came.
+        """
+        for s in self.sensors:
+            if s.dropout > 0:
+                continue
+            last = (before - int(round(s.latency * 1e9))) // s.period_ns * s.period_ns
+            heard = self.heard_ns[s.name]
+            if last >= 0 and (heard is None or heard < last):
+                return False
+        return True
 
     # ------------------------------------------------------------------ output
     def _publish(self, stamp):
