@@ -121,7 +121,11 @@ def test_a_rogue_state_publisher_takes_nothing_over(runs):
     sent = r['rogue_sent']
     c = r['controller']
     states = sent['states'] + sent['states_between'] + sent['states_ahead']
-    assert states > 3000 and sent['states_ahead'] >= 3
+    # the rogue sends what its share of the machine lets it of its 1 kHz over the attack
+    # (it owes at most 10 ms of states after a stall): over 3000 in the runs before, 2651
+    # in a fresh clone beside two CPU hogs; the checks below are shares of what it sent,
+    # which need enough states to mean something, not a rate
+    assert states > 500 and sent['states_ahead'] >= 3
     assert c['states_other_publisher'] >= 0.9 * states and r['controller_warned'] >= 1
     # the rogue's states never reached the checks: none counted future or out of order
     assert c['rejected_future'] == 0 and c['rejected_time'] == 0

@@ -170,6 +170,10 @@ class DampingController(Managed):
             self._publish_fallback()
         if self.configured:
             self._publish_diagnostics()
+            # the whole run's counts also in the log: a reader starved of the diagnostics
+            # (a recorder under load) can still count what the node did
+            self.get_logger().info('stopped: ' + ', '.join(
+                f'{k} {v}' for k, v in self.counts.items()))
             flush(self.pub_cmd, self.pub_diag)
 
     def fail_safe(self):

@@ -526,7 +526,9 @@ class PlantSim(Node):
             self.get_logger().info('run finished: ' + ', '.join(
                 f'{k} {v}' for k, v in self.counts.items()))
         if self.values['exit_when_done'] and self.exit_code is None:
-            time.sleep(0.05)           # let the report leave before the node goes
+            # the report reaches every reliable reader (a recorder) before the node goes: a
+            # fixed 50 ms sleep lost it in a fresh clone's fault run under load
+            flush(self.pub_diag, timeout=0.5)
             # the spin loop ends the process with it (ros_params.spin): an exception raised
             # here would end up in the EventsExecutor's C++ handler, a FATAL and a traceback
             self.exit_code = 0

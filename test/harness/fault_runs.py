@@ -301,6 +301,49 @@ def last_values(rows):
     return rows[-1][3] if rows else {}
 
 
+def final_counts(out, name='plant', marker='run finished: '):
+    """
+    Return the counts of a node's last ``marker`` line in its log (``out/name.log``).
+
+    The record of a run's end a node writes itself (the plant's ``run finished:``, the
+    controller's ``stopped:``): its diagnostics in the bag can miss the last reports (a
+    plant behind its clock under load starves its 4 Hz timer; a fresh clone's bag held
+    only the plant's first report and a controller's from before its first command).
+    """
+    path = os.path.join(out, f'{name}.log')
+    if not os.path.exists(path):
+        return {}
+    with open(path, encoding='utf-8', errors='replace') as stream:
+        lines = [line for line in stream if marker in line]
+    if not lines:
+        return {}
+    pairs = (item.strip().rsplit(' ', 1) for item in
+             lines[-1].split(marker, 1)[1].split(','))
+    return {p[0]: p[1] for p in pairs if len(p) == 2}
+
+
+def merged(reported, logged):
+    """
+    Return a node's last diagnostics values with its log's final counts merged in.
+
+    Each count is cumulative, so the larger of the two is the later: the log's where the
+    bag missed the last reports, the bag's where something was counted after the log line
+    (a late answer the plant refused while it drained).
+    """
+    out = dict(reported)
+    for key, value in logged.items():
+        try:
+            out[key] = value if float(value) >= float(out.get(key, '-inf')) else out[key]
+        except ValueError:
+            out[key] = value
+    return out
+
+
+def plant_values(msgs, out, name='plant'):
+    """Return the plant's last diagnostics values, its log's final counts merged in."""
+    return merged(last_values(diagnostics(msgs, 'polode plant_sim')), final_counts(out, name))
+
+
 def num(values, key):
     """Return a diagnostics value as a number (0 when absent)."""
     return float(values.get(key, 0) or 0)
@@ -382,7 +425,7 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
     # restarted controller's first command that is not passive is its command applied
     resumed = next((s for _, s, u in applied if s >= first2 and not np.allclose(u, passive)),
                    None)
-    plant = last_values(diagnostics(msgs, 'polode plant_sim'))
+    plant = plant_values(msgs, h.out)
     ctl2 = last_values(diagnostics(msgs, 'polode controller', after=ev['controller_2_start']))
     res = {'run': 'controller_restart', 'plant_code': code, 'checks': [],
            'controller_startup_s': startup, 'duration_s': duration,
@@ -489,7 +532,8 @@ def run_plant_restart(out, prefix=None, domain=None, first=3.0, pause=1.5, secon
     between = diagnostics(msgs, 'polode controller', after=ev['plant_1_exit'],
                           before=ev['plant_2_start'])
     stale_seen = [r for r in between if r[1] == 2 and 'stale' in r[2]]
-    ctl = last_values(diagnostics(msgs, 'polode controller'))
+    ctl = merged(last_values(diagnostics(msgs, 'polode controller')),
+                 final_counts(h.out, 'controller', 'stopped: '))
     states2 = [r for r in rec['state'] if r[0] >= ev['plant_2_start']]
     stamps2 = {s for _, s, _ in states2}
     answered2 = sum(1 for t, s, _ in rec['damping_command']
@@ -634,8 +678,9 @@ def run_loss(out, drop, prefix=None, domain=None, duration=6.0):
         recorded = h.close()
     rec = bag_records(h.bag)
     msgs = rec['messages']
-    ctl = last_values(diagnostics(msgs, 'polode controller'))
-    plant = last_values(diagnostics(msgs, 'polode plant_sim'))
+    ctl = merged(last_values(diagnostics(msgs, 'polode controller')),
+                 final_counts(h.out, 'controller', 'stopped: '))
+    plant = plant_values(msgs, h.out)
     missed, gaps = relay.dropped_inside()
     counted, counted_gaps = relay.dropped_inside(counted_only=True)
     # the controller's own view: from its first one-period interval among the answered
@@ -764,7 +809,7 @@ def run_slow_step(out, prefix=None, domain=None, duration=6.0, delay=0.02, every
         recorded = h.close()
     rec = bag_records(h.bag)
     msgs = rec['messages']
-    plant = last_values(diagnostics(msgs, 'polode plant_sim'))
+    plant = plant_values(msgs, h.out)
     oob, nonfinite = bounds_ok(rec['applied_damping'], mech)
     res = {'run': 'slow_step_lockstep' if lockstep else 'slow_step', 'checks': [],
            'plant_code': code, 'delay_s': delay, 'every': every, 'injected': slow.injected,
@@ -887,8 +932,9 @@ def run_second_publisher(out, prefix=None, domain=None, duration=6.0):
     rec = bag_records(h.bag)
     msgs = rec['messages']
     plant_rows = diagnostics(msgs, 'polode plant_sim')
-    plant = last_values(plant_rows)
-    ctl = last_values(diagnostics(msgs, 'polode controller'))
+    plant = merged(last_values(plant_rows), final_counts(h.out))
+    ctl = merged(last_values(diagnostics(msgs, 'polode controller')),
+                 final_counts(h.out, 'controller', 'stopped: '))
     warned = sum(1 for r in plant_rows if r[1] == 1 and 'command publishers' in r[2])
     ours = {tuple(np.clip(u, mech.u_min, mech.u_max)) for _, _, u in rec['damping_command']
             if u.size == len(mech.dampers) and np.all(np.isfinite(u)) and Rogue.ODD not in u}
@@ -1008,7 +1054,8 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None, node_args=()):
     answers = [s for _, s, u in rec['damping_command'] if s is not None and ODD not in u]
     plant_rows = diagnostics(msgs, 'polode plant_sim')
     ctl_rows = diagnostics(msgs, 'polode controller')
-    plant, ctl = last_values(plant_rows), last_values(ctl_rows)
+    plant = merged(last_values(plant_rows), final_counts(h.out))
+    ctl = merged(last_values(ctl_rows), final_counts(h.out, 'controller', 'stopped: '))
     applied = [u for _, _, u in rec['applied_damping']]
     during = [r[3] for r in plant_rows
               if 2.5 <= float(r[3].get('sim_time_s', 0)) <= duration - 0.5]
@@ -1128,8 +1175,9 @@ def run_soak(out, prefix=None, domain=None, seconds=120.0):
         recorded = h.close()
     rec = bag_records(h.bag)
     msgs = rec['messages']
-    plant = last_values(diagnostics(msgs, 'polode plant_sim'))
-    ctl = last_values(diagnostics(msgs, 'polode controller'))
+    plant = plant_values(msgs, h.out)
+    ctl = merged(last_values(diagnostics(msgs, 'polode controller')),
+                 final_counts(h.out, 'controller', 'stopped: '))
     oob, nonfinite = bounds_ok(rec['damping_command'], mech)
     memory = {name: memory_figures(h.samples[name]) for name in ('plant', 'controller')}
     wall = (h.events['plant_exit'] - h.events['plant_start']) / 1e9
