@@ -60,3 +60,24 @@ def test_the_run_records_every_period():
     times, truth, estimate, sigma, nees, damping = run.arrays()
     assert times.size == 40 and truth.shape == estimate.shape == sigma.shape == (40, 2)
     assert np.isfinite(nees).all() and (nees >= 0).all()
+
+
+def test_the_lockstep_chain_is_consistent_in_roll_at_the_papers_force():
+    """The node's path: the force once a period, the damping applied from the same stamp."""
+    from polode_ros.estimation.estimator import prior_sigma, StateEstimator
+    from polode_ros.estimation.offline import lockstep_chain
+    mech = load_model('half_car_dass')
+    sens = S.load_sensors(mech)
+    plant = Plant(mech, 3.0, 0.001, SineForce(1, 0, 2000.0, 0.7099), 0.005)
+    est = StateEstimator(mech, sens, 'ekf', 0.001, 1e-4, hold=0.005,
+                         sigma_x=prior_sigma(mech, 1e-4, 1e-3))
+    run = lockstep_chain(plant, S.SensorSuite(mech, sens, seed=1), est,
+                         lambda t, x, f: mech.u_nominal)
+    times, truth, estimate, sigma, *_ = run.arrays()
+    late = times > 0.2
+    z = (estimate[late, 0] - truth[late, 0]) / sigma[late, 0]
+    # a consistent filter's z has RMS 1 (here a little less: its white accelerations are
+    # more than this plant's none); correlated over the 0.71 Hz roll mode, a 3 s run has
+    # few independent samples (seeds 1-3: 0.84-0.97).  The damping entry that zeroed the
+    # force's rate held the force flat over each period: 1.82 on this run
+    assert 0.5 < np.sqrt(np.mean(z ** 2)) < 1.3

@@ -72,8 +72,8 @@ def test_three_processes_in_lockstep_equal_the_offline_estimator_chain(est_run):
     # the estimate on the wire is the chain's, and it follows the truth: after the first
     # 0.2 s the roll's error RMS is under 1 % of the roll's RMS (a strut's sample has 0.14
     # mm of noise, 3e-4 rad over its lever; the filter's average of them on the model ends
-    # near 3e-5 rad).  Its consistency is the library's to test (test_ekf); here the roll's
-    # error runs 1.6-1.9 times its sigma over seeds, in the note of the estimator study
+    # near 3e-5 rad).  Its consistency is the library's to test (test_offline: the same
+    # chain's roll in its sigma)
     assert len(msgs['state_estimate']) == times.size and msgs['state_covariance']
     late = times > 0.2
     err = estimate[late, 0] - truth[late, 0]
