@@ -94,3 +94,23 @@ def test_inputs_are_held_from_their_stamps():
     assert calls[0][1].ravel().tolist() == [0.0, 0.0, 0.0, 0.0, 1000.0]
     assert calls[1][1].ravel().tolist() == [1000.0, 1000.0, 1000.0]
     assert np.array_equal(calls[1][0], mech.u_nominal * 2)
+
+
+def test_a_damping_at_the_forces_stamp_keeps_them_on_their_rate():
+    # lockstep: the force of period k and the damping applied from it share the stamp; the
+    # damping once replaced the entry with the rate at 0, holding the forces flat over the
+    # period (the roll's error doubled, its NEES 1.8 times its sigma at the paper's force)
+    mech, line = _line()
+    line.set_input(0, force=[100.0], rate=[2000.0])           # 2 N a millisecond
+    line.set_input(0, u=mech.u_nominal * 2)
+    line.set_input(2_000_000, u=mech.u_nominal * 3)           # a later damping: still on
+    calls = []
+    predict = line.filt.predict
+
+    def spy(u, forces, rates):
+        calls.append((forces.ravel().tolist(), np.asarray(rates).ravel().tolist()))
+        return predict(u, forces, rates)
+    line.filt.predict = spy
+    line.estimate(4_000_000)
+    assert [c[0] for c in calls] == [[100.0, 102.0, 104.0], [104.0, 106.0, 108.0]]
+    assert all(r == 2000.0 for c in calls for r in c[1])

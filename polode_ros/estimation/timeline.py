@@ -63,8 +63,17 @@ class Timeline:
     def set_input(self, stamp_ns, u=None, force=None, rate=None):
         """Hold damping ``u`` and forces ``force`` (along their ``rate``) from ``stamp_ns``."""
         last = self.inputs[-1]
-        entry = _Input(int(stamp_ns), last.u if u is None else np.array(u, float),
-                       last.force if force is None else np.array(force, float),
+        stamp_ns = int(stamp_ns)
+        base = last if stamp_ns >= last.stamp_ns else self._held(stamp_ns)
+        if force is None:
+            # the forces go on along their rate: a damping stamped with the force's own
+            # stamp (lockstep: every period) once replaced the entry with the rate set to 0,
+            # and the forces were held flat over each period (44.6 N short by its end at
+            # the paper's 2000 N, 0.71 Hz), which doubled the roll's error
+            force = base.force + base.rate * (stamp_ns - base.stamp_ns) * 1e-9
+            rate = base.rate if rate is None else rate
+        entry = _Input(stamp_ns, base.u if u is None else np.array(u, float),
+                       np.array(force, float),
                        np.zeros_like(last.rate) if rate is None else np.array(rate, float))
         if entry.stamp_ns >= last.stamp_ns:
             if entry.stamp_ns == last.stamp_ns:
