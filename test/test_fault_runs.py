@@ -171,7 +171,7 @@ def test_soak_commands_in_bounds_and_memory_flat(runs):
     assert r['out_of_bounds'] == 0 and r['nonfinite'] == 0
     assert r['commands_in_bag'] > fault_runs.SOAK_SHARE_FLOOR * r['seconds'] * 1000
     for m in r['memory'].values():
-        assert m['growth_kb'] < 1024
+        assert m['growth_kb'] < fault_runs.flat_limit_kb(r['seconds'])
 
 
 def test_report_lists_every_run_and_check(runs):

@@ -1211,11 +1211,26 @@ def run_soak(out, prefix=None, domain=None, seconds=120.0):
           f'{until_report} in the bag up to its last report; bag '
           f"{len(rec['damping_command'])} of {ctl.get('commands_sent')} sent")
     for name, m in memory.items():
-        check(res, f'{name} memory flat', m['growth_kb'] < 1024,
+        check(res, f'{name} memory flat', m['growth_kb'] < flat_limit_kb(seconds),
               f"{m['growth_kb']} kB from the second to the last fifth of the run "
               f"({m['rss_kb_early']} -> {m['rss_kb_late']} kB; fit {m['slope_kb_per_min']:.0f} "
               'kB/min)')
     return res
+
+
+LONG_SOAK_S = 120.0     # s: its window starts at 24 s, past the warm-up (README: +8 kB)
+
+
+def flat_limit_kb(seconds):
+    """
+    Return the growth a soak of ``seconds`` may show from its second to its last fifth.
+
+    1024 kB for the long soak (``LONG_SOAK_S`` and more: the loop's memory is flat after
+    its first 25 s); a shorter soak's window holds the warm-up's own growth (fresh clones'
+    30 s soaks: the controller +1280 kB in one, +168 kB in another), so it is bounded at
+    4096 kB there, and the long soak is the measure of a leak.
+    """
+    return 1024 if seconds >= LONG_SOAK_S else 4096
 
 
 def memory_figures(samples):
