@@ -99,7 +99,7 @@ def test_inputs_are_held_from_their_stamps():
 def test_a_damping_at_the_forces_stamp_keeps_them_on_their_rate():
     # lockstep: the force of period k and the damping applied from it share the stamp; the
     # damping once replaced the entry with the rate at 0, holding the forces flat over the
-    # period (the roll's error doubled, its NEES 1.8 times its sigma at the paper's force)
+    # period (the roll's error doubled, 1.8 times its sigma at the paper's force)
     mech, line = _line()
     line.set_input(0, force=[100.0], rate=[2000.0])           # 2 N a millisecond
     line.set_input(0, u=mech.u_nominal * 2)

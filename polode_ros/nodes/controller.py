@@ -43,8 +43,9 @@ from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.bound_input import BoundInput
 from polode_ros.nodes.lifecycle import Managed
-from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
-                                         report_params_files, run_node, warn_every)
+from polode_ros.nodes.ros_params import (counts_text, declare, flush, guard, publish_status,
+                                         rate_timer, report_params_files, run_node,
+                                         warn_every)
 from polode_ros.nodes.settings import CONTROLLER, controller_spec, inapplicable
 from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
@@ -172,8 +173,7 @@ class DampingController(Managed):
             self._publish_diagnostics()
             # the whole run's counts also in the log: a reader starved of the diagnostics
             # (a recorder under load) can still count what the node did
-            self.get_logger().info('stopped: ' + ', '.join(
-                f'{k} {v}' for k, v in self.counts.items()))
+            self.get_logger().info('stopped: ' + counts_text(self.counts))
             flush(self.pub_cmd, self.pub_diag)
 
     def fail_safe(self):

@@ -47,8 +47,9 @@ from polode_ros.mechanics.dynamics import report
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes.bound_input import BoundInput
-from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
-                                         report_params_files, run_node, warn_every)
+from polode_ros.nodes.ros_params import (counts_text, declare, flush, guard, publish_status,
+                                         rate_timer, report_params_files, run_node,
+                                         warn_every)
 from polode_ros.nodes.settings import check_actuator, PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.simulate import HeldPlant, Plant
@@ -523,8 +524,7 @@ class PlantSim(Node):
         if not self.reported:
             self.reported = True
             self._publish_diagnostics()
-            self.get_logger().info('run finished: ' + ', '.join(
-                f'{k} {v}' for k, v in self.counts.items()))
+            self.get_logger().info('run finished: ' + counts_text(self.counts))
         if self.values['exit_when_done'] and self.exit_code is None:
             # the report reaches every reliable reader (a recorder) before the node goes: a
             # fixed 50 ms sleep lost it in a fresh clone's fault run under load

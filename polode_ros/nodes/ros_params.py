@@ -119,6 +119,16 @@ def run_node(name, factory, args=None, stop=None):
     return code
 
 
+def counts_text(counts):
+    """
+    Return a node's counts as its final log line writes them: ``key value, key value``.
+
+    The plant ends a run with ``run finished: `` and this, the controller a stop with
+    ``stopped: `` and this: the record a reader starved of the last diagnostics still has.
+    """
+    return ', '.join(f'{k} {v}' for k, v in counts.items())
+
+
 def publish_status(node, publisher, status, values):
     """
     Publish a node's DiagnosticStatus with ``values`` as key/value pairs, stamped now.

@@ -301,7 +301,7 @@ def last_values(rows):
     return rows[-1][3] if rows else {}
 
 
-def final_counts(out, name='plant', marker='run finished: '):
+def final_counts(out, name, marker):
     """
     Return the counts of a node's last ``marker`` line in its log (``out/name.log``).
 
@@ -339,9 +339,16 @@ def merged(reported, logged):
     return out
 
 
-def plant_values(msgs, out, name='plant'):
-    """Return the plant's last diagnostics values, its log's final counts merged in."""
-    return merged(last_values(diagnostics(msgs, 'polode plant_sim')), final_counts(out, name))
+FINAL_LINE = {'plant': 'run finished: ', 'controller': 'stopped: '}   # counts_text's lines
+
+
+def final_values(rows, out, name):
+    """
+    Return a node's last diagnostics values (``rows``), its log's final counts merged in.
+
+    ``name``: the process, ``plant`` or ``controller`` (its log ``out/name.log``).
+    """
+    return merged(last_values(rows), final_counts(out, name, FINAL_LINE[name]))
 
 
 def num(values, key):
@@ -425,7 +432,7 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
     # restarted controller's first command that is not passive is its command applied
     resumed = next((s for _, s, u in applied if s >= first2 and not np.allclose(u, passive)),
                    None)
-    plant = plant_values(msgs, h.out)
+    plant = final_values(diagnostics(msgs, 'polode plant_sim'), h.out, 'plant')
     ctl2 = last_values(diagnostics(msgs, 'polode controller', after=ev['controller_2_start']))
     res = {'run': 'controller_restart', 'plant_code': code, 'checks': [],
            'controller_startup_s': startup, 'duration_s': duration,
@@ -532,8 +539,7 @@ def run_plant_restart(out, prefix=None, domain=None, first=3.0, pause=1.5, secon
     between = diagnostics(msgs, 'polode controller', after=ev['plant_1_exit'],
                           before=ev['plant_2_start'])
     stale_seen = [r for r in between if r[1] == 2 and 'stale' in r[2]]
-    ctl = merged(last_values(diagnostics(msgs, 'polode controller')),
-                 final_counts(h.out, 'controller', 'stopped: '))
+    ctl = final_values(diagnostics(msgs, 'polode controller'), h.out, 'controller')
     states2 = [r for r in rec['state'] if r[0] >= ev['plant_2_start']]
     stamps2 = {s for _, s, _ in states2}
     answered2 = sum(1 for t, s, _ in rec['damping_command']
@@ -678,9 +684,8 @@ def run_loss(out, drop, prefix=None, domain=None, duration=6.0):
         recorded = h.close()
     rec = bag_records(h.bag)
     msgs = rec['messages']
-    ctl = merged(last_values(diagnostics(msgs, 'polode controller')),
-                 final_counts(h.out, 'controller', 'stopped: '))
-    plant = plant_values(msgs, h.out)
+    ctl = final_values(diagnostics(msgs, 'polode controller'), h.out, 'controller')
+    plant = final_values(diagnostics(msgs, 'polode plant_sim'), h.out, 'plant')
     missed, gaps = relay.dropped_inside()
     counted, counted_gaps = relay.dropped_inside(counted_only=True)
     # the controller's own view: from its first one-period interval among the answered
@@ -809,7 +814,7 @@ def run_slow_step(out, prefix=None, domain=None, duration=6.0, delay=0.02, every
         recorded = h.close()
     rec = bag_records(h.bag)
     msgs = rec['messages']
-    plant = plant_values(msgs, h.out)
+    plant = final_values(diagnostics(msgs, 'polode plant_sim'), h.out, 'plant')
     oob, nonfinite = bounds_ok(rec['applied_damping'], mech)
     res = {'run': 'slow_step_lockstep' if lockstep else 'slow_step', 'checks': [],
            'plant_code': code, 'delay_s': delay, 'every': every, 'injected': slow.injected,
@@ -886,9 +891,9 @@ class Rogue:
         # active from the plant's first state to 0.5 s before its end (in its time), so all
         # it sends reaches the plant while it listens
         # after the plant has bound the controller (it heard 20 of its commands)
-        # and once its writer has matched every reader of the topic on the graph (the
-        # plant's among them): a stop-39 fresh clone under load had the plant list the
-        # rogue's writer yet take none of its 538 commands, unmatched or lost
+        # and once its writer has matched every reader of the topic on the graph (three:
+        # the plant's, the recorder's, its own): a command sent before the plant's reader
+        # matched is lost where neither end can count it
         if (not self.active or self.heard < 20
                 or self.last_stamp - self.first_stamp > self.until_ns):
             return
@@ -932,9 +937,8 @@ def run_second_publisher(out, prefix=None, domain=None, duration=6.0):
     rec = bag_records(h.bag)
     msgs = rec['messages']
     plant_rows = diagnostics(msgs, 'polode plant_sim')
-    plant = merged(last_values(plant_rows), final_counts(h.out))
-    ctl = merged(last_values(diagnostics(msgs, 'polode controller')),
-                 final_counts(h.out, 'controller', 'stopped: '))
+    plant = final_values(plant_rows, h.out, 'plant')
+    ctl = final_values(diagnostics(msgs, 'polode controller'), h.out, 'controller')
     warned = sum(1 for r in plant_rows if r[1] == 1 and 'command publishers' in r[2])
     ours = {tuple(np.clip(u, mech.u_min, mech.u_max)) for _, _, u in rec['damping_command']
             if u.size == len(mech.dampers) and np.all(np.isfinite(u)) and Rogue.ODD not in u}
@@ -1054,8 +1058,8 @@ def run_rogue(name, out, prefix=None, domain=None, duration=None, node_args=()):
     answers = [s for _, s, u in rec['damping_command'] if s is not None and ODD not in u]
     plant_rows = diagnostics(msgs, 'polode plant_sim')
     ctl_rows = diagnostics(msgs, 'polode controller')
-    plant = merged(last_values(plant_rows), final_counts(h.out))
-    ctl = merged(last_values(ctl_rows), final_counts(h.out, 'controller', 'stopped: '))
+    plant = final_values(plant_rows, h.out, 'plant')
+    ctl = final_values(ctl_rows, h.out, 'controller')
     applied = [u for _, _, u in rec['applied_damping']]
     during = [r[3] for r in plant_rows
               if 2.5 <= float(r[3].get('sim_time_s', 0)) <= duration - 0.5]
@@ -1175,9 +1179,8 @@ def run_soak(out, prefix=None, domain=None, seconds=120.0):
         recorded = h.close()
     rec = bag_records(h.bag)
     msgs = rec['messages']
-    plant = plant_values(msgs, h.out)
-    ctl = merged(last_values(diagnostics(msgs, 'polode controller')),
-                 final_counts(h.out, 'controller', 'stopped: '))
+    plant = final_values(diagnostics(msgs, 'polode plant_sim'), h.out, 'plant')
+    ctl = final_values(diagnostics(msgs, 'polode controller'), h.out, 'controller')
     oob, nonfinite = bounds_ok(rec['damping_command'], mech)
     memory = {name: memory_figures(h.samples[name]) for name in ('plant', 'controller')}
     wall = (h.events['plant_exit'] - h.events['plant_start']) / 1e9
