@@ -10,6 +10,10 @@ qos:
   # must not lose a state.  Commands: keep the last one only -- a late command is worthless.
   sensor_data: {reliability: best_effort, durability: volatile, history: keep_last, depth: 5}
   reliable:    {reliability: reliable, durability: volatile, history: keep_last, depth: 10}
+  # lockstep: reliable and deep, so that a reader which stalls (a recorder's garbage
+  # collection, a busy core) for up to 1000 messages loses none: a writer of depth 10 lost
+  # 45 states from a fresh clone's bag in a 0.27 s stall.  Keep-last never blocks the writer.
+  lockstep:    {reliability: reliable, durability: volatile, history: keep_last, depth: 1000}
   command:     {reliability: reliable, durability: volatile, history: keep_last, depth: 1}
   # command_qos best_effort (both nodes): no acknowledgements, a lost command is the previous
   # one applied over that period (bench --ros-loop measures what it buys)
@@ -41,7 +45,7 @@ topics:
     name: polode/state
     type: sensor_msgs/msg/JointState
     publisher: plant_sim
-    qos: {realtime: sensor_data, lockstep: reliable}
+    qos: {realtime: sensor_data, lockstep: lockstep}
     rate: one message per control period
     layout:
       header.stamp: see time_base (ROS time in realtime, simulated time in lockstep)
@@ -58,7 +62,7 @@ topics:
     name: polode/external_force
     type: geometry_msgs/msg/WrenchStamped
     publisher: plant_sim
-    qos: {realtime: sensor_data, lockstep: reliable}
+    qos: {realtime: sensor_data, lockstep: lockstep}
     rate: one message per control period, published just before the state of the same stamp
     layout:
       header.stamp: as the state
@@ -69,7 +73,7 @@ topics:
     name: polode/frame_acceleration
     type: geometry_msgs/msg/AccelStamped
     publisher: plant_sim (models with a frame_acceleration force only)
-    qos: {realtime: sensor_data, lockstep: reliable}
+    qos: {realtime: sensor_data, lockstep: lockstep}
     rate: one message per control period, published just before the state of the same stamp
     layout:
       header.stamp: as the state
@@ -82,7 +86,7 @@ topics:
     name: polode/road
     type: std_msgs/msg/Float64MultiArray
     publisher: plant_sim (models with tires on road tracks only)
-    qos: {realtime: sensor_data, lockstep: reliable}
+    qos: {realtime: sensor_data, lockstep: lockstep}
     rate: one message per control period, published just before the state of the same stamp
     layout:
       data: the road height under each track [m], then their rates [m/s] (the model's
@@ -96,7 +100,7 @@ topics:
     name: polode/damping_command
     type: std_msgs/msg/Float64MultiArray
     publisher: controller
-    qos: command
+    qos: {realtime: command, lockstep: lockstep}
     rate: one message per state message
     layout:
       data: damping coefficients [N s/m], one per damper in the order of damper_names
@@ -110,7 +114,7 @@ topics:
     name: polode/applied_damping
     type: std_msgs/msg/Float64MultiArray
     publisher: plant_sim
-    qos: reliable
+    qos: {realtime: reliable, lockstep: lockstep}
     rate: one message per control period, when the plant applies it
     layout:
       data: damping applied over the period that starts at the stamped state [N s/m]
@@ -120,7 +124,7 @@ topics:
     name: polode/damper_force
     type: std_msgs/msg/Float64MultiArray
     publisher: plant_sim (MR dampers only)
-    qos: reliable
+    qos: {realtime: reliable, lockstep: lockstep}
     rate: one message per control period, with the applied damping
     layout:
       data: each damper's force at the stamped state [N, tension positive], in damper order
@@ -129,7 +133,7 @@ topics:
     name: polode/coil_current
     type: std_msgs/msg/Float64MultiArray
     publisher: mr_damper_driver
-    qos: command
+    qos: {realtime: command, lockstep: lockstep}
     rate: one message per damping command (and the fail-safe current on a stale one)
     layout:
       data: coil current per MR damper [A], in [0, i_max], in damper order (the ros2_control
@@ -139,7 +143,7 @@ topics:
     name: polode/expected_damping
     type: std_msgs/msg/Float64MultiArray
     publisher: mr_damper_driver
-    qos: reliable
+    qos: {realtime: reliable, lockstep: lockstep}
     rate: with each coil current
     layout:
       data: the damping the driver expects the dampers to realize over the period [N s/m]
@@ -149,7 +153,7 @@ topics:
     name: polode/damper_rates
     type: std_msgs/msg/Float64MultiArray
     publisher: a real suspension's stroke sensors (plant_sim gives the state instead)
-    qos: {realtime: sensor_data, lockstep: reliable}
+    qos: {realtime: sensor_data, lockstep: lockstep}
     rate: one message per control period
     layout:
       data: each damper's elongation rate [m/s], in damper order
@@ -158,7 +162,7 @@ topics:
     name: polode/roll_centre
     type: geometry_msgs/msg/PointStamped
     publisher: controller
-    qos: reliable
+    qos: {realtime: reliable, lockstep: lockstep}
     rate: with each command, only where the dynamic instant centre (eq. 1) is defined
     layout:
       header: as the state

@@ -50,3 +50,16 @@ def test_each_qos_name_a_parameter_picks_is_a_contract_profile():
         prof = contract.qos_profile('damping_command', name=name)
         assert prof.depth == 1
         assert (prof.reliability == ReliabilityPolicy.RELIABLE) == (choice == 'reliable')
+
+
+def test_a_lockstep_topic_loses_nothing_to_a_stalled_reader():
+    # a writer keeps what a reader has not acknowledged only up to its depth: a lockstep
+    # writer of depth 10 lost 45 states from a recorder stalled 0.27 s (plant at ~170 Hz)
+    from rclpy.qos import ReliabilityPolicy
+    for key, entry in contract.load_contract()['topics'].items():
+        if isinstance(entry['qos'], dict):
+            prof = contract.qos_profile(key, 'lockstep')
+            assert prof.reliability == ReliabilityPolicy.RELIABLE and prof.depth >= 1000, key
+    assert contract.command_qos('reliable', 'lockstep') == 'lockstep'
+    assert contract.command_qos('reliable', 'realtime') == 'command'
+    assert contract.command_qos('best_effort', 'lockstep') == 'command_best_effort'

@@ -106,6 +106,17 @@ FALLBACK_LABEL = 'damper;fallback'
 COMMAND_QOS = {'reliable': 'command', 'best_effort': 'command_best_effort'}
 
 
+def command_qos(choice, mode='realtime'):
+    """
+    Name of the profile a command is written and read with.
+
+    ``choice`` is a node's ``command_qos`` (``reliable`` or ``best_effort``); in lockstep a
+    reliable command is kept deep (``lockstep``) as every other lockstep topic, so that a
+    recorder loses none.
+    """
+    return 'lockstep' if mode == 'lockstep' and choice == 'reliable' else COMMAND_QOS[choice]
+
+
 def max_message_bytes(key, size):
     """
     Largest serialized message a node takes on topic ``key`` with ``size`` entries, bytes.

@@ -93,10 +93,10 @@ class DampingController(Managed):
                                              contract.topic('damping_command')['name'],
                                              contract.qos_profile(
                                                  'damping_command',
-                                                 name=contract.COMMAND_QOS[
-                                                     self.values['command_qos']]))
+                                                 name=contract.command_qos(
+                                                     self.values['command_qos'], mode)))
         self.pub_rc = self.create_publisher(PointStamped, contract.topic('roll_centre')['name'],
-                                            contract.qos_profile('roll_centre'))
+                                            contract.qos_profile('roll_centre', mode))
         self.pub_diag = self.create_publisher(DiagnosticArray,
                                               contract.topic('diagnostics')['name'],
                                               contract.qos_profile('diagnostics'))

@@ -77,10 +77,10 @@ class MRDamperDriver(Managed):
         mode = 'realtime' if v['state_qos'] == 'sensor_data' else 'lockstep'
         self.pub_current = self.create_publisher(
             Float64MultiArray, contract.topic('coil_current')['name'],
-            contract.qos_profile('coil_current'))
+            contract.qos_profile('coil_current', mode))
         self.pub_expected = self.create_publisher(
             Float64MultiArray, contract.topic('expected_damping')['name'],
-            contract.qos_profile('expected_damping'))
+            contract.qos_profile('expected_damping', mode))
         self.pub_diag = self.create_publisher(DiagnosticArray,
                                               contract.topic('diagnostics')['name'],
                                               contract.qos_profile('diagnostics'))
@@ -94,8 +94,8 @@ class MRDamperDriver(Managed):
         timeout = v['command_timeout']
         self.cmd_in = BoundInput(self, Float64MultiArray,
                                  contract.topic('damping_command')['name'],
-                                 contract.qos_profile('damping_command'), self._on_command_env,
-                                 SourceBinding(timeout),
+                                 contract.qos_profile('damping_command', mode),
+                                 self._on_command_env, SourceBinding(timeout),
                                  contract.max_message_bytes('damping_command', n))
         if v['rate_source'] == 'state':
             self.rates_in = BoundInput(self, JointState, contract.topic('state')['name'],

@@ -176,10 +176,10 @@ class PlantSim(Node):
         self.pub_clock = (self.create_publisher(ClockMsg, contract.topic('clock')['name'],
                                                 contract.qos_profile('clock', mode))
                           if self.lockstep else None)
+        cmd_qos = contract.command_qos(v['command_qos'], mode)
         self.cmd_in = BoundInput(self, Float64MultiArray,
                                  contract.topic(self.cmd_key)['name'],
-                                 contract.qos_profile(self.cmd_key, mode, True,
-                                                      contract.COMMAND_QOS[v['command_qos']]),
+                                 contract.qos_profile(self.cmd_key, mode, True, cmd_qos),
                                  self._on_command, SourceBinding(v['command_timeout']),
                                  contract.max_message_bytes(self.cmd_key,
                                                             len(self.mech.dampers)))
@@ -527,8 +527,9 @@ class PlantSim(Node):
             self.get_logger().info('run finished: ' + counts_text(self.counts))
         if self.values['exit_when_done'] and self.exit_code is None:
             # the report reaches every reliable reader (a recorder) before the node goes: a
-            # fixed 50 ms sleep lost it in a fresh clone's fault run under load
-            flush(self.pub_diag, timeout=0.5)
+            # fixed 50 ms sleep lost it in a fresh clone's fault run under load, a 0.5 s
+            # flush a fresh clone's lockstep MR run (the wait ends once every reader acked)
+            flush(self.pub_diag, timeout=2.0)
             # the spin loop ends the process with it (ros_params.spin): an exception raised
             # here would end up in the EventsExecutor's C++ handler, a FATAL and a traceback
             self.exit_code = 0

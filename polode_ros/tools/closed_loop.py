@@ -26,6 +26,8 @@ Everything runs on its own ROS_DOMAIN_ID with localhost-only discovery.
 """
 
 import argparse
+import contextlib
+import gc
 import os
 import shutil
 import signal
@@ -73,6 +75,24 @@ def contract_publisher(key):
     return contract.topic(key)['publisher']
 
 
+@contextlib.contextmanager
+def frozen_heap():
+    """
+    Keep the garbage collector off what exists now while the block runs.
+
+    A recorder in a process whose heap is large (a test process holding what every earlier
+    test imported) stalls 0.1-0.3 s in each full collection: long enough for a best-effort
+    subscription to lose states.  What exists now is never garbage of the run: frozen, the
+    collector does not walk it.
+    """
+    gc.collect()
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
+
+
 def run_closed_loop(scenario='dass', out=None, prefix=None, domain=None, timeout=900.0,
                     extra_plant=(), extra_controller=(), diagnostics_only=False,
                     storage='mcap', extra_driver=()):
@@ -84,6 +104,14 @@ def run_closed_loop(scenario='dass', out=None, prefix=None, domain=None, timeout
     """
     if scenario not in SCENARIOS:
         raise PolodeError(f'unknown scenario {scenario!r}; choose one of {SCENARIOS}')
+    with frozen_heap():      # the recorder runs in this process (a test's, a bench's)
+        return _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
+                    diagnostics_only, storage, extra_driver)
+
+
+def _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
+         diagnostics_only, storage, extra_driver):
+    """:func:`run_closed_loop`'s run."""
     params = resolve_config(f'ros_{scenario}.yaml')
     out = out or os.path.join('results', f'closed_loop_{scenario}')
     bag = os.path.join(out, 'bag')
@@ -183,17 +211,19 @@ def run_closed_loop(scenario='dass', out=None, prefix=None, domain=None, timeout
         log = os.path.join(out, 'plant_sim.log')
         raise PolodeError(f'plant_sim failed (code {plant.returncode}); see {log}')
     from polode_ros.tools import report
+    paths = {name: os.path.join(out, f'{name}.log') for name in names}
     if diagnostics_only:
         msgs = report.read_bag(bag)
-        summary = {'plant_reported': report.diag_values(msgs['diagnostics'],
-                                                        'polode plant_sim')[0],
-                   'controller_reported': report.diag_values(msgs['diagnostics'],
-                                                             'polode controller')[0],
-                   'diagnostics': [(stamp, {st.name: {kv.key: kv.value for kv in st.values}
-                                            for st in arr.status})
-                                   for stamp, arr in msgs['diagnostics']]}
+        summary = {key: report.merged(
+            report.diag_values(msgs['diagnostics'], f'polode {name}')[0],
+            report.final_counts(paths[name], report.FINAL_LINE[name]))
+            for key, name in (('plant_reported', 'plant_sim'),
+                              ('controller_reported', 'controller'))}
+        summary['diagnostics'] = [(stamp, {st.name: {kv.key: kv.value for kv in st.values}
+                                           for st in arr.status})
+                                  for stamp, arr in msgs['diagnostics']]
     else:
-        summary = report.write_report(bag, out)
+        summary = report.write_report(bag, out, logs=paths)
     return {'bag': bag, 'out': out, 'recorded': counts, 'summary': summary,
             'process_samples': samples,
             'plant_code': plant.returncode, 'controller_code': ctl.returncode,

@@ -66,6 +66,48 @@ def diag_values(msgs, prefix):
     return last, model
 
 
+# the line a node ends with, its counts after it (ros_params.counts_text writes them)
+FINAL_LINE = {'plant_sim': 'run finished: ', 'controller': 'stopped: '}
+
+
+def final_counts(path, marker):
+    """
+    Return the counts of the last ``marker`` line in a node's log (empty when none).
+
+    The record of a run's end a node writes itself (the plant's ``run finished:``, the
+    controller's ``stopped:``): its diagnostics in a bag can miss the last reports (a
+    plant behind its clock under load starves its 4 Hz timer; a recorder that stalls past
+    the plant's 0.5 s flush misses its final report: a fresh clone's lockstep MR run had 599
+    of its 600 commands in the bag's last report).
+    """
+    if not os.path.exists(path):
+        return {}
+    with open(path, encoding='utf-8', errors='replace') as stream:
+        lines = [line for line in stream if marker in line]
+    if not lines:
+        return {}
+    pairs = (item.strip().rsplit(' ', 1) for item in
+             lines[-1].split(marker, 1)[1].split(','))
+    return {p[0]: p[1] for p in pairs if len(p) == 2}
+
+
+def merged(reported, logged):
+    """
+    Return a node's last diagnostics values with its log's final counts merged in.
+
+    Each count is cumulative, so the larger of the two is the later: the log's where the
+    bag missed the last reports, the bag's where something was counted after the log line
+    (a late answer the plant refused while it drained).
+    """
+    out = dict(reported)
+    for key, value in logged.items():
+        try:
+            out[key] = value if float(value) >= float(out.get(key, '-inf')) else out[key]
+        except ValueError:
+            out[key] = value
+    return out
+
+
 def trajectory_from_bag(msgs, model=None):
     """Rebuild a :class:`Trajectory` (one sample per state message) and the commands."""
     plant_diag, plant_model = diag_values(msgs['diagnostics'], 'polode plant_sim')
@@ -163,10 +205,20 @@ def divergence_note(mech, traj):
         'half_car_mdss_stiff has 1.5 k*).')
 
 
-def write_report(bag, out=None, name=None, model=None):
-    """Write the report of a recorded run into ``out``; returns the summary dict."""
+def write_report(bag, out=None, name=None, model=None, logs=None):
+    """
+    Write the report of a recorded run into ``out``; returns the summary dict.
+
+    ``logs``: the nodes' log files ({``plant_sim``/``controller``: path}) whose final counts
+    (:func:`final_counts`) are merged into the bag's last reports.
+    """
     msgs = read_bag(bag)
     traj, cmds, plant_diag, ctl_diag = trajectory_from_bag(msgs, model)
+    logs = logs or {}
+    plant_diag = merged(plant_diag, final_counts(logs.get('plant_sim', ''),
+                                                 FINAL_LINE['plant_sim']))
+    ctl_diag = merged(ctl_diag, final_counts(logs.get('controller', ''),
+                                             FINAL_LINE['controller']))
     mech = traj.mech
     out = out or os.path.dirname(os.path.abspath(bag))
     plots.ensure_dir(out)

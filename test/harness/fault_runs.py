@@ -32,7 +32,6 @@ The exit code is 1 when a run's checks fail.
 """
 
 import argparse
-import gc
 import json
 import os
 import shutil
@@ -46,7 +45,9 @@ import numpy as np
 from polode_ros.errors import PolodeError
 from polode_ros.models import load_model, resolve_config
 from polode_ros.nodes import contract
-from polode_ros.tools.closed_loop import node_command, process_sample, ros_environment
+from polode_ros.tools import report
+from polode_ros.tools.closed_loop import (frozen_heap, node_command, process_sample,
+                                          ros_environment)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)             # its sibling, the rogue process's module
@@ -231,12 +232,9 @@ class Harness:
         return self.wait_exit(name, duration + 120.0)
 
     def __enter__(self):
-        # the harness relays and records in this (the test) process, whose heap holds what
-        # every earlier test imported: a full collection of it takes 0.1-0.3 s, long enough
-        # for a best-effort subscription to lose states.  What exists now is never garbage
-        # of this run: frozen, the collector does not walk it.
-        gc.collect()
-        gc.freeze()
+        # the harness relays and records in this (the test) process: its heap frozen
+        self._heap = frozen_heap()
+        self._heap.__enter__()
         return self
 
     def __exit__(self, *exc):
@@ -244,7 +242,7 @@ class Harness:
             if self.counts is None:
                 self.close()
         finally:
-            gc.unfreeze()
+            self._heap.__exit__(None, None, None)
 
     def close(self):
         """Let messages in flight arrive, stop what still runs, close the bag; the counts."""
@@ -301,45 +299,7 @@ def last_values(rows):
     return rows[-1][3] if rows else {}
 
 
-def final_counts(out, name, marker):
-    """
-    Return the counts of a node's last ``marker`` line in its log (``out/name.log``).
-
-    The record of a run's end a node writes itself (the plant's ``run finished:``, the
-    controller's ``stopped:``): its diagnostics in the bag can miss the last reports (a
-    plant behind its clock under load starves its 4 Hz timer; a fresh clone's bag held
-    only the plant's first report and a controller's from before its first command).
-    """
-    path = os.path.join(out, f'{name}.log')
-    if not os.path.exists(path):
-        return {}
-    with open(path, encoding='utf-8', errors='replace') as stream:
-        lines = [line for line in stream if marker in line]
-    if not lines:
-        return {}
-    pairs = (item.strip().rsplit(' ', 1) for item in
-             lines[-1].split(marker, 1)[1].split(','))
-    return {p[0]: p[1] for p in pairs if len(p) == 2}
-
-
-def merged(reported, logged):
-    """
-    Return a node's last diagnostics values with its log's final counts merged in.
-
-    Each count is cumulative, so the larger of the two is the later: the log's where the
-    bag missed the last reports, the bag's where something was counted after the log line
-    (a late answer the plant refused while it drained).
-    """
-    out = dict(reported)
-    for key, value in logged.items():
-        try:
-            out[key] = value if float(value) >= float(out.get(key, '-inf')) else out[key]
-        except ValueError:
-            out[key] = value
-    return out
-
-
-FINAL_LINE = {'plant': 'run finished: ', 'controller': 'stopped: '}   # counts_text's lines
+NODE = {'plant': 'plant_sim', 'controller': 'controller'}   # a harness name: its node
 
 
 def final_values(rows, out, name):
@@ -348,7 +308,9 @@ def final_values(rows, out, name):
 
     ``name``: the process, ``plant`` or ``controller`` (its log ``out/name.log``).
     """
-    return merged(last_values(rows), final_counts(out, name, FINAL_LINE[name]))
+    node = NODE[name]
+    return report.merged(last_values(rows), report.final_counts(
+        os.path.join(out, f'{name}.log'), report.FINAL_LINE[node]))
 
 
 def num(values, key):
