@@ -48,8 +48,9 @@ from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes import sensor_messages
 from polode_ros.nodes.bound_input import BoundInput
-from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
-                                         report_params_files, run_node, warn_every)
+from polode_ros.nodes.ros_params import (counts_text, declare, flush, guard, publish_status,
+                                         rate_timer, report_params_files, run_node,
+                                         warn_every)
 from polode_ros.nodes.settings import check_actuator, PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.sensors import load_sensors, SensorSuite
@@ -178,10 +179,10 @@ class PlantSim(Node):
         self.pub_clock = (self.create_publisher(ClockMsg, contract.topic('clock')['name'],
                                                 contract.qos_profile('clock', mode))
                           if self.lockstep else None)
+        cmd_qos = contract.command_qos(v['command_qos'], mode)
         self.cmd_in = BoundInput(self, Float64MultiArray,
                                  contract.topic(self.cmd_key)['name'],
-                                 contract.qos_profile(self.cmd_key, mode, True,
-                                                      contract.COMMAND_QOS[v['command_qos']]),
+                                 contract.qos_profile(self.cmd_key, mode, True, cmd_qos),
                                  self._on_command, SourceBinding(v['command_timeout']),
                                  contract.max_message_bytes(self.cmd_key,
                                                             len(self.mech.dampers)))
@@ -569,12 +570,12 @@ class PlantSim(Node):
         if not self.reported:
             self.reported = True
             self._publish_diagnostics()
-            self.get_logger().info('run finished: ' + ', '.join(
-                f'{k} {v}' for k, v in self.counts.items()))
+            self.get_logger().info('run finished: ' + counts_text(self.counts))
         if self.values['exit_when_done'] and self.exit_code is None:
             # the report reaches every reliable reader (a recorder) before the node goes: a
-            # fixed 50 ms sleep lost it in a fresh clone's fault run under load
-            flush(self.pub_diag, timeout=0.5)
+            # fixed 50 ms sleep lost it in a fresh clone's fault run under load, a 0.5 s
+            # flush a fresh clone's lockstep MR run (the wait ends once every reader acked)
+            flush(self.pub_diag, timeout=2.0)
             # the spin loop ends the process with it (ros_params.spin): an exception raised
             # here would end up in the EventsExecutor's C++ handler, a FATAL and a traceback
             self.exit_code = 0
