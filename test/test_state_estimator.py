@@ -133,8 +133,8 @@ def bad_input(tmp_path_factory):
                and time.monotonic() < deadline):
             ex.spin_once(timeout_sec=0.05)
 
-        def taken():
-            return (node.est.counts['readings'] + node.bad_messages
+        def taken():        # a reading in the node's buffer waits for an earlier one
+            return (node.est.counts['readings'] + len(node.buffered) + node.bad_messages
                     + sum(i.binding.dropped for i in node.inputs.values()))
 
         def send(pub, sensor, stamp, values):

@@ -58,7 +58,16 @@ class ExtendedKalmanFilter(KalmanFilter):
         self.linearized = 0             # A or H taken afresh (a bench's count)
 
     def _fresh(self, held):
-        """Whether a held linearization is missing or as old as ``hold`` (always at 0)."""
+        """
+        Whether a held linearization is missing or as old as ``hold`` (always at 0).
+
+        While ``looking_ahead`` (an estimate predicted on a copy, :meth:`.timeline.Timeline.
+        estimate`) a held one is used at any age: the copy is put back after, so a fresh
+        linearization there was thrown away and taken again by the next reading (the node
+        linearized A 700 times a second for the 200 its hold of 5 ms asks).
+        """
+        if held is not None and self.looking_ahead:
+            return False
         return (held is None or self.hold_steps == 0
                 or self.steps - held[0] >= self.hold_steps)
 

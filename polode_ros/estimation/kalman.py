@@ -57,6 +57,7 @@ class KalmanFilter:
         self.qd = dyn.qd_last.copy()
         self.gate = float(gate)
         self.failed_predictions = 0
+        self.looking_ahead = False      # predicting a copy that is put back (an estimate)
 
     def threshold(self, dof):
         """Return the NIS above which a sample of ``dof`` channels is rejected."""

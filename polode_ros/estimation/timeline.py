@@ -172,7 +172,11 @@ class Timeline:
 
         """
         snap = self.filt.snapshot()
-        ok = self._predict(self.t_ns, max(int(t_ns), self.t_ns))
-        x, p = self.filt.x.copy(), self.filt.P.copy()
-        self.filt.restore(snap)
+        self.filt.looking_ahead = True
+        try:
+            ok = self._predict(self.t_ns, max(int(t_ns), self.t_ns))
+            x, p = self.filt.x.copy(), self.filt.P.copy()
+        finally:
+            self.filt.looking_ahead = False
+            self.filt.restore(snap)
         return x, p, ok

@@ -334,6 +334,10 @@ ESTIMATOR = (
           'periods before it: deterministic)', True, choices=('realtime', 'lockstep')),
     Param('publish_on', 'strut_travel', 'realtime: the sensor whose readings trigger an '
           'estimate', True),
+    Param('start_subscribers', None, 'lockstep: subscribers the estimate must have before the '
+          'first is published (the controller, plus any recorder); 0: none', True, 0, 100,
+          kind='integer', derive=lambda v: 1 if v['timing_mode'] == 'lockstep' else 0,
+          default_text='1 in lockstep, 0 in realtime'),
     Param('accel_q', 1e-4, 'white accelerations on each independent coordinate, '
           '(m/s^2)^2/Hz', True, 0.0, 1e3),
     Param('road_class', 'C', 'ISO 8608 class of the road model (models with tires)', True,
@@ -358,10 +362,7 @@ ESTIMATOR = (
           choices=('sensor_data', 'reliable')),
     AUTOSTART,
     DIAGNOSTICS_RATE,
-    Param('executor', 'single', "how the node takes its callbacks: single (rclpy's "
-          'single-threaded executor) or events (the EventsExecutor: it ended this node with a '
-          'segmentation fault in spin on this Jazzy build, so it is not the default here)',
-          True, choices=('events', 'single')),
+    EXECUTOR,
     CPU_AFFINITY,
     REALTIME_PRIORITY,
     STRICT_PARAMS,

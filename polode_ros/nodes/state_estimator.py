@@ -115,8 +115,10 @@ class StateEstimatorNode(Managed):
         self.cov_msg.layout.dim = [
             MultiArrayDimension(label='row', size=n, stride=n * n),
             MultiArrayDimension(label=','.join(self.est.model.names), size=n, stride=n)]
-        self.buffered = []          # lockstep: readings heard, not yet taken
-        self.heard_ns = dict.fromkeys(names)    # lockstep: each sensor's newest stamp heard
+        self.estimate_matched = False   # lockstep: the estimate has its start_subscribers
+        self.match_timer = None
+        self.buffered = []          # readings heard, not yet taken
+        self.heard_ns = dict.fromkeys(names)    # each sensor's newest stamp heard
         self.pending = None         # lockstep: the force stamp whose estimate is due
         self.force_ns = None        # lockstep: the force stamp before it
         self.applied_ns = None      # the stamp of the applied damping last heard
@@ -163,9 +165,37 @@ class StateEstimatorNode(Managed):
             self.heard_ns[sensor.name] = stamp if heard is None else max(heard, stamp)
             self._lockstep_estimate()          # the reading an estimate waited for
             return
-        refused = self.est.reading(sensor.name, stamp, values)
-        if not refused and sensor.name == self.values['publish_on']:
+        # realtime: taken in stamp order as soon as no sensor can still bring an earlier one
+        self.buffered.append((stamp, sensor.name, values))
+        heard = self.heard_ns[sensor.name]
+        self.heard_ns[sensor.name] = stamp if heard is None else max(heard, stamp)
+        self.est.readings(self._due())
+        if sensor.name == self.values['publish_on']:
             self._publish(stamp)
+
+    def _due(self):
+        """
+        Realtime: the buffered readings no sensor can still precede; they leave the buffer.
+
+        A sensor samples on its grid, so after a reading stamped h its next is stamped h +
+        its period or later: a reading stamped before that of every sensor still heard
+        comes in its place.  Taken as they arrived, the IMU's readings (2 ms latency) came
+        after the struts' stamped later (1 ms), and each rewound the filter: the node did
+        2.4 updates a reading and saturated a core.  A sensor silent for ``sensor_timeout``
+        (by the newest stamp heard) holds nothing back; the estimates stop then anyway.  A
+        shorter wait failed: the plant publishes the readings due once a period, in bursts,
+        and a sensor taken for overdue two periods and its latency after its last reading
+        came a moment later, rewound the filter at each burst, and the node fell 2 s behind.
+        """
+        heard = [(ns, s.period_ns) for s in self.sensors
+                 if (ns := self.heard_ns[s.name]) is not None]
+        newest = max(ns for ns, _ in heard)
+        timeout = int(round(self.values['sensor_timeout'] * 1e9))
+        horizon = min(ns + period for ns, period in heard if newest - ns <= timeout)
+        due = [r for r in self.buffered if r[0] < horizon]
+        if due:
+            self.buffered = [r for r in self.buffered if r[0] >= horizon]
+        return due
 
     def _on_applied(self, env):
         msg = env.message()
@@ -207,6 +237,8 @@ class StateEstimatorNode(Managed):
                                                      or self.applied_ns < before
                                                      or not self._readings_in(before))):
             return
+        if not self._matched():
+            return
         if before is not None:
             latency = {s.name: int(round(s.latency * 1e9)) for s in self.sensors}
             due = [r for r in self.buffered if r[0] + latency[r[1]] <= before]
@@ -214,6 +246,27 @@ class StateEstimatorNode(Managed):
             self.est.readings(due)
         self.pending, self.force_ns = None, stamp
         self._publish(stamp)
+
+    def _matched(self):
+        """
+        Lockstep: whether the estimate has its ``start_subscribers`` (retried until it has).
+
+        The loop waits for each answer, so an estimate published before the controller's
+        reader was matched is lost and the plant waits out its command_timeout for it: the
+        plant starts once the recorder hears its state, not once the controller hears the
+        estimator.  Checked every 10 ms (steady time) until they are there, then never.
+        """
+        if self.estimate_matched:
+            return True
+        if self.pub_est.get_subscription_count() < self.values['start_subscribers']:
+            if self.match_timer is None:
+                self.match_timer = self.create_timer(0.01, self._lockstep_estimate,
+                                                     clock=self.steady)
+            return False
+        self.estimate_matched = True
+        if self.match_timer is not None:
+            self.match_timer.cancel()
+        return True
 
     def _readings_in(self, before):
         """

@@ -159,7 +159,8 @@ def _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
     if estimator:
         procs['state_estimator'] = subprocess.Popen(
             node_command('state_estimator', prefix)
-            + ['--ros-args', '--params-file', params],
+            # its estimate's readers: the controller and the recorder
+            + ['--ros-args', '--params-file', params, '-p', 'start_subscribers:=2'],
             env=env, stdout=logs['state_estimator'], stderr=subprocess.STDOUT)
     # the recorder must hear the controller's (and driver's) topics before the plant starts
     wait = time.monotonic()

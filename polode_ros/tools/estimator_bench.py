@@ -9,15 +9,15 @@ Usage::
         [--filters ekf ukf] [--holds 0 0.005] [--out DIR]
 
 The plant (``--model``, the DASS with tires by default) drives over ISO 8608's class C road
-at 60 km/h under the paper's lateral force with nominal damping; its sensors
-(``config/sensors.yaml``: the IMU at 500 Hz, the struts at 200 Hz) are sampled and delivered
-after their latencies, and a :class:`.estimation.estimator.StateEstimator` takes each
-reading as ``state_estimator`` does (checks, timeline, predict and update) and gives an
-estimate once a 5 ms period.  Each call is timed with ``time.perf_counter_ns``; the table
-gives per configuration the readings a second, the p50, p99 and largest cost of a reading,
-of an estimate, the share of one core the rates need, and the EKF's linearizations.  Writes
-``estimator_bench.json`` in ``--out`` (results/bench).  A benchmark, not a test: the figures
-are this machine's.
+at 60 km/h under a lateral force (the paper's 2000 N; 1000 N on tires) with nominal
+damping; its sensors (``config/sensors.yaml``: the IMU at 500 Hz, the struts at 200 Hz)
+are sampled and delivered after their latencies, and a
+:class:`.estimation.estimator.StateEstimator` takes each reading as ``state_estimator``
+does (checks, timeline, predict and update) and gives an estimate once a 5 ms period.
+Each call is timed with ``time.perf_counter_ns``; the table gives per configuration the
+readings a second, the p50, p99 and largest cost of a reading, of an estimate, the share
+of one core the rates need, and the EKF's linearizations.  Writes ``estimator_bench.json``
+in ``--out`` (results/bench).  A benchmark, not a test: the figures are this machine's.
 """
 
 import argparse
@@ -26,6 +26,7 @@ import os
 import time
 
 import numpy as np
+from polode_ros.errors import PolodeError
 
 PERIOD_NS = 5_000_000
 
@@ -39,7 +40,9 @@ def _run(mech, sensors, kind, hold, seconds, seed=1):
     from polode_ros.simulation.sensors import SensorSuite
     from polode_ros.simulation.simulate import Plant
     nf = len(mech.forces)
-    force = SineForce(mech.n_inputs, 0, 2000.0, 0.7)
+    # the paper's 2000 N; 1000 N on tires, which the car holds with nominal damping (at
+    # 2000 N the DASS on tires reached its wheel-angle limit, chi = -0.6, at 0.81 s)
+    force = SineForce(mech.n_inputs, 0, 1000.0 if mech.roads else 2000.0, 0.7)
     if mech.roads:
         speed = 60.0 / 3.6
         x, left, right = profile('C', speed * seconds + 20.0, 0.05, seed=seed)
@@ -57,7 +60,7 @@ def _run(mech, sensors, kind, hold, seconds, seed=1):
         est.set_damping(plant.t_ns, u)
         est.set_force(plant.t_ns, plant.forces[k0, :nf])
         if not plant.advance(u):
-            break
+            raise PolodeError(f'the plant failed: {plant.failure}')
         for k in range(k0 + 1, plant.k + 1):
             suite.sample(plant.t0_ns + k * plant.step_ns, plant.xs[k], plant.us[k],
                          plant.forces[k])
@@ -124,7 +127,6 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.seconds <= 0 or any(h < 0 for h in args.holds):
         parser.error('--seconds must be positive and --holds at least 0')
-    from polode_ros.errors import PolodeError
     try:
         rows = run(args.seconds, args.model, args.sensors, args.filters, args.holds)
     except PolodeError as err:
