@@ -58,7 +58,16 @@ class ExtendedKalmanFilter(KalmanFilter):
         self.linearized = 0             # A or H taken afresh (a bench's count)
 
     def _fresh(self, held):
-        """Whether a held linearization is missing or as old as ``hold`` (always at 0)."""
+        """
+        Whether a held linearization is missing or as old as ``hold`` (always at 0).
+
+        While ``looking_ahead`` (an estimate predicted on a copy, :meth:`.timeline.Timeline.
+        estimate`) a held one is used at any age: the copy is put back after, so a fresh
+        linearization there was thrown away and taken again by the next reading (the node
+        linearized A 700 times a second for the 200 its hold of 5 ms asks).
+        """
+        if held is not None and self.looking_ahead:
+            return False
         return (held is None or self.hold_steps == 0
                 or self.steps - held[0] >= self.hold_steps)
 
@@ -69,8 +78,18 @@ class ExtendedKalmanFilter(KalmanFilter):
             self.held_a = (self.steps, model.jacobian(self.x, u, force, self.qd), {})
             self.linearized += 1
         maps = self.held_a[2]
+        if 1 not in maps:
+            maps[1] = model.discretize(self.held_a[1], model.step)
         if m not in maps:
-            maps[m] = model.discretize(self.held_a[1], m * model.step)
+            # over m steps of the held (linear, time-invariant) A: Phi_m = Phi_1 Phi_m-1 and
+            # Q_d,m = Phi_1 Q_d,m-1 Phi_1^T + Q_d,1, exactly what expm(A m dt) and Van Loan's
+            # integral give, for two small products instead of an exponential
+            k = max(j for j in maps if j < m)
+            phi1, q1 = maps[1]
+            phi, q_d = maps[k]
+            for j in range(k + 1, m + 1):
+                phi, q_d = phi1 @ phi, phi1 @ q_d @ phi1.T + q1
+                maps[j] = (phi, 0.5 * (q_d + q_d.T))
         return maps[m]
 
     def snapshot(self):
@@ -97,11 +116,10 @@ class ExtendedKalmanFilter(KalmanFilter):
         m = forces.shape[0] - 1
         try:
             phi, q_d = self._transition(u, forces[0], m)
+            # ok: the engine closed the links at every step (a state it cannot close is no
+            # car's), the last with qd, where the next Newton solve starts
             x, qd, ok = model.propagate(self.x, u, forces, rates, self.qd)
-            # a mean whose links close (the engine's own check: a state it cannot close is
-            # no car's) before the estimate is taken
-            if ok:
-                model.measure_model.dyn.evaluate(x[:model.nx], model.inputs(x, forces[-1]))
+            model.measure_model.dyn.qd_last = np.array(qd, float)
         except ConstraintError:
             ok = False
         if not (ok and self.accept(x, phi @ self.P @ phi.T + q_d)):
