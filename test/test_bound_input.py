@@ -105,6 +105,38 @@ def test_another_publisher_is_dropped_unseen_and_an_oversized_message_unread(ros
 
 
 @pytest.mark.parametrize('kind', EXECUTORS)
+def test_a_reader_of_every_reading_takes_a_burst_in_order_and_none_of_another(ros, kind):
+    # the state estimator's sensor inputs (every=True): each admitted message of a turn
+    # reaches the callback, in order, where the others act on the newest only; published
+    # as a burst (no spin between), the bound publisher's ten all come and the second
+    # publisher's are dropped unseen -- on the events executor, the realtime default, too
+    from rclpy.node import Node
+    from std_msgs.msg import Float64MultiArray
+
+    from polode_ros.nodes.bound_input import BoundInput, destroy_inputs
+    ex = ros(kind)
+    node = Node('every_reader')
+    got = []
+
+    def take(env):
+        got.append(list(env.message().data))
+        bound.binding.accept(env.source, time.monotonic())
+    qos = contract.qos_profile('imu', 'lockstep', True)       # the estimator's sensor reader
+    bound = BoundInput(node, Float64MultiArray, 'every_topic', qos, take, SourceBinding(60.0),
+                       max_bytes=256, every=True)
+    first, second = _pair(ex, node, 'every_topic', Float64MultiArray, qos)
+    first.publish(Float64MultiArray(data=[-1.0]))             # binds the input to the first
+    assert spin_until(ex, lambda: len(got) == 1)
+    for k in range(10):
+        first.publish(Float64MultiArray(data=[float(k)]))
+        second.publish(Float64MultiArray(data=[100.0 + k]))
+    assert spin_until(ex, lambda: len(got) == 11 and bound.binding.dropped == 10)
+    assert got == [[-1.0]] + [[float(k)] for k in range(10)]
+    destroy_inputs(node)
+    node.destroy_node()
+
+
+@pytest.mark.parametrize('kind', EXECUTORS)
 def test_the_mr_driver_takes_commands_from_one_controller_and_copies_no_label(ros, kind):
     from rclpy.node import Node
     from sensor_msgs.msg import JointState

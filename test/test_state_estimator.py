@@ -79,6 +79,12 @@ def test_three_processes_in_lockstep_equal_the_offline_estimator_chain(est_run):
     err = estimate[late, 0] - truth[late, 0]
     assert np.sqrt(np.mean(err ** 2)) < 0.01 * np.sqrt(np.mean(truth[late, 0] ** 2))
     assert np.ptp(damping) > 0             # the controller works the dampers on the estimate
+    # the report from the bag adds the estimate's error per state and its NEES, the chain's
+    est = est_run['summary']['estimation']
+    assert est['samples'] == times.size and est['nees_samples'] == times.size
+    k = list(traj.mech.state_names()).index('phi')
+    assert abs(est['rms']['phi'] - np.sqrt(np.mean((estimate[:, k] - truth[:, k]) ** 2))) < 1e-9
+    assert np.isfinite(est['nees_mean'])
 
 
 # ---------------------------------------------------------------- bad sensor input

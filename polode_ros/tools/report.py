@@ -108,6 +108,83 @@ def merged(reported, logged):
     return out
 
 
+def state_vector(mech, msg):
+    """
+    Return (x, q) of a JointState in the contract's layout (a state or a state estimate).
+
+    ``x`` = (q_i, q_dot_i, z): the independent coordinates, their rates, the internal states
+    by label (a lag's applied damping, an MR damper's z, e, i; the model's start where the
+    message has none); ``q`` every coordinate.
+    """
+    names = list(msg.name)
+    pos = np.asarray(msg.position, float)
+    order = [names.index(c) for c in mech.coordinates]
+    q = pos[order]
+    qdot = np.asarray(msg.velocity, float)[order]
+    z = np.array(mech.z0, float)
+    for j, label in enumerate(mech.state_labels):
+        if label in names:
+            z[j] = pos[names.index(label)]
+    return np.concatenate([q[mech.ind], qdot[mech.ind], z]), q
+
+
+def estimation_errors(mech, msgs):
+    """
+    Return the state estimate's errors against the true state at the estimates' stamps.
+
+    None without estimates; else a dict: ``samples`` (estimates whose stamp has a
+    true state), ``rms`` (the estimation error's RMS per state, :meth:`.Mechanism.
+    state_names`), ``nees_mean`` (the mean NEES of the coordinates and their rates, from
+    ``polode/state_covariance`` of the same stamp: the internal states are left out, their
+    variance may be 0) and ``nees_bounds_95``, the two-sided 95 % chi-square bounds of that
+    mean for a consistent estimate (samples taken as independent).
+    """
+    from scipy.stats import chi2
+    if not msgs.get('state_estimate'):
+        return None
+    truth = {contract.stamp_to_ns(m.header.stamp): state_vector(mech, m)[0]
+             for _, m in msgs['state']}
+    covs = {}
+    for _, m in msgs.get('state_covariance', []):
+        ns = contract.parse_command_label(m.layout.dim[0].label) if m.layout.dim else None
+        n = int(m.layout.dim[0].size) if m.layout.dim else 0
+        if ns is not None and len(m.data) == n * n:
+            covs[ns] = np.asarray(m.data, float).reshape(n, n)
+    dof = 2 * mech.ni
+    errors, nees = [], []
+    for _, m in msgs['state_estimate']:
+        ns = contract.stamp_to_ns(m.header.stamp)
+        if ns not in truth:
+            continue
+        e = state_vector(mech, m)[0] - truth[ns]
+        errors.append(e)
+        if ns in covs:
+            nees.append(float(e[:dof] @ np.linalg.solve(covs[ns][:dof, :dof], e[:dof])))
+    if not errors:
+        return {'samples': 0}
+    rms = np.sqrt(np.mean(np.square(errors), axis=0))
+    out = {'samples': len(errors), 'rms': dict(zip(mech.state_names(), map(float, rms)))}
+    if nees:
+        k = len(nees)
+        out.update(nees_mean=float(np.mean(nees)), nees_samples=k, nees_dof=dof,
+                   nees_bounds_95=(float(chi2.ppf(0.025, k * dof) / k),
+                                   float(chi2.ppf(0.975, k * dof) / k)))
+    return out
+
+
+def estimation_table(est):
+    """Return :func:`estimation_errors`' figures as a Markdown section."""
+    out = (f"## The state estimate against the true state ({est['samples']} estimates)\n\n"
+           '| state | error RMS |\n|---|---|\n')
+    out += ''.join(f'| {name} | {value:.4g} |\n' for name, value in est['rms'].items())
+    if 'nees_mean' in est:
+        lo, hi = est['nees_bounds_95']
+        out += (f"\nMean NEES of the coordinates and rates: {est['nees_mean']:.3f} "
+                f"({est['nees_dof']} states, {est['nees_samples']} estimates; a consistent "
+                f'estimate lies within [{lo:.3f}, {hi:.3f}] at 95 %).\n')
+    return out
+
+
 def trajectory_from_bag(msgs, model=None):
     """Rebuild a :class:`Trajectory` (one sample per state message) and the commands."""
     plant_diag, plant_model = diag_values(msgs['diagnostics'], 'polode plant_sim')
@@ -156,18 +233,9 @@ def trajectory_from_bag(msgs, model=None):
         end = ns0 + int(round(float(plant_diag['first_divergence_s']) * 1e9))
         states = [s for s in states if s[0] <= end]
     for ns, m in states:
-        names = list(m.name)
-        order = [names.index(c) for c in mech.coordinates]
-        q = np.asarray(m.position, float)[order]
-        qdot = np.asarray(m.velocity, float)[order]
         t.append((ns - ns0) / 1e9)
-        # the internal states (a lag's applied damping, an MR damper's z, e, i) by label
-        z = np.array(mech.z0, float)
-        pos = np.asarray(m.position, float)
-        for j, label in enumerate(mech.state_labels):
-            if label in names:
-                z[j] = pos[names.index(label)]
-        x.append(np.concatenate([q[mech.ind], qdot[mech.ind], z]))
+        xk, q = state_vector(mech, m)
+        x.append(xk)
         # the damping the plant applied from this state on; where the bag has none (the last
         # state, or a bag without /polode/applied_damping) the command, else the last one
         last_u = applied.get(ns, last_u) if applied else commands.get(ns, last_u)
@@ -251,6 +319,9 @@ def write_report(bag, out=None, name=None, model=None, logs=None):
     driver_diag, _ = diag_values(msgs['diagnostics'], 'polode mr_damper_driver')
     if driver_diag:
         summary['driver_reported'] = driver_diag
+    estimation = estimation_errors(mech, msgs)
+    if estimation is not None:
+        summary['estimation'] = estimation
     if mech.tires:         # a test-track run: the track's figures too
         rep = dynamics_report(mech, s['q'], s['qdot'], traj.u, traj.x, traj.force)
         summary['track_metrics'] = track_metrics(traj, s, rep)
@@ -270,6 +341,8 @@ def write_report(bag, out=None, name=None, model=None, logs=None):
             for key, value in summary['track_metrics'].items():
                 stream.write(f'| {key} | {value:.6g} |\n' if isinstance(value, float)
                              else f'| {key} | {value} |\n')
+        if summary.get('estimation', {}).get('samples'):
+            stream.write('\n' + estimation_table(summary['estimation']))
         stream.write('\n## Messages in the bag\n\n| topic | messages |\n|---|---|\n')
         for topic_name, n in counts.items():
             stream.write(f'| {topic_name} | {n} |\n')
