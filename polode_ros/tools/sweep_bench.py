@@ -55,6 +55,7 @@ def task_overhead(n_tasks=1000, workers=2):
                          progress=False)
     total = time.perf_counter() - start
     # the cluster's start and stop, timed with no task, are not the scheduler's per task
+    # (0 where the start varied by more than the tasks cost: a loaded machine)
     start = time.perf_counter()
     runner.run(noop, [0], None, workers=workers, batch=1, progress=False)
     fixed = time.perf_counter() - start
