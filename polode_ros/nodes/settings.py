@@ -121,6 +121,10 @@ AUTOSTART = Param('autostart', True, 'configure and activate at start (false: wa
                   'lifecycle set)', True)
 
 
+# what every lifecycle node (controller, mr_damper_driver, state_estimator) ends its table with
+LIFECYCLE_NODE = (AUTOSTART, DIAGNOSTICS_RATE, EXECUTOR, CPU_AFFINITY, REALTIME_PRIORITY,
+                  STRICT_PARAMS)
+
 PLANT = (
     Param('model', 'half_car_dass', 'mechanism file (config name or path)', True),
     Param('actuator', None, 'ideal (the commanded damping acts at once; or through the '
@@ -281,12 +285,7 @@ CONTROLLER = (
           "applied (the plant's applied_damping) or expected (the driver's "
           "expected_damping), instead of the lag model's estimate", True,
           choices=('none', 'applied', 'expected')),
-    AUTOSTART,
-    DIAGNOSTICS_RATE,
-    EXECUTOR,
-    CPU_AFFINITY,
-    REALTIME_PRIORITY,
-    STRICT_PARAMS,
+    *LIFECYCLE_NODE,
 )
 
 
@@ -313,12 +312,7 @@ DRIVER = (
     Param('state_qos', 'sensor_data', 'QoS of the state and rate subscriptions: sensor_data '
           '(a realtime plant) or reliable (a lockstep plant)', True,
           choices=('sensor_data', 'reliable')),
-    AUTOSTART,
-    DIAGNOSTICS_RATE,
-    EXECUTOR,
-    CPU_AFFINITY,
-    REALTIME_PRIORITY,
-    STRICT_PARAMS,
+    *LIFECYCLE_NODE,
 )
 
 ESTIMATOR = (
@@ -360,12 +354,7 @@ ESTIMATOR = (
     Param('state_qos', 'sensor_data', 'QoS of the sensor inputs and the estimate: sensor_data '
           '(a realtime plant) or reliable (lockstep)', True,
           choices=('sensor_data', 'reliable')),
-    AUTOSTART,
-    DIAGNOSTICS_RATE,
-    EXECUTOR,
-    CPU_AFFINITY,
-    REALTIME_PRIORITY,
-    STRICT_PARAMS,
+    *LIFECYCLE_NODE,
 )
 
 
