@@ -16,6 +16,8 @@
 # Strut travel: a contactless ride-height sensor on each damper, 12 bit over 0.25 m of
 # travel (61 um a step); its noise (1e-5 m/sqrt(Hz), 0.14 mm at 200 Hz), rate and latency
 # are chosen (no ride-height sensor's datasheet was at hand).
+# A fault to inject: fails_at (s after the first sample) makes a sensor report with no data
+# from then on (none here; test_state_estimator fails the IMU at 1.2 s).
 sensors:
   imu:
     kind: imu

@@ -103,16 +103,32 @@ def test_an_unknown_sensor_is_counted(dass):
     assert est.reading('lidar', 2_000_000, [1.0]) == 'unknown_sensor'
 
 
-def test_a_silent_sensor_stops_the_estimates_after_its_timeout(dass):
+def _both_seen(dass):
+    """An estimator (50 ms sensor timeout) that took an IMU reading at 2 ms, a strut's at 5."""
     est = _fresh(dass, sensor_timeout=0.05)
-    z = _imu(est)
     travel = est.model.measure(est.filt.x, est.filt.u, est.filt.force, 'strut_travel',
                                est.filt.qd)
-    est.reading('imu', 2_000_000, z)
+    est.reading('imu', 2_000_000, _imu(est))
     est.reading('strut_travel', 5_000_000, travel)
+    return est
+
+
+def test_a_silent_sensor_stops_the_estimates_after_its_timeout(dass):
+    est = _both_seen(dass)
     assert est.estimate(50_000_000) is not None            # 45 ms after the struts
     assert est.estimate(56_000_000) is None                # 51 ms: past the timeout
     assert est.missing(56_000_000) == ['imu', 'strut_travel']   # the IMU's 54 ms ago
+
+
+def test_a_reading_with_no_data_is_counted_and_not_seen(dass):
+    est = _both_seen(dass)
+    x = est.filt.x.copy()
+    # a failed IMU still reports on its grid; its readings move nothing and keep nothing
+    # alive: 51 ms after its last reading with data it is missing, as a silent one is
+    assert [est.reading('imu', t, None) for t in (4_000_000, 6_000_000)] == ['no_data'] * 2
+    assert est.counts['no_data'] == 2 and np.array_equal(est.filt.x, x)
+    assert est.estimate(50_000_000) is not None
+    assert est.missing(53_000_000) == ['imu'] and est.estimate(53_000_000) is None
 
 
 def test_a_jump_of_the_stamps_moves_the_filters_time(dass):

@@ -31,7 +31,7 @@ def results(request):
 
 
 def test_every_bad_state_is_counted_under_its_reason(results):
-    assert len(results) == 21
+    assert len(results) == 23
     for name, r in results.items():
         assert r['ok'], (name, r)
         assert r['commands_safe'], name
@@ -52,6 +52,16 @@ def test_a_rejected_state_makes_no_command_of_its_own(results, case):
     # the case sends one valid state first: exactly that one is answered
     assert r['counters']['states_received'] == 2
     assert r['counters'].get('commands_sent', 0) == 1
+
+
+def test_a_source_without_a_state_gets_the_fail_safe_at_once(results):
+    # a valid state first (answered), then the no-state message: the fallback, not a
+    # rejection; the next state starts a new run and is answered
+    moved = results['the source has no state (no positions, no velocities)']['counters']
+    assert (moved['states_received'], moved['commands_sent'], moved['states_unavailable']) == (
+        1, 2, 1)
+    resumed = results['a state after the source had none (a new run)']['counters']
+    assert resumed['source_restarts'] == 1 and resumed['commands_sent'] == 1
 
 
 def test_silence_gives_the_fallback_and_a_restarted_source_is_followed(results):

@@ -81,3 +81,32 @@ def test_the_lockstep_chain_is_consistent_in_roll_at_the_papers_force():
     # few independent samples (seeds 1-3: 0.84-0.97).  The damping entry that zeroed the
     # force's rate held the force flat over each period: 1.82 on this run
     assert 0.5 < np.sqrt(np.mean(z ** 2)) < 1.3
+
+
+def test_a_failed_sensor_brings_the_fallback_within_the_timeout_and_two_periods():
+    """The chain's fail-safe: a sensor missing past sensor_timeout, the fallback from then."""
+    from polode_ros.estimation.estimator import prior_sigma, StateEstimator
+    from polode_ros.estimation.offline import lockstep_chain
+    mech = load_model('half_car_dass')
+    sens = S.load_sensors(mech)
+    failed = [S.Sensor(**{**vars(s), 'fails_at': 0.3}) if s.kind == 'imu' else s for s in sens]
+    plant = Plant(mech, 0.6, 0.001, SineForce(1, 0, 2000.0, 0.7099), 0.005)
+    est = StateEstimator(mech, sens, 'ekf', 0.001, 1e-4, sensor_timeout=0.1, hold=0.005,
+                         sigma_x=prior_sigma(mech, 1e-4, 1e-3))
+    soft = np.full(len(mech.dampers), 123.0)
+    run = lockstep_chain(plant, S.SensorSuite(mech, failed, seed=1), est,
+                         lambda t, x, f: mech.u_nominal, fallback=soft)
+    times, _, estimate, sigma, _, damping = run.arrays()
+    gone = np.isnan(estimate[:, 0])
+    first = times[gone][0]
+    imu = next(s for s in sens if s.kind == 'imu')
+    last_data = 0.3 - 1 / imu.rate      # the IMU's last reading with data, at 498 Hz steps
+    # the estimate is there until the IMU's last reading is sensor_timeout old, then never
+    # again; from the first period after that the plant gets the fallback
+    assert not gone[times < first].any() and gone[times >= first].all()
+    assert last_data + 0.1 < first <= last_data + 0.1 + 2 * 0.005
+    assert np.isnan(sigma[gone]).all()
+    np.testing.assert_array_equal(damping[gone], np.broadcast_to(soft, damping[gone].shape))
+    assert np.array_equal(damping[~gone], np.broadcast_to(mech.u_nominal,
+                                                          damping[~gone].shape))
+    assert est.counts['no_data'] > 0

@@ -64,3 +64,15 @@ def test_strut_travel_is_named_after_the_dampers_in_any_order(suite_readings):
     msg.name = ['u_X'] * len(msg.name)
     with pytest.raises(ValueError, match='strut travel names'):
         sensor_messages.from_message(strut, msg)
+
+
+def test_a_reading_with_no_data_goes_out_by_the_messages_conventions_and_back(suite_readings):
+    suite, _ = suite_readings
+    for sensor in suite.sensors:
+        msg = sensor_messages.to_message(sensor, 5_000_000, None, suite.variances(sensor.name))
+        if sensor.kind == 'strut_travel':      # its names, no positions
+            assert list(msg.name) == list(sensor.dampers) and not len(msg.position)
+        else:                                  # sensor_msgs/Imu: element 0 at -1, no data
+            assert msg.linear_acceleration_covariance[0] == -1.0
+            assert msg.angular_velocity_covariance[0] == -1.0
+        assert sensor_messages.from_message(sensor, msg) == (5_000_000, None)

@@ -185,6 +185,29 @@ def test_dropouts_are_a_seeded_share_and_leave_the_noise_of_the_rest_as_it_was()
     assert run(0.1)[0] == lossy                   # seeded: the same run twice
 
 
+def test_a_failed_sensor_reports_on_its_grid_with_no_data_and_the_rest_as_it_was():
+    mech = load_model('half_car_dass')
+    x, force = mech.dynamics().initial_state(), np.zeros(mech.n_inputs)
+
+    def run(fails_at):
+        spec = {'sensors': {'imu': {'rate': 1000.0, 'fails_at': fails_at,
+                                    'accelerometer': {'noise_density': 1e-2}},
+                            'strut_travel': {'rate': 500.0}}}
+        suite = S.SensorSuite(mech, S.parse_sensors(mech, spec), seed=5, t0_ns=7_000_000)
+        return [r for k in range(7, 207) for r in
+                suite.sample(k * 1_000_000, x, mech.u_nominal, force)]
+    healthy, failed = run(math.inf), run(0.1)
+    assert [(r.sensor, r.stamp_ns) for r in healthy] == [(r.sensor, r.stamp_ns) for r in failed]
+    for h, f in zip(healthy, failed):
+        # from 0.1 s after the first sample on, the IMU's readings carry no data; before
+        # it, and the struts' throughout, they are the healthy run's
+        if f.sensor == 'imu' and f.stamp_ns - 7_000_000 >= 100_000_000:
+            assert f.values is None and f.saturated is None
+        else:
+            assert np.array_equal(h.values, f.values)
+    assert sum(r.values is None for r in failed) == 100
+
+
 def test_a_sensor_added_leaves_the_others_noise():
     mech = load_model('half_car_dass')
     base = S.load_sensors(mech)
@@ -206,6 +229,7 @@ def test_the_variance_is_white_noise_and_quantization():
     ({'sensors': {'imu': {'rate': 0.0}}}, 'sensors.imu.rate'),
     ({'sensors': {'imu': {'rate': 'fast'}}}, 'sensors.imu.rate'),
     ({'sensors': {'imu': {'dropout': 1.0}}}, 'sensors.imu.dropout'),
+    ({'sensors': {'imu': {'fails_at': -1.0}}}, 'sensors.imu.fails_at'),
     ({'sensors': {'imu': {'kind': 'lidar'}}}, 'sensors.imu.kind'),
     ({'sensors': {'imu': {'colour': 'red'}}}, 'sensors.imu.colour'),
     ({'sensors': {'imu': {'accelerometer': {'noise_density': -1.0}}}},

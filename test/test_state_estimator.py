@@ -5,7 +5,9 @@ The estimator's loop in ROS: plant_sim with sensors, state_estimator, controller
 
 In lockstep the three processes reproduce the offline chain of the same loop
 (:func:`polode_ros.estimation.offline.lockstep_chain`) to 1e-9: the plant's states, and
-the damping the controller chose on the estimate.
+the damping the controller chose on the estimate.  The run's IMU fails at ``FAILS_AT``: the
+estimator says it has no state once the IMU is ``sensor_timeout`` silent, and the
+controller's fail-safe holds from then on.
 """
 
 from conftest import ros_domain
@@ -24,10 +26,26 @@ import pytest
 
 
 DURATION = 1.5      # s: two of the force's half periods (the shipped file runs 3 s)
+FAILS_AT = 1.2      # s: the IMU's failure (the plant's sensors file in this run)
 
 
-def offline_chain(duration=DURATION):
-    """Return the offline chain of ``config/ros_estimator_lockstep.yaml``'s loop."""
+def failing_sensors(path):
+    """Write the shipped sensors file with the IMU failing at ``FAILS_AT``; its path."""
+    import yaml
+    from polode_ros.simulation.sensors import read_sensors
+    _, data = read_sensors('sensors')
+    data['sensors']['imu']['fails_at'] = FAILS_AT
+    path.write_text(yaml.safe_dump(data))
+    return str(path)
+
+
+def offline_chain(duration=DURATION, plant_sensors=None):
+    """
+    Return the offline chain of ``config/ros_estimator_lockstep.yaml``'s loop.
+
+    ``plant_sensors``: the plant's sensors file in place of the shipped one (the estimator's
+    stays the shipped one, as in the ROS run).
+    """
     path = resolve_config('ros_estimator_lockstep.yaml')
     pv = read_params_file(path, 'plant_sim')
     ev = read_params_file(path, 'state_estimator')
@@ -36,7 +54,8 @@ def offline_chain(duration=DURATION):
     cfg = plant_settings(mech, pv)
     force = SineForce(1, 0, pv['excitation_amplitude'], pv['excitation_frequency'])
     plant = Plant(mech, duration, pv['step'], force, pv['control_period'])
-    suite = SensorSuite(mech, load_sensors(mech, pv['sensors']), seed=pv['sensor_seed'])
+    suite = SensorSuite(mech, load_sensors(mech, plant_sensors or pv['sensors']),
+                        seed=pv['sensor_seed'])
     est = StateEstimator(mech, load_sensors(mech, ev['sensors']), ev['filter'], ev['step'],
                          ev['accel_q'], None, ev['gate'], ev['sensor_timeout'],
                          ev['stuck_after'], hold=ev['hold'],
@@ -48,19 +67,25 @@ def offline_chain(duration=DURATION):
         if t < cfg['hold_until']:
             u[cfg['hold'] > 0] = cfg['hold'][cfg['hold'] > 0]
         return u
-    return lockstep_chain(plant, suite, est, policy), pv
+    # the controller's fail-safe as the plant applies it: the node clips it to the
+    # controller's bounds, the plant to its own
+    fallback = np.clip(np.clip(ctl.fallback, ctl.u_min, ctl.u_max), cfg['u_min'], cfg['u_max'])
+    return lockstep_chain(plant, suite, est, policy, fallback), pv, ev
 
 
 @pytest.fixture(scope='module')
 def est_run(install_prefix, tmp_path_factory):
     out = tmp_path_factory.mktemp('closed_loop_estimator')
-    return run_closed_loop('estimator', str(out), prefix=str(install_prefix),
-                           domain=ros_domain(43), timeout=600,
-                           extra_plant=('-p', f'duration:={DURATION}'))
+    sensors = failing_sensors(out / 'sensors_imu_fails.yaml')
+    result = run_closed_loop('estimator', str(out), prefix=str(install_prefix),
+                             domain=ros_domain(43), timeout=600,
+                             extra_plant=('-p', f'duration:={DURATION}',
+                                          '-p', f'sensors:={sensors}'))
+    return dict(result, plant_sensors=sensors)
 
 
 def test_three_processes_in_lockstep_equal_the_offline_estimator_chain(est_run):
-    run, pv = offline_chain()
+    run, pv, _ = offline_chain(plant_sensors=est_run['plant_sensors'])
     times, truth, estimate, sigma, _, damping = run.arrays()
     msgs = read_bag(est_run['bag'])
     traj, _, _, _ = trajectory_from_bag(msgs)
@@ -73,18 +98,53 @@ def test_three_processes_in_lockstep_equal_the_offline_estimator_chain(est_run):
     # 0.2 s the roll's error RMS is under 1 % of the roll's RMS (a strut's sample has 0.14
     # mm of noise, 3e-4 rad over its lever; the filter's average of them on the model ends
     # near 3e-5 rad).  Its consistency is the library's to test (test_offline: the same
-    # chain's roll in its sigma)
+    # chain's roll in its sigma).  Once the IMU failed, no estimate (NaN in the chain)
     assert len(msgs['state_estimate']) == times.size and msgs['state_covariance']
-    late = times > 0.2
+    known = ~np.isnan(estimate[:, 0])
+    late = (times > 0.2) & known
     err = estimate[late, 0] - truth[late, 0]
     assert np.sqrt(np.mean(err ** 2)) < 0.01 * np.sqrt(np.mean(truth[late, 0] ** 2))
-    assert np.ptp(damping) > 0             # the controller works the dampers on the estimate
+    assert np.ptp(damping[known]) > 0      # the controller works the dampers on the estimate
     # the report from the bag adds the estimate's error per state and its NEES, the chain's
     est = est_run['summary']['estimation']
-    assert est['samples'] == times.size and est['nees_samples'] == times.size
+    n = int(known.sum())
+    assert est['samples'] == n and est['nees_samples'] == n
+    assert est['no_state'] == times.size - n > 0
     k = list(traj.mech.state_names()).index('phi')
-    assert abs(est['rms']['phi'] - np.sqrt(np.mean((estimate[:, k] - truth[:, k]) ** 2))) < 1e-9
+    rms = np.sqrt(np.mean((estimate[known, k] - truth[known, k]) ** 2))
+    assert abs(est['rms']['phi'] - rms) < 1e-9
     assert np.isfinite(est['nees_mean'])
+
+
+def test_a_failed_imu_brings_the_fail_safe_within_sensor_timeout_and_two_periods(est_run):
+    from polode_ros.nodes import contract
+    _, pv, ev = offline_chain(plant_sensors=est_run['plant_sensors'])
+    msgs = read_bag(est_run['bag'])
+    period = pv['control_period']
+    # the IMU's last reading with data, on the wire (its failed ones have covariance -1)
+    imu = [(contract.stamp_to_ns(m.header.stamp), m.linear_acceleration_covariance[0])
+           for _, m in msgs['imu']]
+    last_data = max(ns for ns, c in imu if c != -1.0) / 1e9
+    assert last_data < FAILS_AT and any(c == -1.0 for _, c in imu)
+    # the estimator said it had no state from the first period past sensor_timeout
+    gone = [contract.stamp_to_ns(m.header.stamp) / 1e9
+            for _, m in msgs['state_estimate'] if not len(m.position)]
+    timeout = ev['sensor_timeout']
+    assert last_data + timeout < gone[0] <= last_data + timeout + 2 * period
+    # and each was answered by the fail-safe: the controller's fallback commands, and the
+    # plant applied them (the run did not wait for an answer: it ran its whole duration)
+    fallbacks = [m for _, m in msgs['damping_command']
+                 if m.layout.dim and m.layout.dim[0].label == contract.FALLBACK_LABEL]
+    assert len(fallbacks) >= len(gone)
+    applied = {contract.parse_command_label(m.layout.dim[0].label): np.array(m.data)
+               for _, m in msgs['applied_damping']}
+    soft = np.array(fallbacks[0].data)
+    for t in gone:
+        stamp = int(round(t * 1e9))
+        if stamp in applied:
+            np.testing.assert_array_equal(applied[stamp], soft)
+    counts = est_run['summary']['controller_reported']
+    assert int(counts['states_unavailable']) == len(gone)
 
 
 # ---------------------------------------------------------------- bad sensor input

@@ -29,8 +29,10 @@ small refuses the readings that would bring it there (the DASS started at rest o
 rolling 50 mrad refused 1500 of 2100 readings in 3 s; with the warm-up, none after it).
 
 A sensor silent for ``sensor_timeout`` (its newest stamp that old at the estimate's time)
-makes :meth:`StateEstimator.estimate` return None: the node then publishes no estimate and
-the controller falls back to its passive damping.  An estimate is never non-finite: a
+makes :meth:`StateEstimator.estimate` return None: the node then publishes that it has no
+state (a JointState with no positions) and the controller answers it with its passive
+fail-safe.  A reading with no data (a failed sensor's, ``values`` None) is counted
+(``no_data``) and is not a reading seen.  An estimate is never non-finite: a
 prediction that would be is refused (the filter keeps its last one), and an estimate that
 is not finite is not given.
 """
@@ -45,8 +47,8 @@ from polode_ros.estimation.timeline import Timeline
 from polode_ros.estimation.ukf import UnscentedKalmanFilter
 
 FILTERS = {'ekf': ExtendedKalmanFilter, 'ukf': UnscentedKalmanFilter}
-REASONS = ('nonfinite', 'saturated', 'stuck', 'outlier', 'out_of_order', 'unknown_sensor',
-           'unusable')
+REASONS = ('no_data', 'nonfinite', 'saturated', 'stuck', 'outlier', 'out_of_order',
+           'unknown_sensor', 'unusable')
 
 
 def prior_sigma(mech, sigma_q=0.05, sigma_qdot=0.5):
@@ -206,6 +208,8 @@ class StateEstimator:
         sensor = self.sensors.get(name)
         if sensor is None:
             return self._refuse('unknown_sensor')
+        if values is None:
+            return self._refuse('no_data')
         values = np.asarray(values, float)
         if values.shape != (len(sensor.channels),) or not np.isfinite(values).all():
             return self._refuse('nonfinite')

@@ -94,6 +94,8 @@ def follow(plant, suite, filt, policy=None, held_inputs=False, horizon_ns=50_000
             if k > k0:               # the sensors sample inside the period
                 suite.sample(t_ns, plant.xs[k], plant.us[k], plant.forces[k])
         for reading in sorted(suite.deliver(plant.t_ns), key=lambda r: r.stamp_ns):
+            if reading.values is None:      # a failed sensor's: no data to take
+                continue
             run.innovations.append(line.take(reading.stamp_ns, reading.sensor, reading.values))
         x, p, _ = line.estimate(plant.t_ns)
         run.times.append(plant.t)
@@ -109,7 +111,7 @@ def follow(plant, suite, filt, policy=None, held_inputs=False, horizon_ns=50_000
     return run
 
 
-def lockstep_chain(plant, suite, est, policy):
+def lockstep_chain(plant, suite, est, policy, fallback=None):
     """
     Run the ROS lockstep loop plant -> state_estimator -> controller in one process.
 
@@ -128,11 +130,16 @@ def lockstep_chain(plant, suite, est, policy):
         The node's estimator, not yet started.
     policy : callable
         ``policy(t, x_estimate, force) -> damping`` the plant applies.
+    fallback : array_like, optional
+        The damping applied where the estimator has no estimate because a sensor is missing
+        (past its ``sensor_timeout``): the node then publishes that it has no state and the
+        controller answers with its fail-safe.  Without it such a period is an error.
 
     Returns
     -------
     Run
-        Per period the time, truth, estimate, deviations and the damping applied.
+        Per period the time, truth, estimate, deviations and the damping applied (the
+        estimate and its sigma NaN where there was none).
 
     """
     mech = plant.mech
@@ -148,14 +155,19 @@ def lockstep_chain(plant, suite, est, policy):
             est.readings([(r.stamp_ns, r.sensor, r.values) for r in delivered])
         delivered = suite.deliver(t_ns)
         out = est.estimate(t_ns)
-        if out is None:
+        if out is None and (fallback is None or not est.missing(t_ns)):
             raise RuntimeError(f'no estimate at {t_ns} ns')
-        x, p = out
-        u = np.asarray(policy(plant.t, x[:nx].copy(), plant.forces[k, :nf].copy()), float)
         run.times.append(plant.t)
         run.truth.append(plant.x.copy())
-        run.estimate.append(x[:nx].copy())
-        run.sigma.append(np.sqrt(np.clip(np.diag(p)[:nx], 0.0, None)))
+        if out is None:
+            u = np.asarray(fallback, float).copy()
+            run.estimate.append(np.full(nx, np.nan))
+            run.sigma.append(np.full(nx, np.nan))
+        else:
+            x, p = out
+            u = np.asarray(policy(plant.t, x[:nx].copy(), plant.forces[k, :nf].copy()), float)
+            run.estimate.append(x[:nx].copy())
+            run.sigma.append(np.sqrt(np.clip(np.diag(p)[:nx], 0.0, None)))
         run.damping.append(u.copy())
         if plant.done or not plant.advance(u):
             break

@@ -15,7 +15,10 @@ state message (no timer in the loop); a steady-clock timer only watches for a st
 Stamps are checked against the node clock (ROS time, or /clock with ``use_sim_time``): one
 more than 0.25 s ahead, or older than ``state_timeout``, is refused.  The control window counts
 plant time from the first state of a run; states that resume after a stale silence start a
-new run (``source_restarts``).  Bad states are rejected and counted, missing ones
+new run (``source_restarts``).  A state message with no positions and no velocities says
+its source has no state at that stamp (a state_estimator whose sensor is missing): it is
+answered at once with the fail-safe command, counted (``states_unavailable``), and the
+states after it start a new run.  Bad states are rejected and counted, missing ones
 counted from the stamps, late steps counted (README: "Faults and bad input").  A lifecycle
 node (:mod:`polode_ros.nodes.lifecycle`): with ``autostart`` false it waits for ``ros2
 lifecycle set /controller configure`` and ``activate``; inactive, it answers no state.
@@ -136,6 +139,7 @@ class DampingController(Managed):
         self.rc_msg = PointStamped()
         self.rc_msg.header.frame_id = self.frame
         self.pending = None
+        self.unavailable = False        # the source said it has no state (fail-safe sent)
         self.t0_ns = None
         self.last_wall = None
         self.last_cmd = None
@@ -153,7 +157,7 @@ class DampingController(Managed):
                        'no_force_yet': 0, 'state_gaps': 0, 'states_missed': 0,
                        'late_steps': 0, 'states_unanswered': 0, 'rejected_stale': 0,
                        'rejected_jump': 0, 'source_releases': 0, 'states_inactive': 0,
-                       'damping_measured': 0}
+                       'damping_measured': 0, 'states_unavailable': 0}
         self.reported_counts = {}
         self.ready = self.values['start_subscribers'] == 0
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -297,9 +301,14 @@ class DampingController(Managed):
             return
         t_in = time.monotonic_ns()
         ns = contract.stamp_to_ns(msg.header.stamp)
+        if not len(msg.position) and not len(msg.velocity):
+            self._unavailable(source)
+            return
         self.counts['states_received'] += 1
         now_ns = self.get_clock().now().nanoseconds
         adm = self.gate.admit(ns, now_ns, msg.name, msg.position, msg.velocity)
+        if adm.verdict == 'ok':
+            self.unavailable = False
         if adm.restarted:
             # states resume after a silence (the source restarted, or was paused): a new run
             self.counts['source_restarts'] += 1
@@ -352,6 +361,23 @@ class DampingController(Managed):
             rc.point.x, rc.point.y = float(point[0]), float(point[1])
             self.pub_rc.publish(rc)
             self.counts['roll_centres_sent'] += 1
+
+    def _unavailable(self, source):
+        """
+        Answer a source's "no state" with the fail-safe command, now.
+
+        The fail-safe label answers no particular state: in lockstep it steps the one the
+        plant waits on (the one the source had no estimate for).  Sent for each, so a
+        realtime plant holds it and a lockstep one goes on; the next state starts a run.
+        """
+        self.counts['states_unavailable'] += 1
+        self.state_in.binding.accept(source, time.monotonic())
+        if not self.gate.stale:
+            warn_every(self, 'unavailable', 'the state source has no state: publishing the '
+                       'fallback damping')
+        self.gate.mark_stale()
+        self.unavailable = True
+        self._publish_fallback()
 
     def _count_gap(self, ns):
         """
@@ -451,7 +477,9 @@ class DampingController(Managed):
         if warnings:
             level, message = DiagnosticStatus.WARN, '; '.join(warnings)
         if self.gate.stale:
-            level, message = DiagnosticStatus.ERROR, 'state stale: fallback damping'
+            level, message = DiagnosticStatus.ERROR, (
+                'state source has no state: fallback damping' if self.unavailable
+                else 'state stale: fallback damping')
         if self.last_state is not None:
             q, qdot = self.last_state
             x_g, v_g, angle, omega = diag.body_motion(self.mech, q, qdot)

@@ -10,7 +10,9 @@ Subscribes the sensors of its sensors file -- ``polode/imu`` (sensor_msgs/Imu),
 (geometry_msgs/WrenchStamped); every input is a bound input (another publisher's message
 is dropped unread).  Publishes ``polode/state_estimate`` (sensor_msgs/JointState in exactly
 ``polode/state``'s layout, so ``controller -r polode/state:=polode/state_estimate`` runs on
-it), ``polode/state_covariance`` (std_msgs/Float64MultiArray, row-major P, labelled) and
+it; with a sensor silent past ``sensor_timeout``, the same message with its names and no
+positions or velocities: no state at that stamp, which the controller answers with its
+fail-safe), ``polode/state_covariance`` (std_msgs/Float64MultiArray, row-major P, labelled) and
 ``/diagnostics`` (NIS per sensor, the innovations, the refused readings by reason, the time
 since each sensor was seen).  A lifecycle node (:mod:`polode_ros.nodes.lifecycle`); the logic
 is :class:`polode_ros.estimation.estimator.StateEstimator`; parameters:
@@ -111,6 +113,8 @@ class StateEstimatorNode(Managed):
                                   position=[0.0] * (mech.n + len(mech.state_labels)),
                                   velocity=[0.0] * (mech.n + len(mech.state_labels)))
         self.est_msg.header.frame_id = contract.load_contract()['frame_id']
+        self.none_msg = JointState(name=list(self.est_msg.name))     # no state at its stamp
+        self.none_msg.header.frame_id = self.est_msg.header.frame_id
         self.cov_msg = Float64MultiArray()
         self.cov_msg.layout.dim = [
             MultiArrayDimension(label='row', size=n, stride=n * n),
@@ -124,6 +128,7 @@ class StateEstimatorNode(Managed):
         self.applied_ns = None      # the stamp of the applied damping last heard
         self.published = 0
         self.withheld = 0
+        self.no_state = 0
         self.bad_messages = 0
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.diag_timer = rate_timer(self, None, v['diagnostics_rate'],
@@ -293,6 +298,12 @@ class StateEstimatorNode(Managed):
         out = self.est.estimate(stamp)
         if out is None:
             self.withheld += 1
+            if self.est.started and self.est.missing(stamp):
+                # a sensor is missing: say so at this stamp, so the controller falls back
+                # now (and, in lockstep, the loop goes on) rather than at its own timeout
+                contract.ns_to_stamp(stamp, self.none_msg.header.stamp)
+                self.pub_est.publish(self.none_msg)
+                self.no_state += 1
             return
         x, p = out
         mech = self.mech
@@ -319,7 +330,8 @@ class StateEstimatorNode(Managed):
                               hardware_id=self.mech.name)
         values = dict(self.est.counts)
         values.update({'estimates_published': self.published,
-                       'estimates_withheld': self.withheld, 'bad_messages': self.bad_messages,
+                       'estimates_withheld': self.withheld, 'no_state_published': self.no_state,
+                       'bad_messages': self.bad_messages,
                        'rewinds': self.est.line.rewinds,
                        'inputs_other_publisher': sum(i.binding.dropped
                                                      for i in self.inputs.values())})

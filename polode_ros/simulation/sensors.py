@@ -21,10 +21,12 @@ point (in the wheel's axes).
 adds what a real sensor adds: white noise of a density (sigma = density sqrt(rate), the
 discrete form of a continuous density, as IMU noise models such as Kalibr's take it), a
 bias (a constant, a seeded draw and a random walk of a density per sqrt(s)), quantization,
-saturation (clipped and flagged), dropouts (a seeded share of samples never delivered) and
-latency (a sample stamped at its time is delivered ``latency`` later).  Every sensor draws
-from its own seeded stream (a sensor added leaves the others' noise as it was).  With every
-noise term at 0 a reading is h(x) exactly.
+saturation (clipped and flagged), dropouts (a seeded share of samples never delivered),
+latency (a sample stamped at its time is delivered ``latency`` later) and a failure: from
+``fails_at`` on (s after the first sample) a sensor still reports on its grid, but with no
+data (a reading whose ``values`` is None), as a sensor that flags its own fault does.
+Every sensor draws from its own seeded stream (a sensor added leaves the others' noise as
+it was).  With every noise term at 0 a reading is h(x) exactly.
 
 The defaults and their sources are in ``config/sensors.yaml``.
 """
@@ -40,8 +42,8 @@ from polode_ros.simulation import sensor_kernel as SK
 
 KINDS = ('imu', 'strut_travel', 'accelerometer')
 CHANNEL_KEYS = ('noise_density', 'bias', 'bias_sigma', 'bias_walk', 'quantum', 'limit')
-SENSOR_KEYS = ('kind', 'point', 'rate', 'latency', 'dropout', 'accelerometer', 'gyroscope',
-               'travel', 'dampers')
+SENSOR_KEYS = ('kind', 'point', 'rate', 'latency', 'dropout', 'fails_at', 'accelerometer',
+               'gyroscope', 'travel', 'dampers')
 JACOBIAN_STEP = 1e-6         # the measurement Jacobian's central differences (relative)
 # the links closed to 1e-14 m (the engine closes them to 1e-12 m): two evaluations of one
 # state from different Newton starts then agree to rounding, not to 1e-12
@@ -104,6 +106,9 @@ class Sensor:
     channels : tuple of Channel
         imu: ax, ay (specific force in the body's axes, m/s^2), wz (rad/s);
         accelerometer: ax, ay; strut_travel: one per damper (m).
+    fails_at : float
+        Time after the first sample [s] from which its readings carry no data (inf: never;
+        a fault to inject, for the fail-safe's tests).
 
     """
 
@@ -115,6 +120,7 @@ class Sensor:
     latency: float
     dropout: float
     channels: tuple
+    fails_at: float = math.inf
 
     @property
     def period_ns(self):
@@ -124,7 +130,11 @@ class Sensor:
 
 @dataclass
 class Reading:
-    """A sample: its sensor, stamp (its own sample time), delivery time, values, flags."""
+    """
+    A sample: its sensor, stamp (its own sample time), delivery time, values, flags.
+
+    A failed sensor's reading has ``values`` and ``saturated`` None: it came, with no data.
+    """
 
     sensor: str
     stamp_ns: int
@@ -181,7 +191,7 @@ def parse_sensors(mech, data, source='<sensors>'):
     ------
     ConfigError
         On an unknown key or kind, a point or damper the model lacks, a rate that is not
-        positive, a share of dropouts outside [0, 1).
+        positive, a share of dropouts outside [0, 1), a negative ``fails_at``.
 
     """
     if not isinstance(data, dict) or not isinstance(data.get('sensors'), dict):
@@ -197,6 +207,7 @@ def parse_sensors(mech, data, source='<sensors>'):
         rate = _number(spec.get('rate', 200.0), f'{key}.rate', source, open_low=True)
         latency = _number(spec.get('latency', 0.0), f'{key}.latency', source)
         dropout = _number(spec.get('dropout', 0.0), f'{key}.dropout', source, high=0.999)
+        fails_at = _number(spec.get('fails_at', math.inf), f'{key}.fails_at', source)
         point, dampers = '', ()
         if kind == 'strut_travel':
             dampers = tuple(spec.get('dampers') or mech.dampers)
@@ -221,7 +232,7 @@ def parse_sensors(mech, data, source='<sensors>'):
                                       f'{key}.gyroscope', source)
         sensors.append(Sensor(name=str(name), kind=kind, point=point, dampers=dampers,
                               rate=rate, latency=latency, dropout=dropout,
-                              channels=tuple(channels)))
+                              channels=tuple(channels), fails_at=fails_at))
     return sensors
 
 
@@ -391,7 +402,8 @@ class SensorSuite:
         Take the samples due at ``t_ns`` from the true state; queue them for delivery.
 
         Returns the readings taken (dropouts excluded), each also queued until its
-        ``due_ns`` (its stamp plus the sensor's latency).
+        ``due_ns`` (its stamp plus the sensor's latency).  A failed sensor's reading has no
+        data; its noise streams are drawn all the same (the others' draws stay as they were).
         """
         due = self.due(t_ns)
         if not due:
@@ -419,6 +431,8 @@ class SensorSuite:
             if lost:
                 self.dropped[sensor.name] += 1
                 continue
+            if int(t_ns) - self.t0_ns >= sensor.fails_at * 1e9:
+                value = saturated = None
             reading = Reading(sensor.name, int(t_ns), int(t_ns) + int(round(sensor.latency * 1e9)),
                               value, saturated)
             taken.append(reading)

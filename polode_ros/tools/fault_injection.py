@@ -67,6 +67,9 @@ def _cases(mech, x0_pos, x0_vel):
         ('states resume after the silence (a new run)', [good + ('restart',)],
          'source_restarts'),
         ('valid state after the restart', [good], 'commands_sent'),
+        ('the source has no state (no positions, no velocities)', [(names, [], [])],
+         'states_unavailable'),
+        ('a state after the source had none (a new run)', [good], 'source_restarts'),
     ]
 
 

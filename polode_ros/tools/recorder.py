@@ -13,9 +13,8 @@ from polode_ros.nodes import contract
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_typestore, Stores
 
-RECORDED = ('state', 'external_force', 'frame_acceleration', 'road', 'applied_damping',
-            'damper_force', 'damping_command', 'coil_current', 'expected_damping',
-            'roll_centre', 'state_estimate', 'state_covariance', 'diagnostics', 'clock')
+# every topic of the contract, the sensors' too (a bag of an estimator's loop replays it)
+RECORDED = tuple(contract.load_contract()['topics'])
 
 
 STORAGE = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}

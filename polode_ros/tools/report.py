@@ -137,7 +137,8 @@ def estimation_errors(mech, msgs):
     state_names`), ``nees_mean`` (the mean NEES of the coordinates and their rates, from
     ``polode/state_covariance`` of the same stamp: the internal states are left out, their
     variance may be 0) and ``nees_bounds_95``, the two-sided 95 % chi-square bounds of that
-    mean for a consistent estimate (samples taken as independent).
+    mean for a consistent estimate (samples taken as independent); ``no_state``, the
+    messages that said the estimator had no state (no positions: a sensor was missing).
     """
     from scipy.stats import chi2
     if not msgs.get('state_estimate'):
@@ -151,9 +152,12 @@ def estimation_errors(mech, msgs):
         if ns is not None and len(m.data) == n * n:
             covs[ns] = np.asarray(m.data, float).reshape(n, n)
     dof = 2 * mech.ni
-    errors, nees = [], []
+    errors, nees, no_state = [], [], 0
     for _, m in msgs['state_estimate']:
         ns = contract.stamp_to_ns(m.header.stamp)
+        if not len(m.position):
+            no_state += 1
+            continue
         if ns not in truth:
             continue
         e = state_vector(mech, m)[0] - truth[ns]
@@ -161,9 +165,10 @@ def estimation_errors(mech, msgs):
         if ns in covs:
             nees.append(float(e[:dof] @ np.linalg.solve(covs[ns][:dof, :dof], e[:dof])))
     if not errors:
-        return {'samples': 0}
+        return {'samples': 0, 'no_state': no_state}
     rms = np.sqrt(np.mean(np.square(errors), axis=0))
-    out = {'samples': len(errors), 'rms': dict(zip(mech.state_names(), map(float, rms)))}
+    out = {'samples': len(errors), 'no_state': no_state,
+           'rms': dict(zip(mech.state_names(), map(float, rms)))}
     if nees:
         k = len(nees)
         out.update(nees_mean=float(np.mean(nees)), nees_samples=k, nees_dof=dof,
@@ -174,8 +179,10 @@ def estimation_errors(mech, msgs):
 
 def estimation_table(est):
     """Return :func:`estimation_errors`' figures as a Markdown section."""
-    out = (f"## The state estimate against the true state ({est['samples']} estimates)\n\n"
-           '| state | error RMS |\n|---|---|\n')
+    gone = (f"; {est['no_state']} times no state: a sensor was missing"
+            if est.get('no_state') else '')
+    out = (f"## The state estimate against the true state ({est['samples']} estimates{gone})"
+           '\n\n| state | error RMS |\n|---|---|\n')
     out += ''.join(f'| {name} | {value:.4g} |\n' for name, value in est['rms'].items())
     if 'nees_mean' in est:
         lo, hi = est['nees_bounds_95']
