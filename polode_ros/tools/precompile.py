@@ -314,12 +314,19 @@ def main(argv=None):
             compile_all(lambda text: print(f'precompile: {text}', file=sys.stderr,
                                            flush=True), parts=[args.part])
             return 0
+        done = None
         if not warm and args.jobs > 1:
             failed = compile_parallel(args.jobs, log)
             if failed:
                 raise RuntimeError(f'the {" and ".join(failed)} worker failed')
-        # in this process: loads what the workers compiled, compiles any miss
-        done = compile_all(None if not warm and args.jobs > 1 else log)
+            # the workers' cache is read, not run: running every path again in this
+            # process only to load it took 19 s of a fresh clone's 149 (h1, 2026-12-21)
+            found = dispatchers()
+            done = sorted(n for n, d in found.items() if _has_cache(d))
+            if len(done) < len(found):
+                done = None
+        if done is None:        # in this process: compiles what is missing, loads the rest
+            done = compile_all(None if not warm and args.jobs > 1 else log)
     except Exception as err:   # noqa: BLE001 - an install step: one line, never a traceback
         print(f'precompile: error: {type(err).__name__}: {err}', file=sys.stderr)
         return 1
