@@ -63,7 +63,10 @@ rest_pid=$!
 "$venv/bin/python" -m compileall -q "$top/polode_ros" "$top/test" >/dev/null \
   || echo "setup: the package's bytecode was not written (imports compile it each time)" >&2
 stage "[3/3] compiling the numerical kernels (two workers, about 2 minutes; a line a part)"
-if ! "$venv/bin/python" -m polode_ros.tools.precompile; then
+# POLODE_DEFER_KERNELS (scripts/main, for a loop that needs none of them): parts compiled
+# afterwards in the background at the lowest priority
+if ! "$venv/bin/python" -m polode_ros.tools.precompile \
+     ${POLODE_DEFER_KERNELS:+--defer "$POLODE_DEFER_KERNELS"}; then
   echo "setup: error: precompile failed" >&2
   kill "$rest_pid" 2>/dev/null || true
   exit 1

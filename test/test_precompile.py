@@ -43,11 +43,34 @@ def test_the_parts_run_after_what_they_need_and_never_more_than_jobs_at_once(mon
     said = []
     failed = precompile.compile_parallel(2, said.append)
     assert failed == ['solvers']           # reported; what comes after it still ran
-    assert list(procs)[:2] == ['engine', 'solvers'] and set(procs) == set(precompile.PARTS)
+    assert list(procs)[:2] == ['engine', 'engine_complex']    # first what everything needs
+    assert set(procs) == set(precompile.PARTS)
     for part in precompile.PARTS:          # each worker's own line passed on, and its end
         assert f'{part}: working' in said
         assert any(s.startswith(f'{part}: done in ') or s.startswith(f'{part}: failed in ')
                    for s in said), part
+
+
+def test_deferred_parts_are_left_out_and_what_they_need_counts_as_there(monkeypatch):
+    import subprocess
+    import sys
+    started = []
+
+    def worker(part):
+        started.append(part)
+        return subprocess.Popen([sys.executable, '-c', 'pass'], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.PIPE, text=True)
+    monkeypatch.setattr(precompile, '_worker', worker)
+    assert precompile.compile_parallel(2, lambda text: None, ('controllers', 'mr')) == []
+    assert started == ['controllers', 'mr']     # their engine and solvers: not asked for
+
+
+def test_an_unknown_part_to_defer_is_one_line(capsys):
+    import pytest
+    with pytest.raises(SystemExit) as stop:
+        precompile.main(['--defer', 'sensors,bogus'])
+    assert stop.value.code == 2
+    assert "--defer: no part 'bogus'" in capsys.readouterr().err
 
 
 def test_the_python_entry_points_reuse_the_precompiled_kernels():

@@ -13,13 +13,15 @@ user's cache folder instead (``NUMBA_CACHE_DIR`` or ``~/.cache/numba``).  A node
 the cache cold says so in one log line before it compiles (:func:`cached`).
 
 It compiles in two worker processes side by side, both cores of a 2-core machine
-(:data:`PARTS`: the engine beside the solvers, then the plants beside the controllers,
-the MR loop and the sensors);
-``--jobs 1`` compiles in this process.
+(:data:`PARTS`: the engine in real and in complex numbers side by side, then the solvers,
+the plants, the controllers, the sensors and the MR loop as cores come free);
+``--jobs 1`` compiles in this process.  ``--defer sensors,mr`` leaves those parts to one
+background process at the lowest priority, started once the others are done: the main
+job's closed loop (the DASS) runs without them, and starts that much sooner.
 
 Usage::
 
-    python -m polode_ros.tools.precompile [--quiet] [--jobs N]
+    python -m polode_ros.tools.precompile [--quiet] [--jobs N] [--defer PART,...]
 """
 
 import argparse
@@ -91,16 +93,27 @@ def _controller_specs(hold):
 MODELS = (('half_car_dass', []), ('half_car_mdss', ['x_G', 'y_G']))
 
 
-def compile_engine(say):
-    """Compile the reduced dynamics (A.1) at one state, real and complex (complex step)."""
+def _engine_point():
     import numpy as np
-    from polode_ros.mechanics import kernel
     from polode_ros.models import load_model
-    say('engine: the reduced dynamics, real and complex')
     mech = load_model('half_car_dass')
     x = mech.state_at(mech.q0[mech.ind], np.full(mech.ni, 0.05))
-    force, qd = np.zeros(mech.model.nf), np.ascontiguousarray(mech.q0[mech.dep])
+    return mech, x, np.zeros(mech.model.nf), np.ascontiguousarray(mech.q0[mech.dep])
+
+
+def compile_engine(say):
+    """Compile the reduced dynamics (A.1) at one state, in real numbers."""
+    from polode_ros.mechanics import kernel
+    say('engine: the reduced dynamics')
+    mech, x, force, qd = _engine_point()
     kernel.evaluate_one(mech.model, x, force, qd, 0, 1e-12)
+
+
+def compile_engine_complex(say):
+    """Compile the reduced dynamics in complex numbers (the complex-step derivatives)."""
+    from polode_ros.mechanics import kernel
+    say('engine_complex: the reduced dynamics in complex numbers (complex-step derivatives)')
+    mech, x, force, qd = _engine_point()
     kernel.evaluate_one(mech.model, x.astype(complex), force.astype(complex),
                         qd.astype(complex), 2, 0.0)
 
@@ -191,17 +204,22 @@ def compile_controllers(say):
                 ctl.step(0.005 * k, x * (1 + 0.1 * k), np.array([100.0]))
 
 
-# the work in six parts, each a worker's, and what each must find in the cache first: the
-# engine (the reduced dynamics every path calls) compiles once while the solvers compile
-# beside it, then the plants beside the controllers, the sensors and the MR loop.  TYPICAL_S:
-# what each took from an empty cache on this project's 2-core machine with two workers
-# (precompile's own lines, 2026-12-21); the progress lines say what remains against it.
-PARTS = {'engine': compile_engine, 'solvers': compile_solvers, 'plants': compile_plants,
+# the work in seven parts, each a worker's, and what each must find in the cache first: the
+# engine (the reduced dynamics every path calls) in real and in complex numbers side by side
+# (two specializations that share no compile), then the solvers, the plants, the controllers,
+# the sensors and the MR loop, in that order of priority (what the main job runs first; the
+# sensors and the MR loop may be left to the background: ``--defer``).  TYPICAL_S: what each
+# took from an empty cache on this project's 2-core machine with two workers (precompile's
+# own lines, 2026-12-21); the progress lines say what remains against it.
+PARTS = {'engine': compile_engine, 'engine_complex': compile_engine_complex,
+         'solvers': compile_solvers, 'plants': compile_plants,
          'controllers': compile_controllers, 'sensors': compile_sensors, 'mr': compile_mr}
-AFTER = {'engine': (), 'solvers': (), 'plants': ('engine',),
-         'controllers': ('engine', 'solvers'), 'mr': ('engine',), 'sensors': ('engine',)}
-TYPICAL_S = {'engine': 45.0, 'solvers': 26.0, 'plants': 28.0, 'controllers': 17.0, 'mr': 10.0,
-             'sensors': 25.0}
+AFTER = {'engine': (), 'engine_complex': (), 'solvers': (),
+         'plants': ('engine', 'engine_complex'),
+         'controllers': ('engine', 'engine_complex', 'solvers'),
+         'mr': ('engine', 'engine_complex'), 'sensors': ('engine', 'engine_complex')}
+TYPICAL_S = {'engine': 40.0, 'engine_complex': 40.0, 'solvers': 43.0, 'plants': 52.0,
+             'controllers': 37.0, 'mr': 13.0, 'sensors': 22.0}
 
 
 def compile_all(log=None, parts=tuple(PARTS)):
@@ -234,10 +252,12 @@ def _worker(part):
                             stderr=subprocess.PIPE, text=True, bufsize=1)
 
 
-def compile_parallel(jobs, say):
+def compile_parallel(jobs, say, parts=tuple(PARTS)):
     """
-    Compile :data:`PARTS` in up to ``jobs`` worker processes, each part after its :data:`AFTER`.
+    Compile ``parts`` of :data:`PARTS` in up to ``jobs`` workers, each after its :data:`AFTER`.
 
+    Where several are ready, in :data:`PARTS`' order (its :data:`AFTER` among ``parts``
+    only: the others are taken as cached).
     Each worker's progress lines reach ``say``; every 30 s a line gives what is compiling and
     about how long remains: :data:`TYPICAL_S` scaled by how much slower than typical the
     parts done so far were (this machine's speed moved by a factor of two between runs).
@@ -246,7 +266,8 @@ def compile_parallel(jobs, say):
     after a failed one still runs: it compiles what it misses itself).
     """
     start = time.perf_counter()
-    queue, done = list(PARTS), set()
+    queue = [p for p in PARTS if p in parts]
+    done = set(PARTS) - set(queue)      # not asked for: cached already, or not needed
     running, failed, lines = {}, [], []
     lock = threading.Lock()
 
@@ -294,14 +315,39 @@ def compile_parallel(jobs, say):
     return failed
 
 
+def _background(parts):
+    """Start one niced process that compiles ``parts`` after this one ends; its log's path."""
+    import tempfile
+    import polode_ros
+    root = os.path.dirname(os.path.dirname(os.path.abspath(polode_ros.__file__)))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [root] + [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep) if p]))
+    path = os.path.join(tempfile.gettempdir(), f'polode_precompile_{os.getpid()}.log')
+    with open(path, 'w', encoding='utf-8') as log:
+        subprocess.Popen([sys.executable, '-m', 'polode_ros.tools.precompile', '--parts',
+                          ','.join(parts)], env=env, stdout=log, stderr=subprocess.STDOUT,
+                         stdin=subprocess.DEVNULL, start_new_session=True,
+                         preexec_fn=lambda: os.nice(19))
+    return path
+
+
 def main(argv=None):
     """Entry point: compile into the cache, print what and how long."""
     parser = argparse.ArgumentParser(prog='precompile', description=__doc__.split('\n')[1])
     parser.add_argument('--quiet', action='store_true', help='print nothing on success')
     parser.add_argument('--jobs', type=int, default=min(2, os.cpu_count() or 1),
                         help='worker processes (default: 2 where the machine has 2 cores)')
+    parser.add_argument('--defer', default='', metavar='PART,...',
+                        help='parts compiled afterwards, in one background process at the '
+                             f'lowest priority ({", ".join(PARTS)}); a node that needs one '
+                             'before it is done compiles what it misses itself')
     parser.add_argument('--part', choices=sorted(PARTS), help=argparse.SUPPRESS)
+    parser.add_argument('--parts', help=argparse.SUPPRESS)     # the background's
     args = parser.parse_args(argv)
+    defer = [p for p in args.defer.split(',') if p]
+    unknown = [p for p in defer if p not in PARTS]
+    if unknown:
+        parser.error(f'--defer: no part {unknown[0]!r} (the parts: {", ".join(PARTS)})')
     start = time.perf_counter()
     warm = cached()
 
@@ -309,30 +355,38 @@ def main(argv=None):
         if not warm and not args.quiet:
             print(f'precompile: {text} ({time.perf_counter() - start:.0f} s so far)',
                   file=sys.stderr, flush=True)
+    first = [p for p in PARTS if p not in defer]
     try:
-        if args.part:               # one worker of compile_parallel
+        if args.part or args.parts:     # one worker of compile_parallel, or the background
             compile_all(lambda text: print(f'precompile: {text}', file=sys.stderr,
-                                           flush=True), parts=[args.part])
+                                           flush=True),
+                        parts=[args.part] if args.part else args.parts.split(','))
             return 0
         done = None
         if not warm and args.jobs > 1:
-            failed = compile_parallel(args.jobs, log)
+            failed = compile_parallel(args.jobs, log, first)
             if failed:
                 raise RuntimeError(f'the {" and ".join(failed)} worker failed')
-            # the workers' cache is read, not run: running every path again in this
-            # process only to load it took 19 s of a fresh clone's 149 (h1, 2026-12-21)
+            # the workers' cache is read, not run again in this process
             found = dispatchers()
             done = sorted(n for n, d in found.items() if _has_cache(d))
-            if len(done) < len(found):
+            if len(done) < len(found) and not defer:
                 done = None
         if done is None:        # in this process: compiles what is missing, loads the rest
-            done = compile_all(None if not warm and args.jobs > 1 else log)
+            done = compile_all(None if not warm and args.jobs > 1 else log,
+                               parts=PARTS if warm else first)
     except Exception as err:   # noqa: BLE001 - an install step: one line, never a traceback
         print(f'precompile: error: {type(err).__name__}: {err}', file=sys.stderr)
         return 1
+    later = ''
+    if defer and not warm:
+        path = _background(defer)
+        later = (f'; {" and ".join(defer)} compile in the background at the lowest priority '
+                 f'(log: {path})')
     if not args.quiet:
         state = 'already cached' if warm else 'compiled'
-        print(f'precompile: {len(done)} kernels {state} in {time.perf_counter() - start:.1f} s')
+        print(f'precompile: {len(done)} kernels {state} in {time.perf_counter() - start:.1f} s'
+              + later, file=sys.stderr if later else sys.stdout, flush=True)
     return 0
 
 
