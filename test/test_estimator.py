@@ -104,7 +104,7 @@ def test_an_unknown_sensor_is_counted(dass):
 
 
 def _both_seen(dass):
-    """An estimator (50 ms sensor timeout) that took an IMU reading at 2 ms, a strut's at 5."""
+    """Return an estimator (sensor timeout 50 ms) with an IMU reading at 2 ms, a strut's at 5."""
     est = _fresh(dass, sensor_timeout=0.05)
     travel = est.model.measure(est.filt.x, est.filt.u, est.filt.force, 'strut_travel',
                                est.filt.qd)

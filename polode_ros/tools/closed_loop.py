@@ -97,22 +97,29 @@ def frozen_heap():
 
 def run_closed_loop(scenario='dass', out=None, prefix=None, domain=None, timeout=900.0,
                     extra_plant=(), extra_controller=(), diagnostics_only=False,
-                    storage='mcap', extra_driver=()):
+                    storage='mcap', extra_driver=(), say=None):
     """
     Run, record and report one scenario; returns a dict with paths and counts.
 
     ``diagnostics_only`` records /diagnostics alone and skips the report: the benchmark's
     mode, where a recorder of every topic would be a third busy process on the machine.
+    ``say(text)`` is told of each stage (nodes started, the run's progress every 5 s, the
+    report), with the seconds since the start.
     """
     if scenario not in SCENARIOS:
         raise PolodeError(f'unknown scenario {scenario!r}; choose one of {SCENARIOS}')
+    began = time.monotonic()
+
+    def tell(text):
+        if say is not None:
+            say(f'{text} ({time.monotonic() - began:.1f} s)')
     with frozen_heap():      # the recorder runs in this process (a test's, a bench's)
         return _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
-                    diagnostics_only, storage, extra_driver)
+                    diagnostics_only, storage, extra_driver, tell)
 
 
 def _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
-         diagnostics_only, storage, extra_driver):
+         diagnostics_only, storage, extra_driver, tell):
     """:func:`run_closed_loop`'s run."""
     params = resolve_config(PARAMS_FILES.get(scenario, f'ros_{scenario}.yaml'))
     estimator = scenario == 'estimator'
@@ -162,6 +169,7 @@ def _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
             # its estimate's readers: the controller and the recorder
             + ['--ros-args', '--params-file', params, '-p', 'start_subscribers:=2'],
             env=env, stdout=logs['state_estimator'], stderr=subprocess.STDOUT)
+    tell(f"started {', '.join(procs)} ({os.path.basename(params)}); waiting for their topics")
     # the recorder must hear the controller's (and driver's) topics before the plant starts
     wait = time.monotonic()
     wanted = [recorder.subs[k] for k, key in enumerate(recorder.keys)
@@ -181,12 +189,18 @@ def _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
                                 *extra_plant],
                              env=env, stdout=logs['plant_sim'], stderr=subprocess.STDOUT)
     start = time.monotonic()
+    tell(f"{', '.join(procs)} up; plant_sim started, recording into {bag}")
     samples = {'plant_sim': [], 'controller': []}
-    next_sample = start
+    next_sample, next_tell = start, start + 5.0
+    state_topic = recorder.keys.index('state') if 'state' in recorder.keys else None
     try:
         while plant.poll() is None:
             executor.spin_once(timeout_sec=0.05)
             now = time.monotonic()
+            if now >= next_tell and state_topic is not None:
+                next_tell = now + 5.0
+                stamps = recorder.counts[recorder.subs[state_topic].topic_name]
+                tell(f'running: {stamps} states recorded')
             if now >= next_sample:
                 next_sample = now + 1.0
                 for name, proc in (('plant_sim', plant), ('controller', ctl)):
@@ -224,6 +238,7 @@ def _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
     if plant.returncode not in (0, 3):
         log = os.path.join(out, 'plant_sim.log')
         raise PolodeError(f'plant_sim failed (code {plant.returncode}); see {log}')
+    tell(f'run done: {sum(counts.values())} messages recorded; the report')
     from polode_ros.tools import report
     paths = {name: os.path.join(out, f'{name}.log') for name in names}
     if diagnostics_only:
@@ -257,7 +272,9 @@ def main(argv=None):
     args = parser.parse_args(argv)
     try:
         res = run_closed_loop(args.scenario, args.out, args.prefix, args.domain,
-                              storage=args.storage)
+                              storage=args.storage,
+                              say=lambda text: print(f'closed_loop: {text}', file=sys.stderr,
+                                                     flush=True))
     except PolodeError as err:
         print(f'closed_loop: error: {err}', file=sys.stderr)
         return 2
