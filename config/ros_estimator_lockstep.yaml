@@ -14,7 +14,6 @@
     control_period: 0.005
     duration: 3.0
     excitation_amplitude: 2000.0
-    command_timeout: 5.0               # lockstep: the loop waits, it is not stale
 /**/state_estimator:
   ros__parameters:
     model: half_car_dass
@@ -38,5 +37,3 @@
     r_weight: 1.0
     riccati: care_warm
     window: [0.0, 1.0e+9]
-    state_timeout: 5.0                 # lockstep: the next estimate waits for the loop, it
-                                       # is not stale (a slow one tripped the fallback)

@@ -14,7 +14,6 @@
     use_sim_time: true
     step: 0.0005                       # the Bouc-Wen state is stiff (README: MR dampers)
     control_period: 0.005
-    command_timeout: 5.0
 /**/mr_damper_driver:
   ros__parameters:
     use_sim_time: true
@@ -22,7 +21,6 @@
     state_qos: reliable
     control_period: 0.005
     compensate_lag: true
-    command_timeout: 5.0               # lockstep: the loop waits, it is not stale
 /**/controller:
   ros__parameters:
     use_sim_time: true

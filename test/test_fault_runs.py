@@ -101,7 +101,8 @@ def test_slow_step_is_counted_at_both_ends(runs):
     assert r['plant_commands_late'] >= r['injected']
     lock = runs['slow_step_lockstep']
     assert lock['injected'] > 5 and lock['late_steps'] >= lock['injected']
-    # lockstep: each delay outlasts command_timeout, the period runs on the passive damping
+    # lockstep: each delay outlasts the run's lockstep_timeout (its default, 0, waits without
+    # bound), the period runs on the passive damping
     # and the late answer, stamped with a state already left behind, is refused
     assert lock['plant_timeouts'] >= lock['injected']
     assert lock['plant_commands_stale'] >= lock['injected']

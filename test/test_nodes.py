@@ -42,11 +42,49 @@ def offline_reference(scenario):
     return traj, log, pv
 
 
+HOG_S = 120.0           # s: a CPU hog's most (it is stopped with the run)
+STALL_S = 1.5           # s: the controller stopped mid-run, past every default timeout
+
+
 @pytest.fixture(scope='module')
 def ros_run(install_prefix, tmp_path_factory):
+    """
+    Run the lockstep DASS loop on a loaded machine: it must still equal the offline run.
+
+    Two CPU hogs keep both cores busy for the whole run, and the controller is stopped
+    (SIGSTOP) for ``STALL_S`` 8 s after the plant starts: past the plant's command_timeout
+    and the controller's state_timeout (0.5 s each), which a wall-clock wait in lockstep
+    would have turned into passive damping or a fallback.
+    """
+    import signal
+    import subprocess
+    import sys
+    import threading
+    import time
     out = tmp_path_factory.mktemp('closed_loop')
-    return run_closed_loop('dass', str(out), prefix=str(install_prefix),
-                           domain=ros_domain(1), timeout=900)
+    hogs = [subprocess.Popen([sys.executable, '-c', 'import time\nend = time.monotonic() + '
+                              f'{HOG_S}\nwhile time.monotonic() < end: pass'])
+            for _ in range(2)]
+    stalled = []
+
+    def stall(procs):
+        def later():
+            time.sleep(8.0)
+            ctl = procs['controller']
+            if ctl.poll() is None:
+                ctl.send_signal(signal.SIGSTOP)
+                time.sleep(STALL_S)
+                ctl.send_signal(signal.SIGCONT)
+                stalled.append(STALL_S)
+        threading.Thread(target=later, daemon=True).start()
+    try:
+        run = run_closed_loop('dass', str(out), prefix=str(install_prefix),
+                              domain=ros_domain(1), timeout=900, on_start=stall)
+    finally:
+        for hog in hogs:
+            hog.kill()
+            hog.wait()
+    return dict(run, stalled=stalled)
 
 
 def test_every_contract_topic_with_its_type_and_layout(ros_run):
@@ -92,6 +130,10 @@ def test_bag_holds_every_published_message(ros_run):
     assert counts['/polode/damping_command'] == int(ctl['commands_sent'])
     assert counts['/polode/roll_centre'] == int(ctl['roll_centres_sent'])
     assert int(plant['timeouts']) == 0 and int(plant['commands_rejected']) == 0
+    # the stall (and the hogs) changed nothing: lockstep waits on simulated time, which
+    # stood still; no stale state, no fallback, no reset (at the run's end neither)
+    assert ros_run['stalled'] == [STALL_S]
+    assert int(ctl.get('stale_timeouts', 0)) == 0 and int(ctl.get('source_restarts', 0)) == 0
 
 
 def test_report_from_the_bag_matches_the_offline_figures(ros_run):

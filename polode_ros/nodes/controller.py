@@ -11,7 +11,9 @@ publishes ``polode/damping_command``
 controller in front of an MR damper driver takes), ``polode/roll_centre``
 (geometry_msgs/PointStamped, the dynamic roll centre of eq. 1, only when defined) and
 ``/diagnostics``.  Topic names are relative to the node's namespace.  It computes on each
-state message (no timer in the loop); a steady-clock timer only watches for a stale state.
+state message (no timer in the loop); a steady-clock timer only watches for a stale state,
+one whose stamp is ``state_timeout`` behind the node clock (in lockstep simulated time, which
+stands still while the loop waits: a stall of the machine is no stale state).
 Stamps are checked against the node clock (ROS time, or /clock with ``use_sim_time``): one
 more than 0.25 s ahead, or older than ``state_timeout``, is refused.  The control window counts
 plant time from the first state of a run; states that resume after a stale silence start a
@@ -426,9 +428,13 @@ class DampingController(Managed):
         self.counts['commands_sent'] += 1
 
     def _watch(self):
-        if not self.active or self.last_wall is None or self.gate.stale:
+        # on the node clock: ROS time in realtime, /clock in lockstep, where simulated time
+        # stands still while the loop waits for an answer -- a busy machine's stall is no
+        # stale state there (a wall-clock watchdog gave the fallback to a loaded lockstep run)
+        if not self.active or self.gate.last_ns is None or self.gate.stale:
             return
-        if time.monotonic() - self.last_wall > self.values['state_timeout']:
+        now_ns = self.get_clock().now().nanoseconds
+        if now_ns - self.gate.last_ns > self.values['state_timeout'] * 1e9:
             self.gate.mark_stale()
             self.counts['stale_timeouts'] += 1
             warn_every(self, 'stale', 'state is stale: publishing the fallback damping')

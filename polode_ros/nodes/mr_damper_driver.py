@@ -13,7 +13,8 @@ command's label: the stamp of the state it answers) and ``polode/expected_dampin
 plus ``/diagnostics``.  The rates are those of the state the command answers (by stamp; a
 command that comes before its state waits for it), else the newest.  An invalid command
 (not finite, negative, the wrong length) gets the fail-safe current for that period; no
-command for ``command_timeout`` gets it every ``command_timeout`` (labelled
+command for ``command_timeout`` of the node clock (simulated time in lockstep) gets it every
+``command_timeout`` (labelled
 ``damper;fallback``), as does deactivation.  A lifecycle node
 (:mod:`polode_ros.nodes.lifecycle`); the logic is
 :class:`polode_ros.control.mr_driver.MRDriver`; parameters: ``nodes/settings.py``
@@ -232,7 +233,7 @@ class MRDamperDriver(Managed):
             self.counts['no_rates'] += 1
         out = self.driver.step(np.asarray(msg.data, float), rates,
                                self.values['control_period'])
-        self.t_command = time.monotonic()
+        self.t_command = self._now()
         self.t_fail_safe = None
         self._publish(out, label)           # the command's label (its stamp) carried on
 
@@ -246,11 +247,21 @@ class MRDamperDriver(Managed):
         self.pub_expected.publish(self.expected_msg)
         self.counts['currents_sent'] += 1
 
+    def _now(self):
+        """
+        Return the node clock, s: ROS time in realtime, /clock in lockstep.
+
+        Simulated time stands still while a lockstep loop waits for an answer, so a busy
+        machine's stall is no missing command there (a wall-clock watchdog would give the
+        fail-safe current to a loaded lockstep run and change its result).
+        """
+        return self.get_clock().now().nanoseconds / 1e9
+
     def _watch(self):
-        """Publish the fail-safe every command_timeout while no command comes."""
+        """Publish the fail-safe every command_timeout (node clock) while no command comes."""
         if not self.active or self.t_command is None:
             return
-        now = time.monotonic()
+        now = self._now()
         timeout = self.values['command_timeout']
         if now - self.t_command > timeout and (self.t_fail_safe is None
                                                or now - self.t_fail_safe > timeout):

@@ -19,18 +19,21 @@ the model's own damped roll frequency, until shutdown.  Timing modes: ``realtime
 on a steady-clock timer, stamps each state with the node clock (ROS time) and applies the
 newest command (the previous one over a period whose answer has not come:
 ``commands_late``); ``lockstep`` advances one control period as soon as the command
-answering the last state has arrived (or after ``command_timeout`` of wall time, with the
-passive damping), stamps with simulated time and publishes it on /clock.  When the
+answering the last state has arrived -- however long that takes, so a busy machine
+cannot change the run (it says every 5 s that it waits; ``lockstep_timeout`` > 0 bounds the
+wait, then the passive damping steps it) -- stamps with simulated time and publishes it on
+/clock.  When the
 mechanism leaves its range the plant reports ERROR, applies the passive damping and, as
 ``on_divergence`` says, starts again from rest (``reset``) or holds its last valid
 configuration (``hold``); it never exits on its own but at the end of a finite duration.
 Commands outside the bounds are clamped and counted; malformed,
 foreign (stamped with a state never published, or unstamped while a stamped controller is
-active), duplicate and stale ones are refused and counted; no command for
+active), duplicate and stale ones are refused and counted; in realtime no command for
 ``command_timeout`` means the passive damping.  The README's "Faults and bad input" lists
 every case and its diagnostics key.
 """
 
+import math
 import sys
 import time
 
@@ -66,6 +69,7 @@ from std_srvs.srv import Trigger
 
 
 REALTIME_BLOCK = 10.0      # s of plant history kept in realtime mode
+WAIT_SAY_S = 5.0           # lockstep: how often a long wait for an answer is said (wall s)
 DRAIN = 0.25               # s after the run's end: commands still in flight are counted
 RESYNC = 0.1               # s: realtime stamps follow the clock again beyond this lag
 
@@ -202,7 +206,8 @@ class PlantSim(Node):
         self.last_seq = None
         self.sent_wall = {}
         self.gate = CommandGate(self.cfg['u_min'], self.cfg['u_max'], self.cfg['passive'],
-                                v['command_timeout'], self.lockstep, self.counts)
+                                self._wait_bound(), self.lockstep, self.counts)
+        self.said_wait = 0          # lockstep: the 5 s of waiting last said
         self.started = False
         self.reported = False
         self.exit_code = None      # set when the run is over: the spin loop exits with it
@@ -318,8 +323,7 @@ class PlantSim(Node):
         """Swap in a validated change (the post-set callback; see ``ros_params.guard``)."""
         self.cfg = cfg
         self.cmd_in.binding.timeout_s = self.values['command_timeout']
-        self.gate.configure(cfg['u_min'], cfg['u_max'], cfg['passive'],
-                            self.values['command_timeout'])
+        self.gate.configure(cfg['u_min'], cfg['u_max'], cfg['passive'], self._wait_bound())
         if (not self.values['scenario']
                 and self.force_law.amplitude != float(self.values['excitation_amplitude'])):
             self.force_law.amplitude = float(self.values['excitation_amplitude'])
@@ -530,6 +534,23 @@ class PlantSim(Node):
             return
         if self.gate.lockstep_timed_out(now):
             self._lockstep_timeout()
+        elif self.gate.awaiting:
+            waited = int((now - self.gate.t_wait) // WAIT_SAY_S)
+            if waited > self.said_wait:
+                self.said_wait = waited
+                bound = self.values['lockstep_timeout']
+                self.get_logger().info(
+                    f'waiting {waited * WAIT_SAY_S:.0f} s for the answer to the state at t = '
+                    f'{self.plant.t:.3f} s (lockstep_timeout: '
+                    f"{f'{bound:g} s' if bound else 'none'})")
+        else:
+            self.said_wait = 0
+
+    def _wait_bound(self):
+        """Return the gate's timeout: command_timeout, or in lockstep lockstep_timeout."""
+        if not self.lockstep:
+            return self.values['command_timeout']
+        return self.values['lockstep_timeout'] or math.inf
 
     def _ready(self, now):
         """Whether the subscribers the run waits for are there (or the wait is over)."""
@@ -555,7 +576,7 @@ class PlantSim(Node):
         return ready
 
     def _lockstep_timeout(self):
-        warn_every(self, 'timeout', 'no command within command_timeout: passive damping')
+        warn_every(self, 'timeout', 'no command within lockstep_timeout: passive damping')
         self._step_lockstep(self.cfg['passive'])
 
     def _step_lockstep(self, u):

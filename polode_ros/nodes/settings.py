@@ -169,8 +169,11 @@ PLANT = (
           kind='double[]', derive=lambda v: [0.0] * len(_mech(v['model']).dampers),
           default_text='0 for every damper'),
     Param('hold_until', 0.0, 'end of the hold, s of plant time', True, 0.0, 1e5),
-    Param('command_timeout', 0.5, 'lockstep: wall time to wait for a command; realtime: '
-          'age after which the passive damping is applied, s', False, 1e-4, 60.0),
+    Param('command_timeout', 0.5, 'realtime: age of the last command after which the '
+          'passive damping is applied, s (wall time)', False, 1e-4, 60.0),
+    Param('lockstep_timeout', 0.0, 'lockstep: wall time to wait for the answer to a state '
+          'before the passive damping steps the plant, s; 0 waits as long as it takes (a '
+          'busy machine cannot change the run)', True, 0.0, 3600.0),
     Param('on_divergence', 'reset', 'when the mechanism leaves its range: ERROR diagnostics, '
           'passive damping, then reset (to the initial state at rest, time going on) or hold '
           '(the last valid configuration, at rest)', False, choices=('reset', 'hold')),

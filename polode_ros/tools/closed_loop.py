@@ -97,14 +97,15 @@ def frozen_heap():
 
 def run_closed_loop(scenario='dass', out=None, prefix=None, domain=None, timeout=900.0,
                     extra_plant=(), extra_controller=(), diagnostics_only=False,
-                    storage='mcap', extra_driver=(), say=None):
+                    storage='mcap', extra_driver=(), say=None, on_start=None):
     """
     Run, record and report one scenario; returns a dict with paths and counts.
 
     ``diagnostics_only`` records /diagnostics alone and skips the report: the benchmark's
     mode, where a recorder of every topic would be a third busy process on the machine.
     ``say(text)`` is told of each stage (nodes started, the run's progress every 5 s, the
-    report), with the seconds since the start.
+    report), with the seconds since the start.  ``on_start(processes)`` is called once the
+    plant has started, with every node's ``subprocess.Popen`` by name (a test's disturbance).
     """
     if scenario not in SCENARIOS:
         raise PolodeError(f'unknown scenario {scenario!r}; choose one of {SCENARIOS}')
@@ -115,11 +116,11 @@ def run_closed_loop(scenario='dass', out=None, prefix=None, domain=None, timeout
             say(f'{text} ({time.monotonic() - began:.1f} s)')
     with frozen_heap():      # the recorder runs in this process (a test's, a bench's)
         return _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
-                    diagnostics_only, storage, extra_driver, tell)
+                    diagnostics_only, storage, extra_driver, tell, on_start)
 
 
 def _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
-         diagnostics_only, storage, extra_driver, tell):
+         diagnostics_only, storage, extra_driver, tell, on_start):
     """:func:`run_closed_loop`'s run."""
     params = resolve_config(PARAMS_FILES.get(scenario, f'ros_{scenario}.yaml'))
     estimator = scenario == 'estimator'
@@ -190,6 +191,8 @@ def _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
                              env=env, stdout=logs['plant_sim'], stderr=subprocess.STDOUT)
     start = time.monotonic()
     tell(f"{', '.join(procs)} up; plant_sim started, recording into {bag}")
+    if on_start is not None:
+        on_start(dict(procs, plant_sim=plant))
     samples = {'plant_sim': [], 'controller': []}
     next_sample, next_tell = start, start + 5.0
     state_topic = recorder.keys.index('state') if 'state' in recorder.keys else None

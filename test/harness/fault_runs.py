@@ -74,6 +74,8 @@ def plant_args(duration, period=PERIOD, subscribers=2, mode='realtime',
             '-p', f'control_period:={float(period)}', '-p', f'step:={min(0.001, period)}',
             '-p', f'command_timeout:={float(timeout)}', '-p',
             f'start_subscribers:={subscribers}', '-p', 'diagnostics_rate:=4.0']
+    if mode == 'lockstep':        # the wait bounded, as a run that tests the bound chooses
+        args += ['-p', f'lockstep_timeout:={float(timeout)}']
     if defaults:
         return args
     return args + ['-p', 'inputs_on:=topics',    # every contract topic, counted
