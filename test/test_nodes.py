@@ -134,6 +134,10 @@ def test_bag_holds_every_published_message(ros_run):
     # stood still; no stale state, no fallback, no reset (at the run's end neither)
     assert ros_run['stalled'] == [STALL_S]
     assert int(ctl.get('stale_timeouts', 0)) == 0 and int(ctl.get('source_restarts', 0)) == 0
+    # and the report says so: clean; the law's one "no authority" period (at 11.985 s, as
+    # offline) is a decision, counted apart
+    assert summary['verdict'] == {'verdict': 'clean', 'events': [], 'text': 'clean'}
+    assert int(ctl['no_authority']) == 1 and int(ctl['fallbacks']) == 0
 
 
 def test_report_from_the_bag_matches_the_offline_figures(ros_run):

@@ -73,3 +73,54 @@ def test_the_estimation_error_and_nees_are_the_closed_forms():
     assert lo < dof < hi                        # dof is the mean a consistent estimate has
     assert report.estimation_errors(mech, {'state': states, 'state_estimate': []}) is None
     assert '| phi |' in report.estimation_table(got)
+
+
+def _diagnostics(node, series):
+    """Return (t, DiagnosticArray-like) messages of ``node``: one per (stamp ns, counts)."""
+    from types import SimpleNamespace as NS
+    return [(ns, NS(header=NS(stamp=NS(sec=ns // 10 ** 9, nanosec=ns % 10 ** 9)),
+                    status=[NS(name=f'polode {node}: loop',
+                               values=[NS(key=k, value=str(v)) for k, v in counts.items()])]))
+            for ns, counts in series]
+
+
+def _states(*stamps):
+    from types import SimpleNamespace as NS
+    return [(ns, NS(header=NS(stamp=NS(sec=ns // 10 ** 9, nanosec=ns % 10 ** 9))))
+            for ns in stamps]
+
+
+def test_a_run_is_clean_degraded_or_failed_with_what_and_when():
+    from types import SimpleNamespace as NS
+    sec = 10 ** 9
+    t0 = 100 * sec                  # a realtime run: stamps in ROS time, from its first state
+    ran = NS(failure=None, t=np.array([0.0, 3.0]))
+    quiet = {'fallbacks': 0, 'stale_timeouts': 0, 'no_authority': 4}
+    msgs = {'state': _states(t0, t0 + 3 * sec),
+            'diagnostics': _diagnostics('controller', [(t0 + k * sec // 2, quiet)
+                                                       for k in range(1, 7)])}
+    # the law's "no authority" decisions are no fault: clean
+    assert report.verdict(msgs, ran) == {'verdict': 'clean', 'events': [], 'text': 'clean'}
+    series = [(t0 + sec // 2, quiet), (t0 + sec // 2, quiet),    # two at one stamp: no matter
+              (t0 + sec, {**quiet, 'fallbacks': 2}),
+              (t0 + 3 * sec // 2, {**quiet, 'fallbacks': 5}),
+              (t0 + 2 * sec, {**quiet, 'fallbacks': 5, 'stale_timeouts': 1})]
+    msgs['diagnostics'] = _diagnostics('controller', series) + _diagnostics(
+        'plant_sim', [(t0 + sec, {'timeouts': 0})])
+    got = report.verdict(msgs, ran, {'controller': {'fallbacks': '6'},
+                                     'plant_sim': {'timeouts': '3'}})
+    assert got['verdict'] == 'degraded'
+    # two rises that touch are one interval; the final counts' rise is after the last report
+    assert got['events'] == [
+        {'node': 'plant_sim', 'count': 'timeouts', 'by': 3, 'from_s': 1.0, 'to_s': None},
+        {'node': 'controller', 'count': 'fallbacks', 'by': 5, 'from_s': 0.5, 'to_s': 1.5},
+        {'node': 'controller', 'count': 'stale_timeouts', 'by': 1, 'from_s': 1.5,
+         'to_s': 2.0},
+        {'node': 'controller', 'count': 'fallbacks', 'by': 1, 'from_s': 2.0, 'to_s': None}]
+    assert got['text'].startswith('degraded: 3 timeouts (plant_sim) after 1.00 s; 5 fallbacks')
+    left = NS(failure='the links cannot close', t=np.array([0.0, 7.28]))
+    assert report.verdict(msgs, left)['text'].startswith(
+        'failed: the mechanism left its range at 7.28 s')
+    reset = report.verdict({'state': msgs['state'], 'diagnostics': []}, ran,
+                           {'plant_sim': {'divergences': '1'}})
+    assert reset['verdict'] == 'failed' and 'divergences' in reset['text']

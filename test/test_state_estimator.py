@@ -145,6 +145,13 @@ def test_a_failed_imu_brings_the_fail_safe_within_sensor_timeout_and_two_periods
             np.testing.assert_array_equal(applied[stamp], soft)
     counts = est_run['summary']['controller_reported']
     assert int(counts['states_unavailable']) == len(gone)
+    # the report's verdict: degraded, by those answers alone, over the time they took
+    judged = est_run['summary']['verdict']
+    assert judged['verdict'] == 'degraded' and len(judged['events']) == 1, judged
+    event = judged['events'][0]
+    assert (event['node'], event['count'], event['by']) == (
+        'controller', 'states_unavailable', len(gone))
+    assert event['from_s'] < gone[0] and (event['to_s'] is None or event['to_s'] >= gone[-1])
 
 
 # ---------------------------------------------------------------- bad sensor input

@@ -33,6 +33,9 @@ REFERENCE_CONTROLS = ('pinv', 'bounded')
 REFERENCE_AT = ('target', 'measured')
 MISSES_BEFORE_REPAIR = 3      # deadline misses in a row before a full (slow) solve
 
+# the fallback's reason where the law has nothing to act on: a decision, not a fault
+NO_AUTHORITY = 'no authority: the controlled dampers barely move (B ~ 0)'
+
 
 def weight_matrix(mech, weights, source='controller', key='q_weights'):
     """Diagonal Q from ``{state name: weight}``; unnamed states weigh 0."""
@@ -205,7 +208,7 @@ class SuccessiveLQR(Controller):
         if not ok:
             raise FallbackRequest('the model links cannot be closed at the measured state')
         if speed < self.stroke_velocity_min:       # before u_r: its work would be thrown away
-            raise FallbackRequest('no authority: the controlled dampers barely move (B ~ 0)')
+            raise FallbackRequest(NO_AUTHORITY)
         if self.reference.moving or np.any(xdot_r):
             if self.reference_at == 'measured':        # Theta, Phi of this linearization
                 v_r = self._reference_control(b_mat, drift, xdot_r)

@@ -39,6 +39,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PointStamped
 import numpy as np
 from polode_ros.control.factory import build_controller
+from polode_ros.control.slqr import NO_AUTHORITY
 from polode_ros.errors import PolodeError
 from polode_ros.inputs.binding import SourceBinding
 from polode_ros.inputs.rate import WindowedRate
@@ -159,7 +160,7 @@ class DampingController(Managed):
                        'no_force_yet': 0, 'state_gaps': 0, 'states_missed': 0,
                        'late_steps': 0, 'states_unanswered': 0, 'rejected_stale': 0,
                        'rejected_jump': 0, 'source_releases': 0, 'states_inactive': 0,
-                       'damping_measured': 0, 'states_unavailable': 0}
+                       'damping_measured': 0, 'states_unavailable': 0, 'no_authority': 0}
         self.reported_counts = {}
         self.ready = self.values['start_subscribers'] == 0
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -345,8 +346,8 @@ class DampingController(Managed):
         self.gate.acted(ns)
         self.last_wall = time.monotonic()
         cmd = self.ctl.step((ns - self.t0_ns) / 1e9, x, self.force)
-        if cmd.fallback:
-            self.counts['fallbacks'] += 1
+        if cmd.fallback:    # the law's "no authority" apart: a decision, not a fault
+            self.counts['no_authority' if cmd.fallback == NO_AUTHORITY else 'fallbacks'] += 1
         self.last_cmd, self.last_state = cmd, (q, qdot)
         if cmd.active and not cmd.fallback:
             self.solve_us.append(cmd.solve_time * 1e6)

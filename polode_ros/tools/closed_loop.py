@@ -285,6 +285,9 @@ def main(argv=None):
         return 130
     print(f"bag: {res['bag']} ({sum(res['recorded'].values())} messages)")
     print(f"report: {res['out']}/table.md")
+    judged = res['summary'].get('verdict')
+    if judged:
+        print(f"verdict: {judged['text']}")
     with open(os.path.join(res['out'], 'table.md'), encoding='utf-8') as stream:
         print(stream.read())
     return 0

@@ -163,7 +163,8 @@ def table(results):
         return '—' if v is None else f'{v * scale:.{digits}f}'
     for r in results:
         m = r['metrics']
-        done = 'yes' if m['completed'] else f"no: failed at {m['end_time_s']:.2f} s"
+        done = m.get('verdict_text') or (
+            'yes' if m['completed'] else f"no: failed at {m['end_time_s']:.2f} s")
         rows.append(
             f"| {r['name']} | {done} | {fmt(m.get('roll_rms_rad'), 1e3)} | "
             f"{fmt(m.get('roll_peak_rad'), 1e3)} | {fmt(m.get('lateral_acc_rms_m_s2'))} | "

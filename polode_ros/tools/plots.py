@@ -19,16 +19,23 @@ def save(fig, path):
     return path
 
 
-def time_plot(path, t, curves, ylabel, title):
-    """One axis of curves against time; ``curves`` maps a label to values."""
+def time_plot(path, t, curves, ylabel, title, spans=None):
+    """
+    One axis of curves against time; ``curves`` maps a label to values.
+
+    ``spans``: (from, to) intervals shaded as degraded (a report's verdict).
+    """
     fig, ax = plt.subplots(figsize=(8, 3.2))
+    for k, (a, b) in enumerate(spans or ()):
+        ax.axvspan(a, b, color='tab:red', alpha=0.15, lw=0,
+                   label='degraded' if k == 0 else None)
     for label, values in curves.items():
         ax.plot(t, values, label=label, lw=1.0)
     ax.set_xlabel('t [s]')
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    if len(curves) > 1:
+    if len(curves) > 1 or spans:
         ax.legend(fontsize=8)
     return save(fig, path)
 

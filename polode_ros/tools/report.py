@@ -280,6 +280,90 @@ def divergence_note(mech, traj):
         'half_car_mdss_stiff has 1.5 k*).')
 
 
+# what makes a run degraded, by node: the loop's fault handling acted (README: "Faults and
+# bad input") -- the plant's passive periods, the controller's fallbacks (its "no
+# authority" decisions are the law, counted apart), stale states, restarts and answers to a
+# source without a state, the MR driver's stale commands, the estimator's restarts
+DEGRADING = {'plant_sim': ('timeouts',),
+             'controller': ('fallbacks', 'stale_timeouts', 'source_restarts',
+                            'states_unavailable'),
+             'mr_damper_driver': ('stale_timeouts',), 'state_estimator': ('resets',)}
+
+
+def _count(value):
+    try:
+        return int(float(value))
+    except (TypeError, ValueError):
+        return 0
+
+
+def verdict(msgs, traj, final=None):
+    """
+    Return the run's verdict: ``clean``, ``degraded`` or ``failed``, with what and when.
+
+    A run failed when the mechanism left its range (``traj.failure``, or a divergence the
+    plant counted); it is degraded when a :data:`DEGRADING` count rose anywhere.  Each
+    rise is located between the two diagnostics reports it fell between (their stamps, in
+    s from the first state: simulated time in lockstep), a rise only the node's final
+    counts (``final``: node -> counts) show after the last report.
+
+    Returns
+    -------
+    dict
+        ``verdict``; ``events``, each ``{'node', 'count', 'by', 'from_s', 'to_s'}``
+        (``to_s`` None: up to the run's end); ``text``, one line for a table and a console.
+
+    """
+    states = [contract.stamp_to_ns(m.header.stamp) for _, m in msgs.get('state', [])]
+    t0 = min(states) if states else 0
+    final = final or {}
+    events = []
+    for node, keys in DEGRADING.items():
+        series = sorted(((contract.stamp_to_ns(arr.header.stamp),
+                          {kv.key: kv.value for kv in st.values})
+                         for _, arr in msgs.get('diagnostics', []) for st in arr.status
+                         if st.name.startswith(f'polode {node}')), key=lambda r: r[0])
+        before, since = dict.fromkeys(keys, 0), t0
+        for ns, values in series:
+            for key in keys:
+                now = _count(values.get(key))
+                if now > before[key]:
+                    _add(events, node, key, now - before[key], since, ns, t0)
+                before[key] = max(before[key], now)
+            since = ns
+        for key in keys:
+            now = _count(final.get(node, {}).get(key))
+            if now > before[key]:
+                _add(events, node, key, now - before[key], since, None, t0)
+    divergences = _count(final.get('plant_sim', {}).get('divergences'))
+    if traj.failure is not None or divergences:
+        word = 'failed'
+        why = (f'the mechanism left its range at {traj.t[-1]:.2f} s' if traj.failure
+               is not None else f'{divergences} divergences (the plant reset)')
+    else:
+        word = 'degraded' if events else 'clean'
+        why = ''
+    parts = [why] if why else []
+    parts += [f"{e['by']} {e['count']} ({e['node']}) "
+              + (f"from {e['from_s']:.2f} s to {e['to_s']:.2f} s" if e['to_s'] is not None
+                 else f"after {e['from_s']:.2f} s") for e in events]
+    return {'verdict': word, 'events': events,
+            'text': word + (': ' + '; '.join(parts) if parts else '')}
+
+
+def _add(events, node, key, by, from_ns, to_ns, t0):
+    """Add one rise of a count, joined to the last one of the same count where they touch."""
+    a = (from_ns - t0) / 1e9
+    b = None if to_ns is None else (to_ns - t0) / 1e9
+    last = next((e for e in reversed(events) if e['node'] == node and e['count'] == key),
+                None)
+    if last is not None and last['to_s'] is not None and abs(last['to_s'] - a) < 1e-9:
+        last['by'] += by
+        last['to_s'] = b
+        return
+    events.append({'node': node, 'count': key, 'by': by, 'from_s': a, 'to_s': b})
+
+
 def write_report(bag, out=None, name=None, model=None, logs=None):
     """
     Write the report of a recorded run into ``out``; returns the summary dict.
@@ -326,6 +410,12 @@ def write_report(bag, out=None, name=None, model=None, logs=None):
     driver_diag, _ = diag_values(msgs['diagnostics'], 'polode mr_damper_driver')
     if driver_diag:
         summary['driver_reported'] = driver_diag
+    judged = verdict(msgs, traj, {'plant_sim': plant_diag, 'controller': ctl_diag})
+    summary['verdict'] = judged
+    if judged['verdict'] == 'degraded':
+        m['verdict_text'] = 'degraded'
+    elif judged['verdict'] == 'failed' and m['completed']:
+        m['verdict_text'] = 'no: failed'
     estimation = estimation_errors(mech, msgs)
     if estimation is not None:
         summary['estimation'] = estimation
@@ -333,12 +423,15 @@ def write_report(bag, out=None, name=None, model=None, logs=None):
         rep = dynamics_report(mech, s['q'], s['qdot'], traj.u, traj.x, traj.force)
         summary['track_metrics'] = track_metrics(traj, s, rep)
     result = {'name': name, 'mech': mech, 'traj': traj, 's': s, 'metrics': m,
-              'controllable': controllable}
+              'controllable': controllable,
+              'spans': [(e['from_s'], traj.t[-1] if e['to_s'] is None else e['to_s'])
+                        for e in judged['events']]}
     _figures(result, out)
     with open(os.path.join(out, 'summary.json'), 'w', encoding='utf-8') as stream:
         json.dump(summary, stream, indent=2, default=float)
     with open(os.path.join(out, 'table.md'), 'w', encoding='utf-8') as stream:
         stream.write(f'# Report of {os.path.abspath(bag)}\n\n')
+        stream.write(f"**Verdict: {judged['text']}.**\n\n")
         stream.write(table([result]))
         if traj.failure:
             stream.write('\n' + divergence_note(mech, traj) + '\n')
@@ -374,7 +467,7 @@ def _figures(r, out):
     plots.time_plot(os.path.join(out, 'damping.png'), t, curves, 'damping [kN s/m]',
                     f"{r['name']}: applied damping")
     plots.time_plot(os.path.join(out, 'roll_angle.png'), t, {'phi': s['q'][:, k]},
-                    'roll angle [rad]', f"{r['name']}: roll angle")
+                    'roll angle [rad]', f"{r['name']}: roll angle", r.get('spans'))
     plots.time_plot(os.path.join(out, 'roll_rate.png'), t, {'phi_dot': s['qdot'][:, k]},
                     'roll rate [rad/s]', f"{r['name']}: roll rate")
     wheels = {c: s['q'][:, mech.coordinates.index(c)] for c in ('chi', 'psi')
