@@ -26,6 +26,10 @@ stage() { echo "setup: $1 ($((SECONDS - t0)) s so far)" >&2; }
 stage "[1/3] the numerical core (uv; pip where uv cannot be had)"
 rm -f "$stamp"
 "$py" -m venv "$venv"
+# the checkout on the venv's path (a .pth file, as an editable install writes), so
+# `.venv/bin/python -m polode_ros.study ...` works from any folder
+"$venv/bin/python" -c 'import sys, sysconfig; open(sysconfig.get_paths()["purelib"]
+  + "/polode_ros_checkout.pth", "w").write(sys.argv[1] + "\n")' "$top"
 # uv (pinned in constraints.txt) resolves and installs the same pins as pip in 20 to 45 s
 # against pip's 78 to 123 s (measured on this project's machine); pip's notes about absent
 # local index folders of this machine's pip config are dropped

@@ -55,3 +55,23 @@ def test_uv_is_pinned_and_the_command_line_installs_every_vendored_package():
         shipped = {n.removeprefix('./').split('/')[0] for n in tar.getnames()
                    if n.endswith('/setup.py')}
     assert set(listed) == shipped, (set(listed) ^ shipped)
+
+
+def test_the_package_imports_from_any_folder_with_the_venv(tmp_path):
+    # the set-up's .pth puts the checkout on the venv's path; run from a folder outside it
+    env = {k: v for k, v in os.environ.items() if k != 'PYTHONPATH'}
+    proc = subprocess.run([sys.executable, '-m', 'polode_ros.study', '--help'], cwd=tmp_path,
+                          capture_output=True, text=True, env=env, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-500:]
+    assert 'analyze' in proc.stdout
+    proc = subprocess.run([sys.executable, '-c', 'import polode_ros; print(polode_ros.__file__)'],
+                          cwd=tmp_path, capture_output=True, text=True, env=env, timeout=60)
+    assert os.path.dirname(os.path.dirname(proc.stdout.strip())) == ROOT
+
+
+def test_every_mode_of_bench_is_in_its_help():
+    proc = subprocess.run([sys.executable, '-m', 'polode_ros.tools.bench', '--help'], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0
+    for mode in ('--sweep', '--spatial', '--ros-loop', '--take', '--ros', '--repeat'):
+        assert mode in proc.stdout, mode

@@ -384,12 +384,20 @@ def main(argv=None):
         from polode_ros.tools import spatial_bench
         pin_one_thread(rest)
         return spatial_bench.main(rest[1:])
-    parser = argparse.ArgumentParser(prog='bench', description=__doc__.split('\n')[0])
-    parser.add_argument('--repeat', type=int, default=5)
-    parser.add_argument('--out', default=os.path.join('results', 'bench'))
+    modes = __doc__.split('Usage::')[1].split('Pins the process')[0]
+    parser = argparse.ArgumentParser(
+        prog='bench', description=__doc__.split('\n')[1].strip(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog='modes (each takes its own options; `bench --sweep --help` lists them):'
+               + modes.rstrip())
+    parser.add_argument('--repeat', type=int, default=5,
+                        help='timed runs of each scenario after the warm-up (default 5)')
+    parser.add_argument('--out', default=os.path.join('results', 'bench'),
+                        help='folder of bench.json and bench.md (default results/bench)')
     parser.add_argument('--ros', action='store_true',
                         help='also the real-time ROS loop at 200, 500, 1000 Hz (minutes)')
-    parser.add_argument('--ros-duration', type=float, default=60.0)
+    parser.add_argument('--ros-duration', type=float, default=60.0,
+                        help='seconds of each --ros loop (default 60)')
     parser.add_argument('--rates', type=int, nargs='+', default=[200, 500, 1000],
                         help='rates of the --ros loop, Hz')
     parser.add_argument('--ros-only', action='store_true',
