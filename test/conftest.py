@@ -140,7 +140,7 @@ FAULT_MODULES = {'test_fault_runs'}
 STUDY_MODULES = {'test_actuator_study', 'test_elemental_study', 'test_general3d_study',
                  'test_paper_study', 'test_polode_study', 'test_runner', 'test_spatial_bench',
                  'test_study', 'test_sweep', 'test_sweep_bench', 'test_track_study',
-                 'test_estimator_bench'}
+                 'test_estimator_bench', 'test_wheel'}
 
 
 @pytest.hookimpl(tryfirst=True)        # before -m deselects by these marks

@@ -13,15 +13,18 @@ def config_dirs():
     """
     Folders searched for configuration files, in order.
 
-    ``$POLODE_ROS_CONFIG``; the ``config/`` folder of a source checkout; the installed
-    ``share/polode_ros/config`` of a colcon workspace (found through the ament index).
+    ``$POLODE_ROS_CONFIG``; the ``config/`` folder of a source checkout; a wheel's, inside
+    the package (``polode_ros/share/config``, found through ``importlib.resources``); the
+    installed ``share/polode_ros/config`` of a colcon workspace (through the ament index).
     """
+    from importlib.resources import files
     dirs = []
     env = os.environ.get('POLODE_ROS_CONFIG')
     if env:
         dirs.append(env)
     here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     dirs.append(os.path.join(here, 'config'))
+    dirs.append(str(files(PACKAGE) / 'share' / 'config'))
     try:
         from ament_index_python.packages import get_package_share_directory
         dirs.append(os.path.join(get_package_share_directory(PACKAGE), 'config'))

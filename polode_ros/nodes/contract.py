@@ -16,9 +16,15 @@ STAMP_TAG = ';stamp='
 
 
 def contract_path(name='contract.yaml'):
-    """Path of a msg_defs file: the source checkout's or the installed share directory's."""
+    """
+    Path of a msg_defs file: the source checkout's, the wheel's or the colcon share's.
+
+    A wheel carries it inside the package (``polode_ros/share/msg_defs``, setup.py).
+    """
+    from importlib.resources import files
     here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    candidates = [os.path.join(here, 'msg_defs', name)]
+    candidates = [os.path.join(here, 'msg_defs', name),
+                  str(files(PACKAGE) / 'share' / 'msg_defs' / name)]
     try:
         from ament_index_python.packages import get_package_share_directory
         candidates.append(os.path.join(get_package_share_directory(PACKAGE), 'msg_defs',
