@@ -107,6 +107,14 @@ def _lifecycle(env, *args):
     return out
 
 
+def _change_state(env, node, body):
+    """Call ``node``'s change_state service with ``body``; the CLI's output."""
+    res = subprocess.run([ROS2, 'service', 'call', f'{node}/change_state',
+                          'lifecycle_msgs/srv/ChangeState', body], env=env,
+                         capture_output=True, text=True, timeout=60)
+    return res.stdout + res.stderr
+
+
 @pytest.mark.skipif(not os.path.exists(ROS2), reason='the ros2 command line is not installed')
 def test_lifecycle_transitions_with_ros2_lifecycle_and_bad_commands(install_prefix, tmp_path):
     import rclpy
@@ -181,6 +189,14 @@ def test_lifecycle_transitions_with_ros2_lifecycle_and_bad_commands(install_pref
         assert not got['current']
         # the controller: activate, deactivate sends its fallback command
         assert 'successful' in _lifecycle(env, 'set', '/controller', 'activate').lower()
+        # a transition the state does not offer, by id: refused, and the node goes on (it
+        # raised in the executor: a FATAL, and the node was gone); the same on the inactive
+        # driver with an id no transition has
+        assert 'success=False' in _change_state(env, '/controller', '{transition: {id: 2}}')
+        assert 'active' in _lifecycle(env, 'get', '/controller')
+        assert 'success=False' in _change_state(env, '/mr_damper_driver',
+                                                '{transition: {id: 99}}')
+        assert 'inactive' in _lifecycle(env, 'get', '/mr_damper_driver')
         got['command'].clear()
         assert 'successful' in _lifecycle(env, 'set', '/controller', 'deactivate').lower()
         spin(0.5)

@@ -16,6 +16,10 @@ nodes") says:
   back to unconfigured;
 - shutdown: the fail-safe if it was active, then as cleanup.
 
+A transition the current state does not offer, asked for by id on the change_state service,
+is refused (``success: false``) with one WARN line; rclpy's own callback raised and ended
+the node.
+
 With ``autostart`` (default true) the constructor configures and activates, so ``ros2 run``
 works with no lifecycle manager; a configure that fails then ends the process with the
 reason as one line.
@@ -59,6 +63,26 @@ class Managed(LifecycleNode):
         finally:
             self.autostarting = False
         self.trigger_activate()
+
+    def _LifecycleNodeMixin__on_change_state(self, req, resp):    # noqa: N802 - rclpy's name
+        """
+        Refuse, in one WARN line, a transition the current state does not offer.
+
+        rclpy's own service callback triggers any id it is given, and an id the state machine
+        has no transition for from here (``ros2 service call .../change_state`` with
+        ``{transition: {id: 2}}`` on an active node) raised inside the executor: a FATAL, a
+        traceback and the node gone, with no fail-safe sent.  A label is resolved by rclpy,
+        which already refuses one that is not offered.
+        """
+        offered = {t[0]: t[1] for t in self._state_machine.available_transitions}
+        if not req.transition.label and req.transition.id not in offered:
+            state = self._state_machine.current_state[1]
+            self.get_logger().warn(
+                f'transition {req.transition.id} refused: not available from {state} '
+                f"(available: {', '.join(f'{i} {n}' for i, n in sorted(offered.items()))})")
+            resp.success = False
+            return resp
+        return super()._LifecycleNodeMixin__on_change_state(req, resp)
 
     def _snapshot(self):
         snap = {kind: set(getattr(self, kind)) for kind, _ in ENTITIES}
