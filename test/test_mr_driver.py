@@ -52,6 +52,19 @@ def test_bad_commands_give_currents_in_bounds(mech, command, safe):
             assert np.all(out.current == level)
 
 
+@pytest.mark.parametrize('damping', [1e12, 2.5e20, 1e21, 1e300, np.finfo(float).max])
+def test_a_huge_finite_command_asks_for_the_hardest_current_without_overflow(mech, damping):
+    import warnings
+    drv = MRDriver(mech, compensate_lag=False)
+    with warnings.catch_warnings(), np.errstate(all='raise'):
+        warnings.simplefilter('error')
+        # at 0.3 m/s the force wanted is beyond any current's: the end on its side, i_max
+        # (from 2.5e20 N s/m on the two ends' misses rounded to one number, and 0 A came)
+        out = drv.step([damping, damping], [0.3, -0.3], 0.005)
+    np.testing.assert_array_equal(out.current, mech.u_max)
+    assert not out.fail_safe and drv.counts['saturated'] >= 1
+
+
 def test_lag_compensation_lands_on_the_target_at_the_periods_end(mech):
     for compensate in (True, False):
         drv = MRDriver(mech, compensate_lag=compensate)

@@ -194,15 +194,19 @@ class MRDriver:
         The end of [0, i_max] nearest to it where ``force`` is beyond the damper's reach.
         """
         p, z = self.p[j], self.states[j]
+        top = float(self.i_max[j])
+        f_lo, f_hi = _force(p, ldot, z, 0.0)[0], _force(p, ldot, z, top)[0]
 
         def miss(i):
             return _force(p, ldot, z, i)[0] - force
-        lo, hi = miss(0.0), miss(float(self.i_max[j]))
-        if lo == 0.0:
+        if force == f_lo:
             return 0.0
-        if lo * hi > 0.0:
-            return 0.0 if abs(lo) <= abs(hi) else float(self.i_max[j])
-        return float(brentq(miss, 0.0, float(self.i_max[j]), xtol=1e-12, rtol=1e-12))
+        if np.sign(force - f_lo) == np.sign(force - f_hi):
+            # beyond the reach: the end on the wanted force's side.  By sides, not by the
+            # two misses' sizes: for a command of 1e21 N s/m both misses round to the same
+            # number, and the softer end was taken (their product overflowed beyond 1e154)
+            return top if np.sign(force - f_hi) == np.sign(f_hi - f_lo) else 0.0
+        return float(brentq(miss, 0.0, top, xtol=1e-12, rtol=1e-12))
 
     def step(self, damping, ldot, dt):
         """
