@@ -184,6 +184,17 @@ def test_bounds_outside_the_model_are_refused_at_run_time(loop):
     assert loop['ctl'].ctl.u_max.max() <= 5e4
 
 
+@pytest.mark.parametrize('node', ['plant_sim', 'controller'])
+def test_use_sim_time_is_refused_at_run_time_and_the_loop_goes_on(loop, node):
+    res = loop['set'](node, 'use_sim_time', True)
+    assert not res.successful and 'set at start' in res.reason
+    who = loop['plant'] if node == 'plant_sim' else loop['ctl']
+    assert who.get_parameter('use_sim_time').value is False
+    assert loop['set'](node, 'use_sim_time', False).successful     # no change: accepted
+    t0 = time.monotonic()
+    assert len(loop['since']('command', t0, 0.5)) > 20     # 200 Hz: the loop still runs
+
+
 # last: the plant holds its configuration from here on
 def test_plant_on_divergence_hold_takes_effect(loop):
     s = loop['set']

@@ -430,6 +430,13 @@ def guard(node, table, values, prepare, commit):
         new = dict(values)
         changed = False
         for prm in params:
+            if (prm.name == 'use_sim_time' and node.has_parameter('use_sim_time')
+                    and bool(prm.value) != bool(node.get_parameter('use_sim_time').value)):
+                # the node's clock under a running loop: a realtime pair set to simulated
+                # time at run time fell from 1700 commands in 10 s to 101, then went stale
+                return SetParametersResult(successful=False, reason=(
+                    'use_sim_time is set at start (a params file or -p), not at run time: '
+                    "the loop's stamps, timeouts and control window run on that clock"))
             p = by_name.get(prm.name)
             if p is None:
                 continue
