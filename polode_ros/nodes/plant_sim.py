@@ -570,6 +570,11 @@ class PlantSim(Node):
         if need and self.sensor_pubs:      # the sensors' reader (a state estimator) too
             ready = ready and all(p.get_subscription_count() >= 1
                                   for p in self.sensor_pubs.values())
+        readers = self.values['start_reader_subscribers']
+        if readers:     # a state estimator's inputs: it and a recorder each hear the first
+            read = [p for p, *_ in self.input_pubs] + [self.pub_applied]
+            ready = ready and all(p.get_subscription_count() >= readers
+                                  for p in read + list(self.sensor_pubs.values()))
         if not ready and now - self.t_start_wall > self.values['start_timeout']:
             self.get_logger().warn('starting without all subscribers')
             return True

@@ -181,6 +181,10 @@ PLANT = (
           'starts', True, 0, 100, kind='integer',
           derive=lambda v: 1 if v['timing_mode'] == 'lockstep' else 0,
           default_text='1 in lockstep, 0 in realtime'),
+    Param('start_reader_subscribers', 0, 'subscribers each topic a state estimator reads '
+          '(the external force, the applied damping, every sensor) must have before the run '
+          'starts: the estimator and any recorder (a reader matched late misses the first '
+          'messages, and a lockstep loop waits for them)', True, 0, 100),
     Param('start_timeout', 60.0, 'wall time to wait for them, s', True, 0.0, 3600.0),
     Param('inputs_on', None, "where the model's known inputs (the force, a frame "
           "acceleration) travel: topics (the contract's external_force, frame_acceleration), "

@@ -41,6 +41,7 @@ from polode_ros.models import resolve_config
 SCENARIOS = ('free', 'dass', 'mdss_2d', 'mdss_4d', 'track', 'mr', 'estimator')
 # the estimator's loop in lockstep (config/ros_estimator.yaml runs it in realtime)
 PARAMS_FILES = {'estimator': 'ros_estimator_lockstep.yaml'}
+STALL_S = 120.0     # s without a new state, once the run has begun: the loop is stuck
 
 
 def node_command(name, prefix=None):
@@ -184,9 +185,12 @@ def _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
             raise PolodeError('the controller did not come up within 900 s')
     # the state's subscribers: the controller, the driver, the recorder
     need = 1 if diagnostics_only else len(procs) + 1 - (2 if estimator else 0)
+    # the estimator's inputs: the estimator (and the recorder) each hear the first of them
+    readers = ['-p', f'start_reader_subscribers:={1 if diagnostics_only else 2}'] \
+        if estimator else []
     plant = subprocess.Popen(node_command('plant_sim', prefix)
                              + ['--ros-args', '--params-file', params, '-p',
-                                f'start_subscribers:={need}',
+                                f'start_subscribers:={need}', *readers,
                                 *extra_plant],
                              env=env, stdout=logs['plant_sim'], stderr=subprocess.STDOUT)
     start = time.monotonic()
@@ -196,14 +200,23 @@ def _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
     samples = {'plant_sim': [], 'controller': []}
     next_sample, next_tell = start, start + 5.0
     state_topic = recorder.keys.index('state') if 'state' in recorder.keys else None
+    seen, moved = 0, start       # states recorded, and when that count last moved
     try:
         while plant.poll() is None:
             executor.spin_once(timeout_sec=0.05)
             now = time.monotonic()
+            if state_topic is not None:
+                stamps = recorder.counts[recorder.subs[state_topic].topic_name]
+                if stamps != seen:
+                    seen, moved = stamps, now
+                elif seen and now - moved > STALL_S:
+                    # a lockstep loop waits for each answer without bound: one that never
+                    # comes (a message lost to a reader matched late) is said, not sat out
+                    raise PolodeError(f'no state for {STALL_S:.0f} s after {seen}: the loop '
+                                      f"waits for an answer; see {os.path.join(out, '*.log')}")
             if now >= next_tell and state_topic is not None:
                 next_tell = now + 5.0
-                stamps = recorder.counts[recorder.subs[state_topic].topic_name]
-                tell(f'running: {stamps} states recorded')
+                tell(f'running: {seen} states recorded')
             if now >= next_sample:
                 next_sample = now + 1.0
                 for name, proc in (('plant_sim', plant), ('controller', ctl)):
