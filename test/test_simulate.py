@@ -56,3 +56,12 @@ def test_control_period_must_be_a_multiple_of_the_step():
     assert steps_per_period(0.005, 0.001) == 5
     with pytest.raises(ValueError, match='whole multiple'):
         steps_per_period(0.0055, 0.001)
+
+
+def test_a_force_law_with_fewer_inputs_than_the_model_is_refused():
+    from polode_ros.errors import ConfigError
+    from polode_ros.models import load_model
+    mech = load_model('half_car_dass_tires')        # F, a_y and the road under each wheel
+    with pytest.raises(ConfigError, match=f'gives 1 inputs a step, .* takes {mech.n_inputs}'):
+        Plant(mech, 0.1, 0.001, SineForce(1, 0, 2000.0, 0.7), 0.005)
+    Plant(mech, 0.1, 0.001, SineForce(mech.n_inputs, 0, 2000.0, 0.7), 0.005)

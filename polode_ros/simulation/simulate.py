@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from polode_ros.errors import ConstraintError
+from polode_ros.errors import ConfigError, ConstraintError
 from polode_ros.mechanics import kernel
 from polode_ros.mechanics.dynamics import Dynamics
 from polode_ros.simulation.integrator import GAMMA, Ros2Integrator
@@ -85,6 +85,11 @@ class Plant:
         self.times = (self.t0_ns + np.arange(self.n_steps + 1, dtype=np.int64)
                       * self.step_ns) / 1e9
         self.forces, self.rates = self._tabulate(self.times)
+        if self.forces.shape[1] != mech.n_inputs:
+            # the kernels read as many inputs as the model has: a shorter row ran on what
+            # lay beyond it in memory (the MR car on tires left its range at any current)
+            raise ConfigError('force', 'inputs', f'the force law gives {self.forces.shape[1]} '
+                              f'inputs a step, {mech.name} takes {mech.n_inputs}')
         self.xs = np.empty((self.n_steps + 1, mech.nx))
         self.qds = np.empty((self.n_steps + 1, mech.dep.size))
         self.us = np.empty((self.n_steps + 1, len(mech.dampers)))
