@@ -67,22 +67,32 @@ def _pair(ex, node, topic, msg_type, qos):
     return pubs
 
 
-@pytest.mark.parametrize('kind', EXECUTORS)
-def test_another_publisher_is_dropped_unseen_and_an_oversized_message_unread(ros, kind):
+def _reader(name, topic, qos, keep, every=False):
+    """Return (node, bound input, kept): a Float64MultiArray reader that binds what it takes."""
     from rclpy.node import Node
-    from rclpy.qos import QoSProfile
     from std_msgs.msg import Float64MultiArray
 
-    from polode_ros.nodes.bound_input import BoundInput, bound_inputs, destroy_inputs
-    ex = ros(kind)
-    node = Node('bound_reader')
+    from polode_ros.nodes.bound_input import BoundInput
+    node = Node(name)
     got = []
 
     def take(env):
-        got.append((env.source, list(env.message().data)))
+        got.append(keep(env))
         bound.binding.accept(env.source, time.monotonic())
-    bound = BoundInput(node, Float64MultiArray, 'bound_topic', QoSProfile(depth=10), take,
-                       SourceBinding(60.0), max_bytes=256)
+    bound = BoundInput(node, Float64MultiArray, topic, qos, take, SourceBinding(60.0),
+                       max_bytes=256, every=every)
+    return node, bound, got
+
+
+@pytest.mark.parametrize('kind', EXECUTORS)
+def test_another_publisher_is_dropped_unseen_and_an_oversized_message_unread(ros, kind):
+    from rclpy.qos import QoSProfile
+    from std_msgs.msg import Float64MultiArray
+
+    from polode_ros.nodes.bound_input import bound_inputs, destroy_inputs
+    ex = ros(kind)
+    node, bound, got = _reader('bound_reader', 'bound_topic', QoSProfile(depth=10),
+                               lambda env: (env.source, list(env.message().data)))
     first, second = _pair(ex, node, 'bound_topic', Float64MultiArray, QoSProfile(depth=10))
     assert bound.identified and bound_inputs(node) == [bound]
 
@@ -110,20 +120,13 @@ def test_a_reader_of_every_reading_takes_a_burst_in_order_and_none_of_another(ro
     # reaches the callback, in order, where the others act on the newest only; published
     # as a burst (no spin between), the bound publisher's ten all come and the second
     # publisher's are dropped unseen -- on the events executor, the realtime default, too
-    from rclpy.node import Node
     from std_msgs.msg import Float64MultiArray
 
-    from polode_ros.nodes.bound_input import BoundInput, destroy_inputs
+    from polode_ros.nodes.bound_input import destroy_inputs
     ex = ros(kind)
-    node = Node('every_reader')
-    got = []
-
-    def take(env):
-        got.append(list(env.message().data))
-        bound.binding.accept(env.source, time.monotonic())
     qos = contract.qos_profile('imu', 'lockstep', True)       # the estimator's sensor reader
-    bound = BoundInput(node, Float64MultiArray, 'every_topic', qos, take, SourceBinding(60.0),
-                       max_bytes=256, every=True)
+    node, bound, got = _reader('every_reader', 'every_topic', qos,
+                               lambda env: list(env.message().data), every=True)
     first, second = _pair(ex, node, 'every_topic', Float64MultiArray, qos)
     first.publish(Float64MultiArray(data=[-1.0]))             # binds the input to the first
     assert spin_until(ex, lambda: len(got) == 1)

@@ -144,7 +144,6 @@ class DampingController(Managed):
         self.pending = None
         self.unavailable = False        # the source said it has no state (fail-safe sent)
         self.t0_ns = None
-        self.last_wall = None
         self.last_cmd = None
         self.last_state = None
         self.solve_us = deque(maxlen=2000)      # fixed memory in a long run
@@ -194,7 +193,7 @@ class DampingController(Managed):
         """Start a new run: the controller reset, the control window from the next state."""
         if self.configured:
             self.ctl.reset()
-            self.period_ns = self.t0_ns = self.last_wall = None
+            self.period_ns = self.t0_ns = None
             self.intervals.clear()
             self.n_intervals = 0
             self.gate.reset()
@@ -344,7 +343,6 @@ class DampingController(Managed):
         if self.t0_ns is None:
             self.t0_ns = ns           # plant time 0 of the run: the control window counts from it
         self.gate.acted(ns)
-        self.last_wall = time.monotonic()
         cmd = self.ctl.step((ns - self.t0_ns) / 1e9, x, self.force)
         if cmd.fallback:    # the law's "no authority" apart: a decision, not a fault
             self.counts['no_authority' if cmd.fallback == NO_AUTHORITY else 'fallbacks'] += 1

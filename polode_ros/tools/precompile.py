@@ -238,17 +238,27 @@ def compile_all(log=None, parts=tuple(PARTS)):
     say = log or (lambda text: None)
     for part in parts:
         PARTS[part](say)
+    return cached_kernels()
+
+
+def cached_kernels():
+    """Return the ``module.name`` keys of the kernels the cache holds."""
     return sorted(n for n, d in dispatchers().items() if _has_cache(d))
 
 
-def _worker(part):
-    """Start a worker: this module on the same sources, one part."""
+def _this_module(*args):
+    """Return (command, environment) that run this module on the same sources."""
     import polode_ros
     root = os.path.dirname(os.path.dirname(os.path.abspath(polode_ros.__file__)))
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
         [root] + [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep) if p]))
-    return subprocess.Popen([sys.executable, '-m', 'polode_ros.tools.precompile',
-                             '--part', part], env=env, stdout=subprocess.DEVNULL,
+    return [sys.executable, '-m', 'polode_ros.tools.precompile', *args], env
+
+
+def _worker(part):
+    """Start a worker: this module on the same sources, one part."""
+    command, env = _this_module('--part', part)
+    return subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True, bufsize=1)
 
 
@@ -318,14 +328,10 @@ def compile_parallel(jobs, say, parts=tuple(PARTS)):
 def _background(parts):
     """Start one niced process that compiles ``parts`` after this one ends; its log's path."""
     import tempfile
-    import polode_ros
-    root = os.path.dirname(os.path.dirname(os.path.abspath(polode_ros.__file__)))
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-        [root] + [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep) if p]))
+    command, env = _this_module('--parts', ','.join(parts))
     path = os.path.join(tempfile.gettempdir(), f'polode_precompile_{os.getpid()}.log')
     with open(path, 'w', encoding='utf-8') as log:
-        subprocess.Popen([sys.executable, '-m', 'polode_ros.tools.precompile', '--parts',
-                          ','.join(parts)], env=env, stdout=log, stderr=subprocess.STDOUT,
+        subprocess.Popen(command, env=env, stdout=log, stderr=subprocess.STDOUT,
                          stdin=subprocess.DEVNULL, start_new_session=True,
                          preexec_fn=lambda: os.nice(19))
     return path
@@ -368,9 +374,8 @@ def main(argv=None):
             if failed:
                 raise RuntimeError(f'the {" and ".join(failed)} worker failed')
             # the workers' cache is read, not run again in this process
-            found = dispatchers()
-            done = sorted(n for n, d in found.items() if _has_cache(d))
-            if len(done) < len(found) and not defer:
+            done = cached_kernels()
+            if len(done) < len(dispatchers()) and not defer:
                 done = None
         if done is None:        # in this process: compiles what is missing, loads the rest
             done = compile_all(None if not warm and args.jobs > 1 else log,
