@@ -28,8 +28,10 @@ def test_echo_round_trips_are_timed_and_counted(executor, qos):
     r = json.loads(ping.stdout.strip().splitlines()[-1])
     # how many pings a second of 200 Hz sends, and how many a best-effort echo returns, is
     # the machine's share (a timer late under load skips its periods; a starved echo's
-    # queue of 5 drops the oldest): counted, not bounded (the bench reports the rates)
-    assert 0 < r['answered'] <= r['sent'] <= 200
+    # queue of 5 drops the oldest): counted, not bounded (the bench reports the rates).  The
+    # window is judged at each callback's own time, so the warm-up's last tick, run late,
+    # can land in it: at most one more than 200 Hz x 1 s (a fresh clone sent 201)
+    assert 0 < r['answered'] <= r['sent'] <= 200 + 1
     assert r['answered_in_period'] <= r['answered'] == r['latency_count']
     assert 0 < r['latency_ms_median'] <= r['latency_ms_p99'] <= r['latency_ms_p999']
     assert r['latency_ms_p999'] <= r['latency_ms_max'] + 0.005
