@@ -41,7 +41,7 @@ def test_killed_controller_gives_passive_damping_then_the_loop_resumes(runs):
     r = runs['controller_restart']
     assert r['fallback_after_s'] <= (fault_runs.COMMAND_TIMEOUT + 2 * fault_runs.PERIOD
                                      + r['plant_stall_s'])
-    assert r['gap_periods_not_passive'] == 0
+    assert r['gap_periods_foreign'] == 0
     assert r['commands_after_restart'] > 100
     rows = {row['topic']: row for row in r['sent_received']['rows']}
     # every state sent is in the bag or a stamp its grid lacks (fault_runs.sent_received)

@@ -60,9 +60,12 @@ def _cases(mech, x0_pos, x0_vel):
         ('a second publisher (valid state)', [good + ('other',)], 'states_other_publisher'),
         ('1000 entries (over the size limit)',
          [(names, [0.0] * 1000, [0.0] * 1000)], 'states_oversize'),
+        # stamped one 5 ms period after the valid state before it, not at the clock: the
+        # bound grows with the time between the stamps (0.1 m is allowed after 14 ms), and a
+        # loaded CI run took longer than that to hand the first state to the controller
         ('position jump of 0.1 m in one period',
-         [(names, [v + (0.1 if k == 0 else 0.0) for k, v in enumerate(x0_pos)], good[2])],
-         'rejected_jump'),
+         [(names, [v + (0.1 if k == 0 else 0.0) for k, v in enumerate(x0_pos)], good[2],
+           0.005)], 'rejected_jump'),
         ('silence longer than state_timeout', [], 'stale_timeouts'),
         ('states resume after the silence (a new run)', [good + ('restart',)],
          'source_restarts'),

@@ -381,7 +381,20 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
     last1 = max(s for _, s, _ in c1)
     first2 = min(s for _, s, _ in c2)
     gap = [(s, u) for _, s, u in applied if last1 < s < first2]
-    passive_from = next((s for s, u in gap if np.allclose(u, passive)), None)
+    is_passive = [bool(np.allclose(u, passive)) for _, u in gap]
+    # the fallback is the passive run that lasts to the restart: a plant stalled on a loaded
+    # machine times out once before the kill too (its tick comes before the commands queued
+    # meanwhile are taken) and then applies those queued commands -- a CI run showed 6 such
+    # periods.  So the check is on the run's start, and on what else the gap holds: nothing
+    # but passive damping and controller 1's own commands
+    final = len(gap)
+    while final > 0 and is_passive[final - 1]:
+        final -= 1
+    passive_from = gap[final][0] if final < len(gap) else None
+    sent1 = [u for _, _, u in c1]
+    foreign = sum(1 for (s, u), p in zip(gap, is_passive)
+                  if not p and not any(np.array_equal(u, c) for c in sent1[-200:]))
+    interruptions = sum(1 for a, b in zip(is_passive, is_passive[1:]) if a and not b)
     # the plant's timeout runs from the arrival of the last command (the bag's write time is
     # its arrival at the recorder, on the same host), not from the stamp of the state it
     # answered: a controller behind its states would add its lag to the figure
@@ -392,8 +405,8 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
     ticks = sorted(s for _, s, _ in applied
                    if passive_from is not None and last1_rx - PERIOD * 1e9 <= s <= passive_from)
     stall_s = max([0.0] + [(b - a) / 1e9 - PERIOD for a, b in zip(ticks, ticks[1:])])
-    # everything in the gap is passive (checked below): the first damping after the
-    # restarted controller's first command that is not passive is its command applied
+    # everything from the fallback on is passive: the first damping after the restarted
+    # controller's first command that is not passive is its command applied
     resumed = next((s for _, s, u in applied if s >= first2 and not np.allclose(u, passive)),
                    None)
     plant = final_values(diagnostics(msgs, 'polode plant_sim'), h.out, 'plant')
@@ -405,8 +418,7 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
            'last_command_lag_s': (last1_rx - last1) / 1e9,
            'passive_period_s': (first2 - last1) / 1e9,
            'resumed_after_restart_s': (resumed - first2) / 1e9 if resumed else None,
-           'gap_periods_not_passive': sum(1 for s, u in gap if s >= (passive_from or 0)
-                                          and not np.allclose(u, passive)),
+           'gap_periods_foreign': foreign, 'passive_interruptions': interruptions,
            'plant_timeouts': num(plant, 'timeouts'), 'recorded': recorded,
            'sent_received': sent_received(
                msgs, rec, plant, ctl2,
@@ -418,8 +430,9 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
           f'{COMMAND_TIMEOUT} s, plant loop stalled {stall_s * 1e3:.1f} ms meanwhile; the '
           f'command answered a state {(last1_rx - last1) / 1e6:.1f} ms older)'
           if fallback_s is not None else 'no passive damping before the restart')
-    check(res, 'only passive damping while the controller was down',
-          res['gap_periods_not_passive'] == 0, f"{res['gap_periods_not_passive']} periods")
+    check(res, "while the controller was down, only passive damping or its own last commands",
+          foreign == 0, f'{foreign} other periods; the passive run broken {interruptions} '
+          'times by commands queued in a stalled plant')
     check(res, 'the loop resumed with the restarted controller',
           resumed is not None and len(c2) > 100, f'{len(c2)} commands after the restart')
     check(res, 'every message in the bag', res['sent_received']['all_match'],
