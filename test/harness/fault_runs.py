@@ -430,7 +430,7 @@ def run_controller_restart(out, prefix=None, domain=None, duration=9.0, kill_at=
           f'{COMMAND_TIMEOUT} s, plant loop stalled {stall_s * 1e3:.1f} ms meanwhile; the '
           f'command answered a state {(last1_rx - last1) / 1e6:.1f} ms older)'
           if fallback_s is not None else 'no passive damping before the restart')
-    check(res, "while the controller was down, only passive damping or its own last commands",
+    check(res, 'while the controller was down, only passive damping or its own last commands',
           foreign == 0, f'{foreign} other periods; the passive run broken {interruptions} '
           'times by commands queued in a stalled plant')
     check(res, 'the loop resumed with the restarted controller',
