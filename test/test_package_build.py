@@ -68,3 +68,21 @@ def test_installed_study_runs_from_the_install_space(workspace, tmp_path):
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     assert '"dof": 1' in res.stdout
+
+
+def test_closed_loop_takes_the_package_or_the_workspace_prefix_and_refuses_others(
+        workspace, tmp_path):
+    # a workspace's install/ (colcon's isolated layout) ended in a FileNotFoundError traceback
+    from polode_ros.errors import PolodeError
+    from polode_ros.tools.closed_loop import node_command
+    package = workspace / 'install' / 'polode_ros'
+    exe = str(package / 'lib' / 'polode_ros' / 'plant_sim')
+    assert node_command('plant_sim', str(package)) == [exe]
+    assert node_command('plant_sim', str(workspace / 'install')) == [exe]
+    with pytest.raises(PolodeError, match='no lib/polode_ros/plant_sim'):
+        node_command('plant_sim', str(tmp_path))
+    res = subprocess.run([sys.executable, '-m', 'polode_ros.tools.closed_loop', '--prefix',
+                          str(tmp_path)], capture_output=True, text=True, timeout=120,
+                         env=dict(os.environ, PYTHONPATH=ROOT))
+    assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, res.stderr
+    assert res.stderr.startswith('closed_loop: error: --prefix')

@@ -195,6 +195,13 @@ def test_use_sim_time_is_refused_at_run_time_and_the_loop_goes_on(loop, node):
     assert len(loop['since']('command', t0, 0.5)) > 20     # 200 Hz: the loop still runs
 
 
+@pytest.mark.parametrize('node', ['plant_sim', 'controller'])
+def test_an_undeclared_parameter_is_refused_by_its_name(loop, node):
+    # rclpy's own reason read "Invalid access to undeclared parameter(s): []"
+    res = loop['set'](node, 'bogus_gain', 1.0)
+    assert not res.successful and "'bogus_gain'" in res.reason, res.reason
+
+
 # last: the plant holds its configuration from here on
 def test_plant_on_divergence_hold_takes_effect(loop):
     s = loop['set']

@@ -56,3 +56,37 @@ def test_bad_input_gives_one_line_not_a_traceback(tmp_path):
         assert 'Traceback' not in res.stderr
         assert len(res.stderr.strip().splitlines()) == 1
         assert res.stderr.startswith('study: error: ')
+
+
+def test_road_arguments_out_of_bounds_are_refused_with_one_line(tmp_path):
+    # before: --length inf and 1e12 ended in a traceback (OverflowError, a 36 TiB
+    # allocation), 1e8 ran unbounded, and a negative or NaN coherence, a negative track
+    # width, exited 0 (a right track of NaN)
+    base = ('road', '--class', 'C', '--dx', '0.1', '--out', str(tmp_path / 'r.csv'))
+    for extra, says in ((('--length', 'inf'), 'finite length'),
+                        (('--length', '1e12'), 'samples, more than'),
+                        (('--length', '1e8'), 'samples, more than'),
+                        (('--length', '100', '--coherence', '-1'), 'coherence'),
+                        (('--length', '100', '--coherence', 'nan'), 'coherence'),
+                        (('--length', '100', '--track-width', '-2'), 'track width')):
+        res = _study(*base, *extra)
+        assert res.returncode == 2, (extra, res.stderr)
+        assert len(res.stderr.strip().splitlines()) == 1 and says in res.stderr, res.stderr
+    res = _study(*base, '--length', '100', '--coherence', '0.5')
+    assert res.returncode == 0 and '1000 points' in res.stdout
+
+
+def test_a_copied_model_file_finds_the_model_it_takes_its_preloads_from(tmp_path):
+    # half_car_dass takes its spring preloads {from: half_car_mdss.yaml}: a copy alone in
+    # another folder looked for it beside itself and failed
+    copy = tmp_path / 'my_car.yaml'
+    copy.write_text(open(os.path.join(ROOT, 'config', 'half_car_dass.yaml'),
+                         encoding='utf-8').read(), encoding='utf-8')
+    res = _study('analyze', str(copy), '--json', cwd=str(tmp_path))
+    assert res.returncode == 0, res.stderr
+    ref = _study('analyze', 'half_car_dass', '--json')
+    assert json.loads(res.stdout) == json.loads(ref.stdout)
+    gone = tmp_path / 'lost.yaml'
+    gone.write_text(copy.read_text().replace('half_car_mdss.yaml', 'nowhere.yaml'))
+    res = _study('analyze', str(gone), cwd=str(tmp_path))
+    assert res.returncode == 2 and 'no nowhere.yaml beside this file' in res.stderr

@@ -52,6 +52,41 @@ def test_a_bad_spec_is_refused_with_its_key(tmp_path, change, key):
         load_spec(str(bad))
 
 
+def _road(**change):
+    return [dict({'roads': {'class': ['C'], 'speed_kmh': [50], 'seed': [1]},
+                  'duration': 1.0}, **change)]
+
+
+# the README's sweep keys, each broken once (issue 34: these ran, or failed in a worker with a
+# message naming no key): a one-line refusal naming the key, before any case runs
+@pytest.mark.parametrize('change, key', [
+    ({'bogus_key': 1}, 'bogus_key: not a sweep key'),
+    ({'controllers': {'sky': {'type': 'skyhook', 'c_skyy': 3000.0}}},
+     'controllers.sky.c_skyy: not a key of a skyhook controller'),
+    ({'controllers': {'x': {'type': 'pid'}}}, 'controllers.x.type'),
+    ({'scenarios': _road(duration=0)}, r'scenarios\[0\].duration: must be positive'),
+    ({'scenarios': _road(duration=-1.0)}, r'scenarios\[0\].duration: must be positive'),
+    ({'scenarios': _road(durration=1.0)}, r'scenarios\[0\].durration'),
+    ({'scenarios': [{'roads': {'class': ['Z'], 'speed_kmh': [50], 'seed': [1]}}]},
+     'roads.class'),
+    ({'scenarios': [{'roads': {'class': ['C'], 'speed_kmh': [-5], 'seed': [1]}}]},
+     'roads.speed_kmh'),
+    ({'scenarios': []}, 'scenarios: empty'),
+    ({'scenarios': ['no such scenario']}, 'no track scenario'),
+    ({'step': 'fast'}, "step: expected a number, got 'fast'"),
+    ({'control_period': 0.0}, 'control_period: must be positive'),
+    ({'settle': float('nan')}, 'settle: must be finite'),
+    ({'parameters': {'mass_scale': []}}, 'parameters.mass_scale: expected a list')])
+def test_every_bad_key_or_value_is_refused_before_a_case_runs(tmp_path, change, key):
+    import yaml
+    from polode_ros.errors import ConfigError
+    path, spec = load_spec('sweep_test')
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text(yaml.safe_dump(dict(spec, **change)), encoding='utf-8')
+    with pytest.raises(ConfigError, match=key):
+        load_spec(str(bad))
+
+
 def test_the_sensitivity_fit_recovers_a_known_effect_with_the_road_held():
     import numpy as np
     import pandas as pd

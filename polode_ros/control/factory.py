@@ -34,6 +34,12 @@ from polode_ros.errors import ConfigError
 from polode_ros.mechanics.mechanism import damping_values
 
 TYPES = ('lqr', 'passive', 'skyhook', 'clipped_lqr', 'groundhook', 'add', 'sh_add')
+SHARED_KEYS = ('type', 'bounds', 'fallback', 'pre_damping', 'window', 'actuator')
+KEYS = {'lqr': ('q_weights', 'r_weight', 'riccati', 'horizon', 'reference_hold',
+                'stroke_velocity_min', 'step_budget'),
+        'passive': ('u',), 'skyhook': ('mode', 'c_sky'),
+        'clipped_lqr': ('q_weights', 'r_force', 'force_scale'),
+        'groundhook': (), 'add': (), 'sh_add': ('alpha',)}
 
 
 def build_controller(mech, spec, source='controller'):
@@ -53,12 +59,23 @@ def build_controller(mech, spec, source='controller'):
     return ctl
 
 
-def _build(mech, spec, source):
+def check_keys(spec, source='controller', where='controller'):
+    """Refuse a description that is no mapping, of no known type, or with a key its type lacks."""
     if not isinstance(spec, dict):
-        raise ConfigError(source, 'controller', 'expected a mapping')
+        raise ConfigError(source, where, 'expected a mapping')
     kind = spec.get('type')
     if kind not in TYPES:
-        raise ConfigError(source, 'controller.type', f'expected one of {TYPES}, got {kind!r}')
+        raise ConfigError(source, f'{where}.type', f'expected one of {TYPES}, got {kind!r}')
+    unknown = sorted(set(spec) - set(SHARED_KEYS) - set(KEYS[kind]))
+    if unknown:
+        raise ConfigError(source, f'{where}.{unknown[0]}',
+                          f'not a key of a {kind} controller (its keys: '
+                          f"{', '.join(KEYS[kind] + SHARED_KEYS)})")
+    return kind
+
+
+def _build(mech, spec, source):
+    kind = check_keys(spec, source)
     lo, hi = mech.u_min.copy(), mech.u_max.copy()
     for name, pair in (spec.get('bounds') or {}).items():
         if name not in mech.dampers:

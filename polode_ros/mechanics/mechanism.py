@@ -349,14 +349,16 @@ class Mechanism:
         return vt[rank:].T
 
 
-def resolve_preloads(mech, source=None, _seen=None):
+def resolve_preloads(mech, source=None, _seen=None, search=()):
     """
     Set the static loads of springs (preload, compression positive) and tires (load), N.
 
     ``auto`` takes the loads with which these elements hold the given geometry in static
     equilibrium (least squares on the reduced equations; refused where it is not determined
     or no load can do it); ``{from: other.yaml}`` copies that of the same-named element of
-    another mechanism, so two models can share one value.
+    another mechanism, so two models can share one value.  A relative ``from`` is looked up
+    beside the file that names it, then in the folders ``search`` (the package's config:
+    a model file copied elsewhere still finds the model it takes its loads from).
     """
     spec = mech.spec
     source = source or spec.source
@@ -372,14 +374,11 @@ def resolve_preloads(mech, source=None, _seen=None):
         if value == 'auto':
             auto.append(k)
         elif isinstance(value, dict):
-            other_path = value['from']
-            if not os.path.isabs(other_path):
-                other_path = os.path.join(os.path.dirname(os.path.abspath(source)),
-                                          other_path)
+            other_path = _preload_source(value['from'], source, search, key)
             if os.path.abspath(other_path) in seen:
                 raise ConfigError(source, key + '.from', 'preload references form a cycle')
             seen.add(os.path.abspath(source))
-            other = load_mechanism(other_path, _seen=seen)
+            other = load_mechanism(other_path, _seen=seen, search=search)
             names = [other.elements[j] for j in other.preloaded]
             if es.name not in names:
                 raise ConfigError(source, key + '.from', f'{other_path} has no spring or '
@@ -451,7 +450,25 @@ def damping_values(mech, spec, source, key, base=None):
     return u
 
 
-def load_mechanism(path, _seen=None):
-    """Load, validate and compile a mechanism YAML file, preloads resolved."""
+def _preload_source(name, source, search, key):
+    """Return the file a ``{from: name}`` preload names (see :func:`resolve_preloads`)."""
+    if os.path.isabs(name):
+        return name
+    here = os.path.dirname(os.path.abspath(source))
+    for folder in (here, *search):
+        path = os.path.join(folder, name)
+        if os.path.isfile(path):
+            return path
+    raise ConfigError(source, key + '.from', f'no {name} beside this file or in the '
+                      "package's config (a relative path is read from the file's folder)")
+
+
+def load_mechanism(path, _seen=None, search=()):
+    """
+    Load, validate and compile a mechanism YAML file, preloads resolved.
+
+    ``search``: folders a relative ``{from: ...}`` preload is looked up in after the file's
+    own (:func:`resolve_preloads`).
+    """
     spec = load_mechanism_spec(path)
-    return resolve_preloads(Mechanism(spec), _seen=_seen)
+    return resolve_preloads(Mechanism(spec), _seen=_seen, search=search)

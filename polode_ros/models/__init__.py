@@ -88,7 +88,7 @@ def read_config(name, required=()):
 def load_model(name):
     """Load a mechanism by path or by name (``half_car_dass``, ``half_car_mdss``, ...)."""
     from polode_ros.mechanics.mechanism import load_mechanism
-    return load_mechanism(resolve_config(name))
+    return load_mechanism(resolve_config(name), search=config_dirs())
 
 
 def load_body3d(name):
@@ -134,4 +134,5 @@ def load_variant(name, damper_fields=None, suffix='variant', mass_scale=1.0, mou
         points['B_L'] = dict(points['B_L'], at=[x, y])
         points['B_R'] = dict(points['B_R'], at=[-x, y])
         data['points'] = points
-    return resolve_preloads(Mechanism(parse_mechanism(data, path)), source=path)
+    return resolve_preloads(Mechanism(parse_mechanism(data, path)), source=path,
+                            search=config_dirs())

@@ -27,13 +27,14 @@ reason as one line.
 
 from polode_ros.errors import ConfigError, PolodeError
 from polode_ros.nodes.bound_input import bound_inputs, destroy_inputs
+from polode_ros.nodes.ros_params import NamesUndeclared
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 
 ENTITIES = (('publishers', 'destroy_publisher'), ('subscriptions', 'destroy_subscription'),
             ('timers', 'destroy_timer'), ('services', 'destroy_service'))
 
 
-class Managed(LifecycleNode):
+class Managed(NamesUndeclared, LifecycleNode):
     """A lifecycle node whose configure builds everything (see the module docstring)."""
 
     active = False

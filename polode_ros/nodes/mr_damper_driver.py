@@ -11,7 +11,9 @@ suspension's stroke sensors feed).  On each command it publishes ``polode/coil_c
 (std_msgs/Float64MultiArray, A in [0, i_max], the forward-command convention, with the
 command's label: the stamp of the state it answers) and ``polode/expected_damping`` (N s/m),
 plus ``/diagnostics``.  The rates are those of the state the command answers (by stamp; a
-command that comes before its state waits for it), else the newest.  An invalid command
+command that comes before its state waits for it, and one the next state does not match is
+counted ``commands_ahead`` and driven with the newest rates), else the newest.  An invalid
+command
 (not finite, negative, the wrong length) gets the fail-safe current for that period; no
 command for ``command_timeout`` of the node clock (simulated time in lockstep) gets it every
 ``command_timeout`` (labelled
@@ -21,7 +23,6 @@ command for ``command_timeout`` of the node clock (simulated time in lockstep) g
 (``DRIVER``).
 """
 
-from collections import OrderedDict
 import sys
 import time
 
@@ -30,6 +31,7 @@ import numpy as np
 from polode_ros.control.actuated import damper_rates
 from polode_ros.control.mr_driver import MRDriver
 from polode_ros.inputs.binding import SourceBinding
+from polode_ros.inputs.rate_match import RateMatch
 from polode_ros.inputs.state_gate import StateGate
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
@@ -109,15 +111,13 @@ class MRDamperDriver(Managed):
                                        contract.qos_profile('damper_rates', mode, True),
                                        self._on_rates_env, SourceBinding(timeout),
                                        contract.max_message_bytes('damper_rates', n))
-        self.rates = OrderedDict()          # stamp (ns, or None) -> elongation rates
-        self.pending = None                 # a command whose state has not come yet
+        self.match = RateMatch(n, KEPT_STATES, wait=v['rate_source'] == 'state')
         self.t_command = None
         self.t_fail_safe = None
         self.last = None
         self.others_reported = 0
         self.counts = {'commands': 0, 'currents_sent': 0, 'stale_timeouts': 0,
-                       'no_rates': 0, 'rates_rejected': 0, 'rates_received': 0,
-                       'matched_stamp': 0, 'commands_superseded': 0}
+                       'rates_rejected': 0, 'rates_received': 0}
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.01, self._watch, clock=self.steady)
         self.diag_timer = rate_timer(self, None, v['diagnostics_rate'],
@@ -163,12 +163,6 @@ class MRDamperDriver(Managed):
             flush(self.pub_diag)
 
     # ------------------------------------------------------------------ input
-    def _keep(self, stamp, rates):
-        self.rates[stamp] = rates
-        self.rates.move_to_end(stamp)
-        while len(self.rates) > KEPT_STATES:
-            self.rates.popitem(last=False)
-
     def _on_state_env(self, env):
         msg = env.message()
         res = self.gate.parse(msg.name, msg.position, msg.velocity)
@@ -179,10 +173,9 @@ class MRDamperDriver(Managed):
         _, q, qdot = res
         self.counts['rates_received'] += 1
         ns = contract.stamp_to_ns(msg.header.stamp)
-        self._keep(ns, damper_rates(self.mech, q, qdot))
-        pending, self.pending = self.pending, None
+        pending = self.match.keep(ns, damper_rates(self.mech, q, qdot))
         if pending is not None:          # a command that came before its state
-            self._on_command(pending)
+            self._on_command(pending[1], released=True)
 
     def _on_rates_env(self, env):
         msg = env.message()
@@ -193,7 +186,7 @@ class MRDamperDriver(Managed):
         self.rates_in.binding.accept(env.source, time.monotonic())
         self.counts['rates_received'] += 1
         label = msg.layout.dim[0].label if msg.layout.dim else ''
-        self._keep(contract.parse_command_label(label), data)
+        self.match.keep(contract.parse_command_label(label), data)
 
     def _on_command_env(self, env):
         msg = env.message()
@@ -202,35 +195,18 @@ class MRDamperDriver(Managed):
             self.cmd_in.binding.accept(env.source, time.monotonic())    # a command binds
         self._on_command(msg)
 
-    def _on_command(self, msg):
+    def _on_command(self, msg, released=False):
         if not self.active:
             return
-        if self.pending is not None and self.pending is not msg:
-            self.pending = None             # a newer command: the waiting one is dropped
-            self.counts['commands_superseded'] += 1
         label = msg.layout.dim[0].label if msg.layout.dim else 'damper'
         stamp = contract.parse_command_label(label)
         # the label passed on is made here from what it says (its stamp, or the fallback),
         # not copied: nothing else a publisher wrote reaches the coil currents
         label = contract.command_label(stamp, label == contract.FALLBACK_LABEL)
-        newest = next(reversed(self.rates), None) if self.rates else None
-        if (stamp is not None and stamp not in self.rates and self.pending is None
-                and self.values['rate_source'] == 'state'
-                and (newest is None or stamp > newest)):
-            # the state it answers is still on its way (another topic, another publisher):
-            # wait for it, so the rates are those of that state (a newer command or state
-            # releases it)
-            self.pending = msg
+        rates = self.match.offer(stamp, msg, released)
+        if rates is None:       # the state it answers is still on its way: it waits
             return
         self.counts['commands'] += 1
-        if stamp is not None and stamp in self.rates:
-            rates = self.rates[stamp]
-            self.counts['matched_stamp'] += 1
-        elif self.rates:
-            rates = next(reversed(self.rates.values()))
-        else:
-            rates = np.full(len(self.mech.dampers), np.nan)    # none yet: the fail-safe
-            self.counts['no_rates'] += 1
         out = self.driver.step(np.asarray(msg.data, float), rates,
                                self.values['control_period'])
         self.t_command = self._now()
@@ -275,7 +251,7 @@ class MRDamperDriver(Managed):
     # ------------------------------------------------------------------ diagnostics
     def _publish_diagnostics(self):
         st = DiagnosticStatus(name='polode mr_damper_driver: loop', hardware_id=self.mech.name)
-        values = dict(self.counts)
+        values = dict(self.counts, **self.match.counts)
         # the driver's own counts of what it did: every period it answered with the fail-safe
         # (invalid commands, staleness, deactivation) and every one with a damper saturated
         values['fail_safe'] = self.driver.counts['fail_safe']

@@ -51,9 +51,9 @@ from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes import sensor_messages
 from polode_ros.nodes.bound_input import BoundInput
-from polode_ros.nodes.ros_params import (counts_text, declare, flush, guard, publish_status,
-                                         rate_timer, report_params_files, run_node,
-                                         warn_every)
+from polode_ros.nodes.ros_params import (counts_text, declare, flush, guard, NamesUndeclared,
+                                         publish_status, rate_timer, report_params_files,
+                                         run_node, warn_every)
 from polode_ros.nodes.settings import check_actuator, PLANT, plant_settings
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.sensors import load_sensors, SensorSuite
@@ -74,7 +74,7 @@ DRAIN = 0.25               # s after the run's end: commands still in flight are
 RESYNC = 0.1               # s: realtime stamps follow the clock again beyond this lag
 
 
-class PlantSim(Node):
+class PlantSim(NamesUndeclared, Node):
     """The plant simulator node."""
 
     def __init__(self, argv=None):

@@ -12,6 +12,24 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 import yaml
 
 
+class NamesUndeclared:
+    """
+    Node mixin: a refused set of an undeclared parameter names it.
+
+    rclpy (Jazzy) builds the list of undeclared names from a generator that ``any()`` has
+    already consumed, so ``ros2 param set /node bogus 1`` answered "Invalid access to
+    undeclared parameter(s): []".  Same check, the names kept.
+    """
+
+    def _check_undeclared_parameters(self, parameter_list):
+        from rclpy.exceptions import ParameterNotDeclaredException
+        names = [getattr(p, 'name', None) for p in parameter_list]
+        names = [n for n in names if n is not None and n not in self._parameters]
+        if names and not self._allow_undeclared_parameters:
+            raise ParameterNotDeclaredException(names)
+        super()._check_undeclared_parameters(parameter_list)    # its type check
+
+
 def resident_kb():
     """Resident memory of this process, kB (from /proc; 0 where there is none)."""
     try:

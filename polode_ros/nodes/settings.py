@@ -522,7 +522,7 @@ def controller_spec(mech, v):
         raise ConfigError('parameters', 'window', f'expected [t_on, t_off] with t_on <= t_off, '
                           f'got {window}')
     fallback = np.clip(_per_damper(v['fallback_damping'], mech, 'fallback_damping'), lo, hi)
-    return {'type': v['controller_type'], 'window': window,
+    spec = {'type': v['controller_type'], 'window': window,
             'bounds': {d: [float(lo[k]), float(hi[k])] for k, d in enumerate(mech.dampers)},
             'fallback': dict(zip(mech.dampers, fallback.tolist())),
             'q_weights': dict(zip(names, weights)), 'r_weight': float(v['r_weight']),
@@ -532,6 +532,10 @@ def controller_spec(mech, v):
             'step_budget': float(v['step_budget']), 'u': v['passive_u'],
             'mode': v['skyhook_mode'], 'c_sky': float(v['c_sky']),
             'alpha': float(v['sh_add_alpha'])} | actuator_spec(v)
+    # the keys of its type (every type's parameters are declared on the node)
+    from polode_ros.control.factory import KEYS, SHARED_KEYS
+    keep = SHARED_KEYS + KEYS.get(spec['type'], ())
+    return {k: value for k, value in spec.items() if k in keep}
 
 
 def actuator_spec(v):

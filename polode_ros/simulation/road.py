@@ -28,6 +28,7 @@ N0 = 0.1                       # cycle/m, the standard's reference spatial frequ
 # geometric mean of G_d(n0) per class, m^3 (ISO 8608 Table)
 CLASSES = {c: 16e-6 * 4.0 ** k for k, c in enumerate('ABCDEFGH')}
 BAND = (0.011, 2.83)           # cycle/m: the standard's range of spatial frequencies
+MAX_SAMPLES = 10_000_000       # a profile's points at most: 100 km at 1 cm, 240 MB in all
 
 
 def psd(road_class, n):
@@ -59,8 +60,18 @@ def profile(road_class, length, dx, seed=0, coherence=None, track_width=1.5, ban
         Spatial frequencies kept, cycle/m (clipped to what length and dx resolve).
 
     """
-    if not (length > 0 and dx > 0 and length / dx >= 4):
-        raise ValueError('need length > 0, dx > 0 and at least 4 samples')
+    length, dx, width = float(length), float(dx), float(track_width)
+    if not (math.isfinite(length) and math.isfinite(dx) and length > 0 and dx > 0
+            and length / dx >= 4):
+        raise ValueError(f'a road needs a finite length > 0 and dx > 0, at least 4 samples '
+                         f'(length {length:g} m, dx {dx:g} m)')
+    if length / dx > MAX_SAMPLES:
+        raise ValueError(f'a road of {length:g} m at dx {dx:g} m has {length / dx:.3g} '
+                         f'samples, more than {MAX_SAMPLES:.0e}: make it shorter or dx larger')
+    if coherence is not None and not (math.isfinite(float(coherence)) and coherence >= 0):
+        raise ValueError(f'the coherence decay rate must be finite and >= 0 (got {coherence})')
+    if not (math.isfinite(width) and width > 0):
+        raise ValueError(f'the track width must be finite and > 0, m (got {track_width})')
     count = int(round(length / dx))
     dn = 1.0 / (count * dx)
     n = np.arange(count // 2 + 1) * dn
@@ -73,7 +84,7 @@ def profile(road_class, length, dx, seed=0, coherence=None, track_width=1.5, ban
     spec_l = amp * np.exp(1j * phase_l)
     spec_r = amp * np.exp(1j * phase_r)
     if coherence is not None:
-        gamma = np.exp(-float(coherence) * n * float(track_width))
+        gamma = np.exp(-float(coherence) * n * width)
         spec_r = gamma * spec_l + np.sqrt(1.0 - gamma * gamma) * spec_r
     # irfft(X)[j] = (1/N)(X_0 + 2 Re sum X_k e^{2 pi i k j / N}): X_k = N A_k e^{i phi} / 2
     left = np.fft.irfft(spec_l * count / 2.0, count)

@@ -45,10 +45,20 @@ STALL_S = 120.0     # s without a new state, once the run has begun: the loop is
 
 
 def node_command(name, prefix=None):
-    """Command line that starts node ``name`` (plant_sim, controller or mr_damper_driver)."""
-    if prefix:
-        return [os.path.join(prefix, 'lib', 'polode_ros', name)]
-    return [sys.executable, '-m', f'polode_ros.nodes.{name}']
+    """
+    Command line that starts node ``name`` (plant_sim, controller, mr_damper_driver, ...).
+
+    ``prefix`` is the package's colcon install prefix (``install/polode_ros``) or the
+    workspace's (``install``, colcon's isolated layout: the package's is found under it).
+    """
+    if not prefix:
+        return [sys.executable, '-m', f'polode_ros.nodes.{name}']
+    for top in (prefix, os.path.join(prefix, 'polode_ros')):
+        path = os.path.join(top, 'lib', 'polode_ros', name)
+        if os.path.isfile(path):
+            return [path]
+    raise PolodeError(f'--prefix {prefix}: no lib/polode_ros/{name} under it or under its '
+                      'polode_ros/ (give the colcon install prefix, install/polode_ros)')
 
 
 def ros_environment(domain):

@@ -107,7 +107,7 @@ def model_with_mount(model, mount_b=None):
     from polode_ros import yaml_loader
     from polode_ros.mechanics.mechanism import Mechanism, resolve_preloads
     from polode_ros.mechanics.spec import parse_mechanism
-    from polode_ros.models import load_model, resolve_config
+    from polode_ros.models import config_dirs, load_model, resolve_config
     if mount_b is None:
         return load_model(model)
     path = resolve_config(model)
@@ -119,7 +119,8 @@ def model_with_mount(model, mount_b=None):
     x, y = (float(v) for v in mount_b)
     points['B_L'] = dict(points['B_L'], at=[x, y])
     points['B_R'] = dict(points['B_R'], at=[-x, y])
-    return resolve_preloads(Mechanism(parse_mechanism(data, path)), source=path)
+    return resolve_preloads(Mechanism(parse_mechanism(data, path)), source=path,
+                            search=config_dirs())
 
 
 def stability(model, mount_b=None):

@@ -28,6 +28,8 @@ import numpy as np
 from polode_ros.errors import ConfigError
 
 AXES = ('controller', 'scenario', 'mass_scale', 'mount_b', 'damper_bounds', 'actuator_tau')
+KEYS = ('model', 'track', 'step', 'control_period', 'settle', 'controllers', 'scenarios',
+        'parameters', 'plan', 'paper', 'reference')
 
 
 def _canonical(value):
@@ -50,10 +52,20 @@ def case_hash(case):
 def load_spec(name):
     """Read and check a sweep spec (a config name or a path); return (path, mapping)."""
     from polode_ros.models import read_config
+    from polode_ros.control.factory import check_keys
+    from polode_ros.mechanics.elements.schema import number
     path, spec = read_config(name, ('model', 'controllers', 'scenarios'))
-    for key in spec.get('parameters') or {}:
+    unknown = sorted(set(spec) - set(KEYS))
+    if unknown:
+        raise ConfigError(path, unknown[0], f"not a sweep key (its keys: {', '.join(KEYS)})")
+    for key in ('step', 'control_period', 'settle'):
+        if key in spec:
+            number(spec[key], key, path, positive=key != 'settle', nonneg=True)
+    for key, values in (spec.get('parameters') or {}).items():
         if key not in AXES:
             raise ConfigError(path, f'parameters.{key}', f'expected one of {AXES[2:]}')
+        if not isinstance(values, list) or not values:
+            raise ConfigError(path, f'parameters.{key}', 'expected a list of values')
     plan = spec.get('plan') or {'kind': 'product'}
     if plan.get('kind', 'product') not in ('product', 'random', 'lhs'):
         raise ConfigError(path, 'plan.kind', 'expected product, random or lhs')
@@ -62,18 +74,26 @@ def load_spec(name):
         raise ConfigError(path, 'plan.n', 'expected the number of draws, a positive integer')
     if not isinstance(spec['controllers'], dict) or not spec['controllers']:
         raise ConfigError(path, 'controllers', 'expected a mapping of names to controllers')
+    for key, controller in spec['controllers'].items():
+        check_keys(controller, path, f'controllers.{key}')
     for key in ('paper', 'reference'):
         if key in spec and spec[key] not in spec['controllers']:
             raise ConfigError(path, key, f'{spec[key]!r} is not one of the controllers')
+    if not _scenarios(spec, path):
+        raise ConfigError(path, 'scenarios', 'empty: expected track scenario names or roads')
     return path, spec
 
 
 def _scenarios(spec, path):
     """Return the scenario entries of a spec: track names, and roads by class/speed/seed."""
+    from polode_ros.mechanics.elements.schema import number
+    from polode_ros.simulation import road
     from polode_ros.simulation.track import load_track
+    if not isinstance(spec['scenarios'], list):
+        raise ConfigError(path, 'scenarios', 'expected a list of track scenario names or roads')
     out = []
     track = None
-    for entry in spec['scenarios']:
+    for index, entry in enumerate(spec['scenarios']):
         if isinstance(entry, str):
             if track is None:
                 _, track = load_track(spec.get('track', 'study_track'))
@@ -82,11 +102,27 @@ def _scenarios(spec, path):
                 raise ConfigError(path, 'scenarios', f'no track scenario {entry!r}')
             out.append(found)
         elif isinstance(entry, dict) and 'roads' in entry:
+            where = f'scenarios[{index}]'
+            if set(entry) - {'roads', 'duration'}:
+                raise ConfigError(path, f'{where}.{sorted(set(entry) - {"roads", "duration"})[0]}',
+                                  'not a key of a road scenario (its keys: roads, duration)')
             r = entry['roads']
+            if (not isinstance(r, dict) or set(r) != {'class', 'speed_kmh', 'seed'}
+                    or not all(isinstance(v, list) and v for v in r.values())):
+                raise ConfigError(path, f'{where}.roads', 'expected {class: [..], speed_kmh: '
+                                  '[..], seed: [..]}, each a non-empty list')
+            duration = number(entry.get('duration', 10.0), f'{where}.duration', path,
+                              positive=True)
             for cls, speed, seed in itertools.product(r['class'], r['speed_kmh'], r['seed']):
+                if cls not in road.CLASSES:
+                    raise ConfigError(path, f'{where}.roads.class', f'{cls!r}: expected A-H')
+                speed = number(speed, f'{where}.roads.speed_kmh', path, positive=True)
+                if isinstance(seed, bool) or not isinstance(seed, int):
+                    raise ConfigError(path, f'{where}.roads.seed', f'{seed!r}: expected an '
+                                      'integer')
                 out.append({'name': f'road {cls} {speed:g} #{seed}',
-                            'road': {'class': cls, 'speed_kmh': float(speed), 'seed': int(seed)},
-                            'duration': float(entry.get('duration', 10.0))})
+                            'road': {'class': cls, 'speed_kmh': speed, 'seed': seed},
+                            'duration': duration})
         else:
             raise ConfigError(path, 'scenarios', 'expected a track scenario name or '
                               '{roads: {class: [..], speed_kmh: [..], seed: [..]}}')
