@@ -43,6 +43,13 @@ class Run:
         return np.array(rows).reshape(-1, 2)
 
 
+def _nees(e, p):
+    """Return the normalized estimation error squared e^T P^-1 e (NaN where P is singular)."""
+    if np.linalg.matrix_rank(p) < p.shape[0]:
+        return np.nan
+    return float(e @ np.linalg.solve(p, e))
+
+
 def follow(plant, suite, filt, policy=None, held_inputs=False, horizon_ns=50_000_000):
     """
     Run ``plant`` to its end with ``suite``'s sensors and the filter ``filt`` following it.
@@ -102,9 +109,7 @@ def follow(plant, suite, filt, policy=None, held_inputs=False, horizon_ns=50_000
         run.truth.append(plant.x.copy())
         run.estimate.append(x[:nx].copy())
         run.sigma.append(np.sqrt(np.clip(np.diag(p)[:nx], 0.0, None)))
-        e = x[:nx] - plant.x
-        full_rank = np.linalg.matrix_rank(p[:nx, :nx]) == nx
-        run.nees.append(float(e @ np.linalg.solve(p[:nx, :nx], e)) if full_rank else np.nan)
+        run.nees.append(_nees(x[:nx] - plant.x, p[:nx, :nx]))
         run.damping.append(u.copy())
         if policy is not None:
             u = np.asarray(policy(plant.t, x[:nx]), float)
@@ -163,11 +168,13 @@ def lockstep_chain(plant, suite, est, policy, fallback=None):
             u = np.asarray(fallback, float).copy()
             run.estimate.append(np.full(nx, np.nan))
             run.sigma.append(np.full(nx, np.nan))
+            run.nees.append(np.nan)
         else:
             x, p = out
             u = np.asarray(policy(plant.t, x[:nx].copy(), plant.forces[k, :nf].copy()), float)
             run.estimate.append(x[:nx].copy())
             run.sigma.append(np.sqrt(np.clip(np.diag(p)[:nx], 0.0, None)))
+            run.nees.append(_nees(x[:nx] - plant.x, p[:nx, :nx]))
         run.damping.append(u.copy())
         if plant.done or not plant.advance(u):
             break

@@ -12,6 +12,7 @@ Usage::
     study polode --sliders 4|8 [--out DIR]
     study stability MODEL.yaml [--mount-B X Y] [--json]
     study road --class C --length L --dx DX [--seed S] [--coherence R] --out FILE.csv
+    study estimator [--quick] [--scenarios NAME ...] [--controllers NAME ...] [--out DIR]
     study weighting Wk|We|Wd [--json]
     study track [--quick] [--out DIR] [--scheduler ADDRESS] [--workers N]
     study actuator [--quick] [--out DIR] [--scheduler ADDRESS] [--workers N]
@@ -296,6 +297,20 @@ def main(argv=None):
     pg3 = sub.add_parser('general3d', help='the general 3D method of the paper on its cases')
     pg3.add_argument('--case', default=None, help='one case of config/study_general3d.yaml')
     pg3.add_argument('--out', default=os.path.join('results', 'general3d'))
+    pes = sub.add_parser('estimator', help='the controllers on the true state and on the '
+                         "EKF's and UKF's estimate from the car's sensors")
+    pes.add_argument('--quick', action='store_true',
+                     help="the track's quick scenarios, runs of at most 4 s (CI)")
+    pes.add_argument('--scenarios', nargs='+', default=None, metavar='NAME',
+                     help='track scenarios by name (default: all, or the quick ones)')
+    pes.add_argument('--controllers', nargs='+', default=None, metavar='NAME',
+                     help="track controllers, the reference first and the paper's last "
+                     '(default: passive max, SH-ADD, polode LQR)')
+    pes.add_argument('--sensors', default='sensors', help='sensors file (config name or path)')
+    pes.add_argument('--no-sensitivity', action='store_true',
+                     help='leave out the noise, bias, rate and latency variants')
+    pes.add_argument('--out', default=os.path.join('results', 'estimator'))
+    _runner_args(pes)
     psw = sub.add_parser('sweep', help='many track cases on Dask (local, or a cluster)')
     psw.add_argument('spec', help='sweep file (config name or path)')
     _runner_args(psw)
@@ -333,6 +348,13 @@ def main(argv=None):
             from polode_ros.tools.general3d_study import describe
             for res in run_general3d(args.out, args.case):
                 print(describe(res))
+        elif args.command == 'estimator':
+            from polode_ros.tools import estimator_study as es
+            _, table = es.run_estimator_study(
+                args.out, args.quick, tuple(args.controllers or es.CONTROLLERS),
+                args.scenarios, args.sensors, sensitivity=not args.no_sensitivity,
+                scheduler=args.scheduler, workers=args.workers)
+            print(table)
         elif args.command == 'sweep':
             from polode_ros.tools import sweep
             res = sweep.run_sweep(args.spec, args.out, args.scheduler, args.workers,
