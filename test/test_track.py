@@ -77,8 +77,10 @@ def test_a_scenario_is_found_by_name_and_a_wrong_name_lists_the_names():
         scenario_entry('bumpy')
 
 
-@pytest.mark.parametrize('text, key', [('model: [a\n', '<yaml>'), ('- 1\n', '<file>'),
-                                       ('model: x\n', 'step')])
+@pytest.mark.parametrize('text, key', [
+    ('model: [a\n', '<yaml>'), ('- 1\n', '<file>'), ('model: x\n', 'step'),
+    ('model: x\nstep: 0.001\ncontrol_period: 0.005\ncontrollers: {}\nscenarios: []\n'
+     'reference: p\nsetle: 2.0\n', 'setle')])    # a typo ran with the default before
 def test_a_bad_track_file_names_the_file_and_the_key(tmp_path, text, key):
     from polode_ros.simulation.track import load_track
     path = tmp_path / 'track.yaml'

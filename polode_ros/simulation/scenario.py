@@ -61,12 +61,22 @@ def _num(d, key, source, default=None, positive=True, where=''):
     return float(value)
 
 
+KEYS = ('name', 'model', 'duration', 'step', 'record_every', 'damping', 'excitation')
+EXCITATION_KEYS = ('force', 'kind', 'amplitude', 'frequency', 'phase')
+
+
 def parse_scenario(data, source='<scenario>'):
     """Validate a scenario mapping and load its model; returns a :class:`Scenario`."""
     if not isinstance(data, dict):
         raise ConfigError(source, '<top>', 'expected a mapping of scenario keys')
     if 'model' not in data:
         raise ConfigError(source, 'model', 'missing')
+    for key, allowed in (('', KEYS), ('excitation.', EXCITATION_KEYS)):
+        part = data if not key else (data.get('excitation') or {})
+        unknown = sorted(set(part) - set(allowed)) if isinstance(part, dict) else []
+        if unknown:
+            raise ConfigError(source, key + str(unknown[0]), 'not a scenario key (its keys: '
+                              f"{', '.join(allowed)})")
     mech = load_model(resolve_config(data['model'], relative_to=source))
     duration = _num(data, 'duration', source)
     step = _num(data, 'step', source, 0.001)

@@ -36,11 +36,16 @@ from polode_ros.simulation.simulate import simulate
 
 KINDS = ('road', 'event', 'manoeuvre', 'force')
 TRACK_KEYS = ('model', 'step', 'control_period', 'controllers', 'scenarios', 'reference')
+OPTIONAL_KEYS = ('settle', 'quick')
 
 
 def load_track(name='study_track'):
     """Read and check a track file (config name or path); returns (path, mapping)."""
     path, data = read_config(name, TRACK_KEYS)
+    unknown = sorted(set(data) - set(TRACK_KEYS + OPTIONAL_KEYS))
+    if unknown:
+        raise ConfigError(path, unknown[0], 'not a track key (its keys: '
+                          f"{', '.join(TRACK_KEYS + OPTIONAL_KEYS)})")
     if data['reference'] not in data['controllers']:
         raise ConfigError(path, 'reference', 'not one of the controllers')
     return path, data
