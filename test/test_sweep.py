@@ -60,7 +60,7 @@ def _road(**change):
 # the README's sweep keys, each broken once (issue 34: these ran, or failed in a worker with a
 # message naming no key): a one-line refusal naming the key, before any case runs
 @pytest.mark.parametrize('change, key', [
-    ({'bogus_key': 1}, 'bogus_key: not a sweep key'),
+    ({'bogus_key': 1}, 'bogus_key: not a key of this file'),
     ({'controllers': {'sky': {'type': 'skyhook', 'c_skyy': 3000.0}}},
      'controllers.sky.c_skyy: not a key of a skyhook controller'),
     ({'controllers': {'x': {'type': 'pid'}}}, 'controllers.x.type'),

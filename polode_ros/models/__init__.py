@@ -59,12 +59,13 @@ def resolve_config(name, relative_to=None):
                       + ', '.join(config_dirs()) + ')')
 
 
-def read_config(name, required=()):
+def read_config(name, required=(), optional=None):
     """
     Read a configuration file (a study, a track) given as a name or a path.
 
     Returns (path, mapping); an unreadable or malformed file, one that is not a mapping or
-    one without a ``required`` key raises :class:`ConfigError` naming the file and the key.
+    one without a ``required`` key raises :class:`ConfigError` naming the file and the key,
+    and so does, when ``optional`` is given, a key neither required nor optional.
     """
     from polode_ros import yaml_loader
     import yaml
@@ -82,6 +83,12 @@ def read_config(name, required=()):
     for key in required:
         if key not in data:
             raise ConfigError(path, key, 'missing')
+    if optional is not None:
+        keys = tuple(required) + tuple(optional)
+        unknown = sorted(set(data) - set(keys))
+        if unknown:
+            raise ConfigError(path, unknown[0], f"not a key of this file (its keys: "
+                              f"{', '.join(keys)})")
     return path, data
 
 

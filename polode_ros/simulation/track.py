@@ -41,11 +41,7 @@ OPTIONAL_KEYS = ('settle', 'quick')
 
 def load_track(name='study_track'):
     """Read and check a track file (config name or path); returns (path, mapping)."""
-    path, data = read_config(name, TRACK_KEYS)
-    unknown = sorted(set(data) - set(TRACK_KEYS + OPTIONAL_KEYS))
-    if unknown:
-        raise ConfigError(path, unknown[0], 'not a track key (its keys: '
-                          f"{', '.join(TRACK_KEYS + OPTIONAL_KEYS)})")
+    path, data = read_config(name, TRACK_KEYS, OPTIONAL_KEYS)
     if data['reference'] not in data['controllers']:
         raise ConfigError(path, 'reference', 'not one of the controllers')
     return path, data

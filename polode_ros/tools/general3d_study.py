@@ -218,7 +218,7 @@ def describe(summary):
 
 def run_general3d(out, case=None, name='study_general3d'):
     """Run the study's cases (or one); return their summaries."""
-    path, study = read_config(name, ('cases',))
+    path, study = read_config(name, ('cases',), optional=('step',))
     cases = study['cases']
     if case is not None:
         if case not in cases:

@@ -33,7 +33,7 @@ COMMON = 4      # the 4-slider system's dampers are the first four of the 8-slid
 def load_study(name='study_polode'):
     """Read the study file; return (dict, path)."""
     path, data = read_config(name, ('models', 'duration', 'step', 'control_period',
-                                    'pendulum', 'controller'))
+                                    'pendulum', 'controller'), optional=())
     return data, path
 
 

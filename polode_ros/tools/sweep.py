@@ -54,10 +54,7 @@ def load_spec(name):
     from polode_ros.models import read_config
     from polode_ros.control.factory import check_keys
     from polode_ros.mechanics.elements.schema import number
-    path, spec = read_config(name, ('model', 'controllers', 'scenarios'))
-    unknown = sorted(set(spec) - set(KEYS))
-    if unknown:
-        raise ConfigError(path, unknown[0], f"not a sweep key (its keys: {', '.join(KEYS)})")
+    path, spec = read_config(name, KEYS[:1] + KEYS[5:7], KEYS[1:5] + KEYS[7:])
     for key in ('step', 'control_period', 'settle'):
         if key in spec:
             number(spec[key], key, path, positive=key != 'settle', nonneg=True)
