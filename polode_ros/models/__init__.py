@@ -87,7 +87,7 @@ def read_config(name, required=(), optional=None):
         keys = tuple(required) + tuple(optional)
         unknown = sorted(set(data) - set(keys))
         if unknown:
-            raise ConfigError(path, unknown[0], f"not a key of this file (its keys: "
+            raise ConfigError(path, unknown[0], 'not a key of this file (its keys: '
                               f"{', '.join(keys)})")
     return path, data
 
