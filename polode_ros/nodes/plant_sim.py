@@ -72,6 +72,7 @@ REALTIME_BLOCK = 10.0      # s of plant history kept in realtime mode
 WAIT_SAY_S = 5.0           # lockstep: how often a long wait for an answer is said (wall s)
 DRAIN = 0.25               # s after the run's end: commands still in flight are counted
 RESYNC = 0.1               # s: realtime stamps follow the clock again beyond this lag
+SENT_KEPT = 512            # stamps whose publication time is kept (states and readings)
 
 
 class PlantSim(NamesUndeclared, Node):
@@ -260,17 +261,20 @@ class PlantSim(NamesUndeclared, Node):
             self.suite.sample(plant.t0_ns + k * plant.step_ns, plant.xs[k], u, plant.forces[k])
 
     def _publish_sensors(self, ns):
-        """Publish the readings due by now, stamped at their own sample times."""
+        """Publish the readings due by now, stamped at their own sample times; their stamps."""
         if self.suite is None:
-            return
+            return ()
         offset = ns - self.plant.t_ns           # plant time to the state's time base
         by_name = {s.name: s for s in self.suite.sensors}
+        stamps = []
         for reading in self.suite.deliver(self.plant.t_ns):
             sensor = by_name[reading.sensor]
+            stamps.append(reading.stamp_ns + offset)
             self.sensor_pubs[sensor_messages.topic_key(sensor)].publish(
-                sensor_messages.to_message(sensor, reading.stamp_ns + offset, reading.values,
+                sensor_messages.to_message(sensor, stamps[-1], reading.values,
                                            self.sensor_variances[sensor.name]))
             self.counts['sensor_readings'] += 1
+        return stamps
 
     def _excitation(self, v):
         """
@@ -369,11 +373,16 @@ class PlantSim(NamesUndeclared, Node):
             self.effort_view[k] = y[index] if index < y.size else 0.0
         self.pub_state.publish(self.state_msg)
         self.counts['states_published'] += 1
-        self._publish_sensors(ns)
+        readings = self._publish_sensors(ns)
         self.state_rate.add(time.monotonic())
         self.gate.published(ns, time.monotonic())
-        self.sent_wall[ns] = time.monotonic_ns()
-        if len(self.sent_wall) > 64:            # the last few periods are enough
+        # when each stamp went out: a command answering it (the state's, or a sensor
+        # reading's through a state estimator, whose estimate carries the reading's stamp)
+        # is timed from there (answered_in_period)
+        wall = time.monotonic_ns()
+        for stamp in (ns, *readings):
+            self.sent_wall[stamp] = wall
+        while len(self.sent_wall) > SENT_KEPT:      # the last few periods are enough
             self.sent_wall.pop(next(iter(self.sent_wall)))
 
     def _publish_inputs(self, ns):
