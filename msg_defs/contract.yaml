@@ -13,7 +13,12 @@ qos:
   # lockstep: reliable and deep, so that a reader which stalls (a recorder's garbage
   # collection, a busy core) for up to 1000 messages loses none: a writer of depth 10 lost
   # 45 states from a fresh clone's bag in a 0.27 s stall.  Keep-last never blocks the writer.
-  lockstep:    {reliability: reliable, durability: volatile, history: keep_last, depth: 1000}
+  # Transient local: a reader matched after a message was written still gets it.  The loop
+  # waits for each answer, so one lost message stops it: a fresh clone's estimator loop hung
+  # at t = 0 with both estimates in the bag and none at the controller, whose reader the
+  # estimator's writer had counted before the controller's side had matched it.
+  lockstep:    {reliability: reliable, durability: transient_local, history: keep_last,
+                depth: 1000}
   command:     {reliability: reliable, durability: volatile, history: keep_last, depth: 1}
   # command_qos best_effort (both nodes): no acknowledgements, a lost command is the previous
   # one applied over that period (bench --ros-loop measures what it buys)
