@@ -41,14 +41,6 @@ SENSITIVITY = (('noise x0.5', 'noise', 0.5), ('noise x2', 'noise', 2.0),
                ('IMU bias x3', 'bias', 3.0), ('IMU at 250 Hz', 'rate', 250.0),
                ('IMU at 1000 Hz', 'rate', 1000.0), ('latency +5 ms', 'latency', 0.005),
                ('latency +20 ms', 'latency', 0.020))
-_MODELS = {}
-
-
-def _model(name):
-    from polode_ros.models import load_model
-    if name not in _MODELS:
-        _MODELS[name] = load_model(name)
-    return _MODELS[name]
 
 
 def varied_sensors(spec, kind=None, value=None):
@@ -102,7 +94,8 @@ def run_case(case, settings):
     from polode_ros.simulation.metrics import track_metrics
     from polode_ros.simulation.simulate import Plant
     from polode_ros.simulation.track import build_inputs, run_scenario
-    mech = _model(settings['model'])
+    from polode_ros.tools.track_study import model_once
+    mech = model_once(settings['model'])
     scenario = case['scenario']
     ctl = build_controller(mech, dict(settings['controllers'][case['controller']]),
                            settings['path'])
@@ -196,10 +189,9 @@ def run_estimator_study(out, quick=False, controllers=CONTROLLERS, scenarios=Non
     path, study = load_track('study_track')
     source, spec = S.read_sensors(sensors)
     todo = cases(study, quick, tuple(controllers), scenarios, sensitivity)
-    settings = {'model': study['model'], 'path': path, 'controllers': study['controllers'],
-                'step': float(study['step']), 'control_period': float(study['control_period']),
-                'settle': float(study.get('settle', 2.0)), 'quick': quick, 'sensors': spec,
-                'sensors_source': source, 'seed': int(seed)}
+    from polode_ros.tools.track_study import track_settings
+    settings = dict(track_settings(path, study, quick), sensors=spec, sensors_source=source,
+                    seed=int(seed))
     if quick:
         settings['settle'] = min(settings['settle'], 1.0)
     rows, _ = runner.run(run_case, todo, settings, scheduler, workers, progress=progress,

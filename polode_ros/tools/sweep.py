@@ -28,8 +28,9 @@ import numpy as np
 from polode_ros.errors import ConfigError
 
 AXES = ('controller', 'scenario', 'mass_scale', 'mount_b', 'damper_bounds', 'actuator_tau')
-KEYS = ('model', 'track', 'step', 'control_period', 'settle', 'controllers', 'scenarios',
-        'parameters', 'plan', 'paper', 'reference')
+REQUIRED = ('model', 'controllers', 'scenarios')
+OPTIONAL = ('track', 'step', 'control_period', 'settle', 'parameters', 'plan', 'paper',
+            'reference')
 
 
 def _canonical(value):
@@ -54,7 +55,7 @@ def load_spec(name):
     from polode_ros.models import read_config
     from polode_ros.control.factory import check_keys
     from polode_ros.mechanics.elements.schema import number
-    path, spec = read_config(name, KEYS[:1] + KEYS[5:7], KEYS[1:5] + KEYS[7:])
+    path, spec = read_config(name, REQUIRED, OPTIONAL)
     for key in ('step', 'control_period', 'settle'):
         if key in spec:
             number(spec[key], key, path, positive=key != 'settle', nonneg=True)

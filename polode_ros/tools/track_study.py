@@ -47,7 +47,7 @@ def column_value(row, figure, combine):
 _MODELS = {}
 
 
-def _model(name):
+def model_once(name):
     """Return the model ``name``, loaded once per worker process."""
     if name not in _MODELS:
         _MODELS[name] = load_model(name)
@@ -68,7 +68,7 @@ def run_case(case, settings):
     Returns (row, history): the row of every track figure, and (t, roll, seat vertical
     acceleration or None) for the plots.
     """
-    mech = _model(settings['model'])
+    mech = model_once(settings['model'])
     scenario, cname = case['scenario'], case['controller']
     ctl = build_controller(mech, dict(settings['controllers'][cname]), settings['path'])
     traj, s, metrics = run_scenario(mech, ctl.policy(), scenario, settings['path'],
@@ -102,7 +102,7 @@ def run_track(out, quick=False, name='study_track', progress=True, scheduler=Non
     rows = [row for row, _ in results]
     histories = {(r['scenario'], r['controller']): h for r, h in results}
     with open(os.path.join(out, 'track.json'), 'w', encoding='utf-8') as stream:
-        json.dump({'model': _model(study['model']).name, 'quick': quick, 'rows': rows},
+        json.dump({'model': model_once(study['model']).name, 'quick': quick, 'rows': rows},
                   stream, indent=1)
     table = write_table(rows, study, os.path.join(out, 'table.md'))
     write_plots(rows, histories, study, out)
