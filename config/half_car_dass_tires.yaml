@@ -69,6 +69,14 @@ dampers:                         # coaxial with the springs; c0 nominal, [1, 50]
 bump_stops:                      # jounce bumpers on the struts, 9 cm of compression free
   - {name: bump_L, between: [B_L, P_L], travel: 0.09, stiffness: 5.0e+4, progression: 5.0e+8}
   - {name: bump_R, between: [B_R, P_R], travel: 0.09, stiffness: 5.0e+4, progression: 5.0e+8}
+  # rebound (top-out) stops in the dampers, 8 cm of extension free: without them a strut
+  # that has spent its spring's preload extends until the wheel carrier rolls over its
+  # contact patch (camber beyond 0.6 rad at 9.4 cm of extension, under switched damping at
+  # the roll resonance); stiffer than the jounce bumpers, as a top-out spring is
+  - {name: rebound_L, between: [B_L, P_L], side: extension, travel: 0.08, stiffness: 5.0e+5,
+     progression: 1.0e+10}
+  - {name: rebound_R, between: [B_R, P_R], side: extension, travel: 0.08, stiffness: 5.0e+5,
+     progression: 1.0e+10}
 tires:                           # vertical, unilateral; the static load solved (auto)
   - {name: tire_z_L, between: [W_L, road_L], stiffness: 2.0e+5, damping: 150.0, load: auto,
      road: left}

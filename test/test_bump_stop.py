@@ -105,3 +105,44 @@ def test_random_bodies_on_bump_stops_keep_their_energy_balance(mech, u, amp):
     progression of 1e8 engaged); a ratio above 2 is more than first order.
     """
     assume(converges(mech, u, amp, min_ratio=2.0))
+
+
+def _tires(without_rebound=False):
+    path = os.path.join(CONFIG, 'half_car_dass_tires.yaml')
+    with open(path, encoding='utf-8') as stream:
+        data = yaml.safe_load(stream)
+    if without_rebound:
+        data['bump_stops'] = [s for s in data['bump_stops'] if s.get('side') != 'extension']
+    return resolve_preloads(Mechanism(parse_mechanism(data, path)))
+
+
+def _switched(high, low, phase=0.42):
+    """Issue 34's bang-bang schedule: ``high`` for 0.4 s, ``low`` for 0.3 s."""
+    def policy(t, x):
+        return np.full(2, high if (t + phase) % 0.7 < 0.4 else low)
+    return policy
+
+
+def test_rebound_stops_hold_the_tire_car_under_switched_damping_at_the_roll_resonance():
+    # 2 kN at 1.68 Hz (the MR car's roll resonance), dampers switched 50 / 1 kN s/m: without
+    # the rebound stops a strut that has spent its spring's preload extends until the
+    # wheel carrier rolls over its contact patch (camber past 0.6 rad at 9.4 cm of
+    # extension, at 0.99 s), the same at a 0.25 ms step: the model's cause, not the step's
+    with_stops, without = _tires(), _tires(without_rebound=True)
+    force = SineForce(with_stops.n_inputs, 0, 2000.0, 1.68)
+    policy = _switched(5.0e4, 1.0e3)
+    for step in (1e-3, 2.5e-4):
+        b = simulate(without, 1.5, step, force, policy, control_period=5e-3,
+                     stop_on_failure=True)
+        assert b.failure is not None
+    a = simulate(with_stops, 14.0, 1e-3, force, policy, control_period=5e-3,
+                 stop_on_failure=True)
+    assert a.failure is None
+    s = series(a)
+    stop = with_stops.elements.index('rebound_L')
+    pos = with_stops.point_positions(s['q'])[0]
+    lengths = np.hypot(*(pos[:, with_stops.model.ea[stop]]
+                         - pos[:, with_stops.model.eb[stop]]).T)
+    extension = lengths.max() - with_stops.element_len0[stop]
+    assert 0.08 < extension < 0.09          # engaged, and held short of the roll-over
+    assert np.abs(s['q'][:, with_stops.coordinates.index('chi')]).max() < 0.5

@@ -120,3 +120,22 @@ def test_the_track_figures_count_the_power_an_mr_damper_gives_back():
     assert ideal['u_L.power_back_s'] == 0.0 and ideal['u_L.power_back_J'] == 0.0
     assert 0.0 < mr['u_L.power_back_s'] < 0.5 and mr['u_L.power_back_J'] > 0.0
     assert mr['u_L.power_back_J'] < 0.05 * mr['u_L.dissipated_J']
+
+
+@pytest.mark.parametrize('phase', [0.0, 0.42])
+def test_mr_plant_survives_bang_bang_currents(phase):
+    # issue 34: coil currents switched 2 A / 0 A (0.4 s / 0.3 s), as SH-ADD and groundhook
+    # send them, into the MR car at its roll resonance (2 kN at 1.68 Hz), 14 s, at the
+    # step a plant with MR dampers defaults to; 1 and 0.5 ms left the range after a wheel
+    # lift-off in 12 and 5 of 60 such runs (mr_damper.STEP), 0.25 ms in none
+    from polode_ros.nodes.settings import PLANT, resolve
+    mech = load_model('half_car_dass_tires_mr')
+    step = resolve(PLANT, {'model': 'half_car_dass_tires_mr'})['step']
+    assert step == mr_damper.STEP
+
+    def policy(t, x):
+        return np.full(2, 2.0 if (t + phase) % 0.7 < 0.4 else 0.0)
+    traj = simulate(mech, 14.0, step, SineForce(mech.n_inputs, 0, 2000.0, 1.68), policy,
+                    control_period=5e-3, stop_on_failure=True, record_every=20)
+    assert traj.failure is None
+    assert np.all(np.isfinite(traj.x))

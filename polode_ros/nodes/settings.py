@@ -23,6 +23,7 @@ import math
 import numpy as np
 from polode_ros import yaml_loader
 from polode_ros.errors import ConfigError
+from polode_ros.mechanics.elements.mr_damper import STEP as MR_STEP
 import yaml
 
 
@@ -76,6 +77,13 @@ def _fallback(v):
 
 def _actuator(v):
     return 'mr' if is_mr(_mech(v['model'])) else 'ideal'
+
+
+STEP = 0.001
+
+
+def _step(v):
+    return MR_STEP if is_mr(_mech(v['model'])) else STEP
 
 
 def is_mr(mech):
@@ -138,7 +146,8 @@ PLANT = (
     Param('timing_mode', 'realtime', 'realtime (wall clock, ROS-time stamps) or lockstep '
           '(one period per command, simulated time on /clock)', True,
           choices=('realtime', 'lockstep')),
-    Param('step', 0.001, 'integrator step, s', True, 1e-5, 0.1),
+    Param('step', None, 'integrator step, s', True, 1e-5, 0.1, kind='double', derive=_step,
+          default_text=f'{STEP} s; {MR_STEP} s for a model with MR dampers'),
     Param('control_period', 0.005, 'state publication and command period, s', True,
           1e-4, 1.0),
     Param('duration', math.inf, 'simulated time to run, s (inf: until shutdown, or the '

@@ -29,6 +29,7 @@ import os
 import numpy as np
 from polode_ros.control.actuated import driven_policy
 from polode_ros.control.factory import build_controller
+from polode_ros.mechanics.elements.mr_damper import STEP as MR_STEP
 from polode_ros.models import load_model, load_variant
 from polode_ros.simulation.track import load_track, run_scenario
 from polode_ros.tools import runner
@@ -39,7 +40,6 @@ CONTROLLERS = ('passive max', 'skyhook', 'SH-ADD', 'clipped LQR', 'polode LQR')
 TAUS_MS = (5, 10, 20, 40)
 REFERENCE = 'passive max'
 MR_MODEL = 'half_car_dass_tires_mr'
-MR_STEP = 0.0005          # s, the MR plant's integrator step
 
 
 def cases(taus_ms=TAUS_MS, mr=True):

@@ -43,6 +43,11 @@ from polode_ros.errors import ConfigError
 from polode_ros.mechanics.elements.schema import damping_command, need, number
 from polode_ros.mechanics.jit import JIT
 
+# Integrator step (s) a plant with these dampers defaults to: the Bouc-Wen state couples
+# with a wheel off the ground into a mode of about 1,100 rad/s that the ROS2 step does not
+# hold at 1 or 0.5 ms (bang-bang currents, 2 A / 0 A for 0.4 s / 0.3 s at the roll
+# resonance, left the range in 12 and 5 of 60 phased 14 s runs) and held in all 60 at 0.25
+STEP = 2.5e-4
 SECTION = 'dampers'
 KEYS = ('nominal', 'bounds', 'time_constant', 'bouc_wen', 'scale', 'volts_per_ampere')
 CONTROLLED = True
