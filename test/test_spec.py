@@ -104,6 +104,26 @@ def test_a_variant_takes_its_bases_sections_and_gives_its_own(tmp_path):
     assert len(spec.springs) == len(base.springs) == 2
 
 
+def test_a_variant_elsewhere_reads_its_bases_mr_table_and_a_copy_says_where(tmp_path):
+    # issue 34.7: an MR damper's parameter table lies beside the file its entry is written
+    # in; a variant in another folder inherits the base's dampers and found no table
+    mr = os.path.join(CONFIG, 'half_car_dass_tires_mr.yaml')
+    variant = tmp_path / 'stiff_stops.yaml'
+    variant.write_text(f'name: stiff_stops\nbase: {mr}\nlimits: {{phi: [-0.4, 0.4]}}\n')
+    spec = load_mechanism_spec(str(variant))
+    assert [d.kind for d in spec.dampers] == ['mr_damper', 'mr_damper']
+    # a copy of the whole file has its own dampers section: the refusal names the table,
+    # where it was looked for, and what to do, on one line
+    copy_path = tmp_path / 'copy.yaml'
+    copy_path.write_text(open(mr, encoding='utf-8').read().replace(
+        'base: half_car_dass_tires', f"base: {os.path.join(CONFIG, 'half_car_dass_tires')}"))
+    with pytest.raises(ConfigError) as err:
+        load_mechanism_spec(str(copy_path))
+    text = str(err.value)
+    assert '\n' not in text and 'mr_dampers.yaml' in text and str(tmp_path) in text
+    assert 'copy' in text
+
+
 def test_a_base_cycle_is_refused(tmp_path):
     (tmp_path / 'a.yaml').write_text('name: a\nbase: b.yaml\n')
     (tmp_path / 'b.yaml').write_text('name: b\nbase: a.yaml\n')

@@ -161,6 +161,7 @@ def _name(value, key, source):
 ELEMENT_SECTIONS = tuple(elements.SECTIONS)
 TOP_KEYS = ('name', 'gravity', 'bodies', 'points', 'links') + ELEMENT_SECTIONS + (
     'forces', 'independent', 'limits', 'diagnostics_body', 'notes')
+ORIGINS = '__sections_from__'  # model_data's note: section -> the base file it came from
 BODY_KEYS = ('joint', 'coordinates', 'mass', 'inertia', 'centre_of_mass', 'hinge',
              'inertia_in_plane')
 
@@ -193,6 +194,8 @@ def parse_mechanism(data, source='<mechanism>'):
     """
     if not isinstance(data, dict):
         raise ConfigError(source, '<top>', 'expected a mapping of mechanism keys')
+    data = dict(data)
+    origins = data.pop(ORIGINS, {})        # sections a ``base`` gave: the file they are in
     _known(data, TOP_KEYS, '', source)
     name = _name(data.get('name', os.path.splitext(os.path.basename(source))[0]), 'name',
                  source)
@@ -284,7 +287,9 @@ def parse_mechanism(data, source='<mechanism>'):
             length = math.dist(pa.at, pb.at)
             if length < 1e-6:
                 raise ConfigError(source, key + '.between', 'the points coincide')
-            fields = {} if law is None else law.parse(e, key, source)
+            # an element's own files (an MR damper's parameter table) lie beside the model
+            # file its entry is written in: a variant's base's, for a section it inherits
+            fields = {} if law is None else law.parse(e, key, origins.get(name, source))
             out.append(ElementSpec(ename, between[0], between[1], kind, fields))
         return out
 
@@ -404,5 +409,8 @@ def _with_base(data, path, seen=()):
     if not isinstance(base, dict):
         raise ConfigError(base_path, '<file>', 'expected a mapping')
     merged = dict(base)
+    origins = dict(merged.pop(ORIGINS, {}))
+    origins.update({k: base_path for k in base if k not in origins and k != ORIGINS})
     merged.update({k: v for k, v in data.items() if k != 'base'})
+    merged[ORIGINS] = {k: v for k, v in origins.items() if k not in data}
     return merged

@@ -66,6 +66,11 @@ def load_set(name, table, source):
     try:
         with open(table, encoding='utf-8') as stream:
             data = yaml_loader.load(stream)
+    except FileNotFoundError:
+        raise ConfigError(source, 'bouc_wen', f'no {TABLE} beside the model file ({table}): '
+                          'the parameter sets are read from there (copy the package\'s '
+                          'config/mr_dampers.yaml beside it, or name the model in base:)') \
+            from None
     except (OSError, yaml.YAMLError) as exc:
         raise ConfigError(source, 'bouc_wen', f'{table}: {str(exc).splitlines()[0]}') \
             from None
