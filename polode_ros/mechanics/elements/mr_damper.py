@@ -68,7 +68,7 @@ def load_set(name, table, source):
             data = yaml_loader.load(stream)
     except FileNotFoundError:
         raise ConfigError(source, 'bouc_wen', f'no {TABLE} beside the model file ({table}): '
-                          'the parameter sets are read from there (copy the package\'s '
+                          "the parameter sets are read from there (copy the package's "
                           'config/mr_dampers.yaml beside it, or name the model in base:)') \
             from None
     except (OSError, yaml.YAMLError) as exc:
