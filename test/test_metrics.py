@@ -24,6 +24,15 @@ def test_dynamic_load_ratio_and_total_variation():
     assert list(metrics.total_variation(u)) == [3.0, 0.0]
 
 
+def test_the_share_at_a_bound_counts_either_end_within_a_band_of_the_range():
+    u = np.array([[1000.0, 0.0], [50000.0, 1.0], [20000.0, 2.0], [50000.0 - 0.01, 2.0]])
+    share = metrics.at_bound_share(u, [1000.0, 0.0], [50000.0, 2.0])
+    # the first damper: 1000, 50000 and 0.01 N s/m below 50000 (within 1e-6 of the 49 kN s/m
+    # range) are at a bound, 20000 is not; the second: 0, 2, 2 are, 1 A is not
+    assert list(share) == [0.75, 0.75]
+    assert list(metrics.at_bound_share(np.full((3, 1), 5.0), [5.0], [5.0])) == [1.0]
+
+
 def test_point_acceleration_of_a_spinning_body():
     # a point at radius r on a body spinning at a constant rate: centripetal w^2 r
     from polode_ros.models import load_model

@@ -120,6 +120,20 @@ def total_variation(u):
     return np.sum(np.abs(np.diff(u, axis=0)), axis=0) if len(u) > 1 else np.zeros(u.shape[-1])
 
 
+def at_bound_share(u, u_min, u_max, tol=1e-6):
+    """
+    Share of a command sequence (N, nd) at either bound, per damper: the bang-bang share.
+
+    A command within ``tol`` of the range (u_max - u_min) of a bound counts as at it; a
+    damper whose range is empty (u_min = u_max) is always at its bound.
+    """
+    u = np.atleast_2d(np.asarray(u, float))
+    lo, hi = np.asarray(u_min, float), np.asarray(u_max, float)
+    band = tol * np.maximum(hi - lo, 0.0)
+    at = (u <= lo + band) | (u >= hi - band)
+    return np.mean(at, axis=0) if len(u) else np.zeros(u.shape[-1])
+
+
 def point_acceleration(mech, s, t, point):
     """Acceleration (N, 2) of a named point from a run's series ``s`` (q, qdot) at times t."""
     k = mech.point_index[point]
@@ -137,8 +151,9 @@ def track_metrics(traj, s, rep, seat='seat', settle=2.0):
     acceleration at the ``seat`` point (W_k) and of the roll acceleration (W_e); per tire
     the dynamic load ratio RMS(dF_z) / F_z,static, lift-offs and time off the road; per
     strut (spring) the travel from the static length, RMS and peak, with the bump stops'
-    free travel; the energy each damper dissipated, and the time and energy in which it gave
-    power back (T l_dot < 0: hysteresis); the total variation of the commands.
+    free travel (jounce and rebound); the energy each damper dissipated, and the time and
+    energy in which it gave power back (T l_dot < 0: hysteresis); the total variation of the
+    commands and the share of the time they sit at a bound (chattering, bang-bang).
 
     Parameters
     ----------
@@ -193,11 +208,11 @@ def track_metrics(traj, s, rep, seat='seat', settle=2.0):
         travel = rep.lengths[:, e] - mech.element_len0[e]
         out[f'{name}.travel_rms_m'] = rms(travel)
         out[f'{name}.travel_peak_m'] = float(np.max(np.abs(travel[sel])))
-        same = [b for b in stops if mech.model.ea[b] == mech.model.ea[e]
-                and mech.model.eb[b] == mech.model.eb[e]]
-        if same:
-            out[f'{name}.bump_stop_travel_m'] = float(
-                mech.element_specs[same[0]].fields['travel'])
+        for b in stops:             # the free travel of the strut's jounce and rebound stops
+            if mech.model.ea[b] == mech.model.ea[e] and mech.model.eb[b] == mech.model.eb[e]:
+                fields = mech.element_specs[b].fields
+                side = 'bump' if fields['side'] == 'compression' else 'rebound'
+                out.setdefault(f'{name}.{side}_stop_travel_m', float(fields['travel']))
     for j, name in enumerate(mech.dampers):
         e = mech.elements.index(name)
         out[f'{name}.dissipated_J'] = _trapz(rep.dissipation[sel, e], tw)
@@ -208,6 +223,8 @@ def track_metrics(traj, s, rep, seat='seat', settle=2.0):
         out[f'{name}.power_back_s'] = _trapz((power < 0.0).astype(float), tw)
         out[f'{name}.power_back_J'] = -_trapz(back, tw)
     tv = total_variation(traj.u[sel])
+    bang = at_bound_share(traj.u[sel], mech.u_min, mech.u_max)
     for j, name in enumerate(mech.dampers):
         out[f'{name}.total_variation_Ns_m'] = float(tv[j])
+        out[f'{name}.at_bound_share'] = float(bang[j])
     return out

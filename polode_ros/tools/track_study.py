@@ -31,6 +31,7 @@ COLUMNS = (
     ('travel peak', 'travel_peak_m', 'max'),
     ('damper energy', 'dissipated_J', 'sum'),
     ('command TV', 'total_variation_Ns_m', 'sum'),
+    ('at a bound', 'at_bound_share', 'mean'),
 )
 
 
