@@ -3,7 +3,7 @@
 """
 Build a controller from a plain description (a YAML mapping or ROS parameters).
 
-``{type: lqr | passive | skyhook | clipped_lqr | groundhook | add | sh_add, ...}`` plus
+``{type: lqr | passive | skyhook | clipped_lqr | groundhook | add | sh_add | mpc, ...}`` plus
 shared keys::
 
     bounds:      {damper: [u_min, u_max]}   the model's bounds by default; u_min == u_max
@@ -18,7 +18,9 @@ shared keys::
 
 ``lqr``: ``q_weights`` {state: weight}, ``r_weight``, ``riccati`` (care | care_warm |
 finite), ``horizon``, ``reference_hold`` [coordinates], ``stroke_velocity_min``,
-``step_budget`` (s; 0: none).
+``step_budget`` (s; 0: none).  ``mpc``: ``q_weights``, ``r_weight``, ``r_delta`` (on the
+change of the scaled command), ``horizon_steps`` (N periods), ``period`` (s),
+``reference_hold``, ``stroke_velocity_min`` (:mod:`polode_ros.control.mpc`).
 ``passive``: ``u`` (nominal | max | min | {damper: value}).  ``skyhook``: ``mode``
 (on_off | continuous), ``c_sky``.  ``clipped_lqr``: ``q_weights``, ``r_force``,
 ``force_scale``.  ``groundhook``, ``add``: no keys.  ``sh_add``: ``alpha`` (rad/s).
@@ -29,17 +31,20 @@ import numpy as np
 from polode_ros.control.actuator import ActuatorLag
 from polode_ros.control.baselines import ADD, ClippedLQR, Groundhook, Passive, Skyhook
 from polode_ros.control.baselines import SkyhookADD
+from polode_ros.control.mpc import ModelPredictiveControl
 from polode_ros.control.slqr import HoldReference, SuccessiveLQR
 from polode_ros.errors import ConfigError
 from polode_ros.mechanics.mechanism import damping_values
 
-TYPES = ('lqr', 'passive', 'skyhook', 'clipped_lqr', 'groundhook', 'add', 'sh_add')
+TYPES = ('lqr', 'passive', 'skyhook', 'clipped_lqr', 'groundhook', 'add', 'sh_add', 'mpc')
 SHARED_KEYS = ('type', 'bounds', 'fallback', 'pre_damping', 'window', 'actuator')
 KEYS = {'lqr': ('q_weights', 'r_weight', 'riccati', 'horizon', 'reference_hold',
                 'stroke_velocity_min', 'step_budget'),
         'passive': ('u',), 'skyhook': ('mode', 'c_sky'),
         'clipped_lqr': ('q_weights', 'r_force', 'force_scale'),
-        'groundhook': (), 'add': (), 'sh_add': ('alpha',)}
+        'groundhook': (), 'add': (), 'sh_add': ('alpha',),
+        'mpc': ('q_weights', 'r_weight', 'r_delta', 'horizon_steps', 'period', 'reference_hold',
+                'stroke_velocity_min')}
 
 
 def build_controller(mech, spec, source='controller'):
@@ -110,6 +115,13 @@ def _build(mech, spec, source):
     if kind == 'skyhook':
         return Skyhook(mech, c_sky=float(spec.get('c_sky', 2.0e4)),
                        mode=spec.get('mode', 'on_off'), **common)
+    if kind == 'mpc':
+        return ModelPredictiveControl(
+            mech, spec.get('q_weights', {}), r_weight=spec.get('r_weight', 1.0),
+            r_delta=spec.get('r_delta', 0.0), horizon_steps=spec.get('horizon_steps', 20),
+            period=float(spec.get('period', 0.005)),
+            reference=HoldReference(mech, spec.get('reference_hold', [])),
+            stroke_velocity_min=float(spec.get('stroke_velocity_min', 1e-4)), **common)
     if kind == 'clipped_lqr':
         return ClippedLQR(mech, spec.get('q_weights', {}),
                           r_force=float(spec.get('r_force', 1.0)),

@@ -1,0 +1,207 @@
+# Copyright 2026 The polode_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+A successive-linearization model predictive controller of the damping (issue 30, item 1).
+
+At every control instant it takes the same linear problem as the paper's successive LQR
+(:meth:`.mechanics.dynamics.Dynamics.linearized_problem`, A.9, A.10, A.16): the error
+e = x - x_r obeys e_dot = A e + B v + ybar, with v = u / u_max the scaled damping of the
+controlled dampers and B = Theta(x) held over the horizon (the damping is bilinear in the
+state: linearized about the measured state and the last applied damping, as the SLQR does).
+Over one control period h with the damping held (zero-order hold, the plant's own law),
+exactly::
+
+    e_k+1 = A_d e_k + B_d v_k + c_d,   [A_d B_d c_d] from expm([[A, B, ybar], [0, 0, 0]] h)
+
+Over N periods it minimizes, within the bounds v in [u_min / u_max, 1]::
+
+    J = sum_k=1..N e_k^T Q e_k h + sum_k=0..N-1 (v_k^T R v_k + (v_k - v_k-1)^T R_d (v_k - v_k-1)) h
+
+(Q and R those of the SLQR, R_d on the change of the scaled command, v_-1 the damping
+applied last), condensed to a QP in the N inputs and solved by OSQP, warm-started from the
+last plan shifted one period.  The first move is applied.  A solve that fails (OSQP's status
+not solved) raises the fallback, counted by the base class; its reason names the status.
+"""
+
+import numpy as np
+import osqp
+from polode_ros.control.base import Controller, FallbackRequest
+from polode_ros.control.slqr import HoldReference, NO_AUTHORITY, weight_matrix
+from polode_ros.errors import ConfigError
+import scipy.linalg
+import scipy.sparse as sp
+
+EPS = 1e-7              # OSQP's absolute and relative tolerances (scaled commands, O(1))
+MAX_ITER = 4000
+
+
+def discretize(a, b, c, h):
+    """Return (A_d, B_d, c_d) of e_dot = A e + B v + c held over ``h`` (zero-order hold)."""
+    nx, nu = b.shape
+    m = np.zeros((nx + nu + 1, nx + nu + 1))
+    m[:nx, :nx] = a
+    m[:nx, nx:nx + nu] = b
+    m[:nx, -1] = c
+    e = scipy.linalg.expm(m * h)
+    return e[:nx, :nx], e[:nx, nx:nx + nu], e[:nx, -1]
+
+
+def condensed(ad, bd, cd, q, r, r_delta, horizon, e0, v_prev):
+    """
+    Return (H, g) of J = V^T H V / 2 + g^T V + const for the stacked inputs V (N nu,).
+
+    ``q``, ``r``, ``r_delta`` are the per-period weights (already times h).
+    """
+    nx, nu = bd.shape
+    n = horizon
+    # e_k = F_k e0 + sum_j G_kj v_j + d_k, k = 1..N
+    powers = [np.eye(nx)]
+    for _ in range(n):
+        powers.append(ad @ powers[-1])
+    gam = np.zeros((n * nx, n * nu))
+    free = np.zeros(n * nx)
+    drift = np.zeros(nx)
+    for k in range(1, n + 1):
+        drift = ad @ drift + cd
+        free[(k - 1) * nx:k * nx] = powers[k] @ e0 + drift
+        for j in range(k):
+            gam[(k - 1) * nx:k * nx, j * nu:(j + 1) * nu] = powers[k - 1 - j] @ bd
+    qbar = np.kron(np.eye(n), q)
+    hess = gam.T @ qbar @ gam + np.kron(np.eye(n), r)
+    grad = gam.T @ qbar @ free
+    if np.any(r_delta):
+        # sum_k (v_k - v_k-1)^T R_d (v_k - v_k-1): D V - [v_prev, 0, ...]
+        diff = np.eye(n * nu) - np.eye(n * nu, k=-nu)
+        rd = np.kron(np.eye(n), r_delta)
+        hess = hess + diff.T @ rd @ diff
+        first = np.zeros(n * nu)
+        first[:nu] = v_prev
+        grad = grad - diff.T @ rd @ first
+    return 2.0 * hess, 2.0 * grad
+
+
+class ModelPredictiveControl(Controller):
+    """
+    Successive-linearization MPC choosing damping coefficients (see the module).
+
+    Parameters
+    ----------
+    mech : Mechanism
+        The model of the plant.
+    q_weights : dict
+        Diagonal state weights by state name, as the SLQR's.
+    r_weight : float or array_like
+        Weight on the scaled damping u / u_max, per controlled damper.
+    r_delta : float or array_like
+        Weight on its change from one period to the next (0: none).
+    horizon_steps : int
+        N, control periods in the horizon.
+    period : float
+        The control period h, s (the plant's).
+    reference : callable, optional
+        ``reference(t, x) -> (x_r, xdot_r)``; :class:`.slqr.HoldReference` by default.
+    stroke_velocity_min : float
+        Below this largest stroke speed (m/s) the damping has no authority: fallback.
+    **kwargs
+        Bounds, fallback, window and pre-control damping: see :class:`.base.Controller`.
+
+    """
+
+    name = 'mpc'
+
+    def __init__(self, mech, q_weights, r_weight=1.0, r_delta=0.0, horizon_steps=20,
+                 period=0.005, reference=None, stroke_velocity_min=1e-4, **kwargs):
+        super().__init__(mech, **kwargs)
+        self.q = weight_matrix(mech, q_weights)
+        self.ctrl = np.flatnonzero(self.u_max > self.u_min)
+        self.fixed = np.flatnonzero(self.u_max <= self.u_min)
+        if not self.ctrl.size:
+            raise ConfigError('controller', 'bounds', 'no damper is controllable '
+                              '(u_min == u_max for all)')
+        nu = self.ctrl.size
+        self.r = np.diag(_positive(r_weight, nu, 'r_weight', strict=True))
+        self.r_delta = np.diag(_positive(r_delta, nu, 'r_delta', strict=False))
+        if isinstance(horizon_steps, bool) or int(horizon_steps) != horizon_steps \
+                or not 1 <= horizon_steps <= 500:
+            raise ConfigError('controller', 'horizon_steps',
+                              f'expected a whole number of periods in [1, 500], got '
+                              f'{horizon_steps!r}')
+        if not (np.isfinite(period) and period > 0):
+            raise ConfigError('controller', 'period', f'must be positive, s; got {period!r}')
+        self.horizon_steps = int(horizon_steps)
+        self.period = float(period)
+        self.scale = self.u_max[self.ctrl]
+        self.v_lo = self.u_min[self.ctrl] / self.scale
+        self.reference = reference or HoldReference(mech)
+        self.stroke_velocity_min = float(stroke_velocity_min)
+        self.dyn = mech.dynamics()
+        n = self.horizon_steps * nu
+        self._rows, self._cols = np.triu_indices(n)
+        order = np.lexsort((self._rows, self._cols))        # CSC: by column, then row
+        self._rows, self._cols = self._rows[order], self._cols[order]
+        self.solver_failures = 0
+        self.reset()
+
+    def reset(self):
+        """Forget the last plan and the solver's warm start."""
+        super().reset()
+        self.u_last = self.pre_damping.copy()
+        self.plan = None
+        self.solver = None
+        self.dyn.reset()
+
+    def _solve(self, hess, grad):
+        """Solve the QP by OSQP (set up once, then updated and warm-started)."""
+        n = grad.size
+        lo = np.tile(self.v_lo, self.horizon_steps)
+        hi = np.ones(n)
+        px = hess[self._rows, self._cols]
+        if self.solver is None:
+            pattern = sp.csc_matrix((px, (self._rows, self._cols)), shape=(n, n))
+            self.solver = osqp.OSQP()
+            self.solver.setup(P=pattern, q=grad, A=sp.identity(n, format='csc'), l=lo, u=hi,
+                              verbose=False, warm_starting=True, polishing=False,
+                              eps_abs=EPS, eps_rel=EPS, max_iter=MAX_ITER)
+        else:
+            self.solver.update(Px=px, q=grad)
+        if self.plan is not None:
+            nu = self.ctrl.size
+            self.solver.warm_start(x=np.concatenate([self.plan[nu:], self.plan[-nu:]]))
+        res = self.solver.solve(raise_error=False)
+        if res.info.status_val != osqp.SolverStatus.OSQP_SOLVED or not np.all(
+                np.isfinite(res.x)):
+            self.solver_failures += 1
+            self.solver = None              # set up afresh next time
+            self.plan = None
+            raise FallbackRequest(f'MPC: the QP was not solved (OSQP: {res.info.status})')
+        return res.x, res.info.iter
+
+    def decide(self, t, x, force):
+        """One successive-linearization MPC step; see the module docstring."""
+        x_r, xdot_r = self.reference(t, x)
+        u_lin = self.u_lin()
+        a, b, ybar, _, x_err, speed, ok = self.dyn.linearized_problem(
+            x, u_lin, force, self.ctrl, self.fixed, self.scale, x_r, xdot_r)
+        if not ok:
+            raise FallbackRequest('the model links cannot be closed at the measured state')
+        if speed < self.stroke_velocity_min:
+            raise FallbackRequest(NO_AUTHORITY)
+        h = self.period
+        ad, bd, cd = discretize(a, b, ybar, h)
+        v_prev = self.u_last[self.ctrl] / self.scale
+        hess, grad = condensed(ad, bd, cd, self.q * h, self.r * h, self.r_delta * h,
+                               self.horizon_steps, x_err, v_prev)
+        plan, iterations = self._solve(hess, grad)
+        self.plan = plan
+        u = self.u_last.copy()
+        u[self.ctrl] = plan[:self.ctrl.size] * self.scale
+        u[self.fixed] = self.u_min[self.fixed]
+        return u, {'qp_iterations': int(iterations)}
+
+
+def _positive(value, size, key, strict):
+    w = np.broadcast_to(np.asarray(value, float), (size,)).copy()
+    if not np.all(np.isfinite(w)) or np.any(w <= 0 if strict else w < 0):
+        raise ConfigError('controller', key, 'must be finite and ' +
+                          ('positive' if strict else '>= 0'))
+    return w
