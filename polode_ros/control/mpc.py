@@ -26,7 +26,8 @@ not solved) raises the fallback, counted by the base class; its reason names the
 import numpy as np
 import osqp
 from polode_ros.control.base import Controller, FallbackRequest
-from polode_ros.control.slqr import HoldReference, NO_AUTHORITY, weight_matrix
+from polode_ros.control.slqr import controlled_dampers, HoldReference, NO_AUTHORITY
+from polode_ros.control.slqr import weight_matrix
 from polode_ros.errors import ConfigError
 import scipy.linalg
 import scipy.sparse as sp
@@ -113,11 +114,7 @@ class ModelPredictiveControl(Controller):
                  period=0.005, reference=None, stroke_velocity_min=1e-4, **kwargs):
         super().__init__(mech, **kwargs)
         self.q = weight_matrix(mech, q_weights)
-        self.ctrl = np.flatnonzero(self.u_max > self.u_min)
-        self.fixed = np.flatnonzero(self.u_max <= self.u_min)
-        if not self.ctrl.size:
-            raise ConfigError('controller', 'bounds', 'no damper is controllable '
-                              '(u_min == u_max for all)')
+        self.ctrl, self.fixed = controlled_dampers(self.u_min, self.u_max)
         nu = self.ctrl.size
         self.r = np.diag(_positive(r_weight, nu, 'r_weight', strict=True))
         self.r_delta = np.diag(_positive(r_delta, nu, 'r_delta', strict=False))

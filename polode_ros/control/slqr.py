@@ -50,6 +50,15 @@ def weight_matrix(mech, weights, source='controller', key='q_weights'):
     return np.diag(q)
 
 
+def controlled_dampers(u_min, u_max):
+    """Return (controlled, held) damper indices: those whose bounds leave room, and not."""
+    ctrl = np.flatnonzero(u_max > u_min)
+    if not ctrl.size:
+        raise ConfigError('controller', 'bounds', 'no damper is controllable '
+                          '(u_min == u_max for all)')
+    return ctrl, np.flatnonzero(u_max <= u_min)
+
+
 class HoldReference:
     """
     Regulation reference: named coordinates held at their measured values.
@@ -139,11 +148,7 @@ class SuccessiveLQR(Controller):
         if not horizon > 0:
             raise ConfigError('controller', 'horizon', 'must be positive')
         self.q = weight_matrix(mech, q_weights)
-        self.ctrl = np.flatnonzero(self.u_max > self.u_min)
-        self.fixed = np.flatnonzero(self.u_max <= self.u_min)
-        if not self.ctrl.size:
-            raise ConfigError('controller', 'bounds', 'no damper is controllable '
-                              '(u_min == u_max for all)')
+        self.ctrl, self.fixed = controlled_dampers(self.u_min, self.u_max)
         r = np.broadcast_to(np.asarray(r_weight, float), (self.ctrl.size,))
         if not np.all(np.isfinite(r)) or np.any(r <= 0):
             raise ConfigError('controller', 'r_weight', 'must be finite and positive')
