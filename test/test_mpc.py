@@ -25,13 +25,14 @@ def _problem(seed, nx=4, nu=2):
     return a, b, c, e0, q, r
 
 
-def _dynamic_programming(ad, bd, cd, q, r, n, e0):
+def _dynamic_programming(ad, bd, cd, q, r, n, e0, terminal=None):
     """
     Return the finite-horizon discrete LQR's plan for the affine system (backward recursion).
 
-    Cost sum_k=1..N e_k^T q e_k + sum_k=0..N-1 v_k^T r v_k; value V_k(e) = e^T P e + 2 s^T e.
+    Cost sum_k=1..N e_k^T q e_k + sum_k=0..N-1 v_k^T r v_k (e_N weighed by ``terminal``
+    (P, s) as e^T P e + 2 s^T e when given); value V_k(e) = e^T P e + 2 s^T e.
     """
-    p, s = q.copy(), np.zeros(len(e0))
+    p, s = (q.copy(), np.zeros(len(e0))) if terminal is None else terminal
     gains = []
     for k in range(n - 1, -1, -1):
         m = r + bd.T @ p @ bd
@@ -67,6 +68,24 @@ def test_the_condensed_qp_without_bounds_or_delta_u_is_the_finite_horizon_discre
     plan = np.linalg.solve(hess, -grad)
     # two constructions of one optimum: linear algebra only, to rounding
     assert np.allclose(plan, _dynamic_programming(ad, bd, cd, q, r, n, e0), rtol=1e-9,
+                       atol=1e-12)
+
+
+def test_the_cost_to_go_is_the_limit_of_the_recursion_and_the_terminal_plan_the_lqrs():
+    a, b, c, e0, q, r = _problem(4)
+    ad, bd, cd = mpc.discretize(a, b, c, 0.01)
+    p, s = mpc.cost_to_go(ad, bd, cd, q, r)
+    # the recursion of the value's quadratic and linear parts, run to its fixed point
+    pk, sk = np.zeros_like(q), np.zeros(len(e0))
+    for _ in range(20000):
+        m = r + bd.T @ pk @ bd
+        gain = np.linalg.solve(m, bd.T @ pk @ ad)
+        offset = np.linalg.solve(m, bd.T @ (pk @ cd + sk))
+        pk, sk = q + ad.T @ pk @ (ad - bd @ gain), ad.T @ (pk @ (cd - bd @ offset) + sk)
+    assert np.allclose(p, pk, rtol=1e-8) and np.allclose(s, sk, rtol=1e-8)
+    hess, grad = mpc.condensed(ad, bd, cd, q, r, np.zeros_like(r), 8, e0, np.zeros(2), p, s)
+    assert np.allclose(np.linalg.solve(hess, -grad),
+                       _dynamic_programming(ad, bd, cd, q, r, 8, e0, (p, s)), rtol=1e-9,
                        atol=1e-12)
 
 

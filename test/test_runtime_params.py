@@ -102,7 +102,8 @@ def test_every_run_time_parameter_is_covered():
     assert runtime == {'excitation_amplitude', 'u_min', 'u_max', 'passive_damping',
                        'command_timeout', 'on_divergence', 'diagnostics_rate'}
     runtime = {p.name for p in CONTROLLER if not p.read_only}
-    other_types = {'passive_u', 'skyhook_mode', 'c_sky', 'sh_add_alpha'}
+    other_types = {'passive_u', 'skyhook_mode', 'c_sky', 'sh_add_alpha', 'mpc_horizon_steps',
+                   'mpc_r_delta'}
     assert runtime == set(CONTROLLER_EFFECTS) | other_types
 
 
@@ -172,7 +173,8 @@ def test_controller_commands_follow_new_bounds(loop):
 
 
 @pytest.mark.parametrize('name, value', [('c_sky', 1.0e4), ('skyhook_mode', 'continuous'),
-                                         ('passive_u', 'max'), ('sh_add_alpha', 10.0)])
+                                         ('passive_u', 'max'), ('sh_add_alpha', 10.0),
+                                         ('mpc_horizon_steps', 10), ('mpc_r_delta', 0.5)])
 def test_a_parameter_of_another_controller_type_is_refused(loop, name, value):
     res = loop['set']('controller', name, value)
     assert not res.successful and 'runs lqr' in res.reason

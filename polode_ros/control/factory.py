@@ -20,7 +20,8 @@ shared keys::
 finite), ``horizon``, ``reference_hold`` [coordinates], ``stroke_velocity_min``,
 ``step_budget`` (s; 0: none).  ``mpc``: ``q_weights``, ``r_weight``, ``r_delta`` (on the
 change of the scaled command), ``horizon_steps`` (N periods), ``period`` (s),
-``reference_hold``, ``stroke_velocity_min`` (:mod:`polode_ros.control.mpc`).
+``reference_hold``, ``stroke_velocity_min``, ``terminal`` (dare | stage)
+(:mod:`polode_ros.control.mpc`).
 ``passive``: ``u`` (nominal | max | min | {damper: value}).  ``skyhook``: ``mode``
 (on_off | continuous), ``c_sky``.  ``clipped_lqr``: ``q_weights``, ``r_force``,
 ``force_scale``.  ``groundhook``, ``add``: no keys.  ``sh_add``: ``alpha`` (rad/s).
@@ -44,7 +45,7 @@ KEYS = {'lqr': ('q_weights', 'r_weight', 'riccati', 'horizon', 'reference_hold',
         'clipped_lqr': ('q_weights', 'r_force', 'force_scale'),
         'groundhook': (), 'add': (), 'sh_add': ('alpha',),
         'mpc': ('q_weights', 'r_weight', 'r_delta', 'horizon_steps', 'period', 'reference_hold',
-                'stroke_velocity_min')}
+                'stroke_velocity_min', 'terminal')}
 
 
 def build_controller(mech, spec, source='controller'):
@@ -121,7 +122,8 @@ def _build(mech, spec, source):
             r_delta=spec.get('r_delta', 0.0), horizon_steps=spec.get('horizon_steps', 20),
             period=float(spec.get('period', 0.005)),
             reference=HoldReference(mech, spec.get('reference_hold', [])),
-            stroke_velocity_min=float(spec.get('stroke_velocity_min', 1e-4)), **common)
+            stroke_velocity_min=float(spec.get('stroke_velocity_min', 1e-4)),
+            terminal=spec.get('terminal', 'dare'), **common)
     if kind == 'clipped_lqr':
         return ClippedLQR(mech, spec.get('q_weights', {}),
                           r_force=float(spec.get('r_force', 1.0)),

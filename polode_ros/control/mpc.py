@@ -21,6 +21,13 @@ Over N periods it minimizes, within the bounds v in [u_min / u_max, 1]::
 applied last), condensed to a QP in the N inputs and solved by OSQP, warm-started from the
 last plan shifted one period.  The first move is applied.  A solve that fails (OSQP's status
 not solved) raises the fallback, counted by the base class; its reason names the status.
+
+Beyond the horizon (``terminal='dare'``, the default) e_N is weighed by the unconstrained
+infinite horizon's cost-to-go e^T P e + 2 s^T e at this linearization (:func:`cost_to_go`).
+Its linear part s, from the drift held, is what the steady-state SLQR's p (A.15) carries:
+without it (``terminal='stage'``) the MPC over 0.1 s rolled as the SLQR's own 0.1 s receding
+horizon does (6.54 against 6.55 mrad on the DASS under the paper's force, 6 s), twice the
+steady-state SLQR's 3.38; with it 3.38 from N = 1 on.
 """
 
 import numpy as np
@@ -32,6 +39,7 @@ from polode_ros.errors import ConfigError
 import scipy.linalg
 import scipy.sparse as sp
 
+TERMINALS = ('dare', 'stage')   # e_N weighed by the DARE's cost-to-go, or as a stage
 EPS = 1e-7              # OSQP's absolute and relative tolerances (scaled commands, O(1))
 MAX_ITER = 4000
 
@@ -47,11 +55,14 @@ def discretize(a, b, c, h):
     return e[:nx, :nx], e[:nx, nx:nx + nu], e[:nx, -1]
 
 
-def condensed(ad, bd, cd, q, r, r_delta, horizon, e0, v_prev):
+def condensed(ad, bd, cd, q, r, r_delta, horizon, e0, v_prev, terminal=None,
+              terminal_linear=None):
     """
     Return (H, g) of J = V^T H V / 2 + g^T V + const for the stacked inputs V (N nu,).
 
-    ``q``, ``r``, ``r_delta`` are the per-period weights (already times h).
+    ``q``, ``r``, ``r_delta`` are the per-period weights (already times h); ``terminal``
+    weighs e_N in place of ``q`` (the cost-to-go beyond the horizon; None: ``q``) and
+    ``terminal_linear`` adds 2 s^T e_N (its part linear in e_N, from the drift c_d).
     """
     nx, nu = bd.shape
     n = horizon
@@ -68,8 +79,12 @@ def condensed(ad, bd, cd, q, r, r_delta, horizon, e0, v_prev):
         for j in range(k):
             gam[(k - 1) * nx:k * nx, j * nu:(j + 1) * nu] = powers[k - 1 - j] @ bd
     qbar = np.kron(np.eye(n), q)
+    if terminal is not None:
+        qbar[-nx:, -nx:] = terminal
     hess = gam.T @ qbar @ gam + np.kron(np.eye(n), r)
     grad = gam.T @ qbar @ free
+    if terminal_linear is not None:
+        grad = grad + gam[-nx:].T @ terminal_linear
     if np.any(r_delta):
         # sum_k (v_k - v_k-1)^T R_d (v_k - v_k-1): D V - [v_prev, 0, ...]
         diff = np.eye(n * nu) - np.eye(n * nu, k=-nu)
@@ -79,6 +94,26 @@ def condensed(ad, bd, cd, q, r, r_delta, horizon, e0, v_prev):
         first[:nu] = v_prev
         grad = grad - diff.T @ rd @ first
     return 2.0 * hess, 2.0 * grad
+
+
+def cost_to_go(ad, bd, cd, q, r):
+    """
+    Return (P, s): the unconstrained infinite horizon's cost-to-go e^T P e + 2 s^T e.
+
+    P solves the DARE; with the drift c_d held, s = (I - A_cl^T)^-1 A_cl^T P c_d, A_cl =
+    A_d - B_d K (the fixed point of the recursion s = A_cl^T (P c_d + s)).  (None, None)
+    where the DARE has no stabilizing solution or the closed loop has an eigenvalue at 1.
+    """
+    try:
+        p = scipy.linalg.solve_discrete_are(ad, bd, q, r)
+        gain = np.linalg.solve(r + bd.T @ p @ bd, bd.T @ p @ ad)
+        closed = ad - bd @ gain
+        s = np.linalg.solve(np.eye(len(ad)) - closed.T, closed.T @ p @ cd)
+    except (np.linalg.LinAlgError, ValueError):
+        return None, None
+    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(s))):
+        return None, None
+    return p, s
 
 
 class ModelPredictiveControl(Controller):
@@ -103,6 +138,8 @@ class ModelPredictiveControl(Controller):
         ``reference(t, x) -> (x_r, xdot_r)``; :class:`.slqr.HoldReference` by default.
     stroke_velocity_min : float
         Below this largest stroke speed (m/s) the damping has no authority: fallback.
+    terminal : {'dare', 'stage'}
+        e_N weighed by the infinite horizon's cost-to-go (see the module), or as a stage.
     **kwargs
         Bounds, fallback, window and pre-control damping: see :class:`.base.Controller`.
 
@@ -111,7 +148,8 @@ class ModelPredictiveControl(Controller):
     name = 'mpc'
 
     def __init__(self, mech, q_weights, r_weight=1.0, r_delta=0.0, horizon_steps=20,
-                 period=0.005, reference=None, stroke_velocity_min=1e-4, **kwargs):
+                 period=0.005, reference=None, stroke_velocity_min=1e-4, terminal='dare',
+                 **kwargs):
         super().__init__(mech, **kwargs)
         self.q = weight_matrix(mech, q_weights)
         self.ctrl, self.fixed = controlled_dampers(self.u_min, self.u_max)
@@ -125,6 +163,10 @@ class ModelPredictiveControl(Controller):
                               f'{horizon_steps!r}')
         if not (np.isfinite(period) and period > 0):
             raise ConfigError('controller', 'period', f'must be positive, s; got {period!r}')
+        if terminal not in TERMINALS:
+            raise ConfigError('controller', 'terminal', f'expected one of {TERMINALS}, got '
+                              f'{terminal!r}')
+        self.terminal = terminal
         self.horizon_steps = int(horizon_steps)
         self.period = float(period)
         self.scale = self.u_max[self.ctrl]
@@ -186,8 +228,10 @@ class ModelPredictiveControl(Controller):
         h = self.period
         ad, bd, cd = discretize(a, b, ybar, h)
         v_prev = self.u_last[self.ctrl] / self.scale
+        terminal, linear = (cost_to_go(ad, bd, cd, self.q * h, self.r * h)
+                            if self.terminal == 'dare' else (None, None))
         hess, grad = condensed(ad, bd, cd, self.q * h, self.r * h, self.r_delta * h,
-                               self.horizon_steps, x_err, v_prev)
+                               self.horizon_steps, x_err, v_prev, terminal, linear)
         plan, iterations = self._solve(hess, grad)
         self.plan = plan
         u = self.u_last.copy()

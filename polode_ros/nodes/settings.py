@@ -236,8 +236,9 @@ CONTROLLER = (
           'dampers', True, kind='string[]', derive=_model_list('dampers'),
           default_text="the model's dampers"),
     Param('controller_type', 'lqr', 'lqr (successive-linearization LQR), passive, skyhook, '
-          'clipped_lqr, groundhook, add or sh_add', True,
-          choices=('lqr', 'passive', 'skyhook', 'clipped_lqr', 'groundhook', 'add', 'sh_add')),
+          'clipped_lqr, groundhook, add, sh_add or mpc (successive-linearization MPC)', True,
+          choices=('lqr', 'passive', 'skyhook', 'clipped_lqr', 'groundhook', 'add', 'sh_add',
+                   'mpc')),
     Param('q_state_names', ['phi', 'phi_dot'], 'state names weighted by q_weights'),
     Param('q_weights', [1.0e4, 400.0], 'diagonal state weights Q, same order'),
     Param('r_weight', 1.0, 'weight R on damping / u_max', False, 1e-12, 1e12),
@@ -264,6 +265,10 @@ CONTROLLER = (
     Param('c_sky', 2.0e4, 'skyhook roll damping, N m s/rad', False, 0.0, 1e9),
     Param('sh_add_alpha', 12.566370614359172, 'controller_type sh_add: crossover between '
           'skyhook and ADD, rad/s', False, 1e-3, 1e4),
+    Param('mpc_horizon_steps', 20, 'controller_type mpc: the horizon N, control periods',
+          False, 1, 500),
+    Param('mpc_r_delta', 0.0, 'controller_type mpc: weight on the change of damping / u_max '
+          'from one period to the next', False, 0.0, 1e12),
     Param('state_timeout', 0.5, 'wall time without a valid state after which the fallback '
           'is published and diagnostics report ERROR; a state stamped longer ago than this on '
           'the node clock is refused as stale, s', False, 1e-3, 60.0),
@@ -493,11 +498,12 @@ def plant_settings(mech, v):
 
 
 # the controller types each type-specific parameter acts on (the others ignore it)
-APPLIES = {'q_state_names': ('lqr', 'clipped_lqr'), 'q_weights': ('lqr', 'clipped_lqr'),
-           'r_weight': ('lqr',), 'riccati': ('lqr',), 'horizon': ('lqr',),
-           'reference_hold': ('lqr',), 'stroke_velocity_min': ('lqr',),
-           'passive_u': ('passive',), 'skyhook_mode': ('skyhook',), 'c_sky': ('skyhook',),
-           'sh_add_alpha': ('sh_add',)}
+APPLIES = {'q_state_names': ('lqr', 'clipped_lqr', 'mpc'),
+           'q_weights': ('lqr', 'clipped_lqr', 'mpc'), 'r_weight': ('lqr', 'mpc'),
+           'riccati': ('lqr',), 'horizon': ('lqr',), 'reference_hold': ('lqr', 'mpc'),
+           'stroke_velocity_min': ('lqr', 'mpc'), 'passive_u': ('passive',),
+           'skyhook_mode': ('skyhook',), 'c_sky': ('skyhook',), 'sh_add_alpha': ('sh_add',),
+           'mpc_horizon_steps': ('mpc',), 'mpc_r_delta': ('mpc',)}
 
 
 def inapplicable(names, values):
@@ -540,7 +546,9 @@ def controller_spec(mech, v):
             'stroke_velocity_min': float(v['stroke_velocity_min']),
             'step_budget': float(v['step_budget']), 'u': v['passive_u'],
             'mode': v['skyhook_mode'], 'c_sky': float(v['c_sky']),
-            'alpha': float(v['sh_add_alpha'])} | actuator_spec(v)
+            'alpha': float(v['sh_add_alpha']), 'horizon_steps': int(v['mpc_horizon_steps']),
+            'r_delta': float(v['mpc_r_delta']),
+            'period': float(v['control_period'])} | actuator_spec(v)
     # the keys of its type (every type's parameters are declared on the node)
     from polode_ros.control.factory import KEYS, SHARED_KEYS
     keep = SHARED_KEYS + KEYS.get(spec['type'], ())
