@@ -26,7 +26,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
-  <!-- python-control, numba and rosbags have no rosdep keys on every platform, and the
+  <!-- python-control, numba, rosbags and osqp have no rosdep keys on every platform, and the
        studies' runner (dask, distributed, pyarrow, pandas, bokeh) is no node's dependency:
        they come from requirements.txt (pip); see README "ROS 2 Jazzy users". -->
 

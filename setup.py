@@ -22,7 +22,7 @@ WHEEL = 'bdist_wheel' in sys.argv
 # the runtime requirements of the library and its CLI (requirements.txt pins them; the rest
 # of that file is ROS, which a colcon workspace brings, and the tests' and lint's tools)
 RUNTIME = ('numpy', 'scipy', 'numba', 'PyYAML', 'matplotlib', 'tqdm', 'rosbags', 'filterpy',
-           'dask', 'distributed', 'pyarrow', 'pandas', 'bokeh')
+           'osqp', 'dask', 'distributed', 'pyarrow', 'pandas', 'bokeh')
 EXECUTABLES = {'study': 'polode_ros.tools.study:main', 'bench': 'polode_ros.tools.bench:main',
                'plant_sim': 'polode_ros.nodes.entry:plant_sim',
                'controller': 'polode_ros.nodes.entry:controller',

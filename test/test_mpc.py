@@ -154,3 +154,8 @@ def test_a_solver_failure_is_the_fallback_counted(monkeypatch):
 def test_bad_settings_are_refused_naming_the_key(key, value):
     with pytest.raises(ConfigError, match=key):
         _controller(**{key: value})
+
+
+def test_the_solved_status_is_osqps():
+    import osqp
+    assert mpc.SOLVED == osqp.SolverStatus.OSQP_SOLVED

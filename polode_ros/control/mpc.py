@@ -31,7 +31,6 @@ steady-state SLQR's 3.38; with it 3.38 from N = 1 on.
 """
 
 import numpy as np
-import osqp
 from polode_ros.control.base import Controller, FallbackRequest
 from polode_ros.control.slqr import controlled_dampers, HoldReference, NO_AUTHORITY
 from polode_ros.control.slqr import weight_matrix
@@ -42,6 +41,7 @@ import scipy.sparse as sp
 TERMINALS = ('dare', 'stage')   # e_N weighed by the DARE's cost-to-go, or as a stage
 EPS = 1e-7              # OSQP's absolute and relative tolerances (scaled commands, O(1))
 MAX_ITER = 4000
+SOLVED = 1              # osqp.SolverStatus.OSQP_SOLVED
 
 
 def discretize(a, b, c, h):
@@ -66,25 +66,26 @@ def condensed(ad, bd, cd, q, r, r_delta, horizon, e0, v_prev, terminal=None,
     """
     nx, nu = bd.shape
     n = horizon
-    # e_k = F_k e0 + sum_j G_kj v_j + d_k, k = 1..N
-    powers = [np.eye(nx)]
-    for _ in range(n):
-        powers.append(ad @ powers[-1])
-    gam = np.zeros((n * nx, n * nu))
-    free = np.zeros(n * nx)
-    drift = np.zeros(nx)
-    for k in range(1, n + 1):
-        drift = ad @ drift + cd
-        free[(k - 1) * nx:k * nx] = powers[k] @ e0 + drift
-        for j in range(k):
-            gam[(k - 1) * nx:k * nx, j * nu:(j + 1) * nu] = powers[k - 1 - j] @ bd
-    qbar = np.kron(np.eye(n), q)
+    # e_k = (free response)_k + sum_j<k A^(k-1-j) B v_j, k = 1..N: a block-Toeplitz map
+    blocks = np.empty((n, nx, nu))
+    blocks[0] = bd
+    free = np.empty((n, nx))
+    free[0] = ad @ e0 + cd
+    for m in range(1, n):
+        blocks[m] = ad @ blocks[m - 1]
+        free[m] = ad @ free[m - 1] + cd
+    lag = np.arange(n)[:, None] - np.arange(n)[None, :]
+    gam = np.where((lag >= 0)[:, :, None, None], blocks[np.maximum(lag, 0)], 0.0)
+    gam = gam.transpose(0, 2, 1, 3).reshape(n, nx, n * nu)     # Gamma_k, k = 1..N
+    weights = np.broadcast_to(q, (n, nx, nx)).copy()
     if terminal is not None:
-        qbar[-nx:, -nx:] = terminal
-    hess = gam.T @ qbar @ gam + np.kron(np.eye(n), r)
-    grad = gam.T @ qbar @ free
+        weights[-1] = terminal
+    weighted = weights @ gam                                    # Q_k Gamma_k
+    flat, weighted = gam.reshape(n * nx, -1), weighted.reshape(n * nx, -1)
+    hess = flat.T @ weighted + np.kron(np.eye(n), r)
+    grad = weighted.T @ free.reshape(-1)
     if terminal_linear is not None:
-        grad = grad + gam[-nx:].T @ terminal_linear
+        grad = grad + gam[-1].T @ terminal_linear
     if np.any(r_delta):
         # sum_k (v_k - v_k-1)^T R_d (v_k - v_k-1): D V - [v_prev, 0, ...]
         diff = np.eye(n * nu) - np.eye(n * nu, k=-nu)
@@ -196,6 +197,7 @@ class ModelPredictiveControl(Controller):
         hi = np.ones(n)
         px = hess[self._rows, self._cols]
         if self.solver is None:
+            import osqp         # here: the kernels' compile imports the controllers, not it
             pattern = sp.csc_matrix((px, (self._rows, self._cols)), shape=(n, n))
             self.solver = osqp.OSQP()
             self.solver.setup(P=pattern, q=grad, A=sp.identity(n, format='csc'), l=lo, u=hi,
@@ -207,7 +209,7 @@ class ModelPredictiveControl(Controller):
             nu = self.ctrl.size
             self.solver.warm_start(x=np.concatenate([self.plan[nu:], self.plan[-nu:]]))
         res = self.solver.solve(raise_error=False)
-        if res.info.status_val != osqp.SolverStatus.OSQP_SOLVED or not np.all(
+        if res.info.status_val != SOLVED or not np.all(
                 np.isfinite(res.x)):
             self.solver_failures += 1
             self.solver = None              # set up afresh next time
