@@ -18,11 +18,11 @@ from polode_ros.tools.report import read_bag, trajectory_from_bag
 import pytest
 
 
-def offline_reference(scenario):
+def offline_reference(scenario, plant=None, controller=None):
     """Run a ROS scenario file in the library: same plant, same controller, no ROS."""
     path = resolve_config(f'ros_{scenario}.yaml')
-    pv = read_params_file(path, 'plant_sim')
-    cv = read_params_file(path, 'controller')
+    pv = dict(read_params_file(path, 'plant_sim'), **(plant or {}))
+    cv = dict(read_params_file(path, 'controller'), **(controller or {}))
     mech = load_model(pv['model'])
     cfg = plant_settings(mech, pv)
     force = SineForce(1, 0, pv['excitation_amplitude'], pv['excitation_frequency'])
@@ -155,6 +155,30 @@ def test_report_from_the_bag_matches_the_offline_figures(ros_run):
     for key in ('roll_rms_rad', 'roll_peak_rad', 'dissipated_J', 'lqr_cost', 'J33_eq_mean'):
         assert m[key] == pytest.approx(m_ref[key], rel=1e-6), key
     assert os.path.getsize(os.path.join(ros_run['out'], 'table.md')) > 0
+
+
+def test_the_mpc_in_ros_gives_the_offline_mpcs_commands(install_prefix, tmp_path):
+    """The controller node with controller_type mpc, in lockstep: the offline run's commands."""
+    run = run_closed_loop('dass', str(tmp_path), prefix=str(install_prefix),
+                          domain=ros_domain(33), timeout=600,
+                          extra_plant=['-p', 'duration:=3.0'],
+                          extra_controller=['-p', 'controller_type:=mpc', '-p',
+                                            'mpc_horizon_steps:=5'])
+    traj_ref, log_ref, pv = offline_reference(
+        'dass', plant={'duration': 3.0},
+        controller={'controller_type': 'mpc', 'mpc_horizon_steps': 5})
+    msgs = read_bag(run['bag'])
+    traj, cmds, _, _ = trajectory_from_bag(msgs)
+    sub = int(round(pv['control_period'] / pv['step']))
+    assert traj.t.size == traj_ref.x[::sub].shape[0] == 601
+    # the same arithmetic in both (OSQP is deterministic: the same QP, the same iterates)
+    assert np.max(np.abs(traj.x - traj_ref.x[::sub])) < 1e-9
+    ros_u = np.array([u for _, u in cmds[:len(log_ref)]])
+    ref_u = np.array([u for _, u in log_ref[:len(ros_u)]])
+    assert ros_u.shape[0] >= 600
+    assert np.max(np.abs(ros_u - ref_u) / np.maximum(ref_u, 1.0)) < 1e-9
+    ctl = run['summary']['controller_reported']
+    assert int(ctl['fallbacks']) == 0
 
 
 @pytest.mark.parametrize('override, reason', [
