@@ -32,7 +32,7 @@ steady-state SLQR's 3.38; with it 3.38 from N = 1 on.
 
 import numpy as np
 from polode_ros.control.base import Controller, FallbackRequest
-from polode_ros.control.slqr import controlled_dampers, HoldReference, NO_AUTHORITY
+from polode_ros.control.slqr import controlled_dampers, HoldReference, linear_problem
 from polode_ros.control.slqr import weight_matrix
 from polode_ros.errors import ConfigError
 import scipy.linalg
@@ -170,6 +170,8 @@ class ModelPredictiveControl(Controller):
         self.terminal = terminal
         self.horizon_steps = int(horizon_steps)
         self.period = float(period)
+        # the weights per period of the discrete cost (the continuous ones times h)
+        self.weights = (self.q * self.period, self.r * self.period, self.r_delta * self.period)
         self.scale = self.u_max[self.ctrl]
         self.v_lo = self.u_min[self.ctrl] / self.scale
         self.reference = reference or HoldReference(mech)
@@ -192,15 +194,14 @@ class ModelPredictiveControl(Controller):
 
     def _solve(self, hess, grad):
         """Solve the QP by OSQP (set up once, then updated and warm-started)."""
-        n = grad.size
-        lo = np.tile(self.v_lo, self.horizon_steps)
-        hi = np.ones(n)
         px = hess[self._rows, self._cols]
         if self.solver is None:
             import osqp         # here: the kernels' compile imports the controllers, not it
+            n = grad.size
             pattern = sp.csc_matrix((px, (self._rows, self._cols)), shape=(n, n))
             self.solver = osqp.OSQP()
-            self.solver.setup(P=pattern, q=grad, A=sp.identity(n, format='csc'), l=lo, u=hi,
+            self.solver.setup(P=pattern, q=grad, A=sp.identity(n, format='csc'),
+                              l=np.tile(self.v_lo, self.horizon_steps), u=np.ones(n),
                               verbose=False, warm_starting=True, polishing=False,
                               eps_abs=EPS, eps_rel=EPS, max_iter=MAX_ITER)
         else:
@@ -219,21 +220,14 @@ class ModelPredictiveControl(Controller):
 
     def decide(self, t, x, force):
         """One successive-linearization MPC step; see the module docstring."""
-        x_r, xdot_r = self.reference(t, x)
-        u_lin = self.u_lin()
-        a, b, ybar, _, x_err, speed, ok = self.dyn.linearized_problem(
-            x, u_lin, force, self.ctrl, self.fixed, self.scale, x_r, xdot_r)
-        if not ok:
-            raise FallbackRequest('the model links cannot be closed at the measured state')
-        if speed < self.stroke_velocity_min:
-            raise FallbackRequest(NO_AUTHORITY)
-        h = self.period
-        ad, bd, cd = discretize(a, b, ybar, h)
+        *_, a, b, ybar, _, x_err = linear_problem(self, t, x, force, self.u_lin())
+        ad, bd, cd = discretize(a, b, ybar, self.period)
         v_prev = self.u_last[self.ctrl] / self.scale
-        terminal, linear = (cost_to_go(ad, bd, cd, self.q * h, self.r * h)
-                            if self.terminal == 'dare' else (None, None))
-        hess, grad = condensed(ad, bd, cd, self.q * h, self.r * h, self.r_delta * h,
-                               self.horizon_steps, x_err, v_prev, terminal, linear)
+        q, r, r_delta = self.weights
+        terminal, linear = (cost_to_go(ad, bd, cd, q, r) if self.terminal == 'dare'
+                            else (None, None))
+        hess, grad = condensed(ad, bd, cd, q, r, r_delta, self.horizon_steps, x_err, v_prev,
+                               terminal, linear)
         plan, iterations = self._solve(hess, grad)
         self.plan = plan
         u = self.u_last.copy()

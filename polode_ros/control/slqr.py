@@ -59,6 +59,25 @@ def controlled_dampers(u_min, u_max):
     return ctrl, np.flatnonzero(u_max <= u_min)
 
 
+def linear_problem(ctl, t, x, force, u_lin):
+    """
+    Return the linear problem a successive-linearization controller takes at ``x``.
+
+    (x_r, xdot_r, A, B scaled, ybar without B u_r, drift, x~) of ``ctl``'s reference and
+    dynamics about ``u_lin`` (A.9, A.10, A.16); raises the fallback where the model's links
+    cannot be closed, or where the controlled dampers barely move (no authority: checked
+    before u_r, whose work would be thrown away).
+    """
+    x_r, xdot_r = ctl.reference(t, x)
+    a, b, ybar, drift, x_err, speed, ok = ctl.dyn.linearized_problem(
+        x, u_lin, force, ctl.ctrl, ctl.fixed, ctl.scale, x_r, xdot_r)
+    if not ok:
+        raise FallbackRequest('the model links cannot be closed at the measured state')
+    if speed < ctl.stroke_velocity_min:
+        raise FallbackRequest(NO_AUTHORITY)
+    return x_r, xdot_r, a, b, ybar, drift, x_err
+
+
 class HoldReference:
     """
     Regulation reference: named coordinates held at their measured values.
@@ -203,17 +222,10 @@ class SuccessiveLQR(Controller):
 
     def decide(self, t, x, force):
         """One successive-linearization step; see the module docstring."""
-        dyn = self.dyn
         ctrl, fixed = self.ctrl, self.fixed
         t0 = time.perf_counter()
-        x_r, xdot_r = self.reference(t, x)
         u_lin = self.u_lin()
-        a_mat, b_mat, ybar, drift, x_err, speed, ok = dyn.linearized_problem(
-            x, u_lin, force, ctrl, fixed, self.scale, x_r, xdot_r)
-        if not ok:
-            raise FallbackRequest('the model links cannot be closed at the measured state')
-        if speed < self.stroke_velocity_min:       # before u_r: its work would be thrown away
-            raise FallbackRequest(NO_AUTHORITY)
+        x_r, xdot_r, a_mat, b_mat, ybar, drift, x_err = linear_problem(self, t, x, force, u_lin)
         if self.reference.moving or np.any(xdot_r):
             if self.reference_at == 'measured':        # Theta, Phi of this linearization
                 v_r = self._reference_control(b_mat, drift, xdot_r)
