@@ -14,6 +14,7 @@
     model: half_car_dass
     sensors: sensors
     filter: ekf
+    publish_on: external_force         # an estimate at the plant's tick, which it answers
 /**/controller:
   ros__parameters:
     model: half_car_dass

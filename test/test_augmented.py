@@ -118,3 +118,23 @@ def test_the_noise_is_each_channels_variance(tires):
     mech, model = tires
     r = model.noise('strut_travel')
     assert r[0, 0] == pytest.approx(1e-5 ** 2 * 200.0 + 6.1e-5 ** 2 / 12)
+
+
+def test_an_accelerometers_chain_rule_h_is_the_differenced_h(tires):
+    # H = H_x + G A_i with A the dynamics Jacobian at the same point: the same matrix as
+    # the whole law's central differences, to their error (eps^2 truncation, 1e-16/eps
+    # rounding of channels of order 1e3: below 1e-6 of the largest entry)
+    mech, model = tires
+    rng = np.random.default_rng(3)
+    xa = model.prior(mech.dynamics().initial_state())[0]
+    xa[:mech.ni] += 0.02 * rng.standard_normal(mech.ni)
+    xa[mech.ni:2 * mech.ni] += 0.3 * rng.standard_normal(mech.ni)
+    u, force = 1.3 * mech.u_nominal, np.full(len(mech.forces), 500.0)
+    dyn = model.measure_model.dyn
+    dyn.evaluate(xa[:model.nx], model.inputs(xa, force))
+    qd = dyn.qd_last.copy()
+    a = model.jacobian(xa, u, force, qd)
+    for name in model.sensors:
+        whole = model.measurement_jacobian(xa, u, force, name, qd)
+        chain = model.measurement_jacobian(xa, u, force, name, qd, a=a)
+        assert np.abs(chain - whole).max() <= 1e-6 * np.abs(whole).max(), name

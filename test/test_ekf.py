@@ -93,3 +93,30 @@ def test_a_replay_from_a_snapshot_holds_what_the_first_pass_held():
     again = go()
     np.testing.assert_array_equal(first[0], again[0])
     np.testing.assert_array_equal(first[1], again[1])
+
+
+def test_relinearized_once_a_period_the_readings_linearize_nothing():
+    # scheduled (state_estimator on the plant's tick): relinearize() takes A and each H;
+    # the readings of the period after it take them as held (exact readings of a filter
+    # started at the truth: innovations of rounding, so no iteration linearizes either)
+    from harness.estimation_runs import noiseless
+    from polode_ros.estimation.estimator import StateEstimator
+    from polode_ros.models import load_model
+    from polode_ros.simulation.sensors import load_sensors, SensorSuite
+    mech = load_model('half_car_dass')
+    sensors = load_sensors(mech, 'sensors')
+    x = mech.dynamics().initial_state()
+    est = StateEstimator(mech, sensors, 'ekf', 0.001, hold=0.005, scheduled=True, t0_ns=0,
+                         x0=x, sigma_x=np.full(x.size, 1e-6), warm_up=0)
+    suite = SensorSuite(mech, noiseless(sensors), seed=0)
+    for k in range(11):
+        suite.sample(k * 1_000_000, x, mech.u_nominal, np.zeros(mech.n_inputs))
+    est.set_damping(0, mech.u_nominal)
+    est.set_force(0, np.zeros(len(mech.forces)))
+    readings = [(r.stamp_ns, r.sensor, r.values) for r in suite.deliver(10_000_000)]
+    assert est.readings([r for r in readings if r[0] < 5_000_000]) == [''] * 4
+    est.relinearize()
+    before = est.filt.linearized
+    later = [r for r in readings if 5_000_000 <= r[0]]
+    assert est.readings(later) == [''] * len(later) and len(later) >= 3
+    assert est.filt.linearized == before

@@ -312,3 +312,80 @@ def test_a_silent_sensor_stops_the_estimates_past_sensor_timeout(bad_input):
 def test_every_estimate_published_is_finite(bad_input):
     assert len(bad_input['estimates']) > 50
     assert all(np.isfinite(v).all() for _, v in bad_input['estimates'])
+
+
+def test_on_the_plants_tick_each_estimate_answers_the_forces_stamp():
+    """
+    ``publish_on: external_force`` (the shipped realtime file): an estimate per force.
+
+    Each 5 ms period the plant's readings come first, then its force stamped t_k: the node
+    takes the readings, publishes the estimate at t_k (the stamp the controller's command
+    then answers) and relinearizes after it, so the next period's readings take held maps.
+    """
+    import os
+    import time
+
+    import rclpy
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from sensor_msgs.msg import JointState
+
+    from polode_ros.nodes import contract, sensor_messages
+    from polode_ros.nodes.state_estimator import StateEstimatorNode
+
+    os.environ['ROS_DOMAIN_ID'] = str(ros_domain(45))
+    rclpy.init(args=['--ros-args', '-p', 'state_qos:=reliable', '-p',
+                     'publish_on:=external_force'])
+    try:
+        node = StateEstimatorNode()
+        probe = Node('tick_probe')
+        keys = {sensor_messages.topic_key(s) for s in node.sensors} | {'external_force'}
+        pubs = {k: probe.create_publisher(contract.message_class(contract.topic(k)['type']),
+                                          contract.topic(k)['name'],
+                                          contract.qos_profile(k, 'lockstep'))
+                for k in keys}
+        estimates = []
+        probe.create_subscription(JointState, contract.topic('state_estimate')['name'],
+                                  lambda m: estimates.append(
+                                      (contract.stamp_to_ns(m.header.stamp),
+                                       np.array(list(m.position) + list(m.velocity)))),
+                                  contract.qos_profile('state_estimate', 'lockstep'))
+        ex = SingleThreadedExecutor()
+        for n in (node, probe):
+            ex.add_node(n)
+        deadline = time.monotonic() + 10.0
+        while (not all(p.get_subscription_count() for p in pubs.values())
+               and time.monotonic() < deadline):
+            ex.spin_once(timeout_sec=0.05)
+        mech = node.mech
+        t0 = node.get_clock().now().nanoseconds
+        suite = SensorSuite(mech, node.sensors, seed=5, t0_ns=t0)
+        x = mech.dynamics().initial_state()
+        zero = np.zeros(mech.n_inputs)
+        period = 5_000_000
+        ticks = [t0 + k * period for k in range(1, 61)]         # 0.3 s of the plant's loop
+        for j in range(0, ticks[-1] - t0 + 1, 1_000_000):     # the plant's 1 ms steps
+            suite.sample(t0 + j, x, mech.u_nominal, zero)
+        force = WrenchStamped()
+        for t in ticks:
+            for r in suite.deliver(t):
+                sensor = node.est.sensors[r.sensor]
+                pubs[sensor_messages.topic_key(sensor)].publish(sensor_messages.to_message(
+                    sensor, r.stamp_ns, r.values, suite.variances(sensor.name)))
+            contract.ns_to_stamp(t, force.header.stamp)
+            pubs['external_force'].publish(force)
+            end = time.monotonic() + 5.0
+            while (not estimates or estimates[-1][0] < t) and time.monotonic() < end:
+                ex.spin_once(timeout_sec=0.01)
+        relinearized = node.est.filt.held_a[0]
+        for n in (node, probe):
+            n.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+    stamps = [s for s, _ in estimates]
+    # every tick answered once at its own stamp (the first few may find no reading yet)
+    assert stamps == ticks[-len(stamps):] and len(stamps) >= len(ticks) - 2
+    assert all(np.isfinite(v).all() for _, v in estimates)
+    # the maps were taken at the filter's time after the last estimate: its last reading's
+    assert relinearized == node.est.filt.steps

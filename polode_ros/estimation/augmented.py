@@ -168,17 +168,6 @@ class AugmentedModel:
         out[:self.nx] = xs[-1]
         return out, qds[-1], failed < 0 and bool(np.isfinite(xs[-1]).all())
 
-    def _input_derivative(self, x, u, row, index):
-        """Return d f / d(input ``index``) at x by one complex step (links stay closed)."""
-        dyn = self.measure_model.dyn
-        h = COMPLEX_STEP
-        fc = row.astype(np.complex128)
-        fc[index] += 1j * h
-        res = kernel.evaluate_one(self.mech.model, x.astype(np.complex128), fc,
-                                  dyn.qd_last.astype(np.complex128), -1, 0.0)
-        f = res[0] + res[1] @ np.asarray(u, complex) + res[2] @ fc[:res[2].shape[1]]
-        return f.imag / h
-
     def jacobian(self, xa, u, force, qd):
         """
         Return A = d xa_dot / d xa (n, n).
@@ -192,9 +181,10 @@ class AugmentedModel:
         row = self.inputs(xa, force)
         a = np.zeros((self.n, self.n))
         x = kernel.as_row(xa[:self.nx])
-        a[:self.nx, :self.nx], _ = dyn.jacobian(x, kernel.as_row(u), row)
-        for k in range(self.nr):
-            a[:self.nx, self.nx + k] = self._input_derivative(x, u, row, self.nf + k)
+        dyn.evaluate(x, row)            # the links closed at x: the complex steps start there
+        a[:self.nx, :self.nx + self.nr] = kernel.jacobian_inputs(
+            self.mech.model, x, kernel.as_row(u), row, dyn.qd_last, COMPLEX_STEP,
+            self.road_inputs)
         for k in range(self.nw):
             a[self.nx + k, self.nx + self.nw + k] = 1.0
             a[self.nx + self.nw + k, self.nx + self.nw + k] = -self.beta
@@ -233,13 +223,18 @@ class AugmentedModel:
                 z[k] += xa[j]
         return z
 
-    def measurement_jacobian(self, xa, u, force, sensor, qd):
+    def measurement_jacobian(self, xa, u, force, sensor, qd, a=None):
         """
         H = d measure / d xa (channels, n): central differences of the compiled h.
 
         x's and the road's columns from :meth:`.sensors.MeasurementModel.jacobian` (the road
         enters through the kernel's inputs: the tires' heights and rates), a bias's 1.  The
         links are closed at ``xa`` first (from ``qd``), as the complex steps need.
+
+        Given ``a``, the dynamics Jacobian :meth:`jacobian` (n, n), an IMU's or an
+        accelerometer's H is the chain rule's instead, H = H_x + G a[q_ddot_i rows]
+        (:meth:`.sensors.MeasurementModel.acceleration_parts`): the same matrix where ``a``
+        is taken at ``xa`` (to the differences' error), for a tenth of the work.
         """
         s = self.sensors[sensor]
         mm = self.measure_model
@@ -248,12 +243,23 @@ class AugmentedModel:
             mm.dyn.qd_last = np.array(qd, float)
         mm.read(s, xa[:self.nx], u, row)
         hmat = np.zeros((len(s.channels), self.n))
-        hmat[:, :self.nx + self.nr] = mm.jacobian(s, xa[:self.nx], u, row, self.road_inputs)
+        parts = None if a is None else mm.acceleration_parts(s, xa[:self.nx], u, row)
+        if parts is not None:
+            ni = self.mech.ni
+            hmat[:, :self.nx] = parts[0]
+            hmat += parts[1] @ np.asarray(a)[ni:2 * ni]
+        else:
+            hmat[:, :self.nx + self.nr] = mm.jacobian(s, xa[:self.nx], u, row,
+                                                      self.road_inputs)
         for k, c in enumerate(s.channels):
             j = self.bias_index.get(c.name)
             if j is not None:
                 hmat[k, j] = 1.0
         return hmat
+
+    def accelerometer(self, sensor):
+        """Whether sensor ``sensor`` reads accelerations (its H takes the dynamics' A)."""
+        return self.sensors[sensor].kind != 'strut_travel'
 
     def noise(self, sensor):
         """R: the sensor's noise covariance per sample (diagonal; white noise, quantization)."""

@@ -49,9 +49,10 @@ class ExtendedKalmanFilter(KalmanFilter):
 
     """
 
-    def __init__(self, model, x0, p0, gate=0.999, hold=0.0):
+    def __init__(self, model, x0, p0, gate=0.999, hold=0.0, scheduled=False):
         super().__init__(model, x0, p0, gate)
         self.hold_steps = max(int(round(float(hold) / model.step)), 0)
+        self.scheduled = bool(scheduled)    # relinearize() keeps them; readings at 2 holds
         self.steps = 0                  # integrator steps predicted since the start
         self.held_a = None              # (steps, A, {steps of a prediction: (Phi, Q_d)})
         self.held_h = {}                # sensor -> (steps, H)
@@ -68,8 +69,53 @@ class ExtendedKalmanFilter(KalmanFilter):
         """
         if held is not None and self.looking_ahead:
             return False
-        return (held is None or self.hold_steps == 0
-                or self.steps - held[0] >= self.hold_steps)
+        hold = self.hold_steps * (2 if self.scheduled else 1)
+        return held is None or hold == 0 or self.steps - held[0] >= hold
+
+    def _dynamics_jacobian(self, xi, x0, qd):
+        """
+        Return A for an accelerometer's H at ``xi``: the held one within its hold.
+
+        At an iteration's point (``xi`` not ``x0``) the held one too, at any age but with
+        ``hold`` 0: the iteration is for the reading's own curvature (the accelerometer's
+        gravity term turning with the roll), which the chain rule's H_x and G take at
+        ``xi``; A's change over the step is of second order.  A fresh one at x0 is held for
+        the next prediction too.
+        """
+        held = self.held_a
+        if held is not None and self.hold_steps and (xi is not x0 or not self._fresh(held)):
+            return held[1]
+        a = self.model.jacobian(xi, self.u, self.force, qd)
+        self.linearized += 1
+        if xi is x0:
+            self.held_a = (self.steps, a, {})
+        return a
+
+    def relinearize(self, steps=5, u=None):
+        """
+        Take A, its transitions over 1 to ``steps`` steps and every sensor's H afresh, now.
+
+        At the estimate and the damping ``u`` (the filter's own by default): the damping
+        the coming readings are taken under.  A node that estimates once a period calls it
+        once that damping is known (``scheduled``): the readings of the next period then
+        find them held and linearize nothing, so what each costs is off the path from a
+        reading to a command.  Returns False (the held ones kept) where the links cannot
+        close at the estimate.
+        """
+        model = self.model
+        u = self.u if u is None else np.asarray(u, float)
+        try:
+            a = model.jacobian(self.x, u, self.force, self.qd)
+            held_h = {name: (self.steps, model.measurement_jacobian(
+                self.x, u, self.force, name, self.qd, a=a)) for name in model.sensors}
+        except ConstraintError:
+            return False
+        finally:
+            model.measure_model.dyn.qd_last = self.qd.copy()
+        self.held_a, self.held_h = (self.steps, a, {}), held_h
+        self.linearized += 1 + len(held_h)
+        self._transition(u, self.force, steps)
+        return True
 
     def _transition(self, u, force, m):
         """Return (Phi, Q_d) over ``m`` steps from the held A or a fresh one."""
@@ -150,7 +196,9 @@ class ExtendedKalmanFilter(KalmanFilter):
                 if xi is x0 and not self._fresh(held):
                     hmat = held[1]
                 else:
-                    hmat = model.measurement_jacobian(xi, self.u, self.force, sensor, qd)
+                    a = (self._dynamics_jacobian(xi, x0, qd) if model.accelerometer(sensor)
+                         else None)
+                    hmat = model.measurement_jacobian(xi, self.u, self.force, sensor, qd, a=a)
                     self.linearized += 1
                     if xi is x0:
                         self.held_h[sensor] = (self.steps, hmat)

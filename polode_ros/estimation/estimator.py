@@ -96,12 +96,16 @@ class StateEstimator:
         every use; the UKF has none).
     warm_up : int
         Readings taken after a start before the NIS gate judges them.
+    scheduled : bool
+        The EKF's linearizations are taken by :meth:`relinearize` (once a period, after an
+        estimate), the readings' only past twice ``hold``.
 
     """
 
     def __init__(self, mech, sensors, kind='ekf', step=0.001, accel_q=1e-4, road=None,
                  gate=0.999, sensor_timeout=0.1, stuck_after=20, horizon=0.05, t0_ns=None,
-                 x0=None, sigma_x=None, max_gap=1.0, reset_after=20, warm_up=100, hold=0.0):
+                 x0=None, sigma_x=None, max_gap=1.0, reset_after=20, warm_up=100, hold=0.0,
+                 scheduled=False):
         self.mech = mech
         self.model = AugmentedModel(mech, sensors, step, accel_q=accel_q, road=road)
         x0 = mech.dynamics().initial_state() if x0 is None else np.asarray(x0, float)
@@ -113,7 +117,7 @@ class StateEstimator:
         self.gate = float(gate)
         self.warm_up = int(warm_up)
         self.since_start = 0
-        held = {'hold': hold} if kind == 'ekf' else {}
+        held = {'hold': hold, 'scheduled': scheduled} if kind == 'ekf' else {}
         self.filt = FILTERS[kind](self.model, xa, p0, gate=1.0 if self.warm_up else gate,
                                   **held)
         self.line = Timeline(self.filt, int(round(step * 1e9)), t0_ns or 0,
@@ -282,6 +286,11 @@ class StateEstimator:
         if not (ok and np.isfinite(x).all() and np.isfinite(p).all()):
             return None
         return x, p
+
+    def relinearize(self, u=None):
+        """Take the EKF's linearizations afresh at the estimate now (``scheduled``), at ``u``."""
+        if self.started and hasattr(self.filt, 'relinearize'):
+            self.filt.relinearize(max(self.filt.hold_steps, 1), u)
 
     def nis_per_channel(self):
         """Return each sensor's mean NIS per channel so far (1 for a consistent filter)."""

@@ -427,6 +427,40 @@ def _link_accelerations(pb, pr, ptx, pty, pth, pn, la, lb, dep, q, cq, sq, qdot,
     return acc
 
 
+@_inlined
+def _kinematics(m, x, qd0, iterations, tol):
+    """
+    Return (q, qdot, tm, gd, acc, ok) at x = (q_i, q_dot_i, z): the kinematic half of (A.1).
+
+    The links closed as :func:`evaluate_one` has it (``iterations``), the velocity
+    transform T, the full rates T q_dot_i and the links' accelerations at q_ddot_i = 0.
+    """
+    pn = m.n
+    ind = m.ind
+    dep = m.dep
+    ni = ind.size
+    nc = dep.size
+    dt = x.dtype
+    q = np.zeros(pn, dtype=dt)
+    for i in range(ni):
+        q[ind[i]] = x[i]
+    for i in range(nc):
+        q[dep[i]] = qd0[i]
+    gam = np.zeros(nc, dtype=dt)
+    jac = np.zeros((nc, pn), dtype=dt)
+    ok = True
+    if nc > 0 and iterations < 0:
+        _links(m.base, m.r, m.tx, m.ty, m.th, pn, m.la, m.lb, m.llen, q, gam, jac)
+    elif nc > 0:
+        ok = _close_links(m, q, iterations, tol, gam, jac)
+    cq, sq = _trig(pn, q)
+    tm, gd = _transform(ind, dep, pn, jac)
+    qdot = _mv(tm, x[ni:2 * ni])
+    acc = _link_accelerations(m.base, m.r, m.tx, m.ty, m.th, pn, m.la, m.lb, dep, q, cq, sq,
+                              qdot, gd)
+    return q, qdot, tm, gd, acc, ok
+
+
 # --------------------------------------------------------------------------- dynamics
 @_compiled
 def evaluate_one(m, x, force, qd0, iterations, tol):
@@ -446,16 +480,12 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     """
     pn = m.n
     ind = m.ind
-    dep = m.dep
     mass = m.mass
     pb = m.base
     pr = m.r
     ptx = m.tx
     pty = m.ty
     pth = m.th
-    la = m.la
-    lb = m.lb
-    llen = m.llen
     com = m.com
     comw = m.comw
     fp = m.fp
@@ -473,29 +503,12 @@ def evaluate_one(m, x, force, qd0, iterations, tol):
     uel = m.uel
     n = pn
     ni = ind.size
-    nc = dep.size
     nx = x.size
     nu = uel.size
     dt = x.dtype
-    q = np.zeros(n, dtype=dt)
-    for i in range(ni):
-        q[ind[i]] = x[i]
-    for i in range(nc):
-        q[dep[i]] = qd0[i]
-    gam = np.zeros(nc, dtype=dt)
-    jac = np.zeros((nc, n), dtype=dt)
-    ok = True
-    if nc > 0 and iterations < 0:
-        _links(pb, pr, ptx, pty, pth, pn, la, lb, llen, q, gam, jac)
-    elif nc > 0:
-        ok = _close_links(m, q, iterations, tol, gam, jac)
-
+    q, qdot, tm, _, acc, ok = _kinematics(m, x, qd0, iterations, tol)
     cq, sq = _trig(pn, q)
-
-    tm, gd = _transform(ind, dep, pn, jac)
     vi = x[ni:2 * ni]
-    qdot = _mv(tm, vi)
-    acc = _link_accelerations(pb, pr, ptx, pty, pth, pn, la, lb, dep, q, cq, sq, qdot, gd)
 
     # Generalized forces: gravity, minus M g, then the force elements at u = 0.
     gen = np.zeros(n, dtype=dt)
@@ -588,6 +601,31 @@ def jacobian_one(m, x, u, force, qd, h):
         for i in range(nx):
             a[i, k] = fx[i].imag / h
         xc[k] -= 1j * h
+    return a
+
+
+@_compiled
+def jacobian_inputs(m, x, u, force, qd, h, inputs):
+    """
+    Complex-step d(Phi + Theta u + y)/d(x, force[inputs]) at x (nx, nx + inputs.size).
+
+    :func:`jacobian_one`'s columns, then one per input of ``inputs`` (a road's height or
+    rate under a tire: the dependent coordinates stay, as for a rate), in one call.
+    """
+    nx = x.size
+    a = np.empty((nx, nx + inputs.size))
+    a[:, :nx] = jacobian_one(m, x, u, force, qd, h)
+    xc = x.astype(np.complex128)
+    qc = qd.astype(np.complex128)
+    uc = u.astype(np.complex128)
+    fc = force.astype(np.complex128)
+    for k in range(inputs.size):
+        fc[inputs[k]] += 1j * h
+        res = evaluate_one(m, xc, fc, qc, -1, 0.0)
+        fx = _rhs(res[0], res[1], uc, res[2], fc)
+        for i in range(nx):
+            a[i, nx + k] = fx[i].imag / h
+        fc[inputs[k]] -= 1j * h
     return a
 
 

@@ -363,6 +363,9 @@ class PlantSim(NamesUndeclared, Node):
             msg = ClockMsg()
             contract.ns_to_stamp(ns, msg.clock)
             self.pub_clock.publish(msg)
+        # the readings first: an estimator estimating at the force's stamp (publish_on
+        # external_force) then has every reading delivered by now when the force comes
+        readings = self._publish_sensors(ns)
         self._publish_inputs(ns)
         q, qdot = self.plant.full_state()
         self.q_now, self.qdot_now = q, qdot
@@ -373,7 +376,6 @@ class PlantSim(NamesUndeclared, Node):
             self.effort_view[k] = y[index] if index < y.size else 0.0
         self.pub_state.publish(self.state_msg)
         self.counts['states_published'] += 1
-        readings = self._publish_sensors(ns)
         self.state_rate.add(time.monotonic())
         self.gate.published(ns, time.monotonic())
         # when each stamp went out: a command answering it (the state's, or a sensor
@@ -605,7 +607,11 @@ class PlantSim(NamesUndeclared, Node):
         if not self.reported:
             self.reported = True
             self._publish_diagnostics()
-            self.get_logger().info('run finished: ' + counts_text(self.counts))
+            text = counts_text(self.counts)
+            if self.latency.count:      # state (or reading) to command, as diagnostics has it
+                text += ', ' + ', '.join(f'{k} {v:.3f}' if k != 'latency_count' else f'{k} {v}'
+                                         for k, v in self.latency.summary().items())
+            self.get_logger().info('run finished: ' + text)
         if self.values['exit_when_done'] and self.exit_code is None:
             # the report reaches every reliable reader (a recorder) before the node goes: a
             # fixed 50 ms sleep lost it in a fresh clone's fault run under load, a 0.5 s

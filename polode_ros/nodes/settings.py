@@ -344,11 +344,13 @@ ESTIMATOR = (
           'sigma points)', True, choices=('ekf', 'ukf')),
     Param('step', 0.001, "integrator step of the estimator's prediction, s (the plant's)",
           True, 1e-5, 0.1),
-    Param('timing_mode', 'realtime', 'realtime (an estimate on each reading of publish_on) '
+    Param('timing_mode', 'realtime', 'realtime (an estimate at each stamp of publish_on) '
           'or lockstep (an estimate at each external force stamp, from the readings of the '
           'periods before it: deterministic)', True, choices=('realtime', 'lockstep')),
     Param('publish_on', 'strut_travel', 'realtime: the sensor whose readings trigger an '
-          'estimate', True),
+          "estimate at their stamps, or external_force: one at each force's stamp (the "
+          "plant's state's, so the command answers the state) from every reading heard by "
+          'then', True),
     Param('start_subscribers', None, 'lockstep: subscribers the estimate must have before the '
           'first is published (the controller, plus any recorder); 0: none', True, 0, 100,
           kind='integer', derive=lambda v: 1 if v['timing_mode'] == 'lockstep' else 0,

@@ -18,7 +18,11 @@ since each sensor was seen).  A lifecycle node (:mod:`polode_ros.nodes.lifecycle
 is :class:`polode_ros.estimation.estimator.StateEstimator`; parameters:
 ``nodes/settings.py`` (``ESTIMATOR``).
 
-Realtime: an estimate at the stamp of each reading of ``publish_on`` taken.  Lockstep: an
+Realtime: an estimate at the stamp of each reading of ``publish_on`` taken, or, with
+``publish_on: external_force`` (``config/ros_estimator.yaml``), at each external force's
+stamp t_k -- the plant's state's, which the plant sends after the readings it delivered by
+t_k -- from every reading heard by then: the command then answers the plant's state, in its
+period.  Lockstep: an
 estimate at each external force's stamp t_k (the plant's state's), once the damping the
 plant applied from the state before it is heard too, from the readings the plant delivered
 by t_(k-1) (those whose stamp plus their sensor's latency is at most t_(k-1): sent a whole
@@ -40,13 +44,15 @@ from polode_ros.models import load_model
 from polode_ros.nodes import contract, sensor_messages
 from polode_ros.nodes.bound_input import BoundInput
 from polode_ros.nodes.lifecycle import Managed
-from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
-                                         report_params_files, run_node)
+from polode_ros.nodes.ros_params import (counts_text, declare, flush, guard, publish_status,
+                                         rate_timer, report_params_files, run_node)
 from polode_ros.nodes.settings import ESTIMATOR
 from polode_ros.simulation.sensors import load_sensors
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+TICK = 'external_force'     # publish_on: the plant's tick, not a sensor
 
 
 class StateEstimatorNode(Managed):
@@ -68,14 +74,15 @@ class StateEstimatorNode(Managed):
         self.mech = mech = load_model(v['model'])
         self.sensors = load_sensors(mech, v['sensors'])
         names = [s.name for s in self.sensors]
-        if v['timing_mode'] == 'realtime' and v['publish_on'] not in names:
-            raise ValueError(f"publish_on: {v['publish_on']!r} is not a sensor of "
-                             f"{v['sensors']} ({', '.join(names)})")
+        if v['timing_mode'] == 'realtime' and v['publish_on'] not in names + [TICK]:
+            raise ValueError(f"publish_on: {v['publish_on']!r} is neither {TICK} nor a sensor "
+                             f"of {v['sensors']} ({', '.join(names)})")
+        self.on_tick = v['timing_mode'] == 'realtime' and v['publish_on'] == TICK
         road = road_model(v['road_class'], v['road_speed']) if mech.roads else None
         sigma = prior_sigma(mech, v['prior_sigma_q'], v['prior_sigma_qdot'])
         self.est = StateEstimator(mech, self.sensors, v['filter'], v['step'], v['accel_q'],
                                   road, v['gate'], v['sensor_timeout'], v['stuck_after'],
-                                  sigma_x=sigma, hold=v['hold'])
+                                  sigma_x=sigma, hold=v['hold'], scheduled=self.on_tick)
         self.est.model.measure_model.exact(mech.dynamics().initial_state(), mech.u_nominal,
                                            np.zeros(mech.n_inputs))     # load the kernels now
         mode = 'realtime' if v['state_qos'] == 'sensor_data' else 'lockstep'
@@ -147,6 +154,7 @@ class StateEstimatorNode(Managed):
         if self.configured:
             self._publish_diagnostics()
             flush(self.pub_diag)
+            self.get_logger().info('stopped: ' + counts_text(self._counts()))
 
     # ------------------------------------------------------------------ inputs
     def _on_sensor(self, env, key):
@@ -171,9 +179,12 @@ class StateEstimatorNode(Managed):
             self._lockstep_estimate()          # the reading an estimate waited for
             return
         # realtime: taken in stamp order as soon as no sensor can still bring an earlier one
+        # (on the force's tick: all of them at the force, which comes after them)
         self.buffered.append((stamp, sensor.name, values))
         heard = self.heard_ns[sensor.name]
         self.heard_ns[sensor.name] = stamp if heard is None else max(heard, stamp)
+        if self.on_tick:
+            return
         self.est.readings(self._due())
         if sensor.name == self.values['publish_on']:
             self._publish(stamp)
@@ -215,6 +226,12 @@ class StateEstimatorNode(Managed):
         self.applied_ns = stamp if self.applied_ns is None else max(self.applied_ns, stamp)
         if self.lockstep:
             self._lockstep_estimate()
+        elif self.on_tick:
+            # the damping of the period the command answering the estimate began: the maps
+            # for its readings, taken with it (A and each accelerometer's H hold Theta u:
+            # with the damping before, every held H missed and each reading linearized
+            # again), after the command went out
+            self.est.relinearize(data)
 
     def _on_force(self, env):
         msg = env.message()
@@ -234,6 +251,12 @@ class StateEstimatorNode(Managed):
         if self.lockstep:
             self.pending = stamp
             self._lockstep_estimate()
+        elif self.on_tick:          # the plant's tick: every reading it delivered, then t_k
+            self.est.readings(self.buffered)
+            self.buffered = []
+            self._publish(stamp)
+            if self.applied_ns is None:     # no damping heard: the maps for the next period
+                self.est.relinearize()
 
     def _lockstep_estimate(self):
         """Publish the due estimate once the damping of the period before it is heard."""
@@ -325,16 +348,22 @@ class StateEstimatorNode(Managed):
         self.pub_cov.publish(self.cov_msg)
         self.published += 1
 
-    def _publish_diagnostics(self):
-        st = DiagnosticStatus(name='polode state_estimator: estimate',
-                              hardware_id=self.mech.name)
+    def _counts(self):
+        """Return the estimator's counters (readings by verdict) and the node's."""
         values = dict(self.est.counts)
         values.update({'estimates_published': self.published,
                        'estimates_withheld': self.withheld, 'no_state_published': self.no_state,
                        'bad_messages': self.bad_messages,
                        'rewinds': self.est.line.rewinds,
+                       'linearizations': getattr(self.est.filt, 'linearized', 0),
                        'inputs_other_publisher': sum(i.binding.dropped
                                                      for i in self.inputs.values())})
+        return values
+
+    def _publish_diagnostics(self):
+        st = DiagnosticStatus(name='polode state_estimator: estimate',
+                              hardware_id=self.mech.name)
+        values = self._counts()
         now = self.est.line.t_ns
         for name, nis in self.est.nis_per_channel().items():
             values[f'nis_per_channel.{name}'] = f'{nis:.3f}'

@@ -26,6 +26,34 @@ from polode_ros.mechanics import kernel as K
 IMU, ACCELEROMETER, STRUT_TRAVEL = 0, 1, 2
 
 
+@K._inlined
+def _specific_force(m, q, qdot, qdd, force, kind, point, fidx, fdirs, gravity):
+    """Return what an IMU or accelerometer at ``point`` reads at (q, q_dot, q_ddot)."""
+    pn, ptx, pty, pth = m.n, m.tx, m.ty, m.th
+    cq, sq = K._trig(pn, q)
+    _, _, rx, ry = K._point(m.base, m.r, ptx, pty, pth, pn, q, cq, sq, point)
+    zero = 0.0 * q[0]
+    w, alpha, th = zero, zero, zero
+    if pth[point] < pn:
+        w, alpha, th = qdot[pth[point]], qdd[pth[point]], q[pth[point]]
+    fx = -alpha * ry - w * w * rx - gravity[0]
+    fy = alpha * rx - w * w * ry - gravity[1]
+    if ptx[point] < pn:
+        fx += qdd[ptx[point]]
+    if pty[point] < pn:
+        fy += qdd[pty[point]]
+    for j in range(fidx.size):
+        fx += fdirs[j, 0] * force[fidx[j]]
+        fy += fdirs[j, 1] * force[fidx[j]]
+    c, s = np.cos(th), np.sin(th)
+    out = np.zeros(3 if kind == IMU else 2, dtype=q.dtype)
+    out[0] = c * fx + s * fy
+    out[1] = -s * fx + c * fy
+    if kind == IMU:
+        out[2] = w
+    return out
+
+
 @K._compiled
 def read_one(m, x, u, force, qd0, iterations, tol, kind, point, elems, fidx, fdirs,
              gravity):
@@ -62,27 +90,7 @@ def read_one(m, x, u, force, qd0, iterations, tol, kind, point, elems, fidx, fdi
     ni = m.ind.size
     xdot = K._rhs(phi, theta, u, ypf, force)
     qdd = acc + K._mv(tm, xdot[ni:2 * ni])
-    cq, sq = K._trig(pn, q)
-    _, _, rx, ry = K._point(pb, pr, ptx, pty, pth, pn, q, cq, sq, point)
-    zero = 0.0 * x[0]
-    w, alpha, th = zero, zero, zero
-    if pth[point] < pn:
-        w, alpha, th = qdot[pth[point]], qdd[pth[point]], q[pth[point]]
-    fx = -alpha * ry - w * w * rx - gravity[0]
-    fy = alpha * rx - w * w * ry - gravity[1]
-    if ptx[point] < pn:
-        fx += qdd[ptx[point]]
-    if pty[point] < pn:
-        fy += qdd[pty[point]]
-    for j in range(fidx.size):
-        fx += fdirs[j, 0] * force[fidx[j]]
-        fy += fdirs[j, 1] * force[fidx[j]]
-    c, s = np.cos(th), np.sin(th)
-    out = np.zeros(3 if kind == IMU else 2, dtype=dt)
-    out[0] = c * fx + s * fy
-    out[1] = -s * fx + c * fy
-    if kind == IMU:
-        out[2] = w
+    out = _specific_force(m, q, qdot, qdd, force, kind, point, fidx, fdirs, gravity)
     return out, q, ok
 
 
@@ -125,3 +133,60 @@ def read_jacobian(m, x, u, force, qd, eps, tol, kind, point, elems, fidx, fdirs,
         xp[:] = x
         fp[:] = force
     return out
+
+
+@K._compiled
+def read_at(m, x, qddi, force, qd0, iterations, tol, kind, point, fidx, fdirs, gravity):
+    """
+    Return (channels, ok): an IMU's or accelerometer's reading at x with q_ddot_i given.
+
+    The kinematics alone (:func:`.kernel._kinematics`, ``iterations`` as there): no
+    dynamics, so a tenth of :func:`read_one`'s cost.
+    """
+    q, qdot, tm, _, acc, ok = K._kinematics(m, x, qd0, iterations, tol)
+    qdd = acc + K._mv(tm, qddi)
+    return _specific_force(m, q, qdot, qdd, force, kind, point, fidx, fdirs, gravity), ok
+
+
+@K._compiled
+def accelerometer_jacobian(m, x, u, force, qd, eps, tol, kind, point, fidx, fdirs, gravity):
+    """
+    Return (H_x, G): an IMU's or accelerometer's d h/dx at q_ddot_i held, and d h/d q_ddot_i.
+
+    The chain rule's two parts: the reading is h(x, q_ddot_i(x)), so H = H_x + G A_i with
+    A_i = d q_ddot_i/dx the dynamics Jacobian's acceleration rows, which the filter holds
+    for its prediction anyway; H_x by central differences of the kinematics alone
+    (:func:`read_at`, steps as :func:`read_jacobian`), G exactly (h is linear in q_ddot_i:
+    a central difference has no truncation error).  ``qd``: the dependent coordinates
+    converged at x.  Against :func:`read_jacobian`, which differences the whole dynamics
+    (28 evaluations of it on the DASS with tires: 0.62 ms), a tenth of the work.
+    """
+    ni = m.ind.size
+    nx = x.size
+    res = K.evaluate_one(m, x, force, qd, np.int64(-1), tol)
+    xdot = K._rhs(res[0], res[1], u, res[2], force)
+    qddi = xdot[ni:2 * ni].copy()
+    nch = 3 if kind == IMU else 2
+    hx = np.zeros((nch, nx))
+    gmat = np.zeros((nch, ni))
+    xp = x.copy()
+    for k in range(2 * ni):         # the internal states do not move a point
+        its = K.ITERATE if k < ni else np.int64(-1)
+        step = eps * max(1.0, abs(x[k]))
+        for sign in (1.0, -1.0):
+            xp[k] = x[k] + sign * step
+            z, _ = read_at(m, xp, qddi, force, qd, its, tol, kind, point, fidx, fdirs, gravity)
+            for i in range(nch):
+                hx[i, k] += sign * z[i] / (2.0 * step)
+        xp[k] = x[k]
+    ap = qddi.copy()
+    for k in range(ni):
+        step = max(1.0, abs(qddi[k]))
+        for sign in (1.0, -1.0):
+            ap[k] = qddi[k] + sign * step
+            z, _ = read_at(m, x, ap, force, qd, np.int64(-1), tol, kind, point, fidx, fdirs,
+                           gravity)
+            for i in range(nch):
+                gmat[i, k] += sign * z[i] / (2.0 * step)
+        ap[k] = qddi[k]
+    return hx, gmat

@@ -345,6 +345,22 @@ class MeasurementModel:
                                 self.frame_index, self.frame_dirs, self.gravity,
                                 np.asarray(inputs, dtype=np.int64))
 
+    def acceleration_parts(self, sensor, x, u, force):
+        """
+        Return (H_x, G) of an IMU or accelerometer: H = H_x + G d q_ddot_i/dx, or None.
+
+        None for a strut travel sensor (a length: :meth:`jacobian` is already cheap).  See
+        :func:`.sensor_kernel.accelerometer_jacobian`; taken at the dependent coordinates of
+        the last :meth:`read` (call it at ``x`` first).
+        """
+        kind, point, _ = self.specs[sensor.name]
+        if kind == SK.STRUT_TRAVEL:
+            return None
+        return SK.accelerometer_jacobian(self.mech.model, kernel.as_row(x), kernel.as_row(u),
+                                         kernel.as_row(force), kernel.as_row(self.dyn.qd_last),
+                                         JACOBIAN_STEP, MEASURE_TOL, kind, point,
+                                         self.frame_index, self.frame_dirs, self.gravity)
+
     def exact(self, x, u, force):
         """
         Return each sensor's channels at the state ``x`` with damping ``u``, input ``force``.

@@ -31,7 +31,7 @@ from polode_ros.errors import PolodeError
 PERIOD_NS = 5_000_000
 
 
-def _run(mech, sensors, kind, hold, seconds, seed=1):
+def _run(mech, sensors, kind, hold, seconds, seed=1, scheduled=False):
     """Time one configuration; return its row."""
     from polode_ros.estimation.augmented import road_model
     from polode_ros.estimation.estimator import StateEstimator
@@ -52,8 +52,8 @@ def _run(mech, sensors, kind, hold, seconds, seed=1):
     suite = SensorSuite(mech, sensors, seed=seed)
     est = StateEstimator(mech, sensors, kind, 0.001,
                          road=road_model('C', 60.0 / 3.6) if mech.roads else None,
-                         t0_ns=plant.t_ns, x0=plant.x, hold=hold)
-    reading_ns, estimate_ns = [], []
+                         t0_ns=plant.t_ns, x0=plant.x, hold=hold, scheduled=scheduled)
+    reading_ns, estimate_ns, linearize_ns = [], [], []
     u = mech.u_nominal.copy()
     while not plant.done:
         k0 = plant.k
@@ -71,24 +71,39 @@ def _run(mech, sensors, kind, hold, seconds, seed=1):
         t = time.perf_counter_ns()
         est.estimate(plant.t_ns)
         estimate_ns.append(time.perf_counter_ns() - t)
+        if scheduled:               # as the node does on the force's tick, after publishing
+            t = time.perf_counter_ns()
+            est.relinearize()
+            linearize_ns.append(time.perf_counter_ns() - t)
     r_us, e_us = np.array(reading_ns) / 1e3, np.array(estimate_ns) / 1e3
+    l_us = np.array(linearize_ns or [0]) / 1e3
     rate = sum(s.rate for s in sensors)
     return {'model': mech.name, 'sensors': '+'.join(f'{s.name}@{s.rate:g}' for s in sensors),
-            'filter': kind, 'hold_s': hold, 'readings': int(r_us.size),
+            'filter': kind, 'hold_s': hold, 'scheduled': scheduled,
+            'readings': int(r_us.size),
             'readings_per_s': rate,
             'reading_us_p50': float(np.percentile(r_us, 50)),
             'reading_us_p99': float(np.percentile(r_us, 99)),
             'reading_us_max': float(r_us.max()),
             'estimate_us_p50': float(np.percentile(e_us, 50)),
             'estimate_us_p99': float(np.percentile(e_us, 99)),
-            'core_share': float(rate * r_us.mean() * 1e-6 + e_us.mean() * 1e-6 / 0.005),
+            'relinearize_us_p50': float(np.percentile(l_us, 50)),
+            'relinearize_us_p99': float(np.percentile(l_us, 99)),
+            'core_share': float(rate * r_us.mean() * 1e-6
+                                + (e_us.mean() + l_us.mean()) * 1e-6 / 0.005),
             'accepted': int(est.counts['accepted']),
             'linearizations': int(getattr(est.filt, 'linearized', -1))}
 
 
 def run(seconds=2.0, model='half_car_dass_tires', sensor_files=('sensors',),
         filters=('ekf', 'ukf'), holds=(0.0, 0.005)):
-    """Return the bench's rows: every sensors file, filter and hold (the UKF holds none)."""
+    """
+    Return the bench's rows: every sensors file, filter and hold (the UKF holds none).
+
+    Each positive hold twice: linearized on the readings' path, and scheduled
+    (``relinearize`` once a period after the estimate, as ``state_estimator`` does with
+    ``publish_on: external_force``).
+    """
     from polode_ros.models import load_model
     from polode_ros.simulation.sensors import load_sensors
     mech = load_model(model)
@@ -98,20 +113,29 @@ def run(seconds=2.0, model='half_car_dass_tires', sensor_files=('sensors',),
         _run(mech, sensors, 'ekf', 0.0, 0.02)               # the kernels loaded, not timed
         for kind in filters:
             for hold in (holds if kind == 'ekf' else (0.0,)):
-                rows.append(dict(_run(mech, sensors, kind, hold, seconds), file=name))
+                for scheduled in ((False, True) if kind == 'ekf' and hold > 0 else (False,)):
+                    rows.append(dict(_run(mech, sensors, kind, hold, seconds,
+                                          scheduled=scheduled), file=name))
     return rows
 
 
 def table(rows):
     """Return the rows as a Markdown table."""
     head = ('| sensors | filter | hold (ms) | readings/s | reading p50 / p99 / max (us) '
-            '| estimate p50 / p99 (us) | core share | linearizations |\n'
-            '|---|---|---|---|---|---|---|---|\n')
-    return head + ''.join(
-        f"| {r['sensors']} | {r['filter']} | {r['hold_s'] * 1e3:g} | {r['readings_per_s']:g} "
-        f"| {r['reading_us_p50']:.0f} / {r['reading_us_p99']:.0f} / {r['reading_us_max']:.0f} "
-        f"| {r['estimate_us_p50']:.0f} / {r['estimate_us_p99']:.0f} "
-        f"| {100 * r['core_share']:.0f} % | {r['linearizations']} |\n" for r in rows)
+            '| estimate p50 / p99 (us) | relinearize p50 / p99 (us) | core share '
+            '| linearizations |\n|---|---|---|---|---|---|---|---|---|\n')
+    lines = []
+    for r in rows:
+        relin = (f"{r['relinearize_us_p50']:.0f} / {r['relinearize_us_p99']:.0f}"
+                 if r['scheduled'] else '-')
+        lines.append(
+            f"| {r['sensors']} | {r['filter']} | {r['hold_s'] * 1e3:g}"
+            f"{' scheduled' if r['scheduled'] else ''} | {r['readings_per_s']:g} "
+            f"| {r['reading_us_p50']:.0f} / {r['reading_us_p99']:.0f} / "
+            f"{r['reading_us_max']:.0f} | {r['estimate_us_p50']:.0f} / "
+            f"{r['estimate_us_p99']:.0f} | {relin} | {100 * r['core_share']:.0f} % "
+            f"| {r['linearizations']} |\n")
+    return head + ''.join(lines)
 
 
 def main(argv=None):
