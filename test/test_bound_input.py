@@ -126,7 +126,8 @@ def test_a_reader_of_every_reading_takes_a_burst_in_order_and_none_of_another(ro
     ex = ros(kind)
     qos = contract.qos_profile('imu', 'lockstep', True)       # the estimator's sensor reader
     node, bound, got = _reader('every_reader', 'every_topic', qos,
-                               lambda env: list(env.message().data), every=True)
+                               lambda env: (list(env.message().data),
+                                            env.info['last_of_turn']), every=True)
     first, second = _pair(ex, node, 'every_topic', Float64MultiArray, qos)
     first.publish(Float64MultiArray(data=[-1.0]))             # binds the input to the first
     assert spin_until(ex, lambda: len(got) == 1)
@@ -134,7 +135,9 @@ def test_a_reader_of_every_reading_takes_a_burst_in_order_and_none_of_another(ro
         first.publish(Float64MultiArray(data=[float(k)]))
         second.publish(Float64MultiArray(data=[100.0 + k]))
     assert spin_until(ex, lambda: len(got) == 11 and bound.binding.dropped == 10)
-    assert got == [[-1.0]] + [[float(k)] for k in range(10)]
+    assert [d for d, _ in got] == [[-1.0]] + [[float(k)] for k in range(10)]
+    # each turn's newest says so (the estimator estimates at the newest force of a turn)
+    assert got[0][1] and got[-1][1]
     destroy_inputs(node)
     node.destroy_node()
 

@@ -152,3 +152,21 @@ def test_readings_refused_twenty_times_in_a_row_start_it_over(dass):
 def test_nothing_before_the_first_stamp(dass):
     est = StateEstimator(*dass)
     assert est.estimate(10_000_000) is None
+
+
+def test_one_sensor_refused_twenty_times_in_a_row_starts_it_over_between_others(dass):
+    # the IMU locked out (every reading an outlier) while the struts are taken in between:
+    # the count is per sensor, so the other's accepted readings do not hide the lock-out
+    est = _fresh(dass, warm_up=0)
+    z = _imu(est)
+    x = est.filt.x
+    strut = est.model.measure(x, est.filt.u, est.filt.force, 'strut_travel', est.filt.qd)
+    verdicts = []
+    for k in range(20):
+        z_bad = z + np.array([30.0 + 0.01 * k, 0.0, 1.5])    # far outside the gate
+        verdicts.append(est.reading('imu', 4_000_000 * k + 2_000_000, z_bad))
+        if k < 19:
+            verdicts.append(est.reading('strut_travel', 4_000_000 * (k + 1),
+                                        strut + 1e-4 * (k % 2)))
+    assert verdicts[::2] == ['outlier'] * 20 and verdicts[1::2] == [''] * 19
+    assert est.counts['resets'] == 1

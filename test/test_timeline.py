@@ -114,3 +114,33 @@ def test_a_damping_at_the_forces_stamp_keeps_them_on_their_rate():
     line.estimate(4_000_000)
     assert [c[0] for c in calls] == [[100.0, 102.0, 104.0], [104.0, 106.0, 108.0]]
     assert all(r == 2000.0 for c in calls for r in c[1])
+
+
+def test_a_damping_heard_after_the_readings_it_acted_on_takes_them_again():
+    # a node hears the applied damping on its own topic; where the readings after its
+    # stamp were taken first, they are taken again under it, so the filter ends where it
+    # would have with the damping heard in time; a late force changes the table only
+    mech, line = _line()
+    z0 = line.filt.model.measure(line.filt.x, mech.u_nominal, [0.0], 'strut_travel')
+    readings = [(k * 1_000_000, z0 + 1e-3 * k) for k in range(1, 6)]  # a car rolling
+
+    def run(order):
+        mech, line = _line()
+        line.set_input(0, force=[500.0])
+        for event in order:
+            if event == 'damping':
+                line.set_input(2_000_000, u=mech.u_nominal * 3)
+            elif event == 'force':
+                line.set_input(1_000_000, force=[500.0])   # the same force: no re-take
+            else:
+                stamp, z = readings[event]
+                line.take(stamp, 'strut_travel', z)
+        return line
+    on_time = run(['damping', 0, 1, 2, 3, 4])
+    late = run([0, 1, 2, 3, 4, 'damping', 'force'])
+    assert late.input_rewinds == 1 and on_time.input_rewinds == 0
+    np.testing.assert_allclose(late.filt.x, on_time.filt.x, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(late.filt.P, on_time.filt.P, rtol=1e-9, atol=1e-15)
+    # and it matters: the damping never heard leaves the filter elsewhere
+    unheard = run([0, 1, 2, 3, 4])
+    assert np.abs(unheard.filt.x - on_time.filt.x).max() > 1e-6

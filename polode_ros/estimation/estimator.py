@@ -20,13 +20,14 @@ filter it is checked, and a refused one is counted by its reason:
 
 A start is not the truth's (the estimator may start after the plant, on a moving car): the
 prior's deviations are ``sigma_x`` (by default 5 cm or 50 mrad on each coordinate, 0.5 m/s
-or rad/s on each rate: a car in motion), and where ``reset_after`` readings in a row are
-refused as outliers or unusable -- an estimate that lost the car -- the estimate starts
-over from the prior (``resets``).  The NIS gate opens only after ``warm_up`` readings
-were taken from a start: a start from the prior is far from the truth, and a gate judging
-its first innovations by a covariance the first, linearized-far-away updates made too
-small refuses the readings that would bring it there (the DASS started at rest on a car
-rolling 50 mrad refused 1500 of 2100 readings in 3 s; with the warm-up, none after it).
+or rad/s on each rate: a car in motion), and where ``reset_after`` readings of one sensor
+in a row are refused as outliers or unusable -- an estimate that lost the car, as that
+sensor sees it -- the estimate starts over from the prior (``resets``).  The NIS gate
+opens only after ``warm_up`` readings were taken from a start: a start from the prior is
+far from the truth, and a gate judging its first innovations by a covariance the first,
+linearized-far-away updates made too small refuses the readings that would bring it there
+(the DASS started at rest on a car rolling 50 mrad refused 1500 of 2100 readings in 3 s;
+with the warm-up, none after it).
 
 A sensor silent for ``sensor_timeout`` (its newest stamp that old at the estimate's time)
 makes :meth:`StateEstimator.estimate` return None: the node then publishes that it has no
@@ -113,7 +114,6 @@ class StateEstimator:
         xa, p0 = self.model.prior(x0, sigma_x=sigma_x)
         self.x_prior, self.p_prior = xa.copy(), p0.copy()
         self.reset_after = int(reset_after)
-        self.outliers_in_a_row = 0
         self.gate = float(gate)
         self.warm_up = int(warm_up)
         self.since_start = 0
@@ -125,6 +125,7 @@ class StateEstimator:
         self.started = t0_ns is not None
         self.max_gap_ns = int(round(max_gap * 1e9))
         self.sensors = {s.name: s for s in sensors}
+        self.outliers_in_a_row = dict.fromkeys(self.sensors, 0)
         self.sensor_timeout_ns = int(round(sensor_timeout * 1e9))
         self.stuck_after = int(stuck_after)
         self.t0_ns = int(t0_ns or 0)
@@ -226,19 +227,18 @@ class StateEstimator:
         if not verdict.accepted:
             reason = {'stamp out of order': 'out_of_order', 'outlier (NIS gate)': 'outlier',
                       }.get(verdict.reason, 'unusable')
-            if reason == 'unusable':            # counts towards a reset as an outlier
-                self.outliers_in_a_row += 1
-                if self.outliers_in_a_row >= self.reset_after:
-                    self._reset()
-                return self._refuse(reason)
             if reason == 'out_of_order':       # the timeline counts them
                 self.counts['out_of_order'] = self.line.out_of_order
                 return reason
-            self.outliers_in_a_row += 1
-            if self.outliers_in_a_row >= self.reset_after:
+            # an outlier or an unusable reading counts towards a reset, per sensor: an
+            # estimate whose IMU bias took a wrong value in the warm-up refused every IMU
+            # reading after it (14 389 in 30 s of the realtime loop) while the struts, taken
+            # in between, kept a count over all sensors from ever reaching reset_after
+            self.outliers_in_a_row[name] += 1
+            if self.outliers_in_a_row[name] >= self.reset_after:
                 self._reset()
             return self._refuse(reason)
-        self.outliers_in_a_row = 0
+        self.outliers_in_a_row[name] = 0
         self.counts['accepted'] += 1
         self.since_start += 1
         if self.since_start >= self.warm_up:
@@ -259,7 +259,7 @@ class StateEstimator:
         if hasattr(self.filt, 'held_a'):        # linearized where the car was: let go
             self.filt.held_a, self.filt.held_h = None, {}
         self.line.history.clear()
-        self.outliers_in_a_row = 0
+        self.outliers_in_a_row = dict.fromkeys(self.sensors, 0)
         self.since_start = 0
         self.filt.gate = 1.0 if self.warm_up else self.gate
         self.counts['resets'] += 1
@@ -286,6 +286,27 @@ class StateEstimator:
         if not (ok and np.isfinite(x).all() and np.isfinite(p).all()):
             return None
         return x, p
+
+    def warm(self):
+        """
+        Run every compiled kernel the filter calls once, at the prior (the estimate stays).
+
+        numba loads a kernel from its cache at its first call: in the realtime loop that
+        was the first second's readings, which then came tens of ms late, rewound the
+        filter and, at 0.37 s, had it refuse 20 IMU readings in a row and start over.
+        """
+        model, mech = self.model, self.mech
+        x, u = self.x_prior, mech.u_nominal
+        force, qd = np.zeros(len(mech.forces)), self.filt.qd.copy()
+        a = model.jacobian(x, u, force, qd)
+        model.discretize(a, model.step)
+        for name in model.sensors:
+            model.measure(x, u, force, name, qd)
+            model.measurement_jacobian(x, u, force, name, qd, a=a)
+            model.measurement_jacobian(x, u, force, name, qd)
+        model.propagate(x, u, np.zeros((3, len(mech.forces))), np.zeros((2, len(mech.forces))),
+                        qd)
+        model.measure_model.dyn.qd_last = qd
 
     def relinearize(self, u=None):
         """Take the EKF's linearizations afresh at the estimate now (``scheduled``), at ``u``."""

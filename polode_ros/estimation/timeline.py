@@ -58,6 +58,7 @@ class Timeline:
         self.history = []           # (stamp, time before, snapshot before, sensor, values)
         self.out_of_order = 0
         self.rewinds = 0
+        self.input_rewinds = 0
 
     # ------------------------------------------------------------------- inputs
     def set_input(self, stamp_ns, u=None, force=None, rate=None):
@@ -75,6 +76,12 @@ class Timeline:
         entry = _Input(stamp_ns, base.u if u is None else np.array(u, float),
                        np.array(force, float),
                        np.zeros_like(last.rate) if rate is None else np.array(rate, float))
+        # a damping that changed re-takes the readings after it; a force does not: its hold
+        # is first order, so a late one differs from the slope the filter followed by
+        # F'' T^2 (1 N at the paper's 2000 N, 0.71 Hz, over a 5 ms period), and re-taking a
+        # period of readings at each force of a node gone behind kept it behind (936
+        # re-takes in 20 s of the realtime loop, NIS 21 against 1)
+        same = np.array_equal(entry.u, base.u)
         if entry.stamp_ns >= last.stamp_ns:
             if entry.stamp_ns == last.stamp_ns:
                 self.inputs[-1] = entry
@@ -86,6 +93,39 @@ class Timeline:
         keep = self.t_ns - self.horizon_ns
         while len(self.inputs) > 1 and self.inputs[1].stamp_ns <= keep:
             self.inputs.pop(0)
+        if stamp_ns < self.t_ns and not same:
+            self._refilter(stamp_ns)
+
+    def _refilter(self, stamp_ns):
+        """
+        Take the readings after ``stamp_ns`` again: an input stamped there came after them.
+
+        The filter predicted them with the input held before (a node hears the damping the
+        plant applied on another topic than the readings, and its executor serves the
+        readings first when both wait): it goes back to its snapshot before the first of
+        them and takes them again under the input as it was (``input_rewinds``).  One older
+        than the horizon changes the inputs' table only.
+        """
+        if stamp_ns < self.t_ns - self.horizon_ns:
+            return
+        redo = self._undo_after(stamp_ns)
+        if redo:
+            self.input_rewinds += 1
+        for stamp, _, _, name, vals in redo:
+            self._take(stamp, name, vals)
+
+    def _undo_after(self, stamp_ns):
+        """Put the filter back before its first reading stamped after ``stamp_ns``; those."""
+        later = [k for k, h in enumerate(self.history) if h[0] > stamp_ns]
+        if not later:
+            return []
+        first = later[0]
+        _, before, snap, *_ = self.history[first]
+        redo = self.history[first:]
+        del self.history[first:]
+        self.filt.restore(snap)
+        self.t_ns = before
+        return redo
 
     def _held(self, t_ns):
         held = self.inputs[0]
@@ -143,15 +183,9 @@ class Timeline:
         return verdict
 
     def _rewind(self, stamp_ns, sensor, values):
-        later = [k for k, h in enumerate(self.history) if h[0] > stamp_ns]
-        if not later:           # at the filter's own time: no later reading to undo
+        redo = self._undo_after(stamp_ns)
+        if not redo:            # at the filter's own time: no later reading to undo
             return self._take(max(stamp_ns, self.t_ns), sensor, values)
-        first = later[0]
-        _, before, snap, *_ = self.history[first]
-        redo = self.history[first:]
-        del self.history[first:]
-        self.filt.restore(snap)
-        self.t_ns = before
         self.rewinds += 1
         verdict = self._take(stamp_ns, sensor, values)
         for stamp, _, _, name, vals in redo:

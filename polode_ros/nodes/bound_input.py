@@ -245,7 +245,9 @@ class BoundInput(Waitable):
         """Hand an admitted message (with ``every``, each of them) to the callback."""
         if taken_data is None:
             return
-        for envelope in (taken_data if self.every else (taken_data,)):
+        batch = taken_data if self.every else (taken_data,)
+        for k, envelope in enumerate(batch):
+            envelope.info['last_of_turn'] = k == len(batch) - 1    # a newer one follows?
             self.callback(envelope)
 
     # ------------------------------------------------------------------- the take

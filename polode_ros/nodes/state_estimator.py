@@ -45,7 +45,8 @@ from polode_ros.nodes import contract, sensor_messages
 from polode_ros.nodes.bound_input import BoundInput
 from polode_ros.nodes.lifecycle import Managed
 from polode_ros.nodes.ros_params import (counts_text, declare, flush, guard, publish_status,
-                                         rate_timer, report_params_files, run_node)
+                                         rate_timer, report_params_files, run_node,
+                                         warn_every)
 from polode_ros.nodes.settings import ESTIMATOR
 from polode_ros.simulation.sensors import load_sensors
 from rclpy.clock import Clock, ClockType
@@ -83,12 +84,24 @@ class StateEstimatorNode(Managed):
         self.est = StateEstimator(mech, self.sensors, v['filter'], v['step'], v['accel_q'],
                                   road, v['gate'], v['sensor_timeout'], v['stuck_after'],
                                   sigma_x=sigma, hold=v['hold'], scheduled=self.on_tick)
-        self.est.model.measure_model.exact(mech.dynamics().initial_state(), mech.u_nominal,
-                                           np.zeros(mech.n_inputs))     # load the kernels now
+        self.est.warm()                 # load the kernels now, not at the first readings
         mode = 'realtime' if v['state_qos'] == 'sensor_data' else 'lockstep'
         self.lockstep = v['timing_mode'] == 'lockstep'
         timeout = v['sensor_timeout']
+        # every message of the known inputs, as of the readings: the newest only (a state's
+        # rule) skipped the forces of the periods a busy turn gathered -- 94 of 1000 in 5 s
+        # of the realtime loop, gaps of up to 180 ms held along the old rate -- and each
+        # such gap refused 20 IMU readings in a row (NIS 1.5 to 8 against 1).  The damping
+        # first, the force (the tick) last: where messages wait together, the executor
+        # serves the subscription made first; a reading taken before the damping it was
+        # sampled under is taken again (the timeline's input_rewinds)
         self.groups, self.inputs = {}, {}
+        self.inputs['applied_damping'] = BoundInput(
+            self, Float64MultiArray, contract.topic('applied_damping')['name'],
+            contract.qos_profile('applied_damping', mode, True), self._on_applied,
+            SourceBinding(timeout), contract.max_message_bytes('applied_damping',
+                                                               len(mech.dampers)),
+            every=True)
         for s in self.sensors:
             self.groups.setdefault(sensor_messages.topic_key(s), []).append(s)
         for key in self.groups:
@@ -98,15 +111,11 @@ class StateEstimatorNode(Managed):
                 contract.qos_profile(key, mode, True),
                 lambda env, k=key: self._on_sensor(env, k), SourceBinding(timeout),
                 contract.max_message_bytes(key, len(mech.dampers)), every=True)
-        self.inputs['applied_damping'] = BoundInput(
-            self, Float64MultiArray, contract.topic('applied_damping')['name'],
-            contract.qos_profile('applied_damping', mode, True), self._on_applied,
-            SourceBinding(timeout), contract.max_message_bytes('applied_damping',
-                                                               len(mech.dampers)))
         self.inputs['external_force'] = BoundInput(
             self, WrenchStamped, contract.topic('external_force')['name'],
             contract.qos_profile('external_force', mode, True), self._on_force,
-            SourceBinding(timeout), contract.max_message_bytes('external_force', 1))
+            SourceBinding(timeout), contract.max_message_bytes('external_force', 1),
+            every=True)
         self.pub_est = self.create_publisher(JointState, contract.topic('state_estimate')['name'],
                                              contract.qos_profile('state_estimate', mode))
         self.pub_cov = self.create_publisher(
@@ -154,7 +163,9 @@ class StateEstimatorNode(Managed):
         if self.configured:
             self._publish_diagnostics()
             flush(self.pub_diag)
-            self.get_logger().info('stopped: ' + counts_text(self._counts()))
+            nis = ', '.join(f'{k} {v:.3f}' for k, v in self.est.nis_per_channel().items())
+            self.get_logger().info(f'stopped: {counts_text(self._counts())}; NIS per channel: '
+                                   + nis)
 
     # ------------------------------------------------------------------ inputs
     def _on_sensor(self, env, key):
@@ -179,15 +190,23 @@ class StateEstimatorNode(Managed):
             self._lockstep_estimate()          # the reading an estimate waited for
             return
         # realtime: taken in stamp order as soon as no sensor can still bring an earlier one
-        # (on the force's tick: all of them at the force, which comes after them)
+        # (on the force's tick the rest at the force, which comes after them: those taken
+        # before it are filtered while the plant still sends the others)
         self.buffered.append((stamp, sensor.name, values))
         heard = self.heard_ns[sensor.name]
         self.heard_ns[sensor.name] = stamp if heard is None else max(heard, stamp)
-        if self.on_tick:
-            return
-        self.est.readings(self._due())
+        self._take(self._due())
         if sensor.name == self.values['publish_on']:
             self._publish(stamp)
+
+    def _take(self, batch):
+        """Take a batch of readings; say so where the estimate started over (it lost the car)."""
+        resets = self.est.counts['resets']
+        self.est.readings(batch)
+        if self.est.counts['resets'] > resets:
+            warn_every(self, 'reset', f'estimate lost at {self.est.line.t_ns / 1e9:.3f} s: '
+                       f'{self.est.reset_after} readings of one sensor in a row refused; '
+                       'starting over from the prior')
 
     def _due(self):
         """
@@ -226,11 +245,11 @@ class StateEstimatorNode(Managed):
         self.applied_ns = stamp if self.applied_ns is None else max(self.applied_ns, stamp)
         if self.lockstep:
             self._lockstep_estimate()
-        elif self.on_tick:
+        elif self.on_tick and stamp == self.applied_ns and env.info.get('last_of_turn', True):
             # the damping of the period the command answering the estimate began: the maps
             # for its readings, taken with it (A and each accelerometer's H hold Theta u:
             # with the damping before, every held H missed and each reading linearized
-            # again), after the command went out
+            # again), after the command went out; the newest damping's only
             self.est.relinearize(data)
 
     def _on_force(self, env):
@@ -251,8 +270,10 @@ class StateEstimatorNode(Managed):
         if self.lockstep:
             self.pending = stamp
             self._lockstep_estimate()
-        elif self.on_tick:          # the plant's tick: every reading it delivered, then t_k
-            self.est.readings(self.buffered)
+        elif self.on_tick and env.info.get('last_of_turn', True):
+            # the plant's tick: every reading it delivered, then the estimate at t_k (at the
+            # newest force of the turn only: a node behind catches up, as on states)
+            self._take(self.buffered)
             self.buffered = []
             self._publish(stamp)
             if self.applied_ns is None:     # no damping heard: the maps for the next period
@@ -271,7 +292,7 @@ class StateEstimatorNode(Managed):
             latency = {s.name: int(round(s.latency * 1e9)) for s in self.sensors}
             due = [r for r in self.buffered if r[0] + latency[r[1]] <= before]
             self.buffered = [r for r in self.buffered if r[0] + latency[r[1]] > before]
-            self.est.readings(due)
+            self._take(due)
         self.pending, self.force_ns = None, stamp
         self._publish(stamp)
 
@@ -355,9 +376,11 @@ class StateEstimatorNode(Managed):
                        'estimates_withheld': self.withheld, 'no_state_published': self.no_state,
                        'bad_messages': self.bad_messages,
                        'rewinds': self.est.line.rewinds,
+                       'input_rewinds': self.est.line.input_rewinds,
                        'linearizations': getattr(self.est.filt, 'linearized', 0),
                        'inputs_other_publisher': sum(i.binding.dropped
-                                                     for i in self.inputs.values())})
+                                                     for i in self.inputs.values()),
+                       **{f'lost.{k}': i.lost for k, i in self.inputs.items()}})
         return values
 
     def _publish_diagnostics(self):

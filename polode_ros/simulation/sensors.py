@@ -404,6 +404,18 @@ class SensorSuite:
             self.bias.append(np.array([c.bias + c.bias_sigma * rng.standard_normal()
                                        for c in sensor.channels]))
         self.bias0 = [b.copy() for b in self.bias]     # the constants drawn, before any walk
+        # each sensor's noise law as arrays, once (built at every sample they were half of
+        # the plant node's sampling cost)
+        self.laws = []
+        for sensor in self.sensors:
+            ch = sensor.channels
+            quantum = np.array([c.quantum for c in ch])
+            self.laws.append((np.array([c.noise_density for c in ch]) * math.sqrt(sensor.rate),
+                              np.array([c.bias_walk for c in ch])
+                              * math.sqrt(sensor.period_ns / 1e9),
+                              quantum, quantum > 0, np.where(quantum > 0, quantum, 1.0),
+                              np.array([c.limit for c in ch]),
+                              int(round(sensor.latency * 1e9))))
         self.pending = []
         self.sampled = {s.name: 0 for s in self.sensors}
         self.dropped = {s.name: 0 for s in self.sensors}
@@ -427,20 +439,16 @@ class SensorSuite:
         taken = []
         for k in due:
             sensor = self.sensors[k]
-            rng, channels = self.rngs[k], sensor.channels
-            dt = sensor.period_ns / 1e9
-            sigma = np.array([c.noise_density for c in channels]) * math.sqrt(sensor.rate)
-            walk = np.array([c.bias_walk for c in channels]) * math.sqrt(dt)
-            noise = rng.standard_normal(len(channels))
-            step = rng.standard_normal(len(channels))
+            rng, nch = self.rngs[k], len(sensor.channels)
+            sigma, walk, quantum, quantized, divisor, limit, latency_ns = self.laws[k]
+            noise = rng.standard_normal(nch)
+            step = rng.standard_normal(nch)
             lost = rng.random() < sensor.dropout      # drawn always: the same stream either way
             value = (self.model.read(sensor, x, u, force) + self.bias[k]
                      + sigma * noise)
             self.bias[k] = self.bias[k] + walk * step
-            quantum = np.array([c.quantum for c in channels])
-            value = np.where(quantum > 0, np.round(value / np.where(quantum > 0, quantum, 1.0))
-                             * quantum, value)
-            limit = np.array([c.limit for c in channels])
+            if quantized.any():
+                value = np.where(quantized, np.round(value / divisor) * quantum, value)
             saturated = np.abs(value) >= limit
             value = np.clip(value, -limit, limit)
             self.sampled[sensor.name] += 1
@@ -449,8 +457,7 @@ class SensorSuite:
                 continue
             if int(t_ns) - self.t0_ns >= sensor.fails_at * 1e9:
                 value = saturated = None
-            reading = Reading(sensor.name, int(t_ns), int(t_ns) + int(round(sensor.latency * 1e9)),
-                              value, saturated)
+            reading = Reading(sensor.name, int(t_ns), int(t_ns) + latency_ns, value, saturated)
             taken.append(reading)
             self.pending.append(reading)
         return taken
