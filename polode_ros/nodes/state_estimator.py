@@ -21,12 +21,13 @@ is :class:`polode_ros.estimation.estimator.StateEstimator`; parameters:
 Realtime: an estimate at the stamp of each reading of ``publish_on`` taken, or, with
 ``publish_on: external_force`` (``config/ros_estimator.yaml``), at each external force's
 stamp t_k -- the plant's state's, which the plant sends after the readings it delivered by
-t_k -- from every reading heard by then: the command then answers the plant's state, in its
-period.  Lockstep: an
-estimate at each external force's stamp t_k (the plant's state's), once the damping the
-plant applied from the state before it is heard too, from the readings the plant delivered
-by t_(k-1) (those whose stamp plus their sensor's latency is at most t_(k-1): sent a whole
-loop before, so they are here), so the chain is deterministic and equals
+t_k -- from every reading heard by then: the command then answers the plant's state.  There
+the EKF's linearizations are taken once a period, when the damping of the period is heard
+(after the command went out), not on a reading's path.  Lockstep: an estimate at each
+external force's stamp t_k (the plant's state's), once the damping the plant applied from
+the state before it is heard too, from the readings the plant delivered by t_(k-1) (those
+whose stamp plus their sensor's latency is at most t_(k-1): sent a whole loop before, so
+they are here), so the chain is deterministic and equals
 :func:`polode_ros.estimation.offline.lockstep_chain`.
 """
 
