@@ -105,6 +105,7 @@ class AugmentedModel:
                            for k, c in enumerate(self.bias_channels)}
         self.no_limits = np.full(mech.n, np.inf)
         self.road_inputs = np.arange(self.nf, self.nf + self.nr)
+        self._noise = {}            # sensor -> (R, R^-1): noise_and_inverse
 
     # ------------------------------------------------------------------- the state
     def prior(self, x0, sigma_x=None):
@@ -265,3 +266,12 @@ class AugmentedModel:
         """R: the sensor's noise covariance per sample (diagonal; white noise, quantization)."""
         s = self.sensors[sensor]
         return np.diag([c.variance(s.rate) for c in s.channels])
+
+    def noise_and_inverse(self, sensor):
+        """Return (R, R^-1 or None where a channel is noiseless), built once per sensor."""
+        held = self._noise.get(sensor)
+        if held is None:
+            r = self.noise(sensor)
+            held = self._noise[sensor] = (r, np.diag(1.0 / np.diag(r))
+                                          if np.all(np.diag(r) > 0) else None)
+        return held

@@ -189,8 +189,7 @@ class ExtendedKalmanFilter(KalmanFilter):
         """
         model = self.model
         z = np.asarray(z, float)
-        r = model.noise(sensor)
-        r_inv = np.linalg.inv(r) if np.all(np.diag(r) > 0) else None
+        r, r_inv = model.noise_and_inverse(sensor)
         x0, qd = self.x.copy(), self.qd.copy()
         xi, verdict = x0, None
         for _ in range(ITERATIONS):
