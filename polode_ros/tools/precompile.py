@@ -182,10 +182,11 @@ def compile_sensors(say):
     model = AugmentedModel(mech, load_sensors(mech, 'sensors_unsprung'), 0.001)
     xa, _ = model.prior(mech.dynamics().initial_state())
     force, qd = np.zeros(len(mech.forces)), mech.q0[mech.dep]
+    a = model.jacobian(xa, mech.u_nominal, force, qd)
     for sensor in model.sensors:
         model.measure(xa, mech.u_nominal, force, sensor, qd)
         model.measurement_jacobian(xa, mech.u_nominal, force, sensor, qd)
-    model.jacobian(xa, mech.u_nominal, force, qd)
+        model.measurement_jacobian(xa, mech.u_nominal, force, sensor, qd, a=a)   # chain rule
 
 
 def compile_controllers(say):
