@@ -99,3 +99,27 @@ print(new)
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          check=True).stdout.strip().splitlines()[-1]
     assert out == '{}', out
+
+
+def test_every_kernel_a_module_calls_is_run_by_compile_all_in_a_fresh_process():
+    # a kernel precompile never calls stays out of the cache, and a node's first start
+    # then says it compiles (a fresh clone's start-up errors got that second line once:
+    # the chain-rule H's kernel); in a process of its own (the other tests here compile
+    # kernels of their own), every kernel compile_all leaves without a signature must be
+    # a callee of another kernel, compiled inside it
+    import ast
+    import inspect
+    import subprocess
+    import sys
+    code = ('from polode_ros.tools import precompile\n'
+            'precompile.compile_all()\n'
+            'print([n for n, f in precompile.dispatchers().items() if not f.signatures])\n')
+    run = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         timeout=600, env=dict(os.environ, OPENBLAS_NUM_THREADS='1'))
+    assert run.returncode == 0, run.stderr
+    unrun = ast.literal_eval(run.stdout.strip().splitlines()[-1])
+    sources = {n: inspect.getsource(f.py_func) for n, f in precompile.dispatchers().items()}
+    alone = [n for n in unrun
+             if not any(n.rsplit('.', 1)[1] + '(' in src for m, src in sources.items()
+                        if m != n)]
+    assert alone == []
