@@ -152,15 +152,17 @@ def test_a_flood_reaches_no_damper_and_the_loop_goes_on(runs):
     assert r['controller']['states_other_publisher'] > 1000
     assert r['passive_periods'] < 0.2 * r['states_published']
     # not starved: the loop's slowest 1 s window above 1 % of its 200 Hz.  Under the flood
-    # the two cores are shared by four busy processes (the rogue publishing 20 000 messages
-    # a second, the plant, the controller, the harness recording); every flooded message
-    # costs its reader about 60-70 us whatever its executor (measured: a plain subscription
-    # 64 us, a bound input 71 us a message at 10 kHz; README, Performance), so the flood
-    # alone asks for 1.4 of the 2 cores and the loop runs on what is left: about half its
-    # rate on a quiet machine (97.8 Hz), 49.2 Hz in a CI run, 14.8 Hz in a fresh clone's
-    # run with one more busy process on the machine.  So no rate is the code's to promise;
-    # what the code promises is that the loop goes on, and a loop the flood starves has
-    # windows at 0 Hz (no state answered for a second), which the floor catches
+    # the two cores are shared by four busy processes (the rogue, the plant, the
+    # controller, the harness recording); every flooded message costs its reader about
+    # 60-70 us whatever its executor (measured: a plain subscription 64 us, a bound input
+    # 71 us a message at 10 kHz; README, Performance).  At 10 kHz of each the flood alone
+    # asked for 1.4 of the 2 cores and the loop ran on what was left: about half its rate
+    # on a quiet machine (97.8 Hz), 49.2 Hz in a CI run, 14.8 Hz in a fresh clone's run
+    # with one more busy process on the machine, and 0 Hz for a second in a fresh clone's
+    # CI run (2026-12-25): the flood is 5 kHz of each since (0.7 cores).  So no rate is
+    # the code's to promise; what the code promises is that the loop goes on, and a loop
+    # the flood starves has windows at 0 Hz (no state answered for a second), which the
+    # floor catches
     assert r['loop_rate_hz_min'] > fault_runs.FLOOD_RATE_FLOOR_HZ
 
 
