@@ -154,6 +154,20 @@ def test_a_failed_imu_brings_the_fail_safe_within_sensor_timeout_and_two_periods
     assert event['from_s'] < gone[0] and (event['to_s'] is None or event['to_s'] >= gone[-1])
 
 
+def record_estimates(probe):
+    """Subscribe ``probe`` to the estimate; return the list of (stamp_ns, values) it fills."""
+    from sensor_msgs.msg import JointState
+
+    from polode_ros.nodes import contract
+    estimates = []
+    probe.create_subscription(JointState, contract.topic('state_estimate')['name'],
+                              lambda m: estimates.append(
+                                  (contract.stamp_to_ns(m.header.stamp),
+                                   np.array(list(m.position) + list(m.velocity)))),
+                              contract.qos_profile('state_estimate', 'lockstep'))
+    return estimates
+
+
 # ---------------------------------------------------------------- bad sensor input
 STUCK_RUN = 25          # identical strut readings in a row; stuck_after (20) refuses 6
 
@@ -172,7 +186,6 @@ def bad_input(tmp_path_factory):
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
-    from sensor_msgs.msg import JointState
 
     from polode_ros.nodes import contract, sensor_messages
     from polode_ros.nodes.state_estimator import StateEstimatorNode
@@ -192,12 +205,7 @@ def bad_input(tmp_path_factory):
         rogue = other.create_publisher(contract.message_class(contract.topic('imu')['type']),
                                        contract.topic('imu')['name'],
                                        contract.qos_profile('imu', 'lockstep'))
-        estimates = []
-        probe.create_subscription(JointState, contract.topic('state_estimate')['name'],
-                                  lambda m: estimates.append(
-                                      (contract.stamp_to_ns(m.header.stamp),
-                                       np.array(list(m.position) + list(m.velocity)))),
-                                  contract.qos_profile('state_estimate', 'lockstep'))
+        estimates = record_estimates(probe)
         ex = SingleThreadedExecutor()
         for n in (node, probe, other):
             ex.add_node(n)
@@ -329,7 +337,6 @@ def test_on_the_plants_tick_each_estimate_answers_the_forces_stamp():
     from geometry_msgs.msg import WrenchStamped
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
-    from sensor_msgs.msg import JointState
 
     from polode_ros.nodes import contract, sensor_messages
     from polode_ros.nodes.state_estimator import StateEstimatorNode
@@ -345,12 +352,7 @@ def test_on_the_plants_tick_each_estimate_answers_the_forces_stamp():
                                           contract.topic(k)['name'],
                                           contract.qos_profile(k, 'lockstep'))
                 for k in keys}
-        estimates = []
-        probe.create_subscription(JointState, contract.topic('state_estimate')['name'],
-                                  lambda m: estimates.append(
-                                      (contract.stamp_to_ns(m.header.stamp),
-                                       np.array(list(m.position) + list(m.velocity)))),
-                                  contract.qos_profile('state_estimate', 'lockstep'))
+        estimates = record_estimates(probe)
         ex = SingleThreadedExecutor()
         for n in (node, probe):
             ex.add_node(n)
@@ -369,10 +371,19 @@ def test_on_the_plants_tick_each_estimate_answers_the_forces_stamp():
             suite.sample(t0 + j, x, mech.u_nominal, zero)
         force = WrenchStamped()
         for t in ticks:
-            for r in suite.deliver(t):
+            # the node has the tick's readings before its force, as the plant sends them
+            # (the topics are apart: published back to back, a reading could come after the
+            # force and move the filter past the maps relinearized at it)
+            heard = node.est.counts['readings'] + len(node.buffered)
+            due = suite.deliver(t)
+            for r in due:
                 sensor = node.est.sensors[r.sensor]
                 pubs[sensor_messages.topic_key(sensor)].publish(sensor_messages.to_message(
                     sensor, r.stamp_ns, r.values, suite.variances(sensor.name)))
+            end = time.monotonic() + 5.0
+            while (node.est.counts['readings'] + len(node.buffered) < heard + len(due)
+                   and time.monotonic() < end):
+                ex.spin_once(timeout_sec=0.01)
             contract.ns_to_stamp(t, force.header.stamp)
             pubs['external_force'].publish(force)
             end = time.monotonic() + 5.0

@@ -56,7 +56,6 @@ class ExtendedKalmanFilter(KalmanFilter):
         self.steps = 0                  # integrator steps predicted since the start
         self.held_a = None              # (steps, A, {steps of a prediction: (Phi, Q_d)})
         self.held_h = {}                # sensor -> (steps, H)
-        self.held_u = None              # the damping relinearize() took them at
         self.linearized = 0             # A or H taken afresh (a bench's count)
 
     def _fresh(self, held):
@@ -105,9 +104,6 @@ class ExtendedKalmanFilter(KalmanFilter):
         """
         model = self.model
         u = self.u if u is None else np.asarray(u, float)
-        if self.held_a is not None and self.held_a[0] == self.steps and self.held_u is not None \
-                and np.array_equal(self.held_u, u):
-            return True             # taken here already (a burst of inputs, no reading between)
         try:
             a = model.jacobian(self.x, u, self.force, self.qd)
             held_h = {name: (self.steps, model.measurement_jacobian(
@@ -116,7 +112,7 @@ class ExtendedKalmanFilter(KalmanFilter):
             return False
         finally:
             model.measure_model.dyn.qd_last = self.qd.copy()
-        self.held_a, self.held_h, self.held_u = (self.steps, a, {}), held_h, u.copy()
+        self.held_a, self.held_h = (self.steps, a, {}), held_h
         self.linearized += 1 + len(held_h)
         self._transition(u, self.force, steps)
         return True

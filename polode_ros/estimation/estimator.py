@@ -303,7 +303,6 @@ class StateEstimator:
         for name in model.sensors:
             model.measure(x, u, force, name, qd)
             model.measurement_jacobian(x, u, force, name, qd, a=a)
-            model.measurement_jacobian(x, u, force, name, qd)
         model.propagate(x, u, np.zeros((3, len(mech.forces))), np.zeros((2, len(mech.forces))),
                         qd)
         model.measure_model.dyn.qd_last = qd

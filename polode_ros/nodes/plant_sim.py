@@ -607,11 +607,10 @@ class PlantSim(NamesUndeclared, Node):
         if not self.reported:
             self.reported = True
             self._publish_diagnostics()
-            text = counts_text(self.counts)
-            if self.latency.count:      # state (or reading) to command, as diagnostics has it
-                text += ', ' + ', '.join(f'{k} {v:.3f}' if k != 'latency_count' else f'{k} {v}'
-                                         for k, v in self.latency.summary().items())
-            self.get_logger().info('run finished: ' + text)
+            # with the state (or reading) to command latency, as diagnostics has it
+            latency = ({k: round(v, 3) for k, v in self.latency.summary().items()}
+                       if self.latency.count else {})
+            self.get_logger().info('run finished: ' + counts_text({**self.counts, **latency}))
         if self.values['exit_when_done'] and self.exit_code is None:
             # the report reaches every reliable reader (a recorder) before the node goes: a
             # fixed 50 ms sleep lost it in a fresh clone's fault run under load, a 0.5 s
