@@ -152,16 +152,20 @@ class AugmentedModel:
         m = forces.shape[0] - 1
         if m < 1:
             return xa.copy(), np.array(qd, float), True
-        rows = np.stack([self.inputs(xa, f) for f in forces])
+        nf, nw, nr = self.nf, self.nw, self.nr
+        # the input rows of every step at once (what inputs() gives one at a time: a
+        # reading's prediction spent 50 us building them row by row)
+        rows = np.zeros((m + 1, self.mech.n_inputs))
+        rows[:, :nf] = forces[:, :nf]
         rate_rows = np.zeros((m, self.mech.n_inputs))
-        rate_rows[:, :self.nf] = np.asarray(rates, float).reshape(m, -1)[:, :self.nf]
+        rate_rows[:, :nf] = np.asarray(rates, float).reshape(m, -1)[:, :nf]
         out = xa.copy()
-        if self.nw:
+        if nw:
             w, r = self.road_mean(xa, np.arange(m + 1) * self.step)
-            rows[:, self.nf:self.nf + self.nw], rows[:, self.nf + self.nw:self.nf + self.nr] = w, r
-            rate_rows[:, self.nf:self.nf + self.nw] = r[:-1]
-            rate_rows[:, self.nf + self.nw:self.nf + self.nr] = -self.beta * r[:-1]
-            out[self.nx:self.nx + self.nr] = np.concatenate([w[-1], r[-1]])
+            rows[:, nf:nf + nw], rows[:, nf + nw:nf + nr] = w, r
+            rate_rows[:, nf:nf + nw] = r[:-1]
+            rate_rows[:, nf + nw:nf + nr] = -self.beta * r[:-1]
+            out[self.nx:self.nx + nw], out[self.nx + nw:self.nx + nr] = w[-1], r[-1]
         xs, qds, failed = kernel.ros2_run(
             self.mech.model, kernel.as_row(xa[:self.nx]), kernel.as_row(u), rows, rate_rows,
             self.step, GAMMA, kernel.as_row(qd), kernel.NEWTON_TOL, STIFF,

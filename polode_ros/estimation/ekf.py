@@ -203,13 +203,20 @@ class ExtendedKalmanFilter(KalmanFilter):
                         self.held_h[sensor] = (self.steps, hmat)
             except ConstraintError:
                 return self.refused(sensor, 'links cannot close at the estimate')
-            s = hmat @ self.P @ hmat.T + r
+            hp = hmat @ self.P
+            s = hp @ hmat.T + r
             y = z - zp - hmat @ (x0 - xi)
+            try:
+                # one inverse of the small S for the gate and the gain (two solves cost
+                # 2 x 9 us of a reading's 250 in numpy's call overhead)
+                s_inv = np.linalg.inv(s)
+            except np.linalg.LinAlgError:
+                return self.refused(sensor, 'singular innovation covariance')
             if verdict is None:
-                verdict = self.judge(sensor, y, s)
+                verdict = self.judge(sensor, y, s, s_inv)
                 if not verdict.accepted:
                     return verdict
-            gain = np.linalg.solve(s, hmat @ self.P).T           # P H^T S^-1 (S symmetric)
+            gain = (s_inv @ hp).T                   # P H^T S^-1 (P and S symmetric)
             x_new = x0 + gain @ y
             if r_inv is None:
                 break

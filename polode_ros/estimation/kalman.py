@@ -68,10 +68,14 @@ class KalmanFilter:
             _QUANTILES[key] = float(chi2.ppf(self.gate, dof))
         return _QUANTILES[key]
 
-    def judge(self, sensor, y, s):
-        """Return the :class:`Innovation` of ``y`` with covariance ``s`` and its verdict."""
+    def judge(self, sensor, y, s, s_inv=None):
+        """
+        Return the :class:`Innovation` of ``y`` with covariance ``s`` and its verdict.
+
+        ``s_inv``: S^-1 where the caller has it (the EKF's gain takes it too).
+        """
         try:
-            nis = float(y @ np.linalg.solve(s, y))
+            nis = float(y @ (np.linalg.solve(s, y) if s_inv is None else s_inv @ y))
         except np.linalg.LinAlgError:
             return Innovation(sensor, y, s, np.inf, False, 'singular innovation covariance')
         if not np.isfinite(nis):

@@ -138,21 +138,25 @@ class Timeline:
 
     def _predict(self, a_ns, b_ns):
         """Predict the filter from ``a_ns`` to ``b_ns``, a prediction per damping held."""
-        times = np.arange(a_ns, b_ns + 1, self.step_ns)
-        if times.size < 2:
+        if b_ns - a_ns < self.step_ns:
             return True
-        held = [self._held(int(t)) for t in times]
+        times = np.arange(a_ns, b_ns + 1, self.step_ns)
+        inputs = self.inputs
+        # the entry held at each step time (the last stamped at or before it): by bisection,
+        # and the steps grouped where the damping changes, which is all _held per step gave
+        stamps = [e.stamp_ns for e in inputs]
+        idx = np.maximum(np.searchsorted(stamps, times, side='right') - 1, 0)
+        cuts = [k for k in range(1, times.size) if idx[k] != idx[k - 1]
+                and not np.array_equal(inputs[idx[k]].u, inputs[idx[k - 1]].u)]
         start, ok = 0, True
-        for k in range(1, times.size + 1):
-            if k == times.size or not np.array_equal(held[k].u, held[start].u):
-                end = min(k, times.size - 1)
-                if end > start:
-                    forces = np.array([h.force + h.rate * (t - h.stamp_ns) * 1e-9
-                                       for h, t in zip(held[start:end + 1],
-                                                       times[start:end + 1])])
-                    rates = np.array([h.rate for h in held[start:end]])
-                    ok = self.filt.predict(held[start].u, forces, rates) and ok
-                start = end
+        for end in cuts + [times.size - 1]:
+            if end > start:
+                seg = [inputs[i] for i in idx[start:end + 1]]
+                force = np.array([h.force for h in seg])
+                rate = np.array([h.rate for h in seg])
+                dt = (times[start:end + 1] - np.array([h.stamp_ns for h in seg]))[:, None]
+                ok = self.filt.predict(seg[0].u, force + rate * dt * 1e-9, rate[:-1]) and ok
+            start = end
         return ok
 
     # ------------------------------------------------------------------- readings
