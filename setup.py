@@ -23,15 +23,15 @@ WHEEL = 'bdist_wheel' in sys.argv
 # of that file is ROS, which a colcon workspace brings, and the tests' and lint's tools)
 RUNTIME = ('numpy', 'scipy', 'numba', 'PyYAML', 'matplotlib', 'tqdm', 'rosbags', 'filterpy',
            'osqp', 'dask', 'distributed', 'pyarrow', 'pandas', 'bokeh')
-EXECUTABLES = {'study': 'polode_ros.tools.study:main', 'bench': 'polode_ros.tools.bench:main',
+EXECUTABLES = {'study': 'polode_ros.studies.study:main', 'bench': 'polode_ros.bench.bench:main',
                'plant_sim': 'polode_ros.nodes.entry:plant_sim',
                'controller': 'polode_ros.nodes.entry:controller',
                'mr_damper_driver': 'polode_ros.nodes.entry:mr_damper_driver',
                'state_estimator': 'polode_ros.nodes.entry:state_estimator',
-               'report': 'polode_ros.tools.report:main',
-               'closed_loop': 'polode_ros.tools.closed_loop:main',
-               'fault_injection': 'polode_ros.tools.fault_injection:main',
-               'precompile': 'polode_ros.tools.precompile:main'}
+               'report': 'polode_ros.ros_tools.report:main',
+               'closed_loop': 'polode_ros.ros_tools.closed_loop:main',
+               'fault_injection': 'polode_ros.ros_tools.fault_injection:main',
+               'precompile': 'polode_ros.precompile:main'}
 
 
 def runtime_requirements(path=os.path.join(HERE, 'requirements.txt')):
@@ -100,7 +100,7 @@ class InstallAndCompile(install):
                    POLODE_ROS_CONFIG=os.path.join(here, 'config'))   # not installed yet
         print('polode_ros: the numerical kernels into the cache (compiled once, ~1 min, or '
               'reused from the source tree where it compiled the same sources)')
-        code = subprocess.call([sys.executable, '-m', 'polode_ros.tools.precompile'],
+        code = subprocess.call([sys.executable, '-m', 'polode_ros.precompile'],
                                env=env, cwd=lib)
         if code:
             print('polode_ros: kernels not precompiled; the nodes compile them at first start')

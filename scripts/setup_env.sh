@@ -69,7 +69,7 @@ rest_pid=$!
 stage "[3/3] compiling the numerical kernels (two workers, about 2 minutes; a line a part)"
 # POLODE_DEFER_KERNELS (scripts/main, for a loop that needs none of them): parts compiled
 # afterwards in the background at the lowest priority
-if ! "$venv/bin/python" -m polode_ros.tools.precompile \
+if ! "$venv/bin/python" -m polode_ros.precompile \
      ${POLODE_DEFER_KERNELS:+--defer "$POLODE_DEFER_KERNELS"}; then
   echo "setup: error: precompile failed" >&2
   kill "$rest_pid" 2>/dev/null || true

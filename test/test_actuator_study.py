@@ -5,7 +5,7 @@
 import json
 
 import numpy as np
-from polode_ros.tools.actuator_study import run_actuator
+from polode_ros.studies.actuator_study import run_actuator
 
 
 def test_a_small_actuator_study_writes_its_files_and_consistent_figures(tmp_path):

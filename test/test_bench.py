@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """The bench's pieces: the integrator timing and the solve comparison it reports."""
 
-from polode_ros.tools import bench
+from polode_ros.bench import bench
 
 
 def test_integrator_rows_and_the_solve_comparison():

@@ -3,8 +3,8 @@
 """The controller-step timing's pieces: its statistics and the study cases it times."""
 
 import numpy as np
-from polode_ros.tools.controller_steps import CONTROLLER_CASES, stats
-from polode_ros.tools.paper_study import load_study
+from polode_ros.bench.controller_steps import CONTROLLER_CASES, stats
+from polode_ros.studies.paper_study import load_study
 
 
 def test_stats_are_median_and_p99_in_microseconds():

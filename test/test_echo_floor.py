@@ -15,7 +15,7 @@ import pytest
 def test_echo_round_trips_are_timed_and_counted(executor, qos):
     env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain(41 + (executor == 'single'))),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_PYTHON_CHECK_FIELDS='1')
-    base = [sys.executable, '-m', 'polode_ros.tools.echo_floor']
+    base = [sys.executable, '-m', 'polode_ros.bench.echo_floor']
     args = ['--executor', executor, '--qos', qos]
     echo = subprocess.Popen(base + ['echo'] + args, env=env, stdout=subprocess.PIPE, text=True)
     try:
@@ -40,7 +40,7 @@ def test_echo_round_trips_are_timed_and_counted(executor, qos):
 
 
 def test_bad_rate_is_one_line():
-    run = subprocess.run([sys.executable, '-m', 'polode_ros.tools.echo_floor', 'ping',
+    run = subprocess.run([sys.executable, '-m', 'polode_ros.bench.echo_floor', 'ping',
                           '--rate', '0'], capture_output=True, text=True, timeout=60)
     assert run.returncode == 2 and 'must be positive' in run.stderr
     assert 'Traceback' not in run.stderr

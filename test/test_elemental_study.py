@@ -10,8 +10,8 @@ from polode_ros.mechanics.mechanism import load_mechanism
 from polode_ros.simulation.analysis import series
 from polode_ros.simulation.excitation import ConstantForce
 from polode_ros.simulation.simulate import ConstantDamping, simulate
-from polode_ros.tools import elemental_study as es
-from polode_ros.tools.study import main as study_main
+from polode_ros.studies import elemental_study as es
+from polode_ros.studies.study import main as study_main
 import pytest
 
 

@@ -5,7 +5,7 @@
 import subprocess
 import sys
 
-from polode_ros.tools import estimator_bench
+from polode_ros.bench import estimator_bench
 
 
 def test_a_short_bench_times_every_configuration(tmp_path):
@@ -25,7 +25,7 @@ def test_a_short_bench_times_every_configuration(tmp_path):
 
 
 def test_bad_arguments_are_one_line(tmp_path):
-    run = subprocess.run([sys.executable, '-m', 'polode_ros.tools.estimator_bench',
+    run = subprocess.run([sys.executable, '-m', 'polode_ros.bench.estimator_bench',
                           '--seconds', '0', '--out', str(tmp_path)],
                          capture_output=True, text=True, timeout=120)
     assert run.returncode == 2 and 'must be positive' in run.stderr

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from polode_ros.simulation import sensors as S
 from polode_ros.simulation.track import load_track
-from polode_ros.tools import estimator_study as es
+from polode_ros.studies import estimator_study as es
 import pytest
 
 

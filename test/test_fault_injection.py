@@ -22,7 +22,7 @@ def results(request):
     env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain(40)),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_PYTHON_CHECK_FIELDS='1',
                OPENBLAS_NUM_THREADS='1', PYTHONPATH=ROOT)
-    proc = subprocess.run([sys.executable, '-m', 'polode_ros.tools.fault_injection', '--json',
+    proc = subprocess.run([sys.executable, '-m', 'polode_ros.ros_tools.fault_injection', '--json',
                            '--executor', request.param], capture_output=True, text=True,
                           env=env, timeout=300, cwd=ROOT)
     assert proc.returncode in (0, 1), proc.stderr[-2000:]

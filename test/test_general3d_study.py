@@ -10,7 +10,7 @@ import sys
 
 from conftest import ROOT
 import numpy as np
-from polode_ros.tools import general3d_study
+from polode_ros.studies import general3d_study
 
 
 def _table(path):

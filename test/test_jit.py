@@ -15,7 +15,7 @@ from polode_ros.mechanics import jit, kernel
 
 
 def test_every_kernel_cache_is_stamped_with_the_sources_contents():
-    from polode_ros.tools.precompile import dispatchers
+    from polode_ros.precompile import dispatchers
     for name, fn in dispatchers().items():
         stamp = fn._cache._cache_file._source_stamp       # numba's internals: still there
         assert stamp[1] == jit.SOURCE_HASH, name
@@ -77,6 +77,6 @@ def test_a_cache_save_waits_for_the_lock_and_writes_the_data_before_the_index(tm
 
 
 def test_every_kernel_saves_through_the_lock():
-    from polode_ros.tools.precompile import dispatchers
+    from polode_ros.precompile import dispatchers
     for name, fn in dispatchers().items():
         assert fn._cache._cache_file.save.__qualname__.startswith('_locked_save'), name

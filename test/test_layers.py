@@ -17,11 +17,19 @@ ALLOWED = {
     'inputs': set(),
     'control': {'mechanics', 'models'},
     'estimation': {'mechanics', 'models', 'simulation'},
-    'nodes': {'mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation', 'tools'},
-    'tools': {'mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation', 'nodes'},
-    'study': {'tools'},
+    # the kernels' cache, filled from every layer that compiles (the nodes load it)
+    'precompile': {'mechanics', 'models', 'simulation', 'control', 'estimation'},
+    'nodes': {'mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation',
+              'precompile'},
+    'studies': {'mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation'},
+    'ros_tools': {'mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation',
+                  'nodes', 'studies'},
+    'bench': {'mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation', 'nodes',
+              'studies', 'ros_tools'},
+    'study': {'studies'},
 }
-NO_ROS = ('mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation')
+NO_ROS = ('mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation', 'precompile',
+          'studies')
 
 
 def _modules():
@@ -80,6 +88,12 @@ def test_each_layer_imports_only_the_layers_below_it():
             if other not in ALLOWED.get(layer, set()):
                 wrong.append(f'{mod} imports {dep}')
     assert not wrong, wrong
+
+
+def test_every_module_is_in_a_known_layer():
+    mods, _ = _graph()
+    unknown = sorted(m for m in mods if m not in LEAVES and _layer(m) not in ALLOWED)
+    assert not unknown, unknown
 
 
 def test_no_import_circles():

@@ -18,10 +18,10 @@ COVERED_BY = {
     'nodes/entry.py': ('test_stops.py', 'SIGTERM'),
     'nodes/ros_params.py': ('test_runtime_params.py', 'SetParameters'),
     'simulation/analysis.py': ('test_dynamics.py', 'analysis'),
-    'tools/closed_loop.py': ('test_nodes.py', 'closed_loop'),
-    'tools/recorder.py': ('test_fault_runs.py', 'in_bag'),
-    'tools/report.py': ('test_nodes.py', 'report'),
-    'tools/run_report.py': ('test_study.py', 'summary.json'),
+    'ros_tools/closed_loop.py': ('test_nodes.py', 'closed_loop'),
+    'ros_tools/recorder.py': ('test_fault_runs.py', 'in_bag'),
+    'ros_tools/report.py': ('test_nodes.py', 'report'),
+    'studies/run_report.py': ('test_study.py', 'summary.json'),
 }
 # test modules that check the package as a whole, not one module
 SUITES = {'test_lint.py', 'test_layers.py', 'test_mirror.py', 'test_properties.py',

@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """colcon builds the package as ament_python; what `ros2 run` relies on is in place."""
 
+import ast
 import os
 import subprocess
 import sys
@@ -10,8 +11,18 @@ import xml.etree.ElementTree as ET
 from conftest import ROOT
 import pytest
 
-EXECUTABLES = ['study', 'bench', 'plant_sim', 'controller', 'report', 'closed_loop',
-               'fault_injection']
+
+def _executables():
+    """Return setup.py's EXECUTABLES: console script name -> 'module:function'."""
+    with open(os.path.join(ROOT, 'setup.py'), encoding='utf-8') as stream:
+        tree = ast.parse(stream.read())
+    node = next(n for n in tree.body if isinstance(n, ast.Assign)
+                and getattr(n.targets[0], 'id', '') == 'EXECUTABLES')
+    return ast.literal_eval(node.value)
+
+
+EXECUTABLES = _executables()
+NODES = {'plant_sim', 'controller', 'mr_damper_driver', 'state_estimator'}
 
 
 def test_package_xml_is_format_3_with_a_valid_maintainer():
@@ -52,10 +63,31 @@ def test_ament_index_resolves_the_package(workspace):
     assert (prefix / 'share' / 'polode_ros' / 'package.xml').is_file()
 
 
-@pytest.mark.parametrize('name', EXECUTABLES)
+@pytest.mark.parametrize('name', sorted(EXECUTABLES))
 def test_executables_are_where_ros2_run_looks(workspace, name):
     exe = workspace / 'install' / 'polode_ros' / 'lib' / 'polode_ros' / name
     assert exe.is_file() and os.access(exe, os.X_OK)
+
+
+@pytest.mark.parametrize('name', sorted(set(EXECUTABLES) - NODES))
+def test_each_command_line_tool_answers_help_from_the_install_space(workspace, name):
+    # every module:function the console scripts name imports and parses its arguments
+    # (a module moved between folders and an entry point left behind fails here)
+    prefix = workspace / 'install' / 'polode_ros'
+    site = next((prefix / 'lib').glob('python3*/site-packages'))
+    env = dict(os.environ, AMENT_PREFIX_PATH=str(prefix), PYTHONPATH=str(site))
+    res = subprocess.run([sys.executable, str(prefix / 'lib' / 'polode_ros' / name), '--help'],
+                         env=env, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert 'usage' in res.stdout.lower(), res.stdout
+
+
+def test_every_node_entry_point_is_a_function_of_the_nodes():
+    import importlib
+    for name in NODES:
+        module, func = EXECUTABLES[name].split(':')
+        assert module == 'polode_ros.nodes.entry' and callable(
+            getattr(importlib.import_module(module), func))
 
 
 def test_installed_study_runs_from_the_install_space(workspace, tmp_path):
@@ -74,14 +106,14 @@ def test_closed_loop_takes_the_package_or_the_workspace_prefix_and_refuses_other
         workspace, tmp_path):
     # a workspace's install/ (colcon's isolated layout) ended in a FileNotFoundError traceback
     from polode_ros.errors import PolodeError
-    from polode_ros.tools.closed_loop import node_command
+    from polode_ros.ros_tools.closed_loop import node_command
     package = workspace / 'install' / 'polode_ros'
     exe = str(package / 'lib' / 'polode_ros' / 'plant_sim')
     assert node_command('plant_sim', str(package)) == [exe]
     assert node_command('plant_sim', str(workspace / 'install')) == [exe]
     with pytest.raises(PolodeError, match='no lib/polode_ros/plant_sim'):
         node_command('plant_sim', str(tmp_path))
-    res = subprocess.run([sys.executable, '-m', 'polode_ros.tools.closed_loop', '--prefix',
+    res = subprocess.run([sys.executable, '-m', 'polode_ros.ros_tools.closed_loop', '--prefix',
                           str(tmp_path)], capture_output=True, text=True, timeout=120,
                          env=dict(os.environ, PYTHONPATH=ROOT))
     assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, res.stderr

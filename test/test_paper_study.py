@@ -7,14 +7,14 @@ import json
 import numpy as np
 from polode_ros.mechanics.dynamics import damper_powers
 from polode_ros.mechanics.stability import potential as potential_energy
-from polode_ros.tools.paper_study import run_study
+from polode_ros.studies.paper_study import run_study
 import pytest
 
 
 @pytest.fixture(scope='session')
 def study(tmp_path_factory):
     out = tmp_path_factory.mktemp('paper')
-    import polode_ros.tools.paper_study as ps
+    import polode_ros.studies.paper_study as ps
     captured = []
     original = ps.run_case
 

@@ -3,7 +3,7 @@
 """Figures are written as files, with robust limits around outliers."""
 
 import numpy as np
-from polode_ros.tools import plots
+from polode_ros.studies import plots
 
 
 def test_time_plot_writes_a_png(tmp_path):

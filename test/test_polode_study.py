@@ -7,8 +7,8 @@ import os
 import numpy as np
 from polode_ros.control.slqr import SuccessiveLQR
 from polode_ros.models import load_model
-from polode_ros.tools import polode_study as ps
-from polode_ros.tools.study import main as study_main
+from polode_ros.studies import polode_study as ps
+from polode_ros.studies.study import main as study_main
 import pytest
 
 # Measured on 2026-12-12 with config/study_polode.yaml: max | |G - P| - l | over 5 s was

@@ -5,7 +5,7 @@
 import glob
 import os
 
-from polode_ros.tools import precompile
+from polode_ros import precompile
 
 
 def test_compile_all_leaves_every_kernel_cached():
@@ -79,7 +79,7 @@ def test_the_python_entry_points_reuse_the_precompiled_kernels():
     import sys
     code = """
 import numpy as np
-from polode_ros.tools import precompile
+from polode_ros import precompile
 precompile.compile_all()                 # loads, or compiles where the cache is cold
 made = {name: set(d.signatures) for name, d in precompile.dispatchers().items()}
 from polode_ros.mechanics import dynamics
@@ -111,7 +111,7 @@ def test_every_kernel_a_module_calls_is_run_by_compile_all_in_a_fresh_process():
     import inspect
     import subprocess
     import sys
-    code = ('from polode_ros.tools import precompile\n'
+    code = ('from polode_ros import precompile\n'
             'precompile.compile_all()\n'
             'print([n for n, f in precompile.dispatchers().items() if not f.signatures])\n')
     run = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,

@@ -1,10 +1,10 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""The report's readings (``polode_ros.tools.report``): final counts, the estimate's error."""
+"""The report's readings (``polode_ros.ros_tools.report``): final counts, the estimate's error."""
 
 import numpy as np
 from polode_ros.nodes.ros_params import counts_text
-from polode_ros.tools import report
+from polode_ros.ros_tools import report
 
 
 def test_the_log_line_a_node_writes_is_the_one_read(tmp_path):

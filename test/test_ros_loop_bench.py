@@ -3,8 +3,8 @@
 """bench --ros-loop: its table's columns, its CPU figure and its parameters of each QoS."""
 
 import numpy as np
+from polode_ros.bench import ros_loop_bench as rlb
 from polode_ros.nodes.settings import CONTROLLER, PLANT, resolve
-from polode_ros.tools import ros_loop_bench as rlb
 
 
 def _row(**kw):

@@ -8,7 +8,7 @@ import sys
 
 from conftest import ROOT
 from hypothesis import given, strategies as st
-from polode_ros.tools import runner
+from polode_ros.studies import runner
 import pytest
 
 pytest.importorskip('distributed')

@@ -31,7 +31,7 @@ def test_the_core_installed_first_is_pinned_and_is_what_the_compile_imports():
     # installed yet would fail the set-up (checked in the test venv, which has all: every
     # top-level package the compile loads is the core's, the stdlib's or polode_ros)
     listing = 'print(" ".join(sorted({m.split(".")[0] for m in sys.modules})))'
-    code = ('import sys; from polode_ros.tools import precompile; precompile.dispatchers(); '
+    code = ('import sys; from polode_ros import precompile; precompile.dispatchers(); '
             'import polode_ros.control.factory, polode_ros.simulation.simulate, '
             'polode_ros.control.actuated, polode_ros.control.riccati; ' + listing)
     python = os.path.join(ROOT, '.venv', 'bin', 'python')
@@ -70,7 +70,7 @@ def test_the_package_imports_from_any_folder_with_the_venv(tmp_path):
 
 
 def test_every_mode_of_bench_is_in_its_help():
-    proc = subprocess.run([sys.executable, '-m', 'polode_ros.tools.bench', '--help'], cwd=ROOT,
+    proc = subprocess.run([sys.executable, '-m', 'polode_ros.bench.bench', '--help'], cwd=ROOT,
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0
     for mode in ('--sweep', '--spatial', '--ros-loop', '--take', '--ros', '--repeat'):

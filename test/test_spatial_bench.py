@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """``bench --spatial``: its measurements are made (the figures are the bench's, not a test's)."""
 
-from polode_ros.tools import spatial_bench
+from polode_ros.bench import spatial_bench
 
 
 def test_the_plant_and_the_slqr_step_are_timed():

@@ -13,7 +13,7 @@ import xml.etree.ElementTree as ET
 from conftest import ROOT
 
 from polode_ros.nodes import contract
-from polode_ros.tools import sros2_policy
+from polode_ros.ros_tools import sros2_policy
 
 SHIPPED = os.path.join(ROOT, 'msg_defs', 'sros2_policy.xml')
 

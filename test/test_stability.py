@@ -7,7 +7,7 @@ import json
 import numpy as np
 from polode_ros.mechanics import stability as st
 from polode_ros.models import load_model
-from polode_ros.tools import study
+from polode_ros.studies import study
 import pytest
 
 
@@ -54,7 +54,7 @@ def test_stability_command_prints_json_for_both_mounts(capsys):
 
 def test_the_report_of_a_run_that_left_its_range_says_why(mdss, dass):
     from polode_ros.simulation.simulate import Trajectory
-    from polode_ros.tools.report import divergence_note
+    from polode_ros.ros_tools.report import divergence_note
 
     def traj(mech):
         return Trajectory(mech, np.array([0.0, 7.28]), np.zeros((2, mech.nx)),

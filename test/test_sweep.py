@@ -7,8 +7,8 @@ import signal
 import threading
 import time
 
-from polode_ros.tools.sweep import case_hash, cases, done_hashes, load_spec, read_table
-from polode_ros.tools.sweep import run_sweep, sensitivity, summarize
+from polode_ros.studies.sweep import case_hash, cases, done_hashes, load_spec, read_table
+from polode_ros.studies.sweep import run_sweep, sensitivity, summarize
 import pytest
 
 pytest.importorskip('distributed')

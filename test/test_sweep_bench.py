@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """The runner's benchmark: the Monte Carlo estimate and what bounds it, the overhead run."""
 
-from polode_ros.tools import sweep_bench
+from polode_ros.bench import sweep_bench
 import pytest
 
 pytest.importorskip('distributed')

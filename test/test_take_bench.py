@@ -13,7 +13,7 @@ from conftest import ROOT, ros_domain
 def test_the_take_bench_times_each_executor_and_take(tmp_path):
     env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain(170)), PYTHONPATH=ROOT,
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    proc = subprocess.run([sys.executable, '-m', 'polode_ros.tools.bench', '--take',
+    proc = subprocess.run([sys.executable, '-m', 'polode_ros.bench.bench', '--take',
                            '--rounds', '50', '--out', str(tmp_path)], capture_output=True,
                           text=True, env=env, timeout=300, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr[-2000:]

@@ -46,7 +46,7 @@ def test_law_is_unilateral_spring_damper():
 
 
 def test_static_tire_forces_sum_to_the_weight():
-    from polode_ros.tools.study import analyze
+    from polode_ros.studies.study import analyze
     res = analyze('half_car_dass_tires')
     forces = res['tire_forces']
     assert set(forces) == {'tire_z_L', 'tire_z_R'}

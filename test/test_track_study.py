@@ -6,7 +6,7 @@ import json
 import os
 
 from polode_ros.models import resolve_config
-from polode_ros.tools import track_study
+from polode_ros.studies import track_study
 import pytest
 import yaml
 

@@ -60,7 +60,7 @@ def test_the_wheel_declares_its_requirements_and_carries_its_data_but_no_cache(i
     for need in ('numpy>=', 'scipy>=', 'numba>=', 'PyYAML>=', 'dask>=', 'distributed>='):
         assert f'Requires-Dist: {need}' in meta, need
     # console scripts named for the package; no generic `study` or `controller` in bin/
-    assert 'polode-study = polode_ros.tools.study:main' in entry
+    assert 'polode-study = polode_ros.studies.study:main' in entry
     assert '\ncontroller =' not in entry and '\nstudy =' not in entry
     assert os.path.getsize(installed['wheel']) < 2_000_000
 

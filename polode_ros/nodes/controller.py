@@ -38,6 +38,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PointStamped
 import numpy as np
+from polode_ros import precompile
 from polode_ros.control.factory import build_controller
 from polode_ros.control.slqr import NO_AUTHORITY
 from polode_ros.errors import PolodeError
@@ -53,7 +54,6 @@ from polode_ros.nodes.ros_params import (counts_text, declare, flush, guard, pub
                                          rate_timer, report_params_files, run_node,
                                          warn_every)
 from polode_ros.nodes.settings import CONTROLLER, controller_spec, inapplicable
-from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension

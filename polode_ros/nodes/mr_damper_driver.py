@@ -28,6 +28,7 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
+from polode_ros import precompile
 from polode_ros.control.actuated import damper_rates
 from polode_ros.control.mr_driver import MRDriver
 from polode_ros.inputs.binding import SourceBinding
@@ -40,7 +41,6 @@ from polode_ros.nodes.lifecycle import Managed
 from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
                                          report_params_files, run_node, warn_every)
 from polode_ros.nodes.settings import check_actuator, check_dampers, DRIVER
-from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension

@@ -39,6 +39,7 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
+from polode_ros import precompile
 from polode_ros.control.mr_driver import equivalent_damping
 from polode_ros.errors import ConstraintError, PolodeError
 from polode_ros.inputs.binding import SourceBinding
@@ -59,7 +60,6 @@ from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.sensors import load_sensors, SensorSuite
 from polode_ros.simulation.simulate import HeldPlant, Plant
 from polode_ros.simulation.track import build_inputs, scenario_entry
-from polode_ros.tools import precompile
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg

@@ -45,9 +45,9 @@ import numpy as np
 from polode_ros.errors import PolodeError
 from polode_ros.models import load_model, resolve_config
 from polode_ros.nodes import contract
-from polode_ros.tools import report
-from polode_ros.tools.closed_loop import (frozen_heap, node_command, process_sample,
-                                          ros_environment)
+from polode_ros.ros_tools import report
+from polode_ros.ros_tools.closed_loop import (frozen_heap, node_command, process_sample,
+                                              ros_environment)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)             # its sibling, the rogue process's module
@@ -109,7 +109,7 @@ class Harness:
         import rclpy
         from rclpy.node import Node
 
-        from polode_ros.tools.recorder import BagRecorder, RECORDED
+        from polode_ros.ros_tools.recorder import BagRecorder, RECORDED
         os.makedirs(out, exist_ok=True)
         self.out, self.prefix = out, prefix
         domain = int(domain if domain is not None else 1 + os.getpid() % 200)
@@ -268,7 +268,7 @@ class Harness:
 # ---------------------------------------------------------------------- reading the bag
 def bag_records(bag):
     """Read the bag: messages by contract key, with write time (ns) and label stamp."""
-    from polode_ros.tools.report import read_bag
+    from polode_ros.ros_tools.report import read_bag
     msgs = read_bag(bag)
     out = {'messages': msgs}
     for key in ('damping_command', 'applied_damping'):
@@ -970,7 +970,7 @@ FLOOD_RATE_FLOOR_HZ = 2.0
 SOAK_SHARE_FLOOR = 0.1
 
 ROGUES = {
-    # run: rogue arguments (a third process: polode_ros.tools.rogue);
+    # run: rogue arguments (a third process: test/harness/rogue.py);
     # 'quiet': the same processes, the rogue sending nothing (the flood's baseline)
     'quiet': [],
     # plausible states at 1 kHz: the newest real one slightly moved, stamped 0.3 ms ahead

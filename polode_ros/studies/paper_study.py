@@ -21,7 +21,7 @@ from polode_ros.simulation.analysis import series
 from polode_ros.simulation.excitation import SineForce
 from polode_ros.simulation.metrics import window_metrics
 from polode_ros.simulation.simulate import simulate
-from polode_ros.tools import plots
+from polode_ros.studies import plots
 import yaml
 
 PAPER = ('free', 'DASS', 'MDSS_2D', 'MDSS_4D')

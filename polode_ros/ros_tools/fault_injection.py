@@ -3,7 +3,7 @@
 """
 Feed the controller node bad state messages and check what it does (no plant needed).
 
-``python -m polode_ros.tools.fault_injection [--params FILE] [--executor single|events]
+``python -m polode_ros.ros_tools.fault_injection [--params FILE] [--executor single|events]
 [--json]`` starts the controller node in this process with a test node beside it, on the
 executor named, and publishes one case after another (valid states, wrong names, missing
 velocities, NaN, absurd values, time going backwards or far ahead, a burst of duplicates, a

@@ -9,7 +9,7 @@ mass scale, top-mount position B, damper bounds, actuator lag tau) -- and a plan
 product, or a sample of it (``random`` or Latin hypercube ``lhs``, with a seed).  Every case
 is a plain mapping of its inputs with a stable hash (sha256 of its canonical JSON).
 
-The cases run on the package's runner (:mod:`polode_ros.tools.runner`: a ``LocalCluster``,
+The cases run on the package's runner (:mod:`polode_ros.studies.runner`: a ``LocalCluster``,
 one process per core, unless given a scheduler address; batches of cases per task), and
 each finished batch is written as one part of a Parquet dataset
 (``results.parquet/part-*.parquet``: one table, one row per case with its inputs, hash,
@@ -257,7 +257,7 @@ def run_sweep(name, out, scheduler=None, workers=None, batch=None, quick=False,
     LocalCluster of ``workers`` processes (the core count by default), one thread each.
     """
     from polode_ros.simulation.track import load_track
-    from polode_ros.tools import runner
+    from polode_ros.studies import runner
     path, spec = load_spec(name)
     track_path, _ = load_track(spec.get('track', 'study_track'))
     settings = dict(run_settings(spec, quick), path=path, track_path=track_path)
@@ -321,7 +321,7 @@ def roles(spec):
 def headline(df):
     """Return the headline figures of each row (a DataFrame, one column per label)."""
     import pandas as pd
-    from polode_ros.tools.track_study import column_value
+    from polode_ros.studies.track_study import column_value
     records = df.to_dict('records')
     return pd.DataFrame({label: [column_value(r, fig, comb) for r in records]
                          for label, fig, comb in HEADLINE}, index=df.index)

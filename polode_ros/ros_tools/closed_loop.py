@@ -7,7 +7,7 @@ Starts ``plant_sim`` and ``controller`` as two separate processes with a scenari
 parameter file (``config/ros_<scenario>.yaml``; lockstep timing, simulated time on /clock),
 records every contract topic into a rosbag2 (MCAP, as ``ros2 bag record`` in Jazzy;
 ``--storage sqlite3`` for the other), waits for the plant to finish, stops the controller
-the way Ctrl-C does, and writes the report of :mod:`polode_ros.tools.report` from the bag.
+the way Ctrl-C does, and writes the report of :mod:`polode_ros.ros_tools.report` from the bag.
 
 Usage::
 
@@ -146,7 +146,7 @@ def _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
     import rclpy
     from rclpy.node import Node
 
-    from polode_ros.tools.recorder import BagRecorder
+    from polode_ros.ros_tools.recorder import BagRecorder
     rclpy.init()
     from rclpy.experimental import EventsExecutor
     node = Node('polode_recorder')
@@ -155,7 +155,7 @@ def _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
     # 9 s (this machine's two cores are shared by three processes)
     executor = EventsExecutor()
     executor.add_node(node)
-    from polode_ros.tools.recorder import RECORDED
+    from polode_ros.ros_tools.recorder import RECORDED
     recorder = BagRecorder(node, bag, ('diagnostics',) if diagnostics_only else RECORDED,
                            mode='lockstep', storage=storage)
     names = ('plant_sim', 'controller') + (('mr_damper_driver',) if scenario == 'mr' else ()) \
@@ -265,7 +265,7 @@ def _run(scenario, out, prefix, domain, timeout, extra_plant, extra_controller,
         log = os.path.join(out, 'plant_sim.log')
         raise PolodeError(f'plant_sim failed (code {plant.returncode}); see {log}')
     tell(f'run done: {sum(counts.values())} messages recorded; the report')
-    from polode_ros.tools import report
+    from polode_ros.ros_tools import report
     paths = {name: os.path.join(out, f'{name}.log') for name in names}
     if diagnostics_only:
         msgs = report.read_bag(bag)

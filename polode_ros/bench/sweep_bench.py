@@ -34,7 +34,7 @@ import tempfile
 import time
 
 import numpy as np
-from polode_ros.tools import runner, sweep
+from polode_ros.studies import runner, sweep
 
 KINDS = {'road': 'road C 100', 'event': 'bump', 'manoeuvre': 'lane change 80',
          'force': 'paper'}
@@ -143,7 +143,7 @@ def plain_parallel(spec_name='sweep_example', worker_counts=(1, 2)):
     """
     out = []
     env = dict(os.environ, **runner.BLAS_ENV)
-    code = 'import sys; from polode_ros.tools.sweep_bench import plain_cases; ' \
+    code = 'import sys; from polode_ros.bench.sweep_bench import plain_cases; ' \
            'plain_cases(sys.argv[1], int(sys.argv[2]), int(sys.argv[3]))'
     for n in worker_counts:
         start = time.perf_counter()

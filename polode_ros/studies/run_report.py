@@ -10,7 +10,7 @@ import numpy as np
 
 from polode_ros.mechanics.diagnostics import kinematic_instant_centre
 from polode_ros.simulation.analysis import series, summary_figures
-from polode_ros.tools import plots
+from polode_ros.studies import plots
 
 ENERGY_COLUMNS = ('kinetic', 'spring', 'gravity', 'p_ext', 'p_diss')
 

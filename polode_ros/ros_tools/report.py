@@ -32,8 +32,8 @@ from polode_ros.nodes import contract
 from polode_ros.simulation.analysis import series
 from polode_ros.simulation.metrics import track_metrics, window_metrics
 from polode_ros.simulation.simulate import Trajectory
-from polode_ros.tools import plots
-from polode_ros.tools.paper_study import load_study, table
+from polode_ros.studies import plots
+from polode_ros.studies.paper_study import load_study, table
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import get_typestore, Stores
 

@@ -216,7 +216,7 @@ def run(scenario, out=None, progress=True):
         The summary figures.
 
     """
-    from polode_ros.tools.run_report import write_run
+    from polode_ros.studies.run_report import write_run
     from polode_ros.simulation.scenario import load_scenario
     from polode_ros.simulation.simulate import ConstantDamping, simulate
     sc = load_scenario(scenario)
@@ -332,31 +332,31 @@ def main(argv=None):
             print(f'{args.out}: class {args.road_class}, {x.size} points, RMS left '
                   f'{left.std() * 1e3:.2f} mm, right {right.std() * 1e3:.2f} mm')
         elif args.command == 'track':
-            from polode_ros.tools.track_study import run_track
+            from polode_ros.studies.track_study import run_track
             _, table = run_track(args.out, args.quick, args.study, scheduler=args.scheduler,
                                  workers=args.workers)
             print(table)
         elif args.command == 'actuator':
-            from polode_ros.tools import actuator_study as ast
+            from polode_ros.studies import actuator_study as ast
             kw = {'scenarios': ('paper', 'road C 100'), 'taus_ms': (10, 20)} if args.quick \
                 else {}
             _, table = ast.run_actuator(args.out, args.quick, scheduler=args.scheduler,
                                         workers=args.workers, **kw)
             print(table)
         elif args.command == 'general3d':
-            from polode_ros.tools.general3d_study import run_general3d
-            from polode_ros.tools.general3d_study import describe
+            from polode_ros.studies.general3d_study import run_general3d
+            from polode_ros.studies.general3d_study import describe
             for res in run_general3d(args.out, args.case):
                 print(describe(res))
         elif args.command == 'estimator':
-            from polode_ros.tools import estimator_study as es
+            from polode_ros.studies import estimator_study as es
             _, table = es.run_estimator_study(
                 args.out, args.quick, tuple(args.controllers or es.CONTROLLERS),
                 args.scenarios, args.sensors, sensitivity=not args.no_sensitivity,
                 scheduler=args.scheduler, workers=args.workers)
             print(table)
         elif args.command == 'sweep':
-            from polode_ros.tools import sweep
+            from polode_ros.studies import sweep
             res = sweep.run_sweep(args.spec, args.out, args.scheduler, args.workers,
                                   args.batch, args.quick)
             print(json.dumps(res, indent=1))
@@ -396,17 +396,17 @@ def main(argv=None):
             summary = run(args.scenario, args.out)
             print(json.dumps(summary, indent=2))
         elif args.command == 'paper':
-            from polode_ros.tools.paper_study import run_study
+            from polode_ros.studies.paper_study import run_study
             run_study(args.out, args.study)
             with open(os.path.join(args.out, 'table.md'), encoding='utf-8') as stream:
                 print(stream.read())
         elif args.command == 'elemental':
-            from polode_ros.tools.elemental_study import run_elemental
+            from polode_ros.studies.elemental_study import run_elemental
             run_elemental(args.out)
             with open(os.path.join(args.out, 'table.md'), encoding='utf-8') as stream:
                 print(stream.read())
         elif args.command == 'polode':
-            from polode_ros.tools.polode_study import run_polode
+            from polode_ros.studies.polode_study import run_polode
             out = args.out or os.path.join('results', f'polode_{args.sliders}')
             run_polode(args.sliders, out)
             with open(os.path.join(out, 'table.md'), encoding='utf-8') as stream:

@@ -25,7 +25,7 @@ from polode_ros.models.pendulum import PendulumParams, PendulumReference
 from polode_ros.simulation.analysis import series
 from polode_ros.simulation.excitation import ConstantForce
 from polode_ros.simulation.simulate import ConstantDamping, simulate
-from polode_ros.tools import plots
+from polode_ros.studies import plots
 
 COMMON = 4      # the 4-slider system's dampers are the first four of the 8-slider one
 

@@ -94,7 +94,7 @@ def run_case(case, settings):
     from polode_ros.simulation.metrics import track_metrics
     from polode_ros.simulation.simulate import Plant
     from polode_ros.simulation.track import build_inputs, run_scenario
-    from polode_ros.tools.track_study import model_once
+    from polode_ros.studies.track_study import model_once
     mech = model_once(settings['model'])
     scenario = case['scenario']
     ctl = build_controller(mech, dict(settings['controllers'][case['controller']]),
@@ -185,11 +185,11 @@ def run_estimator_study(out, quick=False, controllers=CONTROLLERS, scenarios=Non
     """Run the study on the runner; write its files into ``out``; return (rows, table)."""
     from polode_ros.simulation import sensors as S
     from polode_ros.simulation.track import load_track
-    from polode_ros.tools import runner
+    from polode_ros.studies import runner
     path, study = load_track('study_track')
     source, spec = S.read_sensors(sensors)
     todo = cases(study, quick, tuple(controllers), scenarios, sensitivity)
-    from polode_ros.tools.track_study import track_settings
+    from polode_ros.studies.track_study import track_settings
     settings = dict(track_settings(path, study, quick), sensors=spec, sensors_source=source,
                     seed=int(seed))
     if quick:
@@ -292,7 +292,7 @@ def _consistency(r):
 
 def _plot(s, title, path):
     import matplotlib.pyplot as plt
-    from polode_ros.tools.plots import save
+    from polode_ros.studies.plots import save
     t = np.array(s['t'])
     truth, est, sig = (np.array(s[k]) for k in ('truth', 'estimate', 'sigma'))
     fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 5))

@@ -6,11 +6,11 @@
 Usage::
 
     bench [--repeat N] [--out DIR]
-    bench --sweep [--spec SPEC] [--tasks N] [--external] [--out DIR]   (tools/sweep_bench.py)
-    bench --spatial [--repeat N] [--out DIR]                  (tools/spatial_bench.py)
+    bench --sweep [--spec SPEC] [--tasks N] [--external] [--out DIR]   (bench/sweep_bench.py)
+    bench --spatial [--repeat N] [--out DIR]                  (bench/spatial_bench.py)
     bench --ros-loop [--rate HZ ...] [--seconds S] [--executor events|single ...]
-                                                              (tools/ros_loop_bench.py)
-    bench --take [--rounds N] [--out DIR]                     (tools/take_bench.py)
+                                                              (bench/ros_loop_bench.py)
+    bench --take [--rounds N] [--out DIR]                     (bench/take_bench.py)
 
 Pins the process to one CPU and BLAS to one thread, runs each 15 s scenario N times after a
 warm-up (numba's compiled kernels are loaded from cache, not timed), and writes
@@ -27,7 +27,7 @@ import sys
 import time
 
 import numpy as np
-from polode_ros.tools.controller_steps import (CONTROLLER_CASES, stats as _stats,
+from polode_ros.bench.controller_steps import (CONTROLLER_CASES, stats as _stats,
                                                time_controller_steps)
 
 THREAD_VARS = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
@@ -40,7 +40,7 @@ def pin_one_thread(argv):
     if all(os.environ.get(v) == '1' for v in THREAD_VARS):
         return
     env = dict(os.environ, **dict.fromkeys(THREAD_VARS, '1'))
-    os.execve(sys.executable, [sys.executable, '-m', 'polode_ros.tools.bench'] + argv, env)
+    os.execve(sys.executable, [sys.executable, '-m', 'polode_ros.bench.bench'] + argv, env)
 
 
 def machine_info():
@@ -142,7 +142,7 @@ def time_closed_loops(rates=(200, 1000)):
     from polode_ros.models import load_model
     from polode_ros.simulation.excitation import SineForce
     from polode_ros.simulation.simulate import simulate
-    from polode_ros.tools.paper_study import WindowedPolicy, load_study
+    from polode_ros.studies.paper_study import WindowedPolicy, load_study
     _, study = load_study()
     freq, _ = roll_frequency(load_model('half_car_dass'))
     force = SineForce(1, 0, 2000.0, freq)
@@ -182,7 +182,7 @@ def ros_loop(rates=(200, 500, 1000), executors=('single_threaded',), duration=60
     rate, latency median/p99, missed periods, CPU seconds and peak / first-10-s / last-10-s
     resident memory of each node.
     """
-    from polode_ros.tools.closed_loop import run_closed_loop
+    from polode_ros.ros_tools.closed_loop import run_closed_loop
     rows = []
     for rate in rates:
         for ex in executors:
@@ -247,7 +247,7 @@ def installed_command(name, prefix, env):
     """
     import glob
 
-    from polode_ros.tools.closed_loop import node_command
+    from polode_ros.ros_tools.closed_loop import node_command
     if not prefix:
         return node_command(name)
     site = glob.glob(os.path.join(prefix, 'lib', 'python3*', 'site-packages'))
@@ -275,7 +275,7 @@ def startup_time(cold=False, prefix=None, timeout=300.0):
     from sensor_msgs.msg import JointState
 
     from polode_ros.nodes import contract
-    from polode_ros.tools.closed_loop import ros_environment
+    from polode_ros.ros_tools.closed_loop import ros_environment
     domain = 190 + int(cold)
     env = ros_environment(domain)
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
@@ -322,7 +322,7 @@ def default_loop(seconds=60.0, prefix=None):
     from polode_ros.nodes.settings import PLANT, resolve
     from polode_ros.simulation.excitation import SineForce
     from polode_ros.simulation.simulate import ConstantDamping, simulate
-    from polode_ros.tools.closed_loop import ros_environment
+    from polode_ros.ros_tools.closed_loop import ros_environment
     env = ros_environment(193)
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
     rclpy.init()
@@ -370,18 +370,18 @@ def main(argv=None):
     """Entry point of the ``bench`` executable."""
     rest = sys.argv[1:] if argv is None else list(argv)
     if rest[:1] == ['--sweep']:              # the runner's benchmark: both cores, its own args
-        from polode_ros.tools import sweep_bench
+        from polode_ros.bench import sweep_bench
         return sweep_bench.main(rest[1:])
     if rest[:1] == ['--ros-loop']:           # the realtime ROS loop against the floor
-        from polode_ros.tools import ros_loop_bench
+        from polode_ros.bench import ros_loop_bench
         pin_one_thread(rest)
         return ros_loop_bench.main(rest[1:], machine_info)
     if rest[:1] == ['--take']:               # what the publisher check costs a message
-        from polode_ros.tools import take_bench
+        from polode_ros.bench import take_bench
         pin_one_thread(rest)
         return take_bench.main(rest[1:], machine_info)
     if rest[:1] == ['--spatial']:            # the 3D engine's
-        from polode_ros.tools import spatial_bench
+        from polode_ros.bench import spatial_bench
         pin_one_thread(rest)
         return spatial_bench.main(rest[1:])
     modes = __doc__.split('Usage::')[1].split('Pins the process')[0]

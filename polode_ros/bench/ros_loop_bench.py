@@ -69,9 +69,9 @@ def ros_args(params):
 
 def floor(rate, seconds, executor, qos, domain):
     """Run the trivial echo at ``rate`` for ``seconds``; return the ping's, echo's figures."""
-    from polode_ros.tools.closed_loop import ros_environment
+    from polode_ros.ros_tools.closed_loop import ros_environment
     env = ros_environment(domain)
-    base = [sys.executable, '-m', 'polode_ros.tools.echo_floor']
+    base = [sys.executable, '-m', 'polode_ros.bench.echo_floor']
     common = ['--executor', executor, '--qos', qos]
     echo = subprocess.Popen(base + ['echo'] + common, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.DEVNULL, text=True)
@@ -111,7 +111,7 @@ def cpu_percent(samples, seconds):
 
 def loop(rate, seconds, executor, qos, domain, out, plant=None, controller=None):
     """Run the realtime closed loop; returns its row (figures of the plant's diagnostics)."""
-    from polode_ros.tools.closed_loop import run_closed_loop
+    from polode_ros.ros_tools.closed_loop import run_closed_loop
     period = 1.0 / rate
     p_params = dict(QOS_PARAMS[qos], timing_mode='realtime', control_period=period,
                     duration=float(seconds), command_timeout=0.05, use_sim_time='false',
@@ -145,7 +145,7 @@ def loop(rate, seconds, executor, qos, domain, out, plant=None, controller=None)
 
 def controller_steps(rate):
     """Return the controller-step table at the loop's period (``bench.time_controller_steps``)."""
-    from polode_ros.tools.controller_steps import time_controller_steps
+    from polode_ros.bench.controller_steps import time_controller_steps
     allowed = os.sched_getaffinity(0)
     os.sched_setaffinity(0, {max(allowed)})      # one core, as the node pinned would be
     try:

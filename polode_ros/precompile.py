@@ -21,7 +21,7 @@ job's closed loop (the DASS) runs without them, and starts that much sooner.
 
 Usage::
 
-    python -m polode_ros.tools.precompile [--quiet] [--jobs N] [--defer PART,...]
+    python -m polode_ros.precompile [--quiet] [--jobs N] [--defer PART,...]
 """
 
 import argparse
@@ -253,7 +253,7 @@ def _this_module(*args):
     root = os.path.dirname(os.path.dirname(os.path.abspath(polode_ros.__file__)))
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
         [root] + [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep) if p]))
-    return [sys.executable, '-m', 'polode_ros.tools.precompile', *args], env
+    return [sys.executable, '-m', 'polode_ros.precompile', *args], env
 
 
 def _worker(part):

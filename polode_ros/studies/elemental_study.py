@@ -16,7 +16,7 @@ import numpy as np
 
 from polode_ros.mechanics import diagnostics as diag
 from polode_ros.models import load_model
-from polode_ros.tools import plots
+from polode_ros.studies import plots
 
 LOCKED = 1e8        # N s/m: a locked damper (paper: c -> +inf)
 SMALL = 1e-3        # N s/m: a free damper

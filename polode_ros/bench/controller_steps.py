@@ -39,7 +39,7 @@ def time_controller_steps(repeat=1, period=None, modes=('care', 'care_warm'), bu
     from polode_ros.models import load_model
     from polode_ros.nodes.settings import CONTROLLER, resolve
     from polode_ros.simulation.excitation import SineForce
-    from polode_ros.tools.paper_study import load_study, run_case
+    from polode_ros.studies.paper_study import load_study, run_case
     if budget is None:
         budget = resolve(CONTROLLER, {})['step_budget']     # the realtime node's
     source, study = load_study()

@@ -5,7 +5,7 @@ estimator_bench: the state estimator's cost per reading, as the node takes them.
 
 Usage::
 
-    python -m polode_ros.tools.estimator_bench [--seconds S] [--model M] [--sensors F ...]
+    python -m polode_ros.bench.estimator_bench [--seconds S] [--model M] [--sensors F ...]
         [--filters ekf ukf] [--holds 0 0.005] [--out DIR]
 
 The plant (``--model``, the DASS with tires by default) drives over ISO 8608's class C road

@@ -32,8 +32,8 @@ from polode_ros.control.factory import build_controller
 from polode_ros.mechanics.elements.mr_damper import STEP as MR_STEP
 from polode_ros.models import load_model, load_variant
 from polode_ros.simulation.track import load_track, run_scenario
-from polode_ros.tools import runner
-from polode_ros.tools.track_study import track_settings
+from polode_ros.studies import runner
+from polode_ros.studies.track_study import track_settings
 
 SCENARIOS = ('paper', 'road C 100', 'lane change 80')
 CONTROLLERS = ('passive max', 'skyhook', 'SH-ADD', 'clipped LQR', 'polode LQR')
@@ -114,7 +114,7 @@ def run_actuator(out, quick=False, scenarios=SCENARIOS, controllers=CONTROLLERS,
     """
     Run the study on the runner; write its files into ``out``; return (rows, table text).
 
-    ``scheduler``, ``workers``: where the runs go (:func:`polode_ros.tools.runner.run`).
+    ``scheduler``, ``workers``: where the runs go (:func:`polode_ros.studies.runner.run`).
     """
     path, study = load_track(name)
     scen = [next(s for s in study['scenarios'] if s['name'] == n) for n in scenarios]

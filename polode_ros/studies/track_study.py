@@ -18,7 +18,7 @@ from polode_ros.control.factory import build_controller
 from polode_ros.models import load_model
 from polode_ros.simulation.metrics import point_acceleration
 from polode_ros.simulation.track import load_track, run_scenario
-from polode_ros.tools import runner
+from polode_ros.studies import runner
 
 # the table's columns: (label, figure, how rows combine per-tire / per-strut figures)
 COLUMNS = (
@@ -88,7 +88,7 @@ def run_track(out, quick=False, name='study_track', progress=True, scheduler=Non
     """
     Run the track on the runner; write its files into ``out``; return (rows, table).
 
-    ``scheduler``, ``workers``: where the runs go (:func:`polode_ros.tools.runner.run`).
+    ``scheduler``, ``workers``: where the runs go (:func:`polode_ros.studies.runner.run`).
     """
     path, study = load_track(name)
     scenarios = study['scenarios']
