@@ -4,7 +4,7 @@
 # stiffness 1.5 k*.  k* = 36352.9 N/m is the smallest such stiffness that makes every
 # eigenvalue of the reduced potential Hessian positive:
 #   python -m polode_ros.study stability half_car_mdss --json   (k_star)
-# Without them the MDSS with all four dampers free is a saddle (README, "Physics worth
+# Without them the MDSS with all four dampers free is a saddle (docs/engine.md, "Physics worth
 # knowing"); with them the paper's four-damper idea is judged on a plant that can stand.
 # Otherwise: half car with multi-damper suspensions (MDSS), Fig. 18; data of §4.2.1.
 # Coordinates: x lateral, y up, road at y = 0; lengths in m, masses in kg, inertias in kg m^2.

@@ -1,7 +1,7 @@
 # ROS 2 parameters of MDSS_4D: all four dampers controlled in [1, 50] kN s/m from 5 s; before
 # that the plant holds the lower dampers at 1e8 N s/m (the paper's DASS emulation), as the
 # offline study does.  (With exact constraints the MDSS_4D leaves its range after ~3 s of
-# control: README, "Physics worth knowing".)
+# control: docs/engine.md, "Physics worth knowing".)
 /**/plant_sim:
   ros__parameters:
     model: half_car_mdss

@@ -12,7 +12,7 @@
     scenario: bump
     timing_mode: lockstep
     use_sim_time: true
-    step: 0.00025                      # the default for MR dampers (README: MR dampers)
+    step: 0.00025                      # the default for MR dampers (docs/mr_loop.md: MR dampers)
     control_period: 0.005
 /**/mr_damper_driver:
   ros__parameters:

@@ -25,7 +25,7 @@ lqr_mdss: &lqr_mdss
   riccati: care_warm
   reference_hold: [x_G, y_G]       # eq. 88
 # The MDSS stands only while its lower dampers resist the sway its preloaded springs and
-# wheels drive (README: "Physics worth knowing"); before the window it runs as the paper's
+# wheels drive (docs/engine.md: "Physics worth knowing"); before the window it runs as the paper's
 # MDSS emulating the DASS: lower dampers locked at 1e8 N s/m, upper ones at c0.
 mdss_locked: &mdss_locked {u_L1: 1.0e+8, u_R1: 1.0e+8}
 scenarios:

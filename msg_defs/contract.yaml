@@ -252,7 +252,7 @@ topics:
       status[].name: >-
         polode controller: loop, polode plant_sim: loop and polode mr_damper_driver: loop
         (REP-107 style)
-      status[].values: key/value pairs, units in the key (see README)
+      status[].values: key/value pairs, units in the key (see docs/ros.md)
   clock:
     name: /clock
     type: rosgraph_msgs/msg/Clock

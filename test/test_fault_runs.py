@@ -155,7 +155,7 @@ def test_a_flood_reaches_no_damper_and_the_loop_goes_on(runs):
     # the two cores are shared by four busy processes (the rogue, the plant, the
     # controller, the harness recording); every flooded message costs its reader about
     # 60-70 us whatever its executor (measured: a plain subscription 64 us, a bound input
-    # 71 us a message at 10 kHz; README, Performance).  At 10 kHz of each the flood alone
+    # 71 us a message at 10 kHz; docs/performance.md).  At 10 kHz of each the flood alone
     # asked for 1.4 of the 2 cores and the loop ran on what was left: about half its rate
     # on a quiet machine (97.8 Hz), 49.2 Hz in a CI run, 14.8 Hz in a fresh clone's run
     # with one more busy process on the machine, and 0 Hz for a second in a fresh clone's

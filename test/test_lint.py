@@ -11,7 +11,7 @@ from conftest import ROOT
 import pytest
 
 HEADER = ('# Copyright 2026 The polode_ros Authors', '# SPDX-License-Identifier: Apache-2.0')
-LINT_PATHS = ['polode_ros', 'test', 'setup.py']
+LINT_PATHS = ['polode_ros', 'test', 'docs', 'setup.py']
 
 
 def _python_files():

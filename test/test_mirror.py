@@ -28,7 +28,7 @@ SUITES = {'test_lint.py', 'test_layers.py', 'test_mirror.py', 'test_properties.p
           'test_physics_properties.py', 'test_front_door.py', 'test_fault_runs.py',
           'test_package_build.py', 'test_half_car.py', 'test_nodes.py',
           'test_runtime_params.py', 'test_params_files.py', 'test_stops.py',
-          'test_sros2_policy.py', 'test_setup_env.py', 'test_wheel.py'}
+          'test_sros2_policy.py', 'test_setup_env.py', 'test_wheel.py', 'test_docs.py'}
 
 
 def _modules():

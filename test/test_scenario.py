@@ -28,6 +28,6 @@ def test_bad_scenarios_name_the_key():
     ({'model': 'half_car_dass', 'duration': 1.0, 'excitation': {'amplitud': 1.0}},
      'excitation.amplitud')])
 def test_a_key_a_scenario_does_not_have_is_refused(data, key):
-    # the README says so; a typo ran with the default before
+    # docs/studies.md says so; a typo ran with the default before
     with pytest.raises(ConfigError, match=f'{key}: not a scenario key'):
         parse_scenario(data, 'x.yaml')

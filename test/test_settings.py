@@ -1,8 +1,9 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""The nodes' parameter tables: documented in the README as declared, values checked."""
+"""The nodes' parameter tables: documented as declared, values checked."""
 
 import os
+import sys
 
 from conftest import ROOT
 from polode_ros.nodes.settings import (check_value, CONTROLLER, DRIVER, ESTIMATOR,
@@ -10,14 +11,22 @@ from polode_ros.nodes.settings import (check_value, CONTROLLER, DRIVER, ESTIMATO
 import pytest
 
 
-@pytest.mark.parametrize('head, table', [('### plant_sim parameters', PLANT),
-                                         ('### controller parameters', CONTROLLER),
-                                         ('### mr_damper_driver parameters', DRIVER),
-                                         ('### state_estimator parameters', ESTIMATOR)])
-def test_readme_documents_every_parameter_as_declared(head, table):
-    with open(os.path.join(ROOT, 'README.md'), encoding='utf-8') as stream:
-        text = stream.read()
-    assert head + '\n\n' + markdown_table(table) in text
+@pytest.mark.parametrize('node, table', [('plant_sim', PLANT), ('controller', CONTROLLER),
+                                         ('mr_damper_driver', DRIVER),
+                                         ('state_estimator', ESTIMATOR)])
+def test_the_docs_give_every_parameter_from_its_table(node, table, tmp_path):
+    # the ROS usage page includes the table docs/generate.py writes from the declarations
+    sys.path.insert(0, os.path.join(ROOT, 'docs'))
+    import generate
+    generate.write_all(str(tmp_path))
+    with open(tmp_path / f'params_{node}.md', encoding='utf-8') as stream:
+        assert stream.read() == markdown_table(table)
+    with open(os.path.join(ROOT, 'docs', 'ros.md'), encoding='utf-8') as stream:
+        page = stream.read()
+    assert (f'## {node} parameters\n\n```{{include}} _generated/params_{node}.md\n```'
+            in page)
+    for p in table:
+        assert f'`{p.name}`' in markdown_table(table)
 
 
 @pytest.mark.parametrize('name, value, reason', [

@@ -43,8 +43,11 @@ def test_the_core_installed_first_is_pinned_and_is_what_the_compile_imports():
     third = {m for m in loaded(code) - loaded('import sys; ' + listing)
              if m not in sys.stdlib_module_names and not m.startswith('_')
              and m not in ('polode_ros', 'cython_runtime')}
-    # (numba imports coverage where it is installed, for its own support, and goes on without)
-    assert third <= {'numpy', 'scipy', 'numba', 'llvmlite', 'yaml', 'coverage'}, third
+    # (numba imports coverage where it is installed, for its own support, and numpy's f2py,
+    # which numba loads, charset_normalizer, which the docs' Sphinx brings: each goes on
+    # without them, as the set-up's compile does)
+    assert third <= {'numpy', 'scipy', 'numba', 'llvmlite', 'yaml', 'coverage',
+                     'charset_normalizer'}, third
 
 
 def test_uv_is_pinned_and_the_command_line_installs_every_vendored_package():

@@ -57,8 +57,8 @@ def _road(**change):
                   'duration': 1.0}, **change)]
 
 
-# the README's sweep keys, each broken once (issue 34: these ran, or failed in a worker with a
-# message naming no key): a one-line refusal naming the key, before any case runs
+# the sweep keys of docs/studies.md, each broken once (issue 34: these ran, or failed in a
+# worker with a message naming no key): a one-line refusal naming the key, before any case runs
 @pytest.mark.parametrize('change, key', [
     ({'bogus_key': 1}, 'bogus_key: not a key of this file'),
     ({'controllers': {'sky': {'type': 'skyhook', 'c_skyy': 3000.0}}},

@@ -17,7 +17,7 @@ Over N periods it minimizes, within the bounds v in [u_min / u_max, 1]::
 
     J = sum_k=1..N e_k^T Q e_k h + sum_k=0..N-1 (v_k^T R v_k + (v_k - v_k-1)^T R_d (v_k - v_k-1)) h
 
-(Q and R those of the SLQR, R_d on the change of the scaled command, v_-1 the damping
+(Q and R those of the SLQR, R_d on the change of the scaled command, ``v_-1`` the damping
 applied last), condensed to a QP in the N inputs and solved by OSQP, warm-started from the
 last plan shifted one period.  The first move is applied.  A solve that fails (OSQP's status
 not solved) raises the fallback, counted by the base class; its reason names the status.

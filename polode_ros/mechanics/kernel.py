@@ -101,7 +101,7 @@ def solve(a, b):
     Gaussian elimination with partial pivoting in compiled code, kept where numba's
     LAPACK ``np.linalg.solve`` would do because these systems are tiny (at most 8 x 8,
     real and complex) and LAPACK's per-call copies cost more than the arithmetic:
-    ``bench`` times both on a 4 x 4 (the figures are in the README).  An exactly zero
+    ``bench`` times both on a 4 x 4 (the figures are in docs/performance.md).  An exactly zero
     pivot raises ZeroDivisionError (numba's Python error model); a near-singular system
     gives non-finite values, which the callers detect.
     """

@@ -228,3 +228,38 @@ def ns_to_stamp(ns, msg):
     """Fill a builtin_interfaces/Time ``msg`` from integer nanoseconds; returns it."""
     msg.sec, msg.nanosec = divmod(int(ns), 1_000_000_000)
     return msg
+
+
+def markdown_topics():
+    """
+    Write the documentation's table of the contract's topics, then each topic's layout.
+
+    Returns
+    -------
+    str
+        Markdown: a table (topic, type, publisher, QoS, rate), then one section a topic
+        with its fields, all from ``msg_defs/contract.yaml``.
+
+    """
+    data = load_contract()
+
+    def qos(entry):
+        q = entry.get('qos', '')
+        if isinstance(q, dict):
+            return ', '.join(f'{mode}: {name}' for mode, name in q.items())
+        return str(q)
+
+    def cell(text):
+        return ' '.join(str(text).split()).replace('|', '\\|')
+
+    lines = ['| topic | type | publisher | QoS | rate |', '|---|---|---|---|---|']
+    for entry in data['topics'].values():
+        lines.append(f"| `{entry['name']}` | {entry['type']} | {cell(entry['publisher'])} "
+                     f"| {qos(entry)} | {cell(entry.get('rate', ''))} |")
+    for key, entry in data['topics'].items():
+        lines += ['', f"#### `{entry['name']}` ({entry['type']})", '']
+        for field, text in (entry.get('layout') or {}).items():
+            if isinstance(text, dict):
+                text = ', '.join(f'{k}: {v}' for k, v in text.items())
+            lines.append(f'- `{field}`: {cell(text)}')
+    return '\n'.join(lines) + '\n'

@@ -21,7 +21,7 @@ new run (``source_restarts``).  A state message with no positions and no velocit
 its source has no state at that stamp (a state_estimator whose sensor is missing): it is
 answered at once with the fail-safe command, counted (``states_unavailable``), and the
 states after it start a new run.  Bad states are rejected and counted, missing ones
-counted from the stamps, late steps counted (README: "Faults and bad input").  A lifecycle
+counted from the stamps, late steps counted (docs/faults.md).  A lifecycle
 node (:mod:`polode_ros.nodes.lifecycle`): with ``autostart`` false it waits for ``ros2
 lifecycle set /controller configure`` and ``activate``; inactive, it answers no state.
 Behind an actuator lag (``actuator_time_constant``) it linearizes about the damping it

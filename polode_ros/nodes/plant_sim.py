@@ -29,7 +29,7 @@ configuration (``hold``); it never exits on its own but at the end of a finite d
 Commands outside the bounds are clamped and counted; malformed,
 foreign (stamped with a state never published, or unstamped while a stamped controller is
 active), duplicate and stale ones are refused and counted; in realtime no command for
-``command_timeout`` means the passive damping.  The README's "Faults and bad input" lists
+``command_timeout`` means the passive damping.  docs/faults.md, "Faults and bad input", lists
 every case and its diagnostics key.
 """
 

@@ -141,8 +141,8 @@ def counts_text(counts):
     """
     Return a node's counts as its final log line writes them: ``key value, key value``.
 
-    The plant ends a run with ``run finished: `` and this, the controller a stop with
-    ``stopped: `` and this: the record a reader starved of the last diagnostics still has.
+    The plant ends a run with ``run finished:`` and this, the controller a stop with
+    ``stopped:`` and this: the record a reader starved of the last diagnostics still has.
     """
     return ', '.join(f'{k} {v}' for k, v in counts.items())
 
@@ -192,7 +192,7 @@ def dds_profiles(environ=None):
     Point Fast DDS at the package's profiles unless the user has chosen their own.
 
     ``msg_defs/fastdds_profiles.xml`` makes readers free each sample once taken, so a huge
-    message does not keep its memory in the node (README: "Bounded memory").  Set before
+    message does not keep its memory in the node (docs/faults.md: "Bounded memory").  Set before
     ``rclpy.init``; other RMW implementations ignore it.  Returns the file set, or None.
     """
     import os

@@ -658,7 +658,7 @@ def read_params_file(path, node, namespace=''):
 
 def markdown_table(table):
     """
-    Write the README's table of a node's parameters (type, default, range, read-only, text).
+    Write the docs' table of a node's parameters (type, default, range, read-only, text).
 
     Parameters
     ----------

@@ -280,7 +280,7 @@ def divergence_note(mech, traj):
         'half_car_mdss_stiff has 1.5 k*).')
 
 
-# what makes a run degraded, by node: the loop's fault handling acted (README: "Faults and
+# what makes a run degraded, by node: the loop's fault handling acted (docs/faults.md: "Faults and
 # bad input") -- the plant's passive periods, the controller's fallbacks (its "no
 # authority" decisions are the law, counted apart), stale states, restarts and answers to a
 # source without a state, the MR driver's stale commands, the estimator's restarts

@@ -19,7 +19,7 @@ Each also gets what every rclpy node needs (its parameter services, /rosout,
 (controller, mr_damper_driver), their ``~/change_state``, ``~/get_state``, ... services and
 ``~/transition_event`` topic.  ``ros2 security
 create_permission KEYSTORE ENCLAVE policy.xml`` turns it into the signed ``permissions.xml``
-of an enclave (README: "Secure deployment").  The shipped ``msg_defs/sros2_policy.xml`` is
+of an enclave (docs/faults.md: "Secure deployment").  The shipped ``msg_defs/sros2_policy.xml`` is
 this tool's output for the root namespace; a test keeps the two equal.
 """
 

@@ -977,7 +977,7 @@ ROGUES = {
     # of the rogue's clock, every other one between two real states, one a second 2 s ahead
     'rogue_state': ['--state-rate', '1000', '--lead', '0.3', '--between', '--ahead'],
     # 5 kHz of each: at 10 kHz the two readers alone asked 1.4 of the 2 cores (70 us a
-    # flooded message, README Performance) beside the rogue's own publishing, and a fresh
+    # flooded message, docs/performance.md) beside the rogue's own publishing, and a fresh
     # clone's CI run (2026-12-25) had the loop answer nothing for a whole second and the
     # plant take 39 % of the rogue's commands: the machine's limit, not the code's.  At
     # 5 kHz they ask 0.7, and the flood still outnumbers the real states 25 to 1
@@ -1203,7 +1203,7 @@ def run_soak(out, prefix=None, domain=None, seconds=120.0):
     return res
 
 
-LONG_SOAK_S = 120.0     # s: its window starts at 24 s, past the warm-up (README: +8 kB)
+LONG_SOAK_S = 120.0     # s: its window starts at 24 s, past the warm-up (docs/faults.md: +8 kB)
 
 
 def flat_limit_kb(seconds):
