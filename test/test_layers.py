@@ -19,8 +19,10 @@ ALLOWED = {
     'estimation': {'mechanics', 'models', 'simulation'},
     # the kernels' cache, filled from every layer that compiles (the nodes load it)
     'precompile': {'mechanics', 'models', 'simulation', 'control', 'estimation'},
+    # each node's loop as a pure class (what the node does between its topics)
+    'loops': {'mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation'},
     'nodes': {'mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation',
-              'precompile'},
+              'precompile', 'loops'},
     'studies': {'mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation'},
     'ros_tools': {'mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation',
                   'nodes', 'studies'},
@@ -29,7 +31,7 @@ ALLOWED = {
     'study': {'studies'},
 }
 NO_ROS = ('mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation', 'precompile',
-          'studies')
+          'studies', 'loops')
 
 
 def _modules():

@@ -40,14 +40,13 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
 from polode_ros import precompile
-from polode_ros.control.mr_driver import equivalent_damping
 from polode_ros.errors import ConstraintError, PolodeError
 from polode_ros.inputs.binding import SourceBinding
 from polode_ros.inputs.command_gate import CommandGate
 from polode_ros.inputs.latency import LatencyHistogram
 from polode_ros.inputs.rate import WindowedRate
 from polode_ros.inputs.state_gate import joint_state_entries, write_joint_state
-from polode_ros.mechanics.dynamics import report
+from polode_ros.loops.plant_loop import plant_status, PlantLoop
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
 from polode_ros.nodes import sensor_messages
@@ -56,10 +55,6 @@ from polode_ros.nodes.ros_params import (counts_text, declare, flush, guard, Nam
                                          publish_status, rate_timer, report_params_files,
                                          run_node, warn_every)
 from polode_ros.nodes.settings import check_actuator, PLANT, plant_settings
-from polode_ros.simulation.excitation import SineForce
-from polode_ros.simulation.sensors import load_sensors, SensorSuite
-from polode_ros.simulation.simulate import HeldPlant, Plant
-from polode_ros.simulation.track import build_inputs, scenario_entry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -68,10 +63,8 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from std_srvs.srv import Trigger
 
 
-REALTIME_BLOCK = 10.0      # s of plant history kept in realtime mode
 WAIT_SAY_S = 5.0           # lockstep: how often a long wait for an answer is said (wall s)
 DRAIN = 0.25               # s after the run's end: commands still in flight are counted
-RESYNC = 0.1               # s: realtime stamps follow the clock again beyond this lag
 SENT_KEPT = 512            # stamps whose publication time is kept (states and readings)
 
 
@@ -96,27 +89,23 @@ class PlantSim(NamesUndeclared, Node):
         check_actuator(mech, v['actuator'])
         self.mr = v['actuator'] == 'mr'
         self.cmd_key = 'coil_current' if self.mr else 'damping_command'
-        self.damper_rows = [mech.elements.index(d) for d in mech.dampers]
         self.input_keys = contract.model_inputs(mech)
-        self.i_force = dict(self.input_keys).get('external_force')
-        self.cfg = plant_settings(mech, v)
-        self.force_law, duration = self._excitation(v)
-        self.period_ns = int(round(v['control_period'] * 1e9))
-        # a finite lockstep run is one plant (identical to the offline run); otherwise blocks
-        # of REALTIME_BLOCK s are chained, so a long run keeps its memory bounded
-        self.end_ns = (None if duration == float('inf') else
-                       int(round(duration / v['step'])) * int(round(v['step'] * 1e9)))
+        self.counts = {'states_published': 0, 'commands_received': 0, 'commands_lost': 0,
+                       'commands_applied': 0,
+                       'commands_rejected': 0, 'commands_clamped': 0, 'commands_stale': 0,
+                       'commands_duplicate': 0, 'commands_foreign': 0, 'commands_late': 0,
+                       'commands_after_end': 0, 'applied_published': 0, 'timeouts': 0,
+                       'missed_periods': 0, 'command_publishers_max': 0, 'divergences': 0,
+                       'clock_resyncs': 0, 'commands_fallback': 0, 'source_releases': 0,
+                       'answered_in_period': 0, 'sensor_readings': 0}
+        # the run itself: the plant in blocks, stamps, divergences, sensors (loops/)
+        self.loop = PlantLoop(mech, v, plant_settings(mech, v), self.counts,
+                              dict(self.input_keys).get('external_force'))
+        self.period_ns = self.loop.period_ns
         if not precompile.cached():
             self.get_logger().info('compiling the numerical kernels (once, about a minute; '
                                    'later starts load them from the cache)')
-        self.plant = self._new_plant(0)
-        # load the compiled kernels now, not inside the first period of the loop
-        Plant(self.mech, 2 * v['control_period'], v['step'], self.force_law,
-              v['control_period']).advance(self.cfg['passive'])
-        q, qdot = self.plant.full_state()
-        if self.mr:            # the element report, which an MR plant evaluates every period
-            report(mech, q, qdot, self.cfg['passive'], self.plant.x, self.plant.force)
-            equivalent_damping(mech, self.plant.x, np.zeros(len(mech.dampers)))
+        self.loop.warm()        # the compiled kernels now, not inside the loop's first period
         guard(self, PLANT, self.values, self._validate, self._apply)
         frame = contract.load_contract()['frame_id']
         self.names = list(self.mech.coordinates) + list(self.mech.state_labels)
@@ -176,7 +165,6 @@ class PlantSim(NamesUndeclared, Node):
         self.force_msg = Float64MultiArray(data=[0.0] * nd)
         self.force_msg.layout.dim = [MultiArrayDimension(label='damper', size=nd, stride=nd)]
         self.force_view = np.frombuffer(self.force_msg.data, float)
-        self.q_now = self.qdot_now = None
         self._sensors(v, measured)
         self.pub_diag = self.create_publisher(DiagnosticArray,
                                               contract.topic('diagnostics')['name'],
@@ -194,27 +182,17 @@ class PlantSim(NamesUndeclared, Node):
         self.sub_cmd = self.cmd_in.sub
         self.create_service(Trigger, '~/release_source', self._release_source)
         self.state_rate = WindowedRate()
-        self.counts = {'states_published': 0, 'commands_received': 0, 'commands_lost': 0,
-                       'commands_applied': 0,
-                       'commands_rejected': 0, 'commands_clamped': 0, 'commands_stale': 0,
-                       'commands_duplicate': 0, 'commands_foreign': 0, 'commands_late': 0,
-                       'commands_after_end': 0, 'applied_published': 0, 'timeouts': 0,
-                       'missed_periods': 0, 'command_publishers_max': 0, 'divergences': 0,
-                       'clock_resyncs': 0, 'commands_fallback': 0, 'source_releases': 0,
-                       'answered_in_period': 0, 'sensor_readings': 0}
-        self.anchor_ns = None
         self.latency = LatencyHistogram()       # the whole run's, in fixed memory
         self.last_seq = None
         self.sent_wall = {}
-        self.gate = CommandGate(self.cfg['u_min'], self.cfg['u_max'], self.cfg['passive'],
+        cfg = self.loop.cfg
+        self.gate = CommandGate(cfg['u_min'], cfg['u_max'], cfg['passive'],
                                 self._wait_bound(), self.lockstep, self.counts)
         self.said_wait = 0          # lockstep: the 5 s of waiting last said
         self.started = False
         self.reported = False
         self.exit_code = None      # set when the run is over: the spin loop exits with it
         self.reported_counts = {}
-        self.divergence = None
-        self.first_divergence_s = None
         self.said_waiting = False
         self.t_finished = None
         self.t_start_wall = time.monotonic()
@@ -225,75 +203,44 @@ class PlantSim(NamesUndeclared, Node):
             self.create_timer(v['control_period'], self._tick_realtime, clock=self.steady)
         self.diag_timer = rate_timer(self, None, v['diagnostics_rate'],
                                      self._publish_diagnostics, self.steady)
-        runs = 'until shutdown' if self.end_ns is None else f'for {self.end_ns / 1e9:g} s'
+        end_ns = self.loop.end_ns
+        runs = 'until shutdown' if end_ns is None else f'for {end_ns / 1e9:g} s'
         if v['scenario']:
             drive = f"scenario {v['scenario']!r} of {v['scenario_file']}"
         else:
-            drive = (f"F = {self.force_law.amplitude:g} N at {v['excitation_frequency']:.4f} "
-                     'Hz')
+            drive = (f'F = {self.loop.force_law.amplitude:g} N at '
+                     f"{v['excitation_frequency']:.4f} Hz")
         self.get_logger().info(
             f"{mech.name}, {v['timing_mode']}, period {v['control_period']} s, {drive}, "
             f'{runs}; state on {self.pub_state.topic_name}, commands on '
             f'{self.sub_cmd.topic_name}')
 
     def _sensors(self, v, measured):
-        """Build the sensors file's suite and a publisher per sensor topic (none without)."""
-        self.suite, self.sensor_pubs, self.sensor_variances = None, {}, {}
-        if not v['sensors']:
-            return
-        self.suite = SensorSuite(self.mech, load_sensors(self.mech, v['sensors']),
-                                 seed=v['sensor_seed'])
-        for sensor in self.suite.sensors:
+        """Create a publisher per sensor topic of the loop's sensors (none without a file)."""
+        self.sensor_pubs, self.sensor_variances = {}, {}
+        suite = self.loop.suite
+        for sensor in (suite.sensors if suite is not None else ()):
             key = sensor_messages.topic_key(sensor)
             if key not in self.sensor_pubs:
                 entry = contract.topic(key)
                 self.sensor_pubs[key] = self.create_publisher(
                     contract.message_class(entry['type']), entry['name'],
                     contract.qos_profile(key, measured))
-            self.sensor_variances[sensor.name] = self.suite.variances(sensor.name)
-
-    def _sample_sensors(self, k0, u):
-        """Sample the sensors at the plant's steps after ``k0`` (this period's states)."""
-        plant = self.plant
-        if self.suite is None or isinstance(plant, HeldPlant):
-            return
-        for k in range(k0 + 1, plant.k + 1):
-            self.suite.sample(plant.t0_ns + k * plant.step_ns, plant.xs[k], u, plant.forces[k])
+            self.sensor_variances[sensor.name] = suite.variances(sensor.name)
+        self.sensor_by_name = {s.name: s for s in (suite.sensors if suite is not None else ())}
 
     def _publish_sensors(self, ns):
         """Publish the readings due by now, stamped at their own sample times; their stamps."""
-        if self.suite is None:
-            return ()
-        offset = ns - self.plant.t_ns           # plant time to the state's time base
-        by_name = {s.name: s for s in self.suite.sensors}
+        offset = ns - self.loop.plant.t_ns           # plant time to the state's time base
         stamps = []
-        for reading in self.suite.deliver(self.plant.t_ns):
-            sensor = by_name[reading.sensor]
+        for reading in self.loop.readings():
+            sensor = self.sensor_by_name[reading.sensor]
             stamps.append(reading.stamp_ns + offset)
             self.sensor_pubs[sensor_messages.topic_key(sensor)].publish(
                 sensor_messages.to_message(sensor, stamps[-1], reading.values,
                                            self.sensor_variances[sensor.name]))
             self.counts['sensor_readings'] += 1
         return stamps
-
-    def _excitation(self, v):
-        """
-        Return the input law and the run's duration (s) that the parameters ``v`` give.
-
-        A scenario of the track file (its inputs over the model's whole input vector, its
-        own duration unless ``duration`` is shorter), or the paper's harmonic force on the
-        model's point force.
-        """
-        mech = self.mech
-        if v['scenario']:
-            entry, path = scenario_entry(v['scenario'], v['scenario_file'])
-            law, length = build_inputs(mech, entry, path)
-            return law, min(length, v['duration'])
-        if self.i_force is None:
-            raise PolodeError(f'model {mech.name} has no point force for the harmonic '
-                              'excitation: give a scenario (-p scenario:=NAME)')
-        return (SineForce(mech.n_inputs, self.i_force, v['excitation_amplitude'],
-                          v['excitation_frequency']), v['duration'])
 
     def _validate(self, new):
         """Check a parameter change (``ros_params.guard``); returns the plant settings."""
@@ -303,20 +250,6 @@ class PlantSim(NamesUndeclared, Node):
                               f"runs the scenario {self.values['scenario']!r}")
         return plant_settings(self.mech, new)
 
-    def _block(self, t0_ns):
-        """Length of the plant block from ``t0_ns``: REALTIME_BLOCK or what is left, s."""
-        if self.end_ns is None:
-            return REALTIME_BLOCK
-        return min((self.end_ns - t0_ns) / 1e9, REALTIME_BLOCK)
-
-    def _new_plant(self, t0_ns):
-        """Start a plant block at ``t0_ns`` from the initial state at rest."""
-        v = self.values
-        whole = self.lockstep and self.end_ns is not None and t0_ns == 0
-        length = self.end_ns / 1e9 if whole else self._block(t0_ns)
-        return Plant(self.mech, length, v['step'], self.force_law, v['control_period'],
-                     t0_ns=t0_ns)
-
     def final_report(self):
         """Publish the diagnostics once more as the node stops (the counts of the whole run)."""
         self._publish_diagnostics()
@@ -325,40 +258,17 @@ class PlantSim(NamesUndeclared, Node):
     # ------------------------------------------------------------------ parameters
     def _apply(self, cfg):
         """Swap in a validated change (the post-set callback; see ``ros_params.guard``)."""
-        self.cfg = cfg
+        self.loop.cfg = cfg
         self.cmd_in.binding.timeout_s = self.values['command_timeout']
         self.gate.configure(cfg['u_min'], cfg['u_max'], cfg['passive'], self._wait_bound())
-        if (not self.values['scenario']
-                and self.force_law.amplitude != float(self.values['excitation_amplitude'])):
-            self.force_law.amplitude = float(self.values['excitation_amplitude'])
-            self.plant.force_changed()        # from the next step on, not the next block
+        if not self.values['scenario']:       # from the next step on, not the next block
+            self.loop.set_amplitude(self.values['excitation_amplitude'])
         self.diag_timer = rate_timer(self, self.diag_timer, self.values['diagnostics_rate'],
                                      self._publish_diagnostics, self.steady)
 
     # ------------------------------------------------------------------ publishing
-    def _stamp_ns(self):
-        """
-        Stamp of the current state, ns.
-
-        Lockstep: simulated time.  Realtime: ROS time of the node clock, on the plant's
-        period grid -- the run's start on the clock plus plant time -- so the intervals
-        between stamps are whole periods and a missing state shows as a gap; where the plant
-        has fallen behind the clock (or the clock jumped) by more than ``RESYNC`` s, the
-        grid moves to the clock again (``clock_resyncs``).
-        """
-        if self.lockstep:
-            return self.plant.t_ns
-        now = self.get_clock().now().nanoseconds
-        ns = None if self.anchor_ns is None else self.anchor_ns + self.plant.t_ns
-        if ns is None or abs(now - ns) > RESYNC * 1e9:
-            if ns is not None:
-                self.counts['clock_resyncs'] += 1
-            self.anchor_ns = now - self.plant.t_ns
-            ns = now
-        return ns
-
     def _publish_current(self):
-        ns = self._stamp_ns()
+        ns = self.loop.stamp_ns(self.get_clock().now().nanoseconds)
         if self.pub_clock is not None:
             msg = ClockMsg()
             contract.ns_to_stamp(ns, msg.clock)
@@ -367,11 +277,10 @@ class PlantSim(NamesUndeclared, Node):
         # external_force) then has every reading delivered by now when the force comes
         readings = self._publish_sensors(ns)
         self._publish_inputs(ns)
-        q, qdot = self.plant.full_state()
-        self.q_now, self.qdot_now = q, qdot
+        q, qdot = self.loop.full_state()
         contract.ns_to_stamp(ns, self.state_msg.header.stamp)
-        write_joint_state(self.mech, q, qdot, self.plant.x, self.pos_view, self.vel_view)
-        y = self.plant.force
+        write_joint_state(self.mech, q, qdot, self.loop.plant.x, self.pos_view, self.vel_view)
+        y = self.loop.plant.force
         for k, index in self.carried:
             self.effort_view[k] = y[index] if index < y.size else 0.0
         self.pub_state.publish(self.state_msg)
@@ -390,7 +299,7 @@ class PlantSim(NamesUndeclared, Node):
     def _publish_inputs(self, ns):
         """Publish the inputs acting now (force, frame acceleration, road), stamped ``ns``."""
         mech = self.mech
-        y = self.plant.force         # a held plant's is shorter: no force, flat road
+        y = self.loop.plant.force    # a held plant's is shorter: no force, flat road
         for pub, index, msg, vec in self.input_pubs:
             value = float(y[index]) if index < y.size else 0.0
             contract.ns_to_stamp(ns, msg.header.stamp)
@@ -404,35 +313,11 @@ class PlantSim(NamesUndeclared, Node):
                                   else [0.0] * (mech.n_inputs - nf))
             self.pub_road.publish(self.road_msg)
 
-    def _applied_damping(self, u):
-        u = np.array(u, float)
-        if self.plant.t < self.cfg['hold_until']:
-            held = self.cfg['hold'] > 0
-            u[held] = self.cfg['hold'][held]
-        return u
-
-    def _damper_forces(self, u):
-        """
-        Return each damper's force (N) and applied damping (N s/m) at the current state.
-
-        The applied damping is the command for an ideal damper, T / l_dot for an MR one
-        (:func:`polode_ros.control.mr_driver.equivalent_damping`).
-        """
-        n = len(self.mech.dampers)
-        if not self.mr:
-            return None, u
-        if self.q_now is None or isinstance(self.plant, HeldPlant):
-            return np.zeros(n), np.zeros(n)
-        x = self.plant.x
-        rep = report(self.mech, self.q_now, self.qdot_now, u, x, self.plant.force)
-        force = rep.tension[0, self.damper_rows]
-        rates = rep.rates[0, self.damper_rows]
-        return force, equivalent_damping(self.mech, x, rates, force)
-
     def _advance(self, u):
-        u = self._applied_damping(u)
+        loop = self.loop
+        u = loop.applied_damping(u)
         label = contract.command_label(self.gate.published_ns)
-        force, applied = self._damper_forces(u)
+        force, applied = loop.damper_forces(u)
         every = self.values['applied_every']
         if every and self.counts['states_published'] % every == 0:
             self.applied_msg.layout.dim[0].label = label
@@ -443,47 +328,23 @@ class PlantSim(NamesUndeclared, Node):
                 self.force_view[:] = force
                 self.pub_force.publish(self.force_msg)
             self.counts['applied_published'] += 1
-        t_last, k_last = self.plant.t_ns, self.plant.k
-        if not self.plant.advance(u):
+        t_last = loop.plant.t_ns
+        if not loop.advance(u):
             self._diverged(t_last)
-        else:
-            self._sample_sensors(k_last, u)
-            if self.plant.done and (self.end_ns is None or self.plant.t_ns < self.end_ns):
-                self.plant = self.plant.continued(self._block(self.plant.t_ns))
         try:
             self._publish_current()
         except ConstraintError as err:      # the kernel closed the links, the state cannot
-            self.plant.failure = f'{err} (t = {self.plant.t:.6g} s)'
+            loop.plant.failure = f'{err} (t = {loop.plant.t:.6g} s)'
             self._diverged(t_last)
             self._publish_current()
-        if self.end_ns is not None and self.plant.t_ns >= self.end_ns:
+        if loop.finished:
             self._finish()
 
     def _diverged(self, t_last):
-        """
-        Handle the mechanism leaving its range in the period that began at ``t_last``.
-
-        ERROR diagnostics, the passive damping, then ``on_divergence``: a new start from
-        rest, or the last valid configuration held.
-        """
-        failure = self.plant.failure
-        self.counts['divergences'] += 1
-        if self.first_divergence_s is None:
-            self.first_divergence_s = self.plant.t     # plant time of that period's start
-        action = self.values['on_divergence']
-        self.divergence = f'{failure}; {action}'
+        """Say the mechanism left its range (ERROR), hold the passive damping, log the action."""
+        failure, action = self.loop.diverged(t_last, self.state_msg.position)
         self.get_logger().error(f'{failure}: passive damping, then {action}')
-        t0 = t_last + self.period_ns        # the next period: stamps keep increasing
-        if action == 'reset':
-            self.plant = self._new_plant(t0)
-        else:
-            try:
-                q, _ = self.plant.full_state()
-            except ConstraintError:             # the last configuration published
-                q = np.array(self.state_msg.position, float)[:self.mech.n]
-            self.plant = HeldPlant(self.mech, q, self._block(t0), self.values['step'],
-                                   self.values['control_period'], t0)
-        self.gate.hold(self.cfg['passive'], time.monotonic())
+        self.gate.hold(self.loop.cfg['passive'], time.monotonic())
         self._publish_diagnostics()
 
     def _finish(self):
@@ -552,7 +413,7 @@ class PlantSim(NamesUndeclared, Node):
                 bound = self.values['lockstep_timeout']
                 self.get_logger().info(
                     f'waiting {waited * WAIT_SAY_S:.0f} s for the answer to the state at t = '
-                    f'{self.plant.t:.3f} s (lockstep_timeout: '
+                    f'{self.loop.plant.t:.3f} s (lockstep_timeout: '
                     f"{f'{bound:g} s' if bound else 'none'})")
         else:
             self.said_wait = 0
@@ -593,7 +454,7 @@ class PlantSim(NamesUndeclared, Node):
 
     def _lockstep_timeout(self):
         warn_every(self, 'timeout', 'no command within lockstep_timeout: passive damping')
-        self._step_lockstep(self.cfg['passive'])
+        self._step_lockstep(self.loop.cfg['passive'])
 
     def _step_lockstep(self, u):
         """Advance one period with ``u``; publishing the new state awaits its answer."""
@@ -650,40 +511,28 @@ class PlantSim(NamesUndeclared, Node):
         # WARN for what happened since the last report (or holds now), ERROR for a failure
         since = {k: v - self.reported_counts.get(k, 0) for k, v in self.counts.items()}
         self.reported_counts = dict(self.counts)
-        warnings = []
-        if len(publishers) > 1 or since['commands_other_publisher']:
-            warnings.append(f'{max(len(publishers), 2)} command publishers: '
-                            f"{since['commands_other_publisher']} commands of another dropped")
-        if since['timeouts']:
-            warnings.append('command timeouts')
-        bad = since['commands_rejected'] + since['commands_foreign'] + since['commands_oversize']
-        if bad:
-            warnings.append(f'{bad} commands refused')
-        st.level, st.message = DiagnosticStatus.OK, 'running'
-        if warnings:
-            st.level, st.message = DiagnosticStatus.WARN, '; '.join(warnings)
         binding = self.cmd_in.binding
         binding.expire(time.monotonic())
-        if (binding.bound is None and binding.binds and binding.release_reason == 'silent'
-                and not self.gate.finished):
-            st.level = DiagnosticStatus.ERROR
-            st.message = 'command source lost (silent for command_timeout): passive damping'
-        if since['divergences'] or isinstance(self.plant, HeldPlant):
-            st.level, st.message = DiagnosticStatus.ERROR, self.divergence
+        lost = (binding.bound is None and binding.binds and binding.release_reason == 'silent'
+                and not self.gate.finished)
+        level, message = plant_status(since, len(publishers), lost,
+                                      bool(since['divergences']) or self.loop.held,
+                                      self.loop.divergence)
+        st.level, st.message = getattr(DiagnosticStatus, level), message
         values = dict(self.counts)
         values['command_publishers'] = ','.join(sorted(
             f'{p.node_namespace.rstrip("/")}/{p.node_name}' for p in publishers))
-        values['sim_time_s'] = f'{self.plant.t:.6f}'
+        values['sim_time_s'] = f'{self.loop.plant.t:.6f}'
         now = time.monotonic()
         if self.started:
             values['loop_rate_hz'] = f'{self.state_rate.rate(now):.2f}'
             values['loop_gap_ms_max'] = f'{self.state_rate.longest_gap(now) * 1e3:.1f}'
         values['command_source'] = self.cmd_in.source_name()
         values['source_identified'] = self.cmd_in.identified
-        values['failure'] = self.divergence or 'none'
+        values['failure'] = self.loop.divergence or 'none'
         values['scenario'] = self.values['scenario'] or 'none'
-        if self.first_divergence_s is not None:
-            values['first_divergence_s'] = f'{self.first_divergence_s:.6f}'
+        if self.loop.first_divergence_s is not None:
+            values['first_divergence_s'] = f'{self.loop.first_divergence_s:.6f}'
         if self.latency.count:
             for key, value in self.latency.summary().items():
                 values[key] = f'{value:.4f}' if key != 'latency_count' else value
