@@ -3,6 +3,7 @@
 """§3 polode tracking: the band about the target circle, bounds, passivity, the CLI."""
 
 import os
+import re
 
 import numpy as np
 from polode_ros.control.slqr import SuccessiveLQR
@@ -95,3 +96,13 @@ def test_study_polode_rejects_other_slider_counts(capsys):
         study_main(['polode', '--sliders', '5'])
     assert exc.value.code == 2
     assert 'invalid choice' in capsys.readouterr().err
+
+
+def test_every_row_of_the_table_has_the_columns_of_its_head():
+    # a label's bars (|G - P|, F|x_G|) are escaped: unescaped, they split the row (the docs
+    # include this table)
+    runs = [{'name': name, 'metrics': {key: 1 for key, _, _ in ps.ROWS}}
+            for name in ('4d_lqr', '4d_passive')]
+    lines = ps.table(runs).strip().split('\n')
+    cells = [len(re.split(r'(?<!\\)\|', line)) for line in lines]
+    assert set(cells) == {cells[0]}, lines

@@ -31,7 +31,6 @@ decision (:mod:`polode_ros.control.actuator`).  Contract: ``msg_defs/contract.ya
 parameters: ``nodes/settings.py``.
 """
 
-from collections import deque
 import sys
 import time
 
@@ -45,6 +44,8 @@ from polode_ros.errors import PolodeError
 from polode_ros.inputs.binding import SourceBinding
 from polode_ros.inputs.rate import WindowedRate
 from polode_ros.inputs.state_gate import FUTURE_NS, StateGate
+from polode_ros.loops.controller_loop import (command_values, controller_status,
+                                              motion_values, StatePeriod, StepTimes, warm_up)
 from polode_ros.mechanics import diagnostics as diag
 from polode_ros.models import load_model
 from polode_ros.nodes import contract
@@ -60,7 +61,6 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from std_srvs.srv import Trigger
 
 
-PERIOD_WINDOW = 64             # stamp intervals the state period is estimated from
 REJECTED = {       # the log line of each rejection (the rules: polode_ros.inputs.state_gate)
     'rejected_future': f'stamped more than {FUTURE_NS / 1e9:g} s ahead of the node clock',
     'rejected_stale': 'stamped {age:.3g} s before the node clock (older than state_timeout; '
@@ -133,7 +133,6 @@ class DampingController(Managed):
         self.state_rate = WindowedRate()
         self.gate = StateGate(mech, self.values['state_timeout'], contract.INPUT_KEYS)
         self.input_keys = tuple(e['key'] for e in self.inputs)
-        self.skipped = 0          # superseded states since the last one handled
         self.cmd_msg = Float64MultiArray(data=[0.0] * len(mech.dampers))
         self.cmd_view = np.frombuffer(self.cmd_msg.data, float)     # written in place
         self.cmd_msg.layout.dim = [MultiArrayDimension(label='damper', size=len(mech.dampers),
@@ -146,12 +145,7 @@ class DampingController(Managed):
         self.t0_ns = None
         self.last_cmd = None
         self.last_state = None
-        self.solve_us = deque(maxlen=2000)      # fixed memory in a long run
-        self.step_us = deque(maxlen=2000)
-        self.step_us_max = 0.0
-        self.period_ns = None
-        self.intervals = deque(maxlen=PERIOD_WINDOW)
-        self.n_intervals = 0        # intervals seen in this run (the window holds the last)
+        self.times = StepTimes()
         self.counts = {'states_received': 0, 'commands_sent': 0, 'roll_centres_sent': 0,
                        'rejected_names': 0, 'rejected_sizes': 0, 'rejected_nonfinite': 0,
                        'rejected_time': 0, 'rejected_range': 0, 'rejected_future': 0,
@@ -160,6 +154,7 @@ class DampingController(Managed):
                        'late_steps': 0, 'states_unanswered': 0, 'rejected_stale': 0,
                        'rejected_jump': 0, 'source_releases': 0, 'states_inactive': 0,
                        'damping_measured': 0, 'states_unavailable': 0, 'no_authority': 0}
+        self.period = StatePeriod(self.counts)      # the states' period, the gaps
         self.reported_counts = {}
         self.ready = self.values['start_subscribers'] == 0
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -193,9 +188,8 @@ class DampingController(Managed):
         """Start a new run: the controller reset, the control window from the next state."""
         if self.configured:
             self.ctl.reset()
-            self.period_ns = self.t0_ns = None
-            self.intervals.clear()
-            self.n_intervals = 0
+            self.t0_ns = None
+            self.period.reset()
             self.gate.reset()
         return super().on_activate(state)
 
@@ -297,7 +291,7 @@ class DampingController(Managed):
         self._handle(msg, source, skipped)
 
     def _handle(self, msg, source=None, skipped=0):
-        self.skipped += skipped
+        self.period.skipped += skipped
         if not self.active:
             self.counts['states_inactive'] += 1
             return
@@ -316,9 +310,8 @@ class DampingController(Managed):
             self.counts['source_restarts'] += 1
             self.get_logger().info('states resumed after a silence: a new run, controller '
                                    'reset')
-            self.period_ns = self.t0_ns = None
-            self.intervals.clear()
-            self.n_intervals = 0
+            self.t0_ns = None
+            self.period.reset()
             self.ctl.reset()
         if adm.verdict != 'ok':
             self.counts[adm.verdict] += 1
@@ -339,7 +332,7 @@ class DampingController(Managed):
                 return
         if any(e['ns'] is None for e in self.inputs):
             self.counts['no_force_yet'] += 1
-        self._count_gap(ns)
+        self.period.add(self.gate.last_ns, ns, self.values['state_timeout'])
         if self.t0_ns is None:
             self.t0_ns = ns           # plant time 0 of the run: the control window counts from it
         self.gate.acted(ns)
@@ -348,7 +341,7 @@ class DampingController(Managed):
             self.counts['no_authority' if cmd.fallback == NO_AUTHORITY else 'fallbacks'] += 1
         self.last_cmd, self.last_state = cmd, (q, qdot)
         if cmd.active and not cmd.fallback:
-            self.solve_us.append(cmd.solve_time * 1e6)
+            self.times.solve_us.append(cmd.solve_time * 1e6)
         self._publish_command(cmd.u, ns)
         self._time_step(t_in)
         every = self.values['roll_centre_every']
@@ -380,45 +373,14 @@ class DampingController(Managed):
         self.unavailable = True
         self._publish_fallback()
 
-    def _count_gap(self, ns):
-        """
-        Count the states missing before ``ns``.
-
-        The period is a low percentile of the recent stamp intervals: realtime stamps are
-        the plant's clock at publication, so an interval may be short after a late tick
-        (one period late, the next one early) and long where states were lost.
-        """
-        if self.gate.last_ns is None:
-            return
-        delta = ns - self.gate.last_ns
-        self.intervals.append(delta)
-        self.n_intervals += 1
-        if self.n_intervals < 8:    # the first intervals: the shortest one
-            self.period_ns = min(self.intervals)
-        elif self.n_intervals % 32 == 0:    # then re-estimated every 32 states
-            self.period_ns = float(np.percentile(self.intervals, 20))
-        skipped, self.skipped = self.skipped, 0
-        if delta > 1.5 * self.period_ns:
-            # at most what fits into state_timeout: a longer silence is a stale state; the
-            # states superseded in the queue came, and are counted as such
-            most = max(int(self.values['state_timeout'] * 1e9 / self.period_ns), 1)
-            missed = min(int(round(delta / self.period_ns)) - 1, most) - skipped
-            if missed > 0:
-                self.counts['state_gaps'] += 1
-                self.counts['states_missed'] += missed
-
     def _time_step(self, t_in):
         """Time from the state's arrival to its command; count it late past the deadline."""
         us = (time.monotonic_ns() - t_in) / 1e3
-        self.step_us.append(us)
-        self.step_us_max = max(self.step_us_max, us)
-        if not self.period_ns:
-            return
-        deadline = self.values['step_deadline'] * self.period_ns / 1e9
-        if us > deadline * 1e6:
+        period_ns, deadline = self.period.period_ns, self.values['step_deadline']
+        if self.times.step(us, period_ns, deadline):
             self.counts['late_steps'] += 1
             warn_every(self, 'late', f'late command: {us / 1e3:.2f} ms from state to command '
-                       f'(deadline {deadline * 1e3:.2f} ms)')
+                       f'(deadline {deadline * period_ns / 1e6:.2f} ms)')
 
     def _publish_command(self, u, ns=None, fallback=False):
         self.cmd_msg.layout.dim[0].label = contract.command_label(ns, fallback)
@@ -467,84 +429,18 @@ class DampingController(Managed):
         values['state_source'] = self.state_in.source_name()
         values['source_identified'] = self.state_in.identified
         values['state_rate_hz'] = f'{self.state_rate.rate(now):.2f}'
-        warnings = []
-        if publishers > 1 or since['states_other_publisher']:
-            warnings.append(f'{max(publishers, 2)} state publishers: '
-                            f"{since['states_other_publisher']} states of another dropped")
-        bad = sum(since[k] for k in since if k.startswith('rejected_')) + since['states_oversize']
-        if bad:
-            warnings.append(f'{bad} states rejected')
-        level, message = DiagnosticStatus.OK, 'controlling'
-        if self.last_cmd is not None and self.last_cmd.fallback:
-            warnings.insert(0, f'fallback: {self.last_cmd.fallback}')
-        elif self.last_cmd is None:
-            warnings.insert(0, 'no state yet')
-        if warnings:
-            level, message = DiagnosticStatus.WARN, '; '.join(warnings)
-        if self.gate.stale:
-            level, message = DiagnosticStatus.ERROR, (
-                'state source has no state: fallback damping' if self.unavailable
-                else 'state stale: fallback damping')
+        level, message = controller_status(since, publishers, self.last_cmd, self.gate.stale,
+                                           self.unavailable)
         if self.last_state is not None:
-            q, qdot = self.last_state
-            x_g, v_g, angle, omega = diag.body_motion(self.mech, q, qdot)
-            point, valid = diag.dynamic_instant_centre(x_g, v_g, omega)
-            body, _ = self.mech.bodies[self.mech.diagnostics_body]
-            values['roll_centre_valid'] = bool(valid)
-            if valid:
-                values['roll_centre_x_m'] = f'{point[0]:.6f}'
-                values['roll_centre_y_m'] = f'{point[1]:.6f}'
-                j = diag.equivalent_inertia(body.mass, diag.body_inertia_tensor(body), angle,
-                                            point, x_g)
-                values['J33_eq_kg_m2'] = f'{j[2, 2]:.3f}'
-            a_mat = getattr(self.ctl, 'last_a', None)
-            if a_mat is not None and 'phi' in self.mech.independent:
-                m = diag.modes(a_mat, self.mech.independent.index('phi'))
-                k = m.roll()
-                if k is not None:
-                    values['roll_frequency_hz'] = f'{m.frequency_hz[k]:.4f}'
-                    values['roll_damping_ratio'] = f'{m.damping_ratio[k]:.4f}'
+            values.update(motion_values(self.mech, *self.last_state,
+                                        getattr(self.ctl, 'last_a', None)))
         if self.last_cmd is not None:
-            values['fallback'] = self.last_cmd.fallback or 'none'
-            values['saturated'] = ','.join(d for d, s in zip(self.mech.dampers,
-                                                             self.last_cmd.saturated) if s)
-            values['active'] = bool(self.last_cmd.active)
-        if self.solve_us:
-            sol = np.array(self.solve_us)
-            values['solve_time_us_median'] = f'{np.median(sol):.1f}'
-            values['solve_time_us_p99'] = f'{np.percentile(sol, 99):.1f}'
-        if self.step_us:
-            values['step_time_us_p99'] = f'{np.percentile(np.array(self.step_us), 99):.1f}'
-            values['step_time_us_max'] = f'{self.step_us_max:.1f}'
-        if self.period_ns:
-            values['state_period_s'] = f'{self.period_ns / 1e9:.6f}'
-        st.level, st.message = level, message
+            values.update(command_values(self.mech, self.last_cmd))
+        values.update(self.times.values())
+        if self.period.period_ns:
+            values['state_period_s'] = f'{self.period.period_ns / 1e9:.6f}'
+        st.level, st.message = getattr(DiagnosticStatus, level), message
         publish_status(self, self.pub_diag, st, values)
-
-
-def warm_up(ctl):
-    """
-    Run decisions on a moving state so compiled code is loaded before the loop.
-
-    Three: the first solves from nothing, the next ones warm (within a step budget, the
-    budget's own path): each path's kernels load here, not in the loop's first periods.
-    """
-    mech = ctl.mech
-    x = np.concatenate([mech.q0[mech.ind], np.full(mech.ni, 0.05)])
-    window = ctl.window
-    ctl.window = (-np.inf, np.inf)
-    budget = getattr(ctl, 'step_budget', None)
-    if budget:
-        ctl.step_budget = 1.0       # room for the budget's warm solve, whatever a cold load takes
-    try:
-        for k in range(3):
-            ctl.step(0.001 * k, x * (1.0 + 0.01 * k), np.zeros(len(mech.forces)))
-    finally:
-        ctl.window = window
-        ctl.reset()
-        ctl.commands = ctl.fallback_count = 0
-        if budget:
-            ctl.step_budget, ctl.nk_time, ctl.deadline_misses = budget, 0.0, 0
 
 
 def main(args=None, stop=None):

@@ -214,8 +214,9 @@ def table(runs):
     lines = ['| quantity | ' + ' | '.join(r['name'] for r in runs) + ' |',
              '|---|' + '---|' * len(runs)]
     for key, label, fmt in ROWS:
-        lines.append(f'| {label} | ' + ' | '.join(format(r['metrics'][key], fmt)
-                                                  for r in runs) + ' |')
+        cell = label.replace('|', '\\|')          # a norm's bars are no column's
+        lines.append(f'| {cell} | ' + ' | '.join(format(r['metrics'][key], fmt)
+                                                 for r in runs) + ' |')
     return '\n'.join(lines) + '\n'
 
 
