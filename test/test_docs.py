@@ -208,3 +208,20 @@ def test_the_site_builds_with_warnings_as_errors(tmp_path):
         assert entry['name'] in html, entry['name']
     api = (tmp_path / 'html' / 'api.html').read_text(encoding='utf-8')
     assert 'polode_ros.mechanics.kernel.ros2_run' in api
+
+
+def test_every_study_figure_of_the_pages_is_the_regeneration_scripts():
+    # what the pages show of a study comes from docs/regenerate.py's copy of its output,
+    # each with the command that wrote it: a table pasted by hand has no such folder
+    sys.path.insert(0, os.path.join(ROOT, 'docs'))
+    import regenerate
+    shown = set()
+    for page in PAGES:
+        with open(os.path.join(ROOT, page), encoding='utf-8') as stream:
+            # an image or an include of docs/results (not a study's own results/ folder)
+            shown |= set(re.findall(r'(?:\]\(|\{include\} )results/(\w+)/', stream.read()))
+    assert shown and shown <= set(regenerate.STUDIES), shown - set(regenerate.STUDIES)
+    for name, (_, figures) in regenerate.STUDIES.items():
+        folder = os.path.join(ROOT, 'docs', 'results', name)
+        for file in ['table.md', 'source.md', *figures]:
+            assert os.path.isfile(os.path.join(folder, file)), (name, file)
