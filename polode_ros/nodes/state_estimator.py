@@ -41,6 +41,7 @@ from polode_ros.estimation.augmented import road_model
 from polode_ros.estimation.estimator import prior_sigma, StateEstimator
 from polode_ros.inputs.binding import SourceBinding
 from polode_ros.inputs.state_gate import write_joint_state
+from polode_ros.loops.estimator_loop import estimator_status, sensor_values
 from polode_ros.models import load_model
 from polode_ros.nodes import contract, sensor_messages
 from polode_ros.nodes.bound_input import BoundInput
@@ -387,23 +388,10 @@ class StateEstimatorNode(Managed):
     def _publish_diagnostics(self):
         st = DiagnosticStatus(name='polode state_estimator: estimate',
                               hardware_id=self.mech.name)
-        values = self._counts()
-        now = self.est.line.t_ns
-        for name, nis in self.est.nis_per_channel().items():
-            values[f'nis_per_channel.{name}'] = f'{nis:.3f}'
-            seen = self.est.last_seen[name]
-            values[f'since_seen_s.{name}'] = ('never' if seen is None
-                                              else f'{(now - seen) / 1e9:.3f}')
-            y = self.est.last_innovation.get(name)
-            if y is not None:
-                values[f'innovation.{name}'] = ','.join(f'{v:.4g}' for v in y)
-        missing = self.est.missing(now)
-        st.level, st.message = DiagnosticStatus.OK, 'estimating'
-        if missing:
-            st.level = DiagnosticStatus.ERROR
-            st.message = f"no estimate: {', '.join(missing)} silent past sensor_timeout"
-        elif not self.published:
-            st.level, st.message = DiagnosticStatus.WARN, 'no estimate yet'
+        values = {**self._counts(), **sensor_values(self.est)}
+        level, st.message = estimator_status(self.est.missing(self.est.line.t_ns),
+                                             self.published)
+        st.level = getattr(DiagnosticStatus, level)
         publish_status(self, self.pub_diag, st, values)
 
 
