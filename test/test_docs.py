@@ -6,7 +6,8 @@ The documentation: the site builds with warnings as errors, and every code block
 Each fenced block of the README and of ``docs/*.md`` is checked by its kind: ``bash``
 blocks command by command against what they name (a script, a module's command line and
 each option it is given, a node and its parameters file or parameters, a topic of the
-contract, a parameter of a node), ``yaml`` blocks parse, ``text`` blocks are text.  A
+contract, a parameter of a node; the study commands that take seconds run as written),
+``yaml`` blocks parse, ``text`` blocks are text.  A
 command whose program this test does not know fails it, so a new kind of command in the
 docs comes with its check.
 """
@@ -84,7 +85,23 @@ def _options(words):
             if w.lstrip('[').startswith('--')]
 
 
-def check_python(words):
+# the study commands that take seconds: the docs' lines run as written (their optional
+# [...] parts left out), in a folder of their own
+RUN = {'analyze', 'stability', 'road', 'weighting', 'elements'}
+
+
+def _required(words):
+    """Return a usage line's words without its optional ``[...]`` groups."""
+    out, depth = [], 0
+    for w in words:
+        depth += w.count('[') if w.startswith('[') else 0
+        if not depth:
+            out.append(w)
+        depth -= w.count(']') if depth and w.endswith(']') else 0
+    return out
+
+
+def check_python(words, cwd=None):
     """``python -m MODULE [SUB] ...``: the module answers --help and knows every option."""
     module = words[words.index('-m') + 1]
     rest = words[words.index('-m') + 2:]
@@ -92,6 +109,12 @@ def check_python(words):
     text = help_text(module, sub)
     for opt in _options(rest):
         assert opt in text, f'{module} {sub or ""}: no option {opt}'
+    if sub in RUN and cwd is not None:
+        args = [sys.executable, '-m', module, *_required(rest)]
+        res = subprocess.run(args, cwd=cwd, capture_output=True, text=True, timeout=300,
+                             env=dict(os.environ, OPENBLAS_NUM_THREADS='1'))
+        assert res.returncode == 0, f'{" ".join(args[1:])}: {res.stderr[-600:]}'
+        assert res.stdout.strip() or os.listdir(cwd), f'{" ".join(args[1:])}: no output'
 
 
 def _param(node, name, value=None):
@@ -133,8 +156,8 @@ def check_ros2(words):
         assert verb in ('node', 'lifecycle', 'interface', 'service', 'param', 'security'), words
 
 
-def check_command(words):
-    """Check one command of a bash block (see the module)."""
+def check_command(words, cwd=None):
+    """Check one command of a bash block (see the module); ``cwd``: where one runs."""
     while words and (re.match(r'^\w+=', words[0]) or words[0] == 'do'):
         words = words[1:]               # VAR=value before a command, a loop's body
     prog = words[0]
@@ -148,7 +171,7 @@ def check_command(words):
     elif os.path.basename(prog).startswith('python') and '-m' in words:
         if not words[words.index('-m') + 1].startswith('polode_ros'):
             return                                              # python3 -m pip ...
-        check_python(words)
+        check_python(words, cwd)
     elif prog == 'ros2':
         check_ros2(words)
     elif prog in EXECUTABLES:                                   # an installed tool
@@ -167,10 +190,10 @@ CASES = [(page, line, info, text) for page in PAGES for info, line, text in bloc
 
 @pytest.mark.parametrize('page, line, info, text', CASES,
                          ids=[f'{p}:{n}' for p, n, _, _ in CASES])
-def test_every_code_block_of_the_docs_holds(page, line, info, text):
+def test_every_code_block_of_the_docs_holds(page, line, info, text, tmp_path):
     if info == 'bash':
         for words in commands(text):
-            check_command(words)
+            check_command(words, tmp_path)
     elif info == 'yaml':
         yaml.safe_load(text)
     elif info.startswith('{'):                  # a directive (include, toctree): the build
@@ -179,16 +202,17 @@ def test_every_code_block_of_the_docs_holds(page, line, info, text):
         assert info == 'text', f'{page}:{line}: a block without its kind ({info!r})'
 
 
-def test_the_checks_fail_on_what_does_not_exist():
+def test_the_checks_fail_on_what_does_not_exist(tmp_path):
     # the checks themselves: each refuses a name that is not there
     for words in (['scripts/nothing'], ['ros2', 'run', 'polode_ros', 'nothing'],
                   ['ros2', 'param', 'set', '/plant_sim', 'timing_mode', 'fast'],
                   ['ros2', 'param', 'get', '/controller', 'no_such_parameter'],
                   ['ros2', 'topic', 'echo', '/polode/nothing'],
                   ['.venv/bin/python', '-m', 'polode_ros.study', 'paper', '--no-such-option'],
+                  ['.venv/bin/python', '-m', 'polode_ros.study', 'analyze', 'no_such_model'],
                   ['make', 'all']):
         with pytest.raises(AssertionError):
-            check_command(words)
+            check_command(words, tmp_path)
 
 
 @pytest.mark.docs
