@@ -5,7 +5,7 @@ Sphinx configuration of the documentation site (myst-parser pages, numpydoc API)
 
 Built by ``scripts/docs`` (and by ``test/test_docs.py``, warnings as errors).  The pages'
 tables of parameters and topics, and the API reference's list of modules, are written at
-each build from their one source (:mod:`polode_ros.nodes.settings`,
+each build from their one source (:mod:`polode_ros.params.settings`,
 ``msg_defs/contract.yaml``, the package's folders) into ``_generated/``: none is pasted.
 """
 

@@ -3,8 +3,8 @@
 """
 The documentation's generated parts, each from its one source, into ``docs/_generated/``.
 
-- ``params_<node>.md``: each node's parameter table (:func:`polode_ros.nodes.settings.
-  markdown_table` of its table of :class:`~polode_ros.nodes.settings.Param`);
+- ``params_<node>.md``: each node's parameter table (:func:`polode_ros.params.settings.
+  markdown_table` of its table of :class:`~polode_ros.params.settings.Param`);
 - ``topics.md``: the wire contract's topics and their layouts
   (:func:`polode_ros.nodes.contract.markdown_topics`);
 - ``api.md``: the API reference, one section a module of the package, from its docstrings.
@@ -22,7 +22,9 @@ OUT = os.path.join(HERE, '_generated')
 LAYERS = (('mechanics', 'The engine'), ('models', 'Models in code'),
           ('simulation', 'Simulation'), ('control', 'Controllers'),
           ('estimation', 'Estimation'), ('inputs', 'Input rules'),
-          ('precompile', "The kernels' cache"), ('nodes', 'ROS 2 nodes'),
+          ('params', 'Parameters as data'),
+          ('precompile', "The kernels' cache"), ('loops', "The nodes' loops"),
+          ('nodes', 'ROS 2 nodes'),
           ('studies', 'Studies'), ('ros_tools', 'ROS tooling'), ('bench', 'Benchmarks'))
 
 
@@ -59,7 +61,7 @@ def write_all(out=OUT):
     """Write every generated page into ``out``; return their paths."""
     sys.path.insert(0, ROOT)
     from polode_ros.nodes.contract import markdown_topics
-    from polode_ros.nodes.settings import CONTROLLER, DRIVER, ESTIMATOR, markdown_table, PLANT
+    from polode_ros.params.settings import CONTROLLER, DRIVER, ESTIMATOR, markdown_table, PLANT
     os.makedirs(out, exist_ok=True)
     pages = {'topics.md': markdown_topics(), 'api.md': api_page()}
     for node, table in (('plant_sim', PLANT), ('controller', CONTROLLER),

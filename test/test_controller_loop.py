@@ -10,7 +10,7 @@ from polode_ros.loops.controller_loop import (command_values, controller_status,
                                               motion_values, StatePeriod, StepTimes, warm_up)
 from polode_ros.mechanics import diagnostics as diag
 from polode_ros.models import load_model
-from polode_ros.nodes.settings import CONTROLLER, controller_spec, resolve
+from polode_ros.params.settings import CONTROLLER, controller_spec, resolve
 import pytest
 
 PERIOD = 5_000_000

@@ -22,7 +22,7 @@ import sys
 
 from conftest import ROOT
 from polode_ros.nodes import contract
-from polode_ros.nodes.settings import check_value, NODES, read_params_file
+from polode_ros.params.settings import check_value, NODES, read_params_file
 import pytest
 import yaml
 
@@ -249,3 +249,14 @@ def test_every_study_figure_of_the_pages_is_the_regeneration_scripts():
         folder = os.path.join(ROOT, 'docs', 'results', name)
         for file in ['table.md', 'source.md', *figures]:
             assert os.path.isfile(os.path.join(folder, file)), (name, file)
+
+
+def test_the_api_reference_has_every_layer_of_the_package():
+    sys.path.insert(0, os.path.join(ROOT, 'docs'))
+    import generate
+    from test_layers import ALLOWED
+    listed = {layer for layer, _ in generate.LAYERS}
+    # the study front door (polode_ros/study.py) is the studies' CLI, documented with them
+    assert set(ALLOWED) - {'study'} == listed, set(ALLOWED) ^ listed
+    for layer in listed:
+        assert generate.modules(layer), layer

@@ -19,19 +19,21 @@ ALLOWED = {
     'estimation': {'mechanics', 'models', 'simulation'},
     # the kernels' cache, filled from every layer that compiles (the nodes load it)
     'precompile': {'mechanics', 'models', 'simulation', 'control', 'estimation'},
+    # the nodes' parameters as data: the tables, their checks, the docs' tables
+    'params': {'mechanics', 'models', 'control'},
     # each node's loop as a pure class (what the node does between its topics)
     'loops': {'mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation'},
     'nodes': {'mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation',
-              'precompile', 'loops'},
+              'precompile', 'loops', 'params'},
     'studies': {'mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation'},
     'ros_tools': {'mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation',
-                  'nodes', 'studies'},
+                  'nodes', 'studies', 'params'},
     'bench': {'mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation', 'nodes',
-              'studies', 'ros_tools'},
+              'studies', 'ros_tools', 'params'},
     'study': {'studies'},
 }
 NO_ROS = ('mechanics', 'models', 'simulation', 'control', 'inputs', 'estimation', 'precompile',
-          'studies', 'loops')
+          'studies', 'loops', 'params')
 
 
 def _modules():

@@ -128,7 +128,7 @@ def test_mr_plant_survives_bang_bang_currents(phase):
     # send them, into the MR car at its roll resonance (2 kN at 1.68 Hz), 14 s, at the
     # step a plant with MR dampers defaults to; 1 and 0.5 ms left the range after a wheel
     # lift-off in 12 and 5 of 60 such runs (mr_damper.STEP), 0.25 ms in none
-    from polode_ros.nodes.settings import PLANT, resolve
+    from polode_ros.params.settings import PLANT, resolve
     mech = load_model('half_car_dass_tires_mr')
     step = resolve(PLANT, {'model': 'half_car_dass_tires_mr'})['step']
     assert step == mr_damper.STEP

@@ -21,7 +21,7 @@ from polode_ros.control.actuated import DrivenPolicy
 from polode_ros.control.factory import build_controller
 from polode_ros.control.mr_driver import MRDriver
 from polode_ros.models import load_model, resolve_config
-from polode_ros.nodes.settings import controller_spec, read_params_file
+from polode_ros.params.settings import controller_spec, read_params_file
 from polode_ros.ros_tools.closed_loop import run_closed_loop
 from polode_ros.ros_tools.report import read_bag, trajectory_from_bag
 from polode_ros.simulation.simulate import simulate

@@ -10,7 +10,7 @@ import numpy as np
 from polode_ros.control.factory import build_controller
 from polode_ros.models import load_model, resolve_config
 from polode_ros.nodes import contract
-from polode_ros.nodes.settings import controller_spec, plant_settings, read_params_file
+from polode_ros.params.settings import controller_spec, plant_settings, read_params_file
 from polode_ros.ros_tools.closed_loop import run_closed_loop
 from polode_ros.ros_tools.report import read_bag, trajectory_from_bag
 from polode_ros.simulation.excitation import SineForce

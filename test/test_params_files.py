@@ -7,8 +7,8 @@ import os
 
 from conftest import ROOT, ros_domain
 from polode_ros.errors import PolodeError
-from polode_ros.nodes.settings import NODES, params_file_problems, PLANT
-from polode_ros.nodes.settings import section_matches
+from polode_ros.params.settings import NODES, params_file_problems, PLANT
+from polode_ros.params.settings import section_matches
 import pytest
 import yaml
 

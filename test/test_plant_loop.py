@@ -6,7 +6,7 @@ import numpy as np
 from polode_ros.loops import plant_loop
 from polode_ros.loops.plant_loop import plant_status, PlantLoop
 from polode_ros.models import load_model
-from polode_ros.nodes.settings import PLANT, plant_settings, resolve
+from polode_ros.params.settings import PLANT, plant_settings, resolve
 from polode_ros.simulation.simulate import Plant
 import pytest
 

@@ -4,7 +4,7 @@
 
 import numpy as np
 from polode_ros.bench import ros_loop_bench as rlb
-from polode_ros.nodes.settings import CONTROLLER, PLANT, resolve
+from polode_ros.params.settings import CONTROLLER, PLANT, resolve
 
 
 def _row(**kw):

@@ -17,7 +17,7 @@ import time
 from conftest import ros_domain
 import numpy as np
 from polode_ros.nodes import contract
-from polode_ros.nodes.settings import CONTROLLER, PLANT
+from polode_ros.params.settings import CONTROLLER, PLANT
 import pytest
 
 

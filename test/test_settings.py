@@ -6,8 +6,8 @@ import os
 import sys
 
 from conftest import ROOT
-from polode_ros.nodes.settings import (check_value, CONTROLLER, DRIVER, ESTIMATOR,
-                                       markdown_table, PLANT)
+from polode_ros.params.settings import (check_value, CONTROLLER, DRIVER, ESTIMATOR,
+                                        markdown_table, PLANT)
 import pytest
 
 
@@ -50,7 +50,7 @@ def test_arrays_as_rclpy_delivers_them_are_accepted():
 
 def test_every_default_is_real_and_follows_the_model():
     from polode_ros.models import load_model
-    from polode_ros.nodes.settings import resolve
+    from polode_ros.params.settings import resolve
     for table in (PLANT, CONTROLLER):
         values = resolve(table, {})
         for p in table:

@@ -16,7 +16,7 @@ from polode_ros.control.factory import build_controller
 from polode_ros.estimation.estimator import prior_sigma, StateEstimator
 from polode_ros.estimation.offline import lockstep_chain
 from polode_ros.models import load_model, resolve_config
-from polode_ros.nodes.settings import controller_spec, plant_settings, read_params_file
+from polode_ros.params.settings import controller_spec, plant_settings, read_params_file
 from polode_ros.ros_tools.closed_loop import run_closed_loop
 from polode_ros.ros_tools.report import read_bag, trajectory_from_bag
 from polode_ros.simulation.excitation import SineForce

@@ -319,7 +319,7 @@ def default_loop(seconds=60.0, prefix=None):
 
     from polode_ros.models import load_model
     from polode_ros.nodes import contract
-    from polode_ros.nodes.settings import PLANT, resolve
+    from polode_ros.params.settings import PLANT, resolve
     from polode_ros.simulation.excitation import SineForce
     from polode_ros.simulation.simulate import ConstantDamping, simulate
     from polode_ros.ros_tools.closed_loop import ros_environment

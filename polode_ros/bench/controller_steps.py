@@ -37,7 +37,7 @@ def time_controller_steps(repeat=1, period=None, modes=('care', 'care_warm'), bu
     from polode_ros.control.factory import build_controller
     from polode_ros.mechanics.diagnostics import roll_frequency
     from polode_ros.models import load_model
-    from polode_ros.nodes.settings import CONTROLLER, resolve
+    from polode_ros.params.settings import CONTROLLER, resolve
     from polode_ros.simulation.excitation import SineForce
     from polode_ros.studies.paper_study import load_study, run_case
     if budget is None:

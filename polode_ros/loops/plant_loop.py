@@ -65,10 +65,10 @@ class PlantLoop:
     ----------
     mech : Mechanism
     values : dict
-        The node's parameter values (``nodes.settings.PLANT``), kept by reference: a
+        The node's parameter values (``params.settings.PLANT``), kept by reference: a
         change at run time is seen at the next period.
     cfg : dict
-        :func:`polode_ros.nodes.settings.plant_settings` of them (bounds, passive, hold);
+        :func:`polode_ros.params.settings.plant_settings` of them (bounds, passive, hold);
         replace :attr:`cfg` when they change.
     counts : dict
         The node's counts, written in place (``divergences``, ``clock_resyncs``).

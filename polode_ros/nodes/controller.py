@@ -28,7 +28,7 @@ Behind an actuator lag (``actuator_time_constant``) it linearizes about the damp
 estimates to act, or the one measured (``damping_feedback``: the plant's applied damping,
 the MR driver's expected), and with ``lag_compensation`` commands what lands it on its
 decision (:mod:`polode_ros.control.actuator`).  Contract: ``msg_defs/contract.yaml``;
-parameters: ``nodes/settings.py``.
+parameters: ``params/settings.py``.
 """
 
 import sys
@@ -54,7 +54,7 @@ from polode_ros.nodes.lifecycle import Managed
 from polode_ros.nodes.ros_params import (counts_text, declare, flush, guard, publish_status,
                                          rate_timer, report_params_files, run_node,
                                          warn_every)
-from polode_ros.nodes.settings import CONTROLLER, controller_spec, inapplicable
+from polode_ros.params.settings import CONTROLLER, controller_spec, inapplicable
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension

@@ -19,7 +19,7 @@ command for ``command_timeout`` of the node clock (simulated time in lockstep) g
 ``command_timeout`` (labelled
 ``damper;fallback``), as does deactivation.  A lifecycle node
 (:mod:`polode_ros.nodes.lifecycle`); the logic is
-:class:`polode_ros.control.mr_driver.MRDriver`; parameters: ``nodes/settings.py``
+:class:`polode_ros.control.mr_driver.MRDriver`; parameters: ``params/settings.py``
 (``DRIVER``).
 """
 
@@ -40,7 +40,7 @@ from polode_ros.nodes.bound_input import BoundInput
 from polode_ros.nodes.lifecycle import Managed
 from polode_ros.nodes.ros_params import (declare, flush, guard, publish_status, rate_timer,
                                          report_params_files, run_node, warn_every)
-from polode_ros.nodes.settings import check_actuator, check_dampers, DRIVER
+from polode_ros.params.settings import check_actuator, check_dampers, DRIVER
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension

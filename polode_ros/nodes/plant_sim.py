@@ -12,7 +12,7 @@ per damper; with MR dampers also ``polode/damper_force``, N), ``/clock`` (lockst
 damper's T / l_dot.
 Topic names are relative to the node's namespace (``/polode/...`` in the root one).
 Topics, layouts, QoS and time base: ``msg_defs/contract.yaml``; parameters:
-``nodes/settings.py``.
+``params/settings.py``.
 
 With no arguments it runs the DASS in realtime at 200 Hz under the paper's lateral force at
 the model's own damped roll frequency, until shutdown.  Timing modes: ``realtime`` advances
@@ -54,7 +54,7 @@ from polode_ros.nodes.bound_input import BoundInput
 from polode_ros.nodes.ros_params import (counts_text, declare, flush, guard, NamesUndeclared,
                                          publish_status, rate_timer, report_params_files,
                                          run_node, warn_every)
-from polode_ros.nodes.settings import check_actuator, PLANT, plant_settings
+from polode_ros.params.settings import check_actuator, PLANT, plant_settings
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg

@@ -1,12 +1,12 @@
 # Copyright 2026 The polode_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Declare a :mod:`polode_ros.nodes.settings` table on an rclpy node and guard its changes."""
+"""Declare a :mod:`polode_ros.params.settings` table on an rclpy node and guard its changes."""
 
 import math
 
 from polode_ros import yaml_loader
 from polode_ros.errors import ConfigError, PolodeError
-from polode_ros.nodes.settings import as_value, check_value, default_of, kind_of
+from polode_ros.params.settings import as_value, check_value, default_of, kind_of
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 import yaml
@@ -236,7 +236,7 @@ def report_params_files(node, table, strict, argv=None):
     """
     import sys
 
-    from polode_ros.nodes.settings import params_file_problems
+    from polode_ros.params.settings import params_file_problems
     problems = []
     for path in params_files(sys.argv if argv is None else argv):
         try:

@@ -16,7 +16,7 @@ fail-safe), ``polode/state_covariance`` (std_msgs/Float64MultiArray, row-major P
 ``/diagnostics`` (NIS per sensor, the innovations, the refused readings by reason, the time
 since each sensor was seen).  A lifecycle node (:mod:`polode_ros.nodes.lifecycle`); the logic
 is :class:`polode_ros.estimation.estimator.StateEstimator`; parameters:
-``nodes/settings.py`` (``ESTIMATOR``).
+``params/settings.py`` (``ESTIMATOR``).
 
 Realtime: an estimate at the stamp of each reading of ``publish_on`` taken, or, with
 ``publish_on: external_force`` (``config/ros_estimator.yaml``), at each external force's
@@ -49,7 +49,7 @@ from polode_ros.nodes.lifecycle import Managed
 from polode_ros.nodes.ros_params import (counts_text, declare, flush, guard, publish_status,
                                          rate_timer, report_params_files, run_node,
                                          warn_every)
-from polode_ros.nodes.settings import ESTIMATOR
+from polode_ros.params.settings import ESTIMATOR
 from polode_ros.simulation.sensors import load_sensors
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import Imu, JointState

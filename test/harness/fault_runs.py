@@ -728,7 +728,7 @@ def run_loss(out, drop, prefix=None, domain=None, duration=6.0):
 
 def free_roll(mech, t_from, duration):
     """Roll peak and RMS (mrad) over [t_from, duration] of the plant at nominal damping."""
-    from polode_ros.nodes.settings import read_params_file
+    from polode_ros.params.settings import read_params_file
     from polode_ros.simulation.excitation import SineForce
     from polode_ros.simulation.simulate import ConstantDamping, simulate
     pv = read_params_file(resolve_config(PARAMS), 'plant_sim')
