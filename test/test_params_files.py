@@ -105,3 +105,44 @@ def test_a_shipped_file_sets_a_namespaced_plant(ros):
         assert node.params_report is None
     finally:
         node.destroy_node()
+
+
+# each node's run-time parameters, the value set and what it changes in the running node:
+# (value, read it back from the node, what it reads after the change)
+ESTIMATOR_EFFECTS = {
+    'sensor_timeout': (0.3, lambda n: (n.est.sensor_timeout_ns, {b.binding.timeout_s
+                                                                 for b in n.inputs.values()}),
+                       (300_000_000, {0.3})),
+    'stuck_after': (7, lambda n: n.est.stuck_after, 7),
+    'diagnostics_rate': (5.0, lambda n: n.diag_timer.timer_period_ns, 200_000_000),
+}
+DRIVER_EFFECTS = {
+    'compensate_lag': (False, lambda n: n.driver.compensate_lag, False),
+    'fail_safe': ('fixed', lambda n: n.driver.fail_safe, 'fixed'),
+    'fail_safe_current': (0.5, lambda n: n.driver.fail_safe_current, 0.5),
+    'command_timeout': (0.3, lambda n: n.cmd_in.binding.timeout_s, 0.3),
+    'diagnostics_rate': (5.0, lambda n: n.diag_timer.timer_period_ns, 200_000_000),
+}
+
+
+@pytest.mark.parametrize('node_name, effects', [('state_estimator', ESTIMATOR_EFFECTS),
+                                                ('mr_damper_driver', DRIVER_EFFECTS)])
+def test_every_parameter_set_at_run_time_takes_effect(ros, node_name, effects):
+    # before, the estimator accepted all three and kept what it was configured with, and
+    # the driver's command_timeout reached its stale watch only, not its bound sources
+    from polode_ros.nodes.mr_damper_driver import MRDamperDriver
+    from polode_ros.nodes.state_estimator import StateEstimatorNode
+    from polode_ros.params.settings import NODES
+    from rclpy.parameter import Parameter
+    assert {p.name for p in NODES[node_name] if not p.read_only} == set(effects)
+    ros(None)
+    node = {'state_estimator': StateEstimatorNode, 'mr_damper_driver': MRDamperDriver}[
+        node_name]()
+    try:
+        for name, (value, read, want) in effects.items():
+            assert read(node) != want, name
+            res = node.set_parameters([Parameter(name, value=value)])[0]
+            assert res.successful, res.reason
+            assert read(node) == want, name
+    finally:
+        node.destroy_node()

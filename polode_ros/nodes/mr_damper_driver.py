@@ -139,8 +139,14 @@ class MRDamperDriver(Managed):
         return driver
 
     def _apply(self, driver):
+        """Swap in the driver of a change at run time, its timeouts and diagnostics rate."""
         if driver is not None:
             self.driver = driver
+            # the bound sources are released after command_timeout of silence too (a change
+            # reached only the stale watch before)
+            for bound in (self.cmd_in, getattr(self, 'rates_in', None)):
+                if bound is not None:
+                    bound.binding.timeout_s = self.values['command_timeout']
             self.diag_timer = rate_timer(self, self.diag_timer,
                                          self.values['diagnostics_rate'],
                                          self._publish_diagnostics, self.steady)

@@ -66,8 +66,25 @@ class StateEstimatorNode(Managed):
         self.values = declare(self, ESTIMATOR)
         self.argv = argv
         self.est = None
-        guard(self, ESTIMATOR, self.values, lambda v: v, lambda v: None)
+        guard(self, ESTIMATOR, self.values, lambda v: v, self._apply)
         self.start()
+
+    def _apply(self, values):
+        """
+        Act on a change at run time (``ros_params.guard``'s post-set callback).
+
+        ``sensor_timeout``, ``stuck_after`` and ``diagnostics_rate``, the run-time ones:
+        before this, each was accepted and the estimator went on with the value it was
+        configured with.  Before configure they wait for it (it reads them).
+        """
+        if self.est is None:
+            return
+        self.est.sensor_timeout_ns = int(round(values['sensor_timeout'] * 1e9))
+        self.est.stuck_after = int(values['stuck_after'])
+        for bound in self.inputs.values():
+            bound.binding.timeout_s = values['sensor_timeout']
+        self.diag_timer = rate_timer(self, self.diag_timer, values['diagnostics_rate'],
+                                     self._publish_diagnostics, self.steady)
 
     # ------------------------------------------------------------------ lifecycle
     def configure_node(self):
