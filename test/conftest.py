@@ -111,6 +111,16 @@ def energy_residual(traj):
     return float(np.max(np.abs(residual))), float(s['dissipated'][-1])
 
 
+def executables():
+    """Return setup.py's EXECUTABLES: console script name -> 'module:function'."""
+    import ast
+    with open(os.path.join(ROOT, 'setup.py'), encoding='utf-8') as stream:
+        tree = ast.parse(stream.read())
+    node = next(n for n in tree.body if isinstance(n, ast.Assign)
+                and getattr(n.targets[0], 'id', '') == 'EXECUTABLES')
+    return ast.literal_eval(node.value)
+
+
 def ros_domain(offset=0):
     """Return a ROS_DOMAIN_ID of this test run (1-200), so parallel runs never meet."""
     return 1 + (os.getpid() * 7 + offset) % 200

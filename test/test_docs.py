@@ -20,7 +20,7 @@ import shlex
 import subprocess
 import sys
 
-from conftest import ROOT
+from conftest import executables, ROOT
 from polode_ros.nodes import contract
 from polode_ros.params.settings import check_value, NODES, read_params_file
 import pytest
@@ -35,8 +35,7 @@ SET_UP = {'colcon', 'source', 'git', 'mkdir', 'cd', 'rosdep', 'pip', 'uv', 'expo
 # the options of ros2 topic and ros2 bag that take a value (not a topic)
 VALUED = {'--qos-reliability', '--qos-durability', '--qos-depth', '--qos-profile', '-o',
           '--output', '-s', '--storage', '--qos-history', '-r', '--rate'}
-with open(os.path.join(ROOT, 'setup.py'), encoding='utf-8') as _stream:
-    EXECUTABLES = set(re.findall(r"'(\w+)': 'polode_ros\.", _stream.read()))
+EXECUTABLES = executables()         # console script -> 'module:function' (setup.py)
 
 
 def blocks(page):
@@ -175,14 +174,9 @@ def check_command(words, cwd=None):
     elif prog == 'ros2':
         check_ros2(words)
     elif prog in EXECUTABLES:                                   # an installed tool
-        check_python(['python', '-m', _module_of(prog)] + words[1:])
+        check_python(['python', '-m', EXECUTABLES[prog].split(':')[0]] + words[1:])
     else:
         raise AssertionError(f'a command this test does not know: {" ".join(words)}')
-
-
-def _module_of(executable):
-    with open(os.path.join(ROOT, 'setup.py'), encoding='utf-8') as stream:
-        return re.search(rf"'{executable}': '([\w.]+):", stream.read()).group(1)
 
 
 CASES = [(page, line, info, text) for page in PAGES for info, line, text in blocks(page)]

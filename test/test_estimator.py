@@ -11,7 +11,7 @@ from polode_ros.simulation.simulate import Plant
 import pytest
 
 
-def _drive(est, duration=1.0, start=0.0, seed=1):
+def drive(est, duration=1.0, start=0.0, seed=1):
     """Run the DASS under the paper's force; feed ``est`` from ``start`` on, as a node would."""
     mech = est.mech
     plant = Plant(mech, duration, 0.001, SineForce(1, 0, 2000.0, 0.7), 0.005)
@@ -45,9 +45,9 @@ def test_started_on_a_rolling_car_it_finds_the_car(dass):
     # the iterated update and the gate's warm-up bring it to the car (without both it
     # refused 1500 of 2100 readings and stayed 5 mrad off)
     late = StateEstimator(*dass)
-    err_late = _drive(late, duration=4.0, start=3.0)
+    err_late = drive(late, duration=4.0, start=3.0)
     prompt = StateEstimator(*dass)
-    err_prompt = _drive(prompt, duration=4.0)
+    err_prompt = drive(prompt, duration=4.0)
     rms = [np.sqrt(np.mean(e[-100:] ** 2, axis=0)) for e in (err_late, err_prompt)]
     assert np.all(rms[0] < 2 * rms[1])
     assert late.counts['outlier'] < 0.01 * late.counts['readings']

@@ -7,8 +7,7 @@ from polode_ros.estimation.estimator import StateEstimator
 from polode_ros.loops.estimator_loop import estimator_status, sensor_values
 from polode_ros.models import load_model
 from polode_ros.simulation import sensors as S
-from polode_ros.simulation.excitation import SineForce
-from polode_ros.simulation.simulate import Plant
+from test_estimator import drive
 
 
 def test_each_sensor_reports_its_nis_its_age_and_its_last_innovation():
@@ -16,18 +15,7 @@ def test_each_sensor_reports_its_nis_its_age_and_its_last_innovation():
     sensors = S.load_sensors(mech)
     est = StateEstimator(mech, sensors, 'ekf', 0.001, t0_ns=0)
     assert all(v == 'never' for k, v in sensor_values(est).items() if 'since_seen' in k)
-    plant = Plant(mech, 0.2, 0.001, SineForce(1, 0, 2000.0, 0.7), 0.005)
-    suite = S.SensorSuite(mech, sensors, seed=1)
-    u = mech.u_nominal
-    while not plant.done:
-        k0, t0 = plant.k, plant.t_ns
-        est.set_damping(t0, u)
-        est.set_force(t0, plant.forces[k0, :1])
-        plant.advance(u)
-        for k in range(k0 + 1, plant.k + 1):
-            suite.sample(plant.t0_ns + k * plant.step_ns, plant.xs[k], u, plant.forces[k])
-        for r in sorted(suite.deliver(plant.t_ns), key=lambda r: r.stamp_ns):
-            est.reading(r.sensor, r.stamp_ns, r.values)
+    drive(est, duration=0.2)
     got = sensor_values(est)
     for s in sensors:
         # as text to three decimals

@@ -2,26 +2,16 @@
 # SPDX-License-Identifier: Apache-2.0
 """colcon builds the package as ament_python; what `ros2 run` relies on is in place."""
 
-import ast
 import os
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
 
-from conftest import ROOT
+from conftest import executables, ROOT
 import pytest
 
 
-def _executables():
-    """Return setup.py's EXECUTABLES: console script name -> 'module:function'."""
-    with open(os.path.join(ROOT, 'setup.py'), encoding='utf-8') as stream:
-        tree = ast.parse(stream.read())
-    node = next(n for n in tree.body if isinstance(n, ast.Assign)
-                and getattr(n.targets[0], 'id', '') == 'EXECUTABLES')
-    return ast.literal_eval(node.value)
-
-
-EXECUTABLES = _executables()
+EXECUTABLES = executables()
 NODES = {'plant_sim', 'controller', 'mr_damper_driver', 'state_estimator'}
 
 

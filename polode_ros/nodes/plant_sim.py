@@ -101,7 +101,6 @@ class PlantSim(NamesUndeclared, Node):
         # the run itself: the plant in blocks, stamps, divergences, sensors (loops/)
         self.loop = PlantLoop(mech, v, plant_settings(mech, v), self.counts,
                               dict(self.input_keys).get('external_force'))
-        self.period_ns = self.loop.period_ns
         if not precompile.cached():
             self.get_logger().info('compiling the numerical kernels (once, about a minute; '
                                    'later starts load them from the cache)')
@@ -219,7 +218,9 @@ class PlantSim(NamesUndeclared, Node):
         """Create a publisher per sensor topic of the loop's sensors (none without a file)."""
         self.sensor_pubs, self.sensor_variances = {}, {}
         suite = self.loop.suite
-        for sensor in (suite.sensors if suite is not None else ()):
+        sensors = suite.sensors if suite is not None else ()
+        self.sensor_by_name = {s.name: s for s in sensors}
+        for sensor in sensors:
             key = sensor_messages.topic_key(sensor)
             if key not in self.sensor_pubs:
                 entry = contract.topic(key)
@@ -227,7 +228,6 @@ class PlantSim(NamesUndeclared, Node):
                     contract.message_class(entry['type']), entry['name'],
                     contract.qos_profile(key, measured))
             self.sensor_variances[sensor.name] = suite.variances(sensor.name)
-        self.sensor_by_name = {s.name: s for s in (suite.sensors if suite is not None else ())}
 
     def _publish_sensors(self, ns):
         """Publish the readings due by now, stamped at their own sample times; their stamps."""
@@ -387,7 +387,7 @@ class PlantSim(NamesUndeclared, Node):
             if sent is not None:
                 lat = time.monotonic_ns() - sent
                 self.latency.add(lat)
-                if lat <= self.period_ns:
+                if lat <= self.loop.period_ns:
                     self.counts['answered_in_period'] += 1
         if d.verdict == 'step':
             self._step_lockstep(d.u)
